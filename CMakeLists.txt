@@ -42,12 +42,22 @@ endforeach()
 
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-# exo_library(NAME SOURCES... [LIBS ...]): a static library of common/ whose headers are
-# included as "<area>/<header>.hpp" from the common/ root.
+# exo_library(NAME SOURCES... [LIBS ...]): a static library of the folder it is declared in,
+# whose headers are included as "<folder>/<header>.hpp" (e.g. "control/multi_controller.hpp").
+# Each library exports only its own folder: <build>/include/<NAME>/<folder> is a link to it, and
+# that directory is the library's public include path. So a file sees the headers of exactly the
+# libraries it links (DESIGN.md, "Dependency direction"): a service that does not link the
+# simulator cannot include a sim/ header, and a common/ library that includes another area's
+# header must link that library.
 function(exo_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/common ${PROJECT_SOURCE_DIR})
+  get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  set(root ${PROJECT_BINARY_DIR}/include/${name})
+  file(MAKE_DIRECTORY ${root})
+  file(REMOVE ${root}/${folder})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${root}/${folder} SYMBOLIC)
+  target_include_directories(${name} PUBLIC ${root})
   target_compile_options(${name} PRIVATE ${EXO_WARNING_FLAGS})
   target_link_libraries(${name} PUBLIC ${ARG_LIBS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,13 +1,15 @@
-# Simulator: plants, pilots, node-controller emulation, the in-process runner and exo-sim.
+# Simulator: plants, pilots, node-controller emulation, the in-process runner and exo-sim. It
+# composes the production cores of common/ (the controller core above all); it adds only what a
+# simulation needs: plants, pilots, scoring, experiments.
 exo_library(exo_sim_core
   SOURCES pilot_motion.cpp one_dof_simulation.cpp
     hualex_pilot.cpp hualex_plant.cpp hualex_simulation.cpp nodes/hualex_node_plant.cpp
-  LIBS exo_rig exo_estimation exo_control exo_metrics exo_hualex exo_gait exo_learning)
+  LIBS exo_rig exo_estimation exo_controller exo_metrics exo_hualex exo_gait exo_learning)
 target_include_directories(exo_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The experiments (learners as gain schedulers, Table B1) and the learner presets the services share.
+# The experiments (Table B1, learners as the core's embedded agents) and their figures.
 exo_library(exo_sim_experiments
-  SOURCES learning_schedulers.cpp table_b1.cpp learner_presets.cpp
+  SOURCES table_b1.cpp
   LIBS exo_sim_core exo_plot exo_learning)
 
 file(GLOB EXO_SIM_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)

@@ -1,4 +1,4 @@
-#include "sim/gait_classify_command.hpp"
+#include "gait_classify_command.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -29,34 +29,6 @@ double reference_frequency_hz(HualexTerrain terrain) {
 
 }  // namespace
 
-HualexTerrain parse_hualex_terrain(const std::string& name) {
-  if (name == "flat") return HualexTerrain::kFlat;
-  if (name == "slope") return HualexTerrain::kSlope;
-  if (name == "stairs") return HualexTerrain::kStairs;
-  throw std::invalid_argument("unknown terrain '" + name + "' (expected flat, slope or stairs)");
-}
-
-const char* to_string(HualexTerrain terrain) {
-  switch (terrain) {
-    case HualexTerrain::kFlat: return "flat";
-    case HualexTerrain::kSlope: return "slope";
-    case HualexTerrain::kStairs: return "stairs";
-  }
-  return "?";
-}
-
-gait::WalkingEnvironment walking_environment(HualexTerrain terrain) {
-  switch (terrain) {
-    case HualexTerrain::kFlat: return gait::WalkingEnvironment::flat;
-    case HualexTerrain::kSlope: return gait::WalkingEnvironment::ramp;
-    case HualexTerrain::kStairs: return gait::WalkingEnvironment::stair;
-  }
-  return gait::WalkingEnvironment::flat;
-}
-
-double terrain_slope_rad(HualexTerrain terrain) {
-  return terrain == HualexTerrain::kSlope ? 10.0 * M_PI / 180.0 : 0.0;
-}
 
 HualexPilot::HualexPilot(const gait::NormativeGaitData& data,
                          const hualex::PilotAnthropometrics& pilot, const HualexPilotConfig& config,

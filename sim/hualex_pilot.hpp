@@ -23,18 +23,17 @@
 #include <vector>
 
 #include "gait/gait_data.hpp"
+#include "gait/terrain.hpp"
 #include "hualex/pilot.hpp"
 
 namespace exo::sim {
 
-enum class HualexTerrain { kFlat, kSlope, kStairs };
-// "flat" | "slope" | "stairs"; throws std::invalid_argument naming the choices.
-HualexTerrain parse_hualex_terrain(const std::string& name);
-const char* to_string(HualexTerrain terrain);
-gait::WalkingEnvironment walking_environment(HualexTerrain terrain);  // flat, ramp, stair
-// The ground pitch under a stance foot: the data's 10 degree ramp on the slope, 0 on the flat and
-// on a stair tread.
-double terrain_slope_rad(HualexTerrain terrain);
+// The terrains live with the gait data (gait/terrain.hpp): the controller needs them too.
+using HualexTerrain = gait::Terrain;
+using gait::terrain_slope_rad;
+using gait::to_string;
+using gait::walking_environment;
+inline HualexTerrain parse_hualex_terrain(const std::string& name) { return gait::parse_terrain(name); }
 
 struct HualexPilotConfig {
   HualexTerrain terrain = HualexTerrain::kFlat;

@@ -46,19 +46,13 @@ HualexPlant::HualexPlant(const hualex::ExoModel& identified,
   if (!(config.plantar_counts_per_newton > 0.0) || !(config.plantar_noise_counts >= 0.0)) {
     throw std::invalid_argument("HUALEX plant: plantar gain must be > 0 and noise >= 0");
   }
-  const double slope = terrain_slope_rad(config.pilot_motion.terrain);
   for (int leg = 0; leg < 2; ++leg) {
-    // Same constraint as the controller (hualex_controller.hpp): upper-body pitch = -lean.
-    const auto& map = models_[static_cast<size_t>(leg)].stance_single.absolute_angle_map();
-    const double s0 = map(hualex::kStanceHip, hualex::kStanceAnkle);
-    auto& a = stance_map_[static_cast<size_t>(leg)];
-    a.setZero();
-    a(hualex::kStanceAnkle, 0) = -map(hualex::kStanceHip, hualex::kStanceKnee) / s0;
-    a(hualex::kStanceAnkle, 1) = -map(hualex::kStanceHip, hualex::kStanceHip) / s0;
-    a(hualex::kStanceKnee, 0) = 1.0;
-    a(hualex::kStanceHip, 1) = 1.0;
-    stance_offset_[static_cast<size_t>(leg)] =
-        Eigen::Vector3d((-config.trunk_forward_lean_rad - slope) / s0, 0.0, 0.0);
+    // The controller's constraint (hualex::stance_constraint) on the true model: the plant knows
+    // nothing more about the ankle than the controller does.
+    const auto constraint = hualex::stance_constraint(models_[static_cast<size_t>(leg)].stance_single,
+                                                      config.trunk_forward_lean_rad);
+    stance_map_[static_cast<size_t>(leg)] = constraint.map;
+    stance_offset_[static_cast<size_t>(leg)] = constraint.offset;
   }
   body_weight_n_ = (pilot.body_mass_kg + true_model_.total_mass_kg()) * hualex::kStandardGravity_m_s2;
   // The exo starts where the pilot is, moving with it.
@@ -219,6 +213,11 @@ NodeTruth HualexPlant::node_truth() const {
     out.exo_position[2 * l + 1] = tr.exo_knee_rad;
     out.interaction_torque[2 * l] = tr.hip_interaction_nm;
     out.interaction_torque[2 * l + 1] = tr.knee_interaction_nm;
+    // The rates too: the distributed controller's reward has an e' term.
+    out.pilot_velocity[2 * l] = tr.pilot.hip_rate_rad_s;
+    out.pilot_velocity[2 * l + 1] = tr.pilot.knee_rate_rad_s;
+    out.exo_velocity[2 * l] = tr.exo_hip_rate_rad_s;
+    out.exo_velocity[2 * l + 1] = tr.exo_knee_rate_rad_s;
   }
   return out;
 }

@@ -1,59 +1,42 @@
 #pragma once
 // The in-process HUALEX run: plant + pilot (hualex_plant.hpp) -> encoders -> one Kalman estimator
-// per joint -> GaitPhaseClassifier on the simulated plantar cells -> DMP prediction driven by the
-// classifier's progress and stride frequency -> HualexController (phase-switched SAC + PD), at
-// 1 kHz, lock-step, deterministic. Optionally ONE shared actor-critic agent learns the gains of
-// all four joints: every RL step (10 ms) each joint contributes one transition
+// per joint -> GaitPhaseClassifier on the simulated plantar cells -> the controller core with
+// HUALEX's law (controller/hualex_joint_controller.hpp: DMP prediction driven by the classifier's
+// progress and stride frequency, phase-switched SAC + PD), at 1 kHz, lock-step, deterministic.
+// Optionally ONE shared actor-critic agent learns the gains of all four joints
+// (controller::ActorCriticRlAgent): every RL step (10 ms) each joint contributes one transition
 // (s = estimated (theta, theta', theta''), a = (alpha, P, D), r = -(k1 e^2 + k2 e'^2) averaged
-// over the period, e = pilot's true angle - exo's true angle) to the same replay buffer, and
-// each joint acts on its own state with the same policy. The distributed learner does the same.
+// over the period, e = pilot's true angle - exo's true angle) to the same replay buffer, and each
+// joint acts on its own state with the same policy. The distributed learner does the same.
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "control/hualex_controller.hpp"
+#include "controller/default_gains.hpp"
+#include "controller/hualex_joint_controller.hpp"
 #include "estimation/joint_state_estimator.hpp"
 #include "gait/gait_data.hpp"
 #include "gait/gait_pattern_generator.hpp"
 #include "gait/gait_phase_classifier.hpp"
+#include "hualex/assets.hpp"
 #include "hualex/exo_model.hpp"
 #include "hualex/pilot.hpp"
 #include "hualex_plant.hpp"
 #include "learning/actor_critic.hpp"
 #include "learning/convergence.hpp"
+#include "learning/presets.hpp"
 #include "metrics/tracking_metrics.hpp"
 
 namespace exo::sim {
 
-// Model and data files every HUALEX run needs, loaded once and shared (read-only) by runs.
-struct HualexAssets {
-  hualex::ExoModel nominal_exo;  // as in the URDF (nominal link lengths)
-  gait::NormativeGaitData gait_data;
-  gait::GaitPatternGenerator gait_patterns;  // DMPs fitted to gait_data by LWR
-
-  // Reads <deploy_dir>/models/hualex.urdf and <deploy_dir>/data/normative_gait.csv.
-  static HualexAssets load(const std::string& deploy_dir);
-};
-
-// The deploy/ folder: $EXO_DEPLOY_DIR, else next to the executable (<bin>/../share/hualex when
-// installed, <build>/sim/../../deploy in a build tree), else ./deploy. Throws std::runtime_error
-// listing the places tried.
-std::string find_deploy_dir();
-
-// Fixed gains per joint when nothing learns: what `--controller X` means without gain flags.
-control::MultiControllerGains hualex_default_gains(control::ControllerMode mode, int joint);
-
-// Actor-critic updates per 10 ms RL step (four transitions, one per joint, go into the buffer per
-// step). Measured on table-c1's sequence with hualex_actor_critic_config's correlated exploration:
-// with 1 update pilot A's slope/stairs and C's flat/slope ended worse than the fixed gains, with 2
-// they ended better on most joints, with 4 pilot C ended 1.3-2.8x worse than the fixed gains
-// everywhere (the policy chased the newest transitions).
-inline constexpr int kHualexUpdatesPerRlStep = 2;
-
-// What the shared agent needs for HUALEX (state scales of walking hip/knee motion, gain bounds);
-// everything else is the learning library's default.
-learning::ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed);
+// Shared with the controller (common/): the assets, the default gains, the learner's settings.
+using hualex::find_deploy_dir;
+using hualex::HualexAssets;
+using controller::hualex_default_gains;
+using learning::hualex_actor_critic_config;
+using learning::kHualexUpdatesPerRlStep;
 
 struct HualexScenario {
   hualex::PilotId pilot = hualex::PilotId::kB;
@@ -61,13 +44,9 @@ struct HualexScenario {
   HualexPlantConfig plant;  // plant.pilot_motion.terrain is overwritten by `terrain`
   control::ControllerMode controller = control::ControllerMode::kMulti;
   std::array<control::MultiControllerGains, 4> gains{};  // fixed gains (no agent)
-  double phase_blend_s = 0.05;
-  // The DMP is evaluated this far ahead of the classifier's gait progress: the classifier reports a
-  // heel strike only after the loading heel cell crossed its adaptive threshold and the debounce
-  // ran out, so its progress lags the pilot. Measured on pilot B, flat: the prediction matched the
-  // pilot best shifted by 20-25 ms (hip and knee, both legs; RMS error 0.043 -> 0.025 rad hip,
-  // 0.089 -> 0.048 rad knee).
-  double prediction_lead_s = 0.02;
+  // The controller's own settings (controller/hualex_joint_controller.hpp owns their defaults).
+  double phase_blend_s = controller::HualexJointControllerConfig{}.phase_blend_s;
+  double prediction_lead_s = controller::HualexJointControllerConfig{}.prediction_lead_s;
   estimation::JointStateEstimatorConfig estimator = default_estimator();
   gait::GaitPhaseClassifierConfig classifier = default_classifier();
   double duration_s = 20.0;
@@ -101,9 +80,9 @@ struct HualexRunResult {
   // Gait phase: fraction of samples where the classifier's stance/swing equals the truth, per leg
   // (unknown counts as disagreement).
   std::array<double, 2> phase_agreement{};
-  uint64_t dmp_unavailable_steps = 0;  // no stride period yet: PD held at zero
+  uint64_t dmp_unavailable_steps = 0;  // leg-samples without a stride period: PD held the state
   control::HualexControllerCounters controller;
-  double mean_reward = 0.0;  // over all joints and RL steps
+  double mean_reward = 0.0;  // -(k1 e^2 + k2 e'^2) over all joints and samples
   std::vector<HualexTraceSample> trace;
 };
 

@@ -1,10 +1,12 @@
 #pragma once
-// The in-process 1-DOF run: plant + pilot + encoder + estimator + multi-controller composed
-// lock-step at 1 kHz, as fast as the CPU allows. The same cores run in the distributed cluster.
+// The in-process 1-DOF run: plant + pilot + encoder + estimator + the controller core (the rig's
+// law, RL steps, reward, transitions: controller/controller_core.hpp) composed lock-step at 1 kHz,
+// as fast as the CPU allows. The same cores run in the distributed cluster.
 #include <cstdint>
 #include <vector>
 
 #include "control/multi_controller.hpp"
+#include "controller/rl_agent.hpp"
 #include "estimation/joint_state_estimator.hpp"
 #include "metrics/tracking_metrics.hpp"
 #include "pilot_motion.hpp"
@@ -17,7 +19,7 @@ struct OneDofScenario {
   double model_error = 0.0;          // true J, B, m = (1 + model_error) x identified
   PilotMotionConfig pilot;
   control::ControllerMode controller = control::ControllerMode::kMulti;
-  control::MultiControllerGains gains{4.0, 20.0, 1.0};  // fixed gains, unless a scheduler is given
+  control::MultiControllerGains gains{4.0, 20.0, 1.0};  // fixed gains, unless an agent is given
   estimation::JointStateEstimatorConfig estimator;
   double duration_s = 20.0;
   double control_period_s = 0.001;
@@ -28,22 +30,6 @@ struct OneDofScenario {
   // > 0: the actuator gets the torque rounded to this resolution, as the CAN command frame
   // carries it (0.05 N m); used to compare the in-process run with the distributed one.
   double command_resolution_nm = 0.0;
-};
-
-// What an RL step sees. The policy gets only the *estimated* exo state; the reward uses the pilot's
-// true angle, which the simulator knows (DESIGN.md, "Reward").
-struct RlStep {
-  double time_s = 0.0;
-  control::JointKinematics state;  // estimated (theta, theta_dot, theta_ddot)
-  double reward = 0.0;             // mean of -(k1 e^2 + k2 e'^2) over the RL period just ended
-  bool first = false;              // no reward yet at the first step
-};
-
-// Chooses the gains held over the next RL period (a learner, or a fixed table).
-class GainScheduler {
- public:
-  virtual ~GainScheduler() = default;
-  virtual control::MultiControllerGains next_gains(const RlStep& step) = 0;
 };
 
 struct OneDofTraceSample {
@@ -66,8 +52,10 @@ struct OneDofRunResult {
   std::vector<OneDofTraceSample> trace;  // filled when requested
 };
 
-// Throws std::invalid_argument for a scenario that cannot run (bad parameters, periods).
-OneDofRunResult run_one_dof(const OneDofScenario& scenario, GainScheduler* scheduler = nullptr,
+// With `agent`, it chooses the gains at every RL step and receives the transitions (the core's
+// reward uses the pilot's true angle); without, the scenario's fixed gains. Throws
+// std::invalid_argument for a scenario that cannot run (bad parameters, periods, gains).
+OneDofRunResult run_one_dof(const OneDofScenario& scenario, controller::RlAgent* agent = nullptr,
                             bool record_trace = false);
 
 }  // namespace exo::sim

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_error.hpp"
+#include "controller/default_gains.hpp"
 #include "hualex_run_command.hpp"
 #include "io/csv_writer.hpp"
 #include "one_dof_plots.hpp"
@@ -32,16 +33,6 @@ struct RunOptions {
 };
 
 // Defaults per controller: what `--controller X` means without gain flags.
-control::MultiControllerGains default_gains(control::ControllerMode mode) {
-  switch (mode) {
-    case control::ControllerMode::kNone: return {1.0, 0.0, 0.0};
-    case control::ControllerMode::kSac: return {4.0, 0.0, 0.0};
-    case control::ControllerMode::kPd: return {1.0, 60.0, 2.0};
-    case control::ControllerMode::kMulti: return {4.0, 20.0, 1.0};
-  }
-  return {};
-}
-
 void write_csv(const OneDofRunResult& run, const std::string& path) {
   io::CsvWriter csv(path, {"time_s", "pilot_angle_rad", "pilot_velocity_rad_s",
                            "predicted_pilot_angle_rad", "exo_angle_rad", "exo_velocity_rad_s",
@@ -169,7 +160,7 @@ int run_command(int argc, char** argv) {
 
   OneDofScenario sc;
   sc.controller = control::parse_controller_mode(o.controller.c_str());
-  sc.gains = default_gains(sc.controller);
+  sc.gains = controller::one_dof_default_gains(sc.controller);
   if (o.alpha) sc.gains.alpha = *o.alpha;
   if (o.p) sc.gains.p = *o.p;
   if (o.d) sc.gains.d = *o.d;

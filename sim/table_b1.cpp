@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <functional>
 
-#include "learning_schedulers.hpp"
+#include "controller/embedded_agents.hpp"
 #include "parallel_jobs.hpp"
 #include "plot/figure.hpp"
 
@@ -26,46 +26,6 @@ Stat stat_of(const std::vector<double>& v) {
 }
 
 }  // namespace
-
-learning::ActorCriticConfig table_b1_actor_critic_config() {
-  learning::ActorCriticConfig c;
-  // Action bounds. alpha in [1, 10]: 1 is no amplification, above ~10 the SAC term
-  // (1 - 1/alpha) J^ theta_ddot_hat feeds the estimator's acceleration noise back into the joint.
-  // The PD pulls the exo towards the DMP *prediction*, which misses the pilot by ~0.07 rad RMS
-  // (3 % phase/amplitude variability of a 0.5 rad swing): every N m/rad of P costs P x 0.07 N m
-  // of interaction torque that the cuff (120 N m/rad) must carry. P in [0, 30] keeps the PD
-  // below a quarter of the cuff stiffness and D in [0, 3] at most the cuff's own damping; the
-  // old [0, 100] x [0, 10] box let the PD overpower the cuff and put mid-range (P 50) deep in the
-  // harmful region.
-  c.action_low = (Eigen::VectorXd(3) << 1.0, 0.0, 0.0).finished();
-  c.action_high = (Eigen::VectorXd(3) << 10.0, 30.0, 3.0).finished();
-  // Reward scale: r = -(e^2 + 2 e'^2) per 10 ms is ~-0.04 at the mid-range start and ~-0.01
-  // once tracking is good (e' ~ 0.07 rad/s dominates), so with discount 0.9 the returns are
-  // r / (1 - 0.9) ~ -0.1 ... -0.4: tiny next to the critic's initial output noise, the fixed
-  // gradient-clip norm and the actor's saturation penalty. x30 puts the TD targets at ~-3 ... -12
-  // and the action-dependent part of Q (what the actor follows) at O(1).
-  c.reward_scale = 30.0;
-  // Temporal action smoothness (CAPS): the critic's dQ/da is noisy where the load is small and
-  // the estimated theta_ddot jumps by a few rad/s^2 per step, which the bare DDPG actor turned
-  // into gains jumping between the bounds every RL step. Weighted against the scaled Q, 30 keeps
-  // the unit actions' step-to-step change at a few per cent unless the critic shows a real gain.
-  c.action_smoothness_weight = 30.0;
-  // The usual DDPG split: the critic learns faster than the policy it judges.
-  c.critic_learning_rate = 1e-3;
-  c.actor_learning_rate = 3e-4;
-  // Exploration: an Ornstein-Uhlenbeck-like AR(1) with correlation 0.95 per 10 ms step (~0.2 s,
-  // about the cuff/exo settling time): white noise changes the gains faster than the error
-  // responds, so the reward of a step would reflect the previous steps' gains more than its own.
-  // 0.5 of the half-range at the start, decaying over ~15 s to 0.02 (the score window is online
-  // too, so the final noise is part of the score).
-  c.exploration_std_initial = 0.5;
-  c.exploration_std_final = 0.02;
-  c.exploration_decay_steps = 1500.0;
-  c.exploration_correlation = 0.95;
-  // Warm-up: 1 s of transitions from the (mid-range) initial policy before the first update.
-  c.min_replay_size = 100;
-  return c;
-}
 
 learning::DiscreteQConfig table_b1_discrete_config() {
   learning::DiscreteQConfig c;
@@ -130,7 +90,7 @@ RunOutcome run_continuous(const OneDofScenario& sc, const TableB1Options& o, uin
   auto config = o.actor_critic;
   config.seed = seed;
   learning::ActorCriticAgent agent(config);
-  ActorCriticScheduler scheduler(agent, o.updates_per_step);
+  controller::ActorCriticRlAgent scheduler(agent, o.updates_per_step);
   RunOutcome out;
   out.run = run_one_dof(sc, &scheduler, record);
   out.actor_loss.reserve(agent.loss_history().size());
@@ -151,7 +111,7 @@ RunOutcome run_discrete(const OneDofScenario& sc, const TableB1Options& o, uint6
   config.seed = seed;
   learning::DiscreteQLearner learner(config);
   learner.reserve_history(static_cast<size_t>(sc.duration_s / kRlPeriodS) + 8);
-  DiscreteQScheduler scheduler(learner);
+  controller::DiscreteQRlAgent scheduler(learner);
   RunOutcome out;
   out.run = run_one_dof(sc, &scheduler, record);
   for (const auto& r : learner.td_loss_history()) {

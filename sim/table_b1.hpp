@@ -9,13 +9,16 @@
 #include "learning/actor_critic.hpp"
 #include "learning/convergence.hpp"
 #include "learning/discrete_q.hpp"
+#include "learning/presets.hpp"
 #include "one_dof_simulation.hpp"
 
 namespace exo::sim {
 
 // The learners' settings for the 1-DOF rig (J 0.3 kg m^2, B 4 N m s/rad, m g l 9.8 N m, cuff
-// 120 N m/rad and 3 N m s/rad); the derivations are in table_b1.cpp.
-learning::ActorCriticConfig table_b1_actor_critic_config();
+// 120 N m/rad and 3 N m s/rad): the continuous learner's are the shared preset
+// (learning/presets.cpp, the distributed learner uses them too), the discrete baseline's are
+// derived in table_b1.cpp.
+inline learning::ActorCriticConfig table_b1_actor_critic_config() { return learning::one_dof_actor_critic_config(); }
 learning::DiscreteQConfig table_b1_discrete_config();
 // "Converged" (DESIGN.md) with the window the experiment uses (see table_b1.cpp for why).
 learning::ConvergenceCriterion table_b1_convergence_criterion();
@@ -25,7 +28,7 @@ struct TableB1Options {
   double duration_s = 60.0;
   double score_window_s = 10.0;
   int jobs = 0;  // 0: all cores
-  int updates_per_step = 4;
+  int updates_per_step = learning::kOneDofUpdatesPerRlStep;
   learning::ActorCriticConfig actor_critic = table_b1_actor_critic_config();
   learning::DiscreteQConfig discrete = table_b1_discrete_config();
   learning::ConvergenceCriterion convergence = table_b1_convergence_criterion();

@@ -62,24 +62,12 @@ HualexController::HualexController(const HualexControllerConfig& config)
                                   " must be finite and > 0 N m (URDF effort or config)");
     }
   }
-  // Closing the stance chain (header comment): the upper body's absolute angle
-  //   phi_upper = phi_0 + s0 q_ankle + s1 q_knee + s2 q_hip = -lean
-  // solved for the ankle.
+  // Closing the stance chain (header comment; hualex::stance_constraint).
   for (int leg = 0; leg < 2; ++leg) {
-    const auto& map = models_[static_cast<size_t>(leg)].stance_single.absolute_angle_map();
-    const auto& offset = models_[static_cast<size_t>(leg)].stance_single.absolute_angle_offset_rad();
-    const double s0 = map(hualex::kStanceHip, hualex::kStanceAnkle);
-    const double s1 = map(hualex::kStanceHip, hualex::kStanceKnee);
-    const double s2 = map(hualex::kStanceHip, hualex::kStanceHip);
-    auto& a = stance_map_[static_cast<size_t>(leg)];
-    a.setZero();
-    a(hualex::kStanceAnkle, 0) = -s1 / s0;
-    a(hualex::kStanceAnkle, 1) = -s2 / s0;
-    a(hualex::kStanceKnee, 0) = 1.0;
-    a(hualex::kStanceHip, 1) = 1.0;
-    auto& b = stance_offset_[static_cast<size_t>(leg)];
-    b.setZero();
-    b(hualex::kStanceAnkle) = (-config_.trunk_forward_lean_rad - offset(hualex::kStanceHip)) / s0;
+    const auto constraint = hualex::stance_constraint(models_[static_cast<size_t>(leg)].stance_single,
+                                                      config_.trunk_forward_lean_rad);
+    stance_map_[static_cast<size_t>(leg)] = constraint.map;
+    stance_offset_[static_cast<size_t>(leg)] = constraint.offset;
   }
 }
 

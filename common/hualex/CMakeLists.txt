@@ -1,6 +1,8 @@
-# HUALEX exoskeleton model: URDF loading, pilots, planar leg dynamics (swing / stance chains).
+# HUALEX exoskeleton model: URDF loading, pilots, planar leg dynamics (swing / stance chains), the
+# model and gait-data assets and where the deploy folder is.
 exo_library(exo_hualex
   SOURCES
+    assets.cpp
     exo_model.cpp
     leg_dynamics.cpp
     pilot.cpp
@@ -9,4 +11,5 @@ exo_library(exo_hualex
     urdf_loader.cpp
   LIBS
     Eigen3::Eigen
-    urdfdom::urdfdom_model)
+    urdfdom::urdfdom_model
+    exo_gait)

@@ -124,4 +124,18 @@ StanceLegModel make_stance_leg_model(const ExoModel& exo, Side side, const Stanc
                         gravity_m_s2);
 }
 
+StanceConstraint stance_constraint(const StanceLegModel& model, double trunk_forward_lean_rad) {
+  const auto& s = model.absolute_angle_map();
+  const auto& phi0 = model.absolute_angle_offset_rad();
+  const double s0 = s(kStanceHip, kStanceAnkle);
+  if (s0 == 0.0) throw std::invalid_argument("stance constraint: the ankle does not move the upper body");
+  StanceConstraint c;
+  c.map(kStanceAnkle, 0) = -s(kStanceHip, kStanceKnee) / s0;
+  c.map(kStanceAnkle, 1) = -s(kStanceHip, kStanceHip) / s0;
+  c.map(kStanceKnee, 0) = 1.0;
+  c.map(kStanceHip, 1) = 1.0;
+  c.offset(kStanceAnkle) = (-trunk_forward_lean_rad - phi0(kStanceHip)) / s0;
+  return c;
+}
+
 }  // namespace exo::hualex

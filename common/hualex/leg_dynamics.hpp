@@ -69,6 +69,21 @@ StanceLegModel make_stance_leg_model(const ExoModel& exo, Side side, const Stanc
                                      double ground_slope_rad = 0.0,
                                      double gravity_m_s2 = kStandardGravity_m_s2);
 
+// The stance chain closed by the backpack's pitch. HUALEX's ankle is passive and carries no
+// encoder; the backpack, strapped to the pilot's trunk, holds its pitch (-trunk_forward_lean_rad)
+// while the foot is flat on the ground. With the chain's absolute angles
+//   phi_upper = phi_0 + s0 q_ankle + s1 q_knee + s2 q_hip = -lean
+// solved for the ankle, the stance coordinates follow from z = (knee, hip):
+//   q3 = (ankle, knee, hip) = map z + offset,  q3' = map z',  q3'' = map z''.
+// One function for the controller's identified model and the simulated plant, so both close the
+// chain the same way (on HUALEX's axes: ankle = slope + lean + knee - hip).
+struct StanceConstraint {
+  Eigen::Matrix<double, 3, 2> map = Eigen::Matrix<double, 3, 2>::Zero();
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+// Throws std::invalid_argument when the ankle does not enter the upper body's angle (s0 = 0).
+StanceConstraint stance_constraint(const StanceLegModel& model, double trunk_forward_lean_rad);
+
 // M, C, G of the swing chain at q = (hip, knee) into ws (see compute_dynamics).
 inline void compute_swing_dynamics(const SwingLegModel& model, SwingLegWorkspace& ws,
                                    const Eigen::Vector2d& q, const Eigen::Vector2d& qd) {

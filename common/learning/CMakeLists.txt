@@ -11,6 +11,7 @@ exo_library(exo_learning
     discrete_q.cpp
     mlp.cpp
     policy_snapshot.cpp
+    presets.cpp
     random.cpp
     replay_buffer.cpp
   LIBS Eigen3::Eigen)

@@ -11,17 +11,19 @@
 #include <mutex>
 #include <thread>
 
-#include "controller_core.hpp"
+#include "controller/controller_core.hpp"
+#include "controller/law_factory.hpp"
+#include "controller/snapshot_policy_agent.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/jointPubSubTypes.h"
 #include "exo_msgs/learningPubSubTypes.h"
 #include "exo_msgs/sensorsPubSubTypes.h"
 #include "exo_msgs/statusPubSubTypes.h"
-#include "law_factory.hpp"
-#include "learner_presets.hpp"
+#include "learning/presets.hpp"
 #include "service/service_options.hpp"
 #include "service/service_runtime.hpp"
+#include "transition_queue.hpp"
 
 namespace {
 
@@ -106,32 +108,40 @@ int main(int argc, char** argv) {
   auto log = service::make_logger("exo-controller", options.common().log_level);
 
   controller::ControllerCoreConfig core_config;
-  core_config.default_gains = {s.alpha, s.p, s.d};
-  core_config.learning = s.learning;
-  core_config.policy_timeout_s = s.policy_timeout_s;
+  core_config.default_gains = controller::ControllerCoreConfig::uniform_gains({s.alpha, s.p, s.d});
   core_config.reward_k1 = s.reward_k1;
   core_config.reward_k2 = s.reward_k2;
-  core_config.exploration_std_initial = s.exploration_std;
-  core_config.seed = s.seed;
+  controller::SnapshotPolicyAgentConfig agent_config;
+  agent_config.policy_timeout_s = s.policy_timeout_s;
+  agent_config.exploration_std_initial = s.exploration_std;
+  agent_config.seed = s.seed;
 
   std::unique_ptr<controller::ControllerCore> core;
+  std::unique_ptr<controller::SnapshotPolicyAgent> agent;
   controller::TransitionQueue transitions(8192);
   try {
-    if (!control::gains_are_valid(core_config.default_gains)) {
+    if (!control::gains_are_valid(core_config.default_gains[0])) {
       throw std::invalid_argument("default gains need alpha >= 1, p >= 0, d >= 0");
     }
     if (!(s.state_timeout_ms > 0) || s.batch_period_ms < 1 || s.status_period_ms < 10) {
       throw std::invalid_argument("state_timeout_ms > 0, batch_period_ms >= 1, status_period_ms >= 10");
     }
     // Exploration before the first snapshot stays in the learner's action box.
-    const auto preset = sim::actor_critic_preset(s.plant, s.seed);
+    const auto preset = learning::actor_critic_preset(s.plant, s.seed);
     for (int i = 0; i < 3; ++i) {
-      core_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
-      core_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);
+      agent_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
+      agent_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);
     }
-    controller::LawSettings law{s.plant, s.pilot, s.amplitude, s.frequency, s.hualex_pilot, s.terrain, s.deploy_dir};
-    core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law),
-                                                        transitions);
+    controller::LawSettings law;
+    law.plant = s.plant;
+    law.reference.pattern = rig::parse_motion_pattern(s.pilot);
+    law.reference.amplitude_rad = s.amplitude;
+    law.reference.frequency_hz = s.frequency;
+    law.hualex.pilot = hualex::parse_pilot_id(s.hualex_pilot);
+    law.hualex.terrain = gait::parse_terrain(s.terrain);
+    law.deploy_dir = s.deploy_dir;
+    if (s.learning) agent = std::make_unique<controller::SnapshotPolicyAgent>(agent_config, transitions);
+    core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law), agent.get());
   } catch (const std::exception& e) {
     log->error("bad configuration: {}", e.what());
     log->flush();
@@ -212,10 +222,14 @@ int main(int argc, char** argv) {
         while (transitions.pop(rec)) {
           msg::Transition t;
           t.joint(rec.joint);
-          t.state(rec.state);
-          t.action(rec.action);
-          t.reward(rec.reward);
-          t.next_state(rec.next_state);
+          // The wire carries floats.
+          auto to_float = [](const std::array<double, 3>& v) {
+            return std::array<float, 3>{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+          };
+          t.state(to_float(rec.state));
+          t.action(to_float(rec.action));
+          t.reward(static_cast<float>(rec.reward));
+          t.next_state(to_float(rec.next_state));
           batch.transitions().push_back(t);
           if (batch.transitions().size() == 512) {
             batch_writer.publish(batch);
@@ -288,7 +302,7 @@ int main(int argc, char** argv) {
       if (auto* p = policies.latest.load(); p != current_policy) {
         current_policy = p;
         policies.acknowledged.store(p);
-        core->set_policy(p, static_cast<double>(now_ns) * 1e-9);
+        if (agent) agent->set_policy(p, static_cast<double>(now_ns) * 1e-9);
       }
 
       input.sample_index = state.sample_index();
@@ -361,8 +375,8 @@ int main(int argc, char** argv) {
         last_sample = state.sample_index();
         ++samples;
       }
-      policy_version = core->policy_version();
-      policy_state = static_cast<int>(core->policy_state());
+      policy_version = agent ? agent->policy_version() : 0;
+      policy_state = static_cast<int>(agent ? agent->policy_state() : controller::PolicyState::kMissing);
     }
 
     notifier.stopping();
@@ -373,7 +387,7 @@ int main(int argc, char** argv) {
               "{} invalid states",
               commands.load(), disabled_commands.load(), samples, c.rl_steps, c.transitions_queued,
               c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-              core->policy_version(), policies.received.load(), policies.rejected.load(), c.invalid_states);
+              policy_version.load(), policies.received.load(), policies.rejected.load(), c.invalid_states);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     log->flush();

@@ -8,20 +8,14 @@
 #include <cstdint>
 #include <vector>
 
+#include "controller/transition.hpp"
+
 namespace exo::controller {
 
-struct TransitionRecord {
-  uint32_t joint = 0;
-  std::array<float, 3> state{};
-  std::array<float, 3> action{};
-  float reward = 0.0f;
-  std::array<float, 3> next_state{};
-};
-
-class TransitionQueue {
+class TransitionQueue final : public TransitionSink {
  public:
   explicit TransitionQueue(size_t capacity) : slots_(capacity + 1) {}
-  bool push(const TransitionRecord& t) {
+  bool push(const TransitionRecord& t) override {
     const size_t head = head_.load(std::memory_order_relaxed);
     const size_t next = (head + 1) % slots_.size();
     if (next == tail_.load(std::memory_order_acquire)) return false;

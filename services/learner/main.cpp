@@ -12,7 +12,7 @@
 #include "exo_msgs/learningPubSubTypes.h"
 #include "exo_msgs/statusPubSubTypes.h"
 #include "learner_core.hpp"
-#include "learner_presets.hpp"
+#include "learning/presets.hpp"
 #include "service/service_options.hpp"
 #include "service/service_runtime.hpp"
 
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   learning::ActorCriticConfig config;
   std::unique_ptr<learner::LearnerCore> core;
   try {
-    config = sim::actor_critic_preset(s.plant, s.seed);
+    config = learning::actor_critic_preset(s.plant, s.seed);
     if (s.discount >= 0) config.discount = s.discount;
     if (s.target_mix >= 0) config.target_mix = s.target_mix;
     if (s.actor_learning_rate > 0) config.actor_learning_rate = s.actor_learning_rate;
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     if (s.p_max >= 0) config.action_high(1) = s.p_max;
     if (s.d_max >= 0) config.action_high(2) = s.d_max;
     if (s.batch_size > 0) config.batch_size = s.batch_size;
-    if (s.updates_per_second < 0) s.updates_per_second = sim::learner_updates_per_second(s.plant);
+    if (s.updates_per_second < 0) s.updates_per_second = learning::learner_updates_per_second(s.plant);
     if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
         !(s.checkpoint_period_s > 0)) {
       throw std::invalid_argument("updates_per_second >= 0, policy/status periods >= 10 ms, checkpoint period > 0");

@@ -9,3 +9,4 @@ exo_test(test_gait_classify_command
   SOURCES gait_classify_command_test.cpp synthetic_gait_traces.cpp
     ${PROJECT_SOURCE_DIR}/sim/gait_classify_command.cpp
   LIBS exo_gait CLI11::CLI11 LABELS unit)
+target_include_directories(test_gait_classify_command PRIVATE ${PROJECT_SOURCE_DIR}/sim)

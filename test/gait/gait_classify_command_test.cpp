@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/gait_classify_command.hpp"
+#include "gait_classify_command.hpp"
 #include "synthetic_gait_traces.hpp"
 
 namespace exo::sim {

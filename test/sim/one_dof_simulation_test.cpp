@@ -74,27 +74,33 @@ TEST(OneDofSimulation, DeterministicAndCountsSteps) {
   EXPECT_EQ(a.whole_run.mse_rad2, b.whole_run.mse_rad2);
 }
 
-class RecordingScheduler : public GainScheduler {
+// An agent that records what the controller core gives it and holds fixed gains.
+class RecordingAgent : public controller::RlAgent {
  public:
-  control::MultiControllerGains next_gains(const RlStep& step) override {
-    ++calls;
-    if (!step.first) {
-      EXPECT_LE(step.reward, 0.0);
-      last_reward = step.reward;
-    }
-    return {2.0, 10.0, 0.5};
+  bool observe(const controller::TransitionRecord& t) override {
+    EXPECT_LE(t.reward, 0.0);
+    last_reward = t.reward;
+    ++transitions;
+    return true;
   }
-  int calls = 0;
+  bool act(int, const control::JointKinematics&, const control::MultiControllerGains&, double,
+           control::MultiControllerGains& gains) override {
+    ++calls;
+    gains = {2.0, 10.0, 0.5};
+    return true;
+  }
+  int calls = 0, transitions = 0;
   double last_reward = 1.0;
 };
 
-TEST(OneDofSimulation, SchedulerIsAskedEveryRlPeriodAndGainsAreHeld) {
+TEST(OneDofSimulation, TheAgentIsAskedEveryRlPeriodAndGainsAreHeld) {
   OneDofScenario sc;
   sc.duration_s = 1.0;
-  RecordingScheduler scheduler;
-  const auto r = run_one_dof(sc, &scheduler, true);
-  EXPECT_EQ(scheduler.calls, 100);  // 10 ms over 1 s
-  EXPECT_LT(scheduler.last_reward, 0.0);
+  RecordingAgent agent;
+  const auto r = run_one_dof(sc, &agent, true);
+  EXPECT_EQ(agent.calls, 100);  // 10 ms over 1 s
+  EXPECT_EQ(agent.transitions, 99);  // every step but the last ended inside the run
+  EXPECT_LT(agent.last_reward, 0.0);
   for (const auto& s : r.trace) EXPECT_EQ(s.alpha, 2.0);
 }
 

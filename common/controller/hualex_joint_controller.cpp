@@ -1,22 +1,19 @@
-#include "hualex_joint_controller.hpp"
-
-#include <cmath>
+#include "controller/hualex_joint_controller.hpp"
 
 #include "hualex/pilot_scaling.hpp"
 
 namespace exo::controller {
 namespace {
 
-control::HualexControllerConfig controller_config(const sim::HualexAssets& assets, hualex::PilotId pilot,
-                                                  sim::HualexTerrain terrain) {
-  control::HualexControllerConfig c;
-  c.mode = control::ControllerMode::kMulti;
+control::HualexControllerConfig law_config(const hualex::HualexAssets& assets, const HualexJointControllerConfig& c) {
+  control::HualexControllerConfig law;
+  law.mode = c.mode;
   // The identified model is the URDF's exo with its adjustable links set to the pilot.
-  c.identified = hualex::scale_to_pilot(assets.nominal_exo, hualex::standard_pilot(pilot));
-  c.ground_slope_rad = sim::terrain_slope_rad(terrain);
-  c.trunk_forward_lean_rad = sim::HualexPlantConfig{}.trunk_forward_lean_rad;
-  c.phase_blend_s = sim::HualexScenario{}.phase_blend_s;
-  return c;
+  law.identified = hualex::scale_to_pilot(assets.nominal_exo, hualex::standard_pilot(c.pilot));
+  law.ground_slope_rad = gait::terrain_slope_rad(c.terrain);
+  law.trunk_forward_lean_rad = c.trunk_forward_lean_rad;
+  law.phase_blend_s = c.phase_blend_s;
+  return law;
 }
 
 gait::LegPhase to_leg_phase(LegPhaseInput p) {
@@ -30,12 +27,11 @@ gait::LegPhase to_leg_phase(LegPhaseInput p) {
 
 }  // namespace
 
-HualexJointController::HualexJointController(const sim::HualexAssets& assets, hualex::PilotId pilot,
-                                             sim::HualexTerrain terrain)
-    : patterns_(assets.gait_patterns),
-      environment_(sim::walking_environment(terrain)),
-      controller_(controller_config(assets, pilot, terrain)),
-      lead_s_(sim::HualexScenario{}.prediction_lead_s) {}
+HualexJointController::HualexJointController(const hualex::HualexAssets& assets,
+                                             const HualexJointControllerConfig& config)
+    : config_(config),
+      predictor_(assets.gait_patterns, {config.terrain, config.prediction_lead_s}),
+      controller_(law_config(assets, config)) {}
 
 void HualexJointController::compute(const JointStateInput& state, const GaitInput& gait, double time_s,
                                     const std::array<control::MultiControllerGains, kMaxJoints>& gains,
@@ -44,14 +40,10 @@ void HualexJointController::compute(const JointStateInput& state, const GaitInpu
   for (size_t leg = 0; leg < 2; ++leg) {
     const size_t hip = 2 * leg, knee = hip + 1;
     inputs_.phase[leg] = gait.valid ? to_leg_phase(gait.phase[leg]) : gait::LegPhase::unknown;
-    if (gait.valid && gait.progress_valid[leg] && gait.cycle_frequency_hz[leg] > 0) {
-      // Evaluated a little ahead: the classifier's heel strike lags the true one by ~20 ms
-      // (sim/hualex_simulation.hpp, prediction_lead_s).
-      double progress = gait.progress[leg] + lead_s_ * gait.cycle_frequency_hz[leg];
-      progress -= std::floor(progress);
-      const auto p = patterns_.predict(environment_, progress, gait.cycle_frequency_hz[leg]);
-      inputs_.desired[hip] = {p.hip.y, p.hip.yd};
-      inputs_.desired[knee] = {p.knee.y, p.knee.yd};
+    gait::LegJointPrediction p;
+    if (gait.valid && predictor_.predict(gait.progress[leg], gait.progress_valid[leg], gait.cycle_frequency_hz[leg], p)) {
+      inputs_.desired[hip] = {p.hip_rad, p.hip_rate_rad_s};
+      inputs_.desired[knee] = {p.knee_rad, p.knee_rate_rad_s};
     } else {
       ++prediction_unavailable_;
       inputs_.desired[hip] = {state.joints[hip].position, state.joints[hip].velocity};
@@ -67,6 +59,7 @@ void HualexJointController::compute(const JointStateInput& state, const GaitInpu
     out.pd[j] = o.pd_torque_nm[j];
     out.desired[j] = inputs_.desired[j];
   }
+  out.stance_weight = o.stance_weight;
   out.state_invalid = o.leg_state_invalid[0] || o.leg_state_invalid[1];
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// The control law the controller service runs at 1 kHz, per plant: the 1-DOF rig's multi-
-// controller, or HUALEX's phase-switched one. Pure: no clocks (time is given), no allocation.
+// The control law the controller core runs at 1 kHz, per plant: the 1-DOF rig's multi-controller
+// (rig_joint_controller.hpp), or HUALEX's phase-switched one (hualex_joint_controller.hpp).
+// Pure: no clocks (time is given), no allocation.
 #include <array>
 #include <cstdint>
 
@@ -31,6 +32,7 @@ struct ControlTorques {
   std::array<double, kMaxJoints> sac{};         // tau_e
   std::array<double, kMaxJoints> pd{};          // tau_c
   std::array<control::DesiredMotion, kMaxJoints> desired{};  // the prediction the PD tracks
+  std::array<double, 2> stance_weight{};  // HUALEX: the stance model's blend weight per leg
   bool state_invalid = false;
 };
 

@@ -1,0 +1,123 @@
+#include "controller/controller_core.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace exo::controller {
+
+ControllerCore::ControllerCore(const ControllerCoreConfig& config, std::unique_ptr<JointSpaceController> law,
+                               RlAgent* agent)
+    : config_(config), law_(std::move(law)), agent_(agent) {
+  if (!law_) throw std::invalid_argument("controller: no control law");
+  if (config_.rl_period_samples < 1) throw std::invalid_argument("controller: RL period must be >= 1 sample");
+  if (!(config_.sample_period_s > 0.0)) throw std::invalid_argument("controller: sample period must be > 0 s");
+  for (const auto& g : config_.default_gains) {
+    if (!control::gains_are_valid(g)) {
+      throw std::invalid_argument("controller: default gains must have alpha >= 1, P >= 0, D >= 0");
+    }
+  }
+  gains_ = config_.default_gains;
+}
+
+void ControllerCore::accumulate_reward(const JointStateInput& state, const TruthInput& truth) {
+  const int n = law_->joint_count();
+  for (int j = 0; j < n; ++j) {
+    const auto jj = static_cast<size_t>(j);
+    double e, e_rate;
+    if (truth.valid) {
+      e = truth.pilot_position[jj] - truth.exo_position[jj];
+      e_rate = truth.pilot_velocity[jj] - truth.exo_velocity[jj];
+    } else {
+      e = last_torques_.desired[jj].position - state.joints[jj].position;
+      e_rate = last_torques_.desired[jj].velocity - state.joints[jj].velocity;
+    }
+    reward_sum_[jj] += -(config_.reward_k1 * e * e + config_.reward_k2 * e_rate * e_rate);
+  }
+  ++reward_count_;
+  ++(truth.valid ? counters_.truth_rewards : counters_.fallback_rewards);
+}
+
+void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
+  const int n = law_->joint_count();
+  bool finite = true;
+  for (int j = 0; j < n; ++j) {
+    const auto& s = state.joints[static_cast<size_t>(j)];
+    finite = finite && std::isfinite(s.position) && std::isfinite(s.velocity) && std::isfinite(s.acceleration);
+  }
+  ++counters_.rl_steps;
+  if (!finite) {
+    // Do not learn across a corrupt state; the gains in force stay (the law zeroes the torque).
+    ++counters_.unlearnable_rl_steps;
+    have_previous_ = false;
+    return;
+  }
+  if (agent_ != nullptr && have_previous_ && reward_count_ > 0) {
+    for (int j = 0; j < n; ++j) {
+      const auto jj = static_cast<size_t>(j);
+      const auto& s = state.joints[jj];
+      TransitionRecord t;
+      t.joint = static_cast<uint32_t>(j);
+      t.state = previous_state_[jj];
+      t.action = previous_action_[jj];
+      t.reward = reward_sum_[jj] / reward_count_;
+      t.next_state = {s.position, s.velocity, s.acceleration};
+      ++(agent_->observe(t) ? counters_.transitions_queued : counters_.transitions_dropped);
+    }
+    agent_->end_of_transitions();
+  }
+  for (int j = 0; j < n; ++j) {
+    const auto jj = static_cast<size_t>(j);
+    const auto& s = state.joints[jj];
+    const auto& defaults = config_.default_gains[jj];
+    control::MultiControllerGains g = defaults;
+    if (agent_ == nullptr || !agent_->act(j, s, defaults, now_s, g)) {
+      g = defaults;
+      ++counters_.default_gain_actions;
+    }
+    gains_[jj] = g;
+    previous_state_[jj] = {s.position, s.velocity, s.acceleration};
+    previous_action_[jj] = {g.alpha, g.p, g.d};
+    reward_sum_[jj] = 0.0;
+  }
+  reward_count_ = 0;
+  have_previous_ = true;
+}
+
+ControllerStepOutput ControllerCore::step(const JointStateInput& state, const GaitInput& gait,
+                                          const TruthInput& truth, double now_s) {
+  ++counters_.steps;
+  const bool new_sample = !started_ || state.sample_index != last_sample_;
+  if (!new_sample) {
+    // The same sample again (a lock-step re-send, a duplicate): the same answer, and the law's
+    // state (phase blend, which needs increasing time) does not advance.
+    ++counters_.repeated_samples;
+    ControllerStepOutput again = last_output_;
+    again.rl_step = false;
+    return again;
+  }
+  ControllerStepOutput out;
+  if (started_ && state.sample_index > last_sample_ + 1) {
+    counters_.skipped_samples += state.sample_index - last_sample_ - 1;
+  }
+
+  // The reward of the RL step in progress accumulates once per new sample.
+  if (have_previous_) accumulate_reward(state, truth);
+
+  const bool rl_boundary = !started_ || state.sample_index % static_cast<uint64_t>(config_.rl_period_samples) == 0;
+  if (rl_boundary) {
+    end_rl_step(state, now_s);
+    out.rl_step = true;
+  }
+
+  law_->compute(state, gait, static_cast<double>(state.sample_index) * config_.sample_period_s, gains_,
+                out.torques);
+  if (out.torques.state_invalid) ++counters_.invalid_states;
+  last_torques_ = out.torques;
+  out.gains = gains_;
+  last_output_ = out;
+  started_ = true;
+  last_sample_ = state.sample_index;
+  return out;
+}
+
+}  // namespace exo::controller

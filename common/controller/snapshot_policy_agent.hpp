@@ -1,0 +1,65 @@
+#pragma once
+// The controller's side of the distributed actor/learner split (DESIGN.md): evaluates the newest
+// valid policy snapshot from the learner for every joint at the RL rate, adds exploration noise,
+// and hands the transitions to a sink (the shell's ring to the DDS batch publisher). Before the
+// first snapshot it explores around the default gains (the learner needs varied actions to learn
+// from); a snapshot not refreshed for policy_timeout_s is stale: default gains, no noise, and the
+// state says why. Never allocates or blocks; the policy is handed over by pointer (decoding
+// happens in the shell's DDS thread; the shell keeps it alive while it is set here).
+#include <array>
+#include <cstdint>
+
+#include "controller/rl_agent.hpp"
+#include "learning/policy_snapshot.hpp"
+#include "learning/random.hpp"
+
+namespace exo::controller {
+
+struct SnapshotPolicyAgentConfig {
+  double policy_timeout_s = 5.0;  // a policy not refreshed for this long is stale
+  // The learner's action box (alpha, P, D): exploration before the first snapshot stays in it.
+  std::array<double, 3> action_low{1.0, 0.0, 0.0};
+  std::array<double, 3> action_high{10.0, 100.0, 10.0};
+  // Exploration in the unit action box [-1, 1], decaying with the RL steps taken:
+  // std(k) = final + (initial - final) exp(-k / decay_steps).
+  double exploration_std_initial = 0.3;
+  double exploration_std_final = 0.05;
+  double exploration_decay_steps = 2000.0;
+  uint64_t seed = 1;
+};
+
+enum class PolicyState : uint8_t { kMissing, kLearned, kStale };
+const char* to_string(PolicyState state);
+
+class SnapshotPolicyAgent final : public RlAgent {
+ public:
+  // Throws std::invalid_argument for an empty action box, a negative noise or a timeout <= 0.
+  SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config, TransitionSink& sink);
+
+  // Hands over a decoded policy (null: none). Called on the control thread between steps.
+  void set_policy(learning::Policy* policy, double received_at_s);
+
+  bool observe(const TransitionRecord& transition) override { return sink_.push(transition); }
+  void end_of_transitions() override { ++rl_steps_; }
+  bool act(int joint, const control::JointKinematics& state, const control::MultiControllerGains& defaults,
+           double now_s, control::MultiControllerGains& gains) override;
+
+  PolicyState policy_state() const { return policy_state_; }
+  uint64_t policy_version() const { return policy_ != nullptr ? policy_->policy_version() : 0; }
+  uint64_t invalid_policy_actions() const { return invalid_policy_actions_; }
+  const SnapshotPolicyAgentConfig& config() const { return config_; }
+
+ private:
+  double exploration_std() const;
+
+  SnapshotPolicyAgentConfig config_;
+  TransitionSink& sink_;
+  learning::Policy* policy_ = nullptr;
+  double policy_received_s_ = 0.0;
+  PolicyState policy_state_ = PolicyState::kMissing;
+  learning::DeterministicRng rng_;  // exploration noise, identical on every standard library
+  uint64_t rl_steps_ = 0;
+  uint64_t invalid_policy_actions_ = 0;  // a policy produced a non-finite action: default gains
+};
+
+}  // namespace exo::controller

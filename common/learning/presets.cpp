@@ -1,0 +1,95 @@
+#include "learning/presets.hpp"
+
+#include <stdexcept>
+
+namespace exo::learning {
+
+ActorCriticConfig one_dof_actor_critic_config(std::uint64_t seed) {
+  ActorCriticConfig c;
+  // Action bounds. alpha in [1, 10]: 1 is no amplification, above ~10 the SAC term
+  // (1 - 1/alpha) J^ theta_ddot_hat feeds the estimator's acceleration noise back into the joint.
+  // The PD pulls the exo towards the DMP *prediction*, which misses the pilot by ~0.07 rad RMS
+  // (3 % phase/amplitude variability of a 0.5 rad swing): every N m/rad of P costs P x 0.07 N m
+  // of interaction torque that the cuff (120 N m/rad) must carry. P in [0, 30] keeps the PD
+  // below a quarter of the cuff stiffness and D in [0, 3] at most the cuff's own damping; the
+  // old [0, 100] x [0, 10] box let the PD overpower the cuff and put mid-range (P 50) deep in the
+  // harmful region.
+  c.action_low = (Eigen::VectorXd(3) << 1.0, 0.0, 0.0).finished();
+  c.action_high = (Eigen::VectorXd(3) << 10.0, 30.0, 3.0).finished();
+  // Reward scale: r = -(e^2 + 2 e'^2) per 10 ms is ~-0.04 at the mid-range start and ~-0.01
+  // once tracking is good (e' ~ 0.07 rad/s dominates), so with discount 0.9 the returns are
+  // r / (1 - 0.9) ~ -0.1 ... -0.4: tiny next to the critic's initial output noise, the fixed
+  // gradient-clip norm and the actor's saturation penalty. x30 puts the TD targets at ~-3 ... -12
+  // and the action-dependent part of Q (what the actor follows) at O(1).
+  c.reward_scale = 30.0;
+  // Temporal action smoothness (CAPS): the critic's dQ/da is noisy where the load is small and
+  // the estimated theta_ddot jumps by a few rad/s^2 per step, which the bare DDPG actor turned
+  // into gains jumping between the bounds every RL step. Weighted against the scaled Q, 30 keeps
+  // the unit actions' step-to-step change at a few per cent unless the critic shows a real gain.
+  c.action_smoothness_weight = 30.0;
+  // The usual DDPG split: the critic learns faster than the policy it judges.
+  c.critic_learning_rate = 1e-3;
+  c.actor_learning_rate = 3e-4;
+  // Exploration: an Ornstein-Uhlenbeck-like AR(1) with correlation 0.95 per 10 ms step (~0.2 s,
+  // about the cuff/exo settling time): white noise changes the gains faster than the error
+  // responds, so the reward of a step would reflect the previous steps' gains more than its own.
+  // 0.5 of the half-range at the start, decaying over ~15 s to 0.02 (the score window is online
+  // too, so the final noise is part of the score).
+  c.exploration_std_initial = 0.5;
+  c.exploration_std_final = 0.02;
+  c.exploration_decay_steps = 1500.0;
+  c.exploration_correlation = 0.95;
+  // Warm-up: 1 s of transitions from the (mid-range) initial policy before the first update.
+  c.min_replay_size = 100;
+  c.seed = seed;
+  return c;
+}
+
+ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed) {
+  ActorCriticConfig c;
+  // Walking: hip ~0.4 rad, 3 rad/s, 30 rad/s^2; knee ~0.6 rad, 6 rad/s, 60 rad/s^2.
+  c.state_scale = (Eigen::VectorXd(3) << 0.6, 5.0, 50.0).finished();
+  // alpha in [1, 8]: the estimator's SAC stability margin (joint_state_estimator.hpp) holds to
+  // ~16 on the rig; P, D sized to the hip's cuff (900 N m/rad): at most a quarter of it.
+  c.action_low = (Eigen::VectorXd(3) << 1.0, 0.0, 0.0).finished();
+  c.action_high = (Eigen::VectorXd(3) << 8.0, 200.0, 8.0).finished();
+  // Four transitions per RL step: decay the exploration over ~10 s of walking.
+  c.exploration_decay_steps = 4000.0;
+  // Why correlated noise and a smoothness term (measured with tune runs of table-c1's sequence,
+  // 30 s per environment, pilots A/B/C, against the default fixed multi gains on the right hip and
+  // knee nMSE of the last 10 s of each environment, 18 comparisons): a gain held for one 10 ms RL
+  // step barely changes the tracking error, so white exploration gives the critic almost no
+  // action signal and the policy random-walked (4-8 of 18 at least as good as the fixed gains,
+  // alpha drifting to ~3 on stairs). Noise correlated over ~10 RL steps (c = 0.9: 100 ms, about
+  // the horizon of discount 0.9) makes an explored gain last long enough to show in the error.
+  // The policy also modulated the gains within the stride in ways that hurt (worse than fixed
+  // gains equal to its mean); the temporal smoothness term keeps the gains steady across
+  // consecutive states. With both and 2 updates per RL step: 13, 9 and 11 of 18 for learner
+  // seeds 1-3 (table-c1's), 11 and 12 (white noise, 1 update: 8 and 0 of 18). Flat ground is
+  // reliably better than the fixed gains; the slope's hip (best alpha ~4, flat's ~8) and the stairs
+  // are not: the policy learned on flat carries over and re-adapts slowly.
+  c.exploration_correlation = 0.9;
+  c.action_smoothness_weight = 1.0;
+  c.min_replay_size = 256;
+  c.seed = seed;
+  return c;
+}
+
+ActorCriticConfig actor_critic_preset(const std::string& plant, std::uint64_t seed) {
+  if (plant == "1dof") return one_dof_actor_critic_config(seed);
+  if (plant == "hualex") return hualex_actor_critic_config(seed);
+  throw std::invalid_argument("unknown plant '" + plant + "' (expected 1dof or hualex)");
+}
+
+int updates_per_rl_step(const std::string& plant) {
+  if (plant == "1dof") return kOneDofUpdatesPerRlStep;
+  if (plant == "hualex") return kHualexUpdatesPerRlStep;
+  throw std::invalid_argument("unknown plant '" + plant + "' (expected 1dof or hualex)");
+}
+
+double learner_updates_per_second(const std::string& plant) {
+  constexpr double kRlStepsPerSecond = 100.0;  // the 10 ms RL step
+  return updates_per_rl_step(plant) * kRlStepsPerSecond;
+}
+
+}  // namespace exo::learning

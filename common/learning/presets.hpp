@@ -1,0 +1,33 @@
+#pragma once
+// The actor-critic settings per plant, shared by the in-process experiments (Table B1 on the
+// 1-DOF rig, Table C1 on HUALEX) and the distributed learner and controller, so the cluster learns
+// with exactly what the tables were measured with. The derivations are next to each setting in
+// presets.cpp.
+#include <cstdint>
+#include <string>
+
+#include "learning/actor_critic.hpp"
+
+namespace exo::learning {
+
+// Actor-critic updates per 10 ms RL step. 1-DOF: one transition per step, 4 updates (Table B1).
+// HUALEX: four transitions per step (one per joint, one shared agent); measured on table-c1's
+// sequence with the correlated exploration below: with 1 update pilot A's slope/stairs and C's
+// flat/slope ended worse than the fixed gains, with 2 they ended better on most joints, with 4
+// pilot C ended 1.3-2.8x worse than the fixed gains everywhere (the policy chased the newest
+// transitions).
+inline constexpr int kOneDofUpdatesPerRlStep = 4;
+inline constexpr int kHualexUpdatesPerRlStep = 2;
+
+// The 1-DOF rig (J 0.3 kg m^2, B 4 N m s/rad, m g l 9.8 N m, cuff 120 N m/rad and 3 N m s/rad).
+ActorCriticConfig one_dof_actor_critic_config(std::uint64_t seed = 1);
+// HUALEX: state scales of walking hip/knee motion, gain bounds; the rest is the library default.
+ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed = 1);
+
+// "1dof" or "hualex"; throws std::invalid_argument otherwise.
+ActorCriticConfig actor_critic_preset(const std::string& plant, std::uint64_t seed);
+int updates_per_rl_step(const std::string& plant);
+// Training updates per second that match the experiments' updates per 10 ms RL step.
+double learner_updates_per_second(const std::string& plant);
+
+}  // namespace exo::learning

@@ -1,0 +1,272 @@
+// The controller core (one code path for the service and the simulator): gains from the agent at
+// the RL rate, per-joint defaults otherwise, transitions with the DESIGN.md reward over the right
+// samples, repeated samples answered without running the law, and no allocation per step; the
+// snapshot-policy agent's fallbacks; the embedded actor-critic's training schedule.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "controller/controller_core.hpp"
+#include "controller/embedded_agents.hpp"
+#include "controller/hualex_joint_controller.hpp"
+#include "controller/rig_joint_controller.hpp"
+#include "controller/snapshot_policy_agent.hpp"
+#include "learning/actor_critic.hpp"
+#include "support/allocation_counter.hpp"
+
+using namespace exo;
+using namespace exo::controller;
+
+namespace {
+
+// A preallocated sink: push never allocates until `capacity` transitions are held.
+class RecordingSink final : public TransitionSink {
+ public:
+  explicit RecordingSink(size_t capacity) : capacity_(capacity) { records.reserve(capacity); }
+  bool push(const TransitionRecord& t) override {
+    if (records.size() >= capacity_) return false;
+    records.push_back(t);
+    return true;
+  }
+  std::vector<TransitionRecord> records;
+
+ private:
+  size_t capacity_;
+};
+
+// Forwards to the snapshot agent and records calls, to check what the core asks when.
+std::unique_ptr<JointSpaceController> rig_law() {
+  return std::make_unique<RigJointController>(control::MultiControllerConfig{}, rig::ReferenceMotionConfig{});
+}
+
+JointStateInput state_at(uint64_t k, double pos = 0.1, double vel = 0.2, double acc = 0.3) {
+  JointStateInput s;
+  s.sample_index = k;
+  s.joint_count = 1;
+  s.joints[0] = {pos, vel, acc};
+  return s;
+}
+
+learning::Policy make_policy(uint64_t seed) {
+  learning::ActorCriticConfig c;
+  c.seed = seed;
+  learning::ActorCriticAgent agent(c);
+  return learning::PolicySnapshot::decode(agent.snapshot());
+}
+
+SnapshotPolicyAgentConfig noiseless() {
+  SnapshotPolicyAgentConfig c;
+  c.exploration_std_initial = c.exploration_std_final = 0.0;
+  return c;
+}
+
+}  // namespace
+
+TEST(ControllerCore, WithoutAnAgentRunsTheDefaultGainsThroughTheRigLaw) {
+  ControllerCoreConfig c;
+  ControllerCore core(c, rig_law(), nullptr);
+  control::MultiController reference{control::MultiControllerConfig{}};
+  rig::ReferenceMotion motion{rig::ReferenceMotionConfig{}};
+  for (uint64_t k = 0; k < 50; ++k) {
+    const auto s = state_at(k, 0.01 * static_cast<double>(k), 0.5, 1.0);
+    const auto out = core.step(s, {}, {}, 0.0);
+    const auto pred = motion.sample(static_cast<double>(k) * 0.001);
+    const auto expected = reference.step(s.joints[0], {pred.position, pred.velocity}, c.default_gains[0]);
+    EXPECT_DOUBLE_EQ(out.torques.torque[0], expected.torque) << k;
+    EXPECT_EQ(out.gains[0].alpha, c.default_gains[0].alpha);
+  }
+  EXPECT_FALSE(core.learning());
+  EXPECT_EQ(core.counters().transitions_queued, 0u);
+  EXPECT_EQ(core.counters().default_gain_actions, 5u);  // one per RL step
+}
+
+TEST(ControllerCore, PolicyChoosesGainsAtTheRlRateAndHoldsThem) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgent agent(noiseless(), sink);
+  ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
+  auto policy = make_policy(3);
+  agent.set_policy(&policy, 0.0);
+  control::MultiControllerGains held{};
+  for (uint64_t k = 0; k < 30; ++k) {
+    const auto s = state_at(k, 0.1 + 0.01 * static_cast<double>(k));
+    const auto out = core.step(s, {}, {}, 0.5);
+    if (k % 10 == 0) {
+      EXPECT_TRUE(out.rl_step);
+      const auto a = policy.act(Eigen::Vector3d(s.joints[0].position, s.joints[0].velocity, s.joints[0].acceleration));
+      EXPECT_DOUBLE_EQ(out.gains[0].alpha, a(0));
+      EXPECT_DOUBLE_EQ(out.gains[0].p, a(1));
+      EXPECT_DOUBLE_EQ(out.gains[0].d, a(2));
+      held = out.gains[0];
+    } else {
+      EXPECT_FALSE(out.rl_step);
+      EXPECT_EQ(out.gains[0].alpha, held.alpha);
+    }
+  }
+  EXPECT_EQ(agent.policy_state(), PolicyState::kLearned);
+  EXPECT_EQ(core.counters().rl_steps, 3u);
+  EXPECT_EQ(sink.records.size(), 2u);  // the steps that ended at samples 10 and 20
+}
+
+TEST(ControllerCore, StalePolicyFallsBackToTheJointsDefaultGains) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgentConfig ac;
+  ac.policy_timeout_s = 2.0;
+  SnapshotPolicyAgent agent(ac, sink);
+  ControllerCoreConfig c;
+  c.default_gains[0] = {3.0, 7.0, 0.25};
+  ControllerCore core(c, rig_law(), &agent);
+  auto policy = make_policy(4);
+  agent.set_policy(&policy, 10.0);
+  core.step(state_at(0), {}, {}, 11.0);
+  EXPECT_EQ(agent.policy_state(), PolicyState::kLearned);
+  const auto out = core.step(state_at(10), {}, {}, 12.5);  // 2.5 s after the snapshot
+  EXPECT_EQ(agent.policy_state(), PolicyState::kStale);
+  EXPECT_EQ(out.gains[0].alpha, 3.0);
+  EXPECT_EQ(out.gains[0].p, 7.0);
+  EXPECT_EQ(out.gains[0].d, 0.25);
+  EXPECT_EQ(core.counters().default_gain_actions, 1u);
+}
+
+TEST(ControllerCore, BeforeAnySnapshotItExploresAroundTheDefaultsInsideTheBox) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgentConfig ac;
+  ac.exploration_std_initial = 0.5;
+  SnapshotPolicyAgent agent(ac, sink);
+  ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
+  double min_alpha = 1e9, max_alpha = -1e9;
+  for (uint64_t k = 0; k <= 500; ++k) {
+    const auto out = core.step(state_at(k), {}, {}, 0.0);
+    if (!out.rl_step) continue;
+    EXPECT_GE(out.gains[0].alpha, ac.action_low[0]);
+    EXPECT_LE(out.gains[0].alpha, ac.action_high[0]);
+    EXPECT_GE(out.gains[0].p, ac.action_low[1]);
+    min_alpha = std::min(min_alpha, out.gains[0].alpha);
+    max_alpha = std::max(max_alpha, out.gains[0].alpha);
+  }
+  EXPECT_EQ(agent.policy_state(), PolicyState::kMissing);
+  EXPECT_GT(max_alpha - min_alpha, 1.0);  // varied actions for the learner
+  EXPECT_EQ(sink.records.size(), 50u);
+}
+
+TEST(ControllerCore, TheRewardCoversTheSamplesTheStepsGainsProduced) {
+  // e = k x 1e-3 at sample k (truth), e' = 0: the step starting at sample 0 is rewarded over
+  // samples 1..10, the one starting at 10 over 11..20.
+  RecordingSink sink(64);
+  SnapshotPolicyAgent agent(noiseless(), sink);
+  ControllerCoreConfig c;
+  c.reward_k1 = 1.0;
+  c.reward_k2 = 2.0;
+  ControllerCore core(c, rig_law(), &agent);
+  TruthInput truth;
+  truth.valid = true;
+  for (uint64_t k = 0; k <= 20; ++k) {
+    truth.sample_index = k;
+    truth.pilot_position[0] = 1e-3 * static_cast<double>(k);
+    core.step(state_at(k, 0.05 * static_cast<double>(k)), {}, truth, 0.0);
+  }
+  ASSERT_EQ(sink.records.size(), 2u);
+  auto expected = [](int first, int last) {
+    double sum = 0.0;
+    for (int k = first; k <= last; ++k) sum += -(1e-3 * k) * (1e-3 * k);
+    return sum / (last - first + 1);
+  };
+  EXPECT_NEAR(sink.records[0].reward, expected(1, 10), 1e-15);
+  EXPECT_NEAR(sink.records[1].reward, expected(11, 20), 1e-15);
+  EXPECT_DOUBLE_EQ(sink.records[0].state[0], 0.0);       // the estimated state at sample 0
+  EXPECT_DOUBLE_EQ(sink.records[0].next_state[0], 0.5);  // ... and at sample 10
+  EXPECT_DOUBLE_EQ(sink.records[1].state[0], 0.5);
+  EXPECT_EQ(core.counters().truth_rewards, 20u);
+  EXPECT_EQ(core.counters().fallback_rewards, 0u);
+}
+
+TEST(ControllerCore, WithoutTruthTheRewardFallsBackToThePrediction) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgent agent(noiseless(), sink);
+  ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
+  for (uint64_t k = 0; k <= 10; ++k) core.step(state_at(k), {}, {}, 0.0);
+  EXPECT_EQ(core.counters().fallback_rewards, 10u);
+  ASSERT_EQ(sink.records.size(), 1u);
+  EXPECT_LT(sink.records[0].reward, 0.0);
+}
+
+TEST(ControllerCore, RepeatedSamplesGetTheSameAnswerWithoutRunningTheLaw) {
+  // HUALEX's law needs increasing time: a repeated sample (a lock-step re-send) must not reach it.
+  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
+  auto law = std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{});
+  ControllerCore core(ControllerCoreConfig{}, std::move(law), nullptr);
+  JointStateInput s;
+  s.joint_count = 4;
+  for (auto& j : s.joints) j = {0.1, 0.5, 2.0};
+  const auto first = core.step(s, {}, {}, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    const auto again = core.step(s, {}, {}, 0.0);
+    for (size_t j = 0; j < 4; ++j) EXPECT_EQ(again.torques.torque[j], first.torques.torque[j]);
+  }
+  EXPECT_EQ(core.counters().rl_steps, 1u);
+  EXPECT_EQ(core.counters().repeated_samples, 4u);
+  s.sample_index = 3;
+  EXPECT_NO_THROW(core.step(s, {}, {}, 0.0));
+  EXPECT_EQ(core.counters().skipped_samples, 2u);
+}
+
+TEST(ControllerCore, NonFiniteStateGivesZeroTorqueAndNoTransition) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgent agent(noiseless(), sink);
+  ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
+  core.step(state_at(0), {}, {}, 0.0);
+  const auto out = core.step(state_at(10, NAN), {}, {}, 0.0);
+  EXPECT_TRUE(out.torques.state_invalid);
+  EXPECT_EQ(out.torques.torque[0], 0.0);
+  EXPECT_TRUE(sink.records.empty());
+  EXPECT_EQ(core.counters().unlearnable_rl_steps, 1u);
+  // Learning resumes one full step after the state is finite again.
+  for (uint64_t k = 11; k <= 30; ++k) core.step(state_at(k), {}, {}, 0.0);
+  EXPECT_EQ(sink.records.size(), 1u);
+}
+
+TEST(ControllerCore, TheEmbeddedActorCriticTrainsOncePerRlStepOnEveryJointsTransition) {
+  learning::ActorCriticConfig ac;
+  ac.min_replay_size = 1;
+  learning::ActorCriticAgent learner(ac);
+  ActorCriticRlAgent agent(learner, 2);
+  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
+  ControllerCore core(ControllerCoreConfig{}, std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}),
+                      &agent);
+  JointStateInput s;
+  s.joint_count = 4;
+  for (uint64_t k = 0; k <= 30; ++k) {
+    s.sample_index = k;
+    for (auto& j : s.joints) j = {0.2 * std::sin(0.01 * static_cast<double>(k)), 0.1, 0.0};
+    core.step(s, {}, {}, 0.0);
+  }
+  EXPECT_EQ(core.counters().transitions_queued, 12u);  // 3 steps ended x 4 joints
+  ASSERT_FALSE(learner.loss_history().empty());
+  EXPECT_EQ(learner.loss_history().back().transitions_observed, 12);
+}
+
+TEST(ControllerCore, StepAllocatesNothing) {
+  RecordingSink sink(4096);
+  SnapshotPolicyAgent agent(SnapshotPolicyAgentConfig{}, sink);
+  ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
+  auto policy = make_policy(5);
+  agent.set_policy(&policy, 0.0);
+  TruthInput truth;
+  truth.valid = true;
+  core.step(state_at(0), {}, truth, 0.0);
+  exo::test::AllocationCounter allocations;  // operator new and malloc (Eigen)
+  for (uint64_t k = 1; k < 2000; ++k) core.step(state_at(k, 0.001 * static_cast<double>(k)), {}, truth, 0.1);
+  EXPECT_EQ(allocations.count(), 0);
+  EXPECT_GT(core.counters().transitions_queued, 100u);
+}
+
+TEST(ControllerCore, RejectsBadConfig) {
+  ControllerCoreConfig c;
+  c.default_gains[2].alpha = 0.5;
+  EXPECT_THROW(ControllerCore(c, rig_law(), nullptr), std::invalid_argument);
+  EXPECT_THROW(ControllerCore(ControllerCoreConfig{}, nullptr, nullptr), std::invalid_argument);
+  RecordingSink sink(1);
+  SnapshotPolicyAgentConfig ac;
+  ac.action_high[1] = ac.action_low[1];
+  EXPECT_THROW(SnapshotPolicyAgent(ac, sink), std::invalid_argument);
+}
