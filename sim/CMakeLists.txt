@@ -4,7 +4,7 @@
 exo_library(exo_sim_core
   SOURCES pilot_motion.cpp one_dof_simulation.cpp
     hualex_pilot.cpp hualex_plant.cpp hualex_simulation.cpp nodes/hualex_node_plant.cpp
-  LIBS exo_rig exo_estimation exo_controller exo_metrics exo_hualex exo_gait exo_learning)
+  LIBS exo_rig exo_estimation exo_controller exo_metrics exo_hualex exo_gait exo_learning exo_can)
 target_include_directories(exo_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The experiments (Table B1, learners as the core's embedded agents) and their figures.

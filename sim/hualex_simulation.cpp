@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "can/protocol.hpp"
 #include "controller/controller_core.hpp"
 #include "controller/embedded_agents.hpp"
 #include "hualex/pilot_scaling.hpp"
@@ -27,10 +28,11 @@ estimation::JointStateEstimatorConfig HualexScenario::default_estimator() {
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
                            learning::ActorCriticAgent* agent, bool record_trace) {
   if (!(sc.duration_s > 0.0) || !std::isfinite(sc.duration_s) || !(sc.control_period_s > 0.0) ||
-      sc.rl_period_steps < 1 || sc.updates_per_rl_step < 0 || !(sc.prediction_lead_s >= 0.0)) {
+      sc.rl_period_steps < 1 || sc.updates_per_rl_step < 0 || !(sc.prediction_lead_s >= 0.0) ||
+      sc.plantar_period_steps < 1) {
     throw std::invalid_argument(
         "HUALEX run: duration and control period must be > 0, RL period >= 1 step, updates >= 0, "
-        "prediction lead >= 0 s");
+        "prediction lead >= 0 s, plantar period >= 1 step");
   }
   std::unique_ptr<controller::ActorCriticRlAgent> rl_agent;
   if (agent != nullptr) {
@@ -84,6 +86,7 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   truth_input.valid = true;
   std::array<uint64_t, 2> agree{};
   std::array<double, 4> torque{};
+  std::array<uint16_t, 4> plantar{}, plantar_in_flight{};
   double total_reward = 0.0;
   uint64_t reward_terms = 0;
 
@@ -97,11 +100,20 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
       const auto e = estimators[j].step(readings.encoder_ticks[j]);
       input.joints[j] = {e.position, e.velocity, e.acceleration};
     }
+    if (!sc.model_can_link) {
+      plantar = readings.plantar_counts;
+    } else {
+      // The gateway holds the newest plantar frames; they arrive after the feedback frames that
+      // close their sample's cycle, so they reach the next SensorFrame.
+      const auto period = static_cast<uint64_t>(sc.plantar_period_steps);
+      if (k >= 1 && (k - 1) % period == 0) plantar = plantar_in_flight;
+      if (k % period == 0) plantar_in_flight = readings.plantar_counts;
+    }
     gait::FootPressures pressures;
-    pressures.left[0] = readings.plantar_counts[0];
-    pressures.left[1] = readings.plantar_counts[1];
-    pressures.right[0] = readings.plantar_counts[2];
-    pressures.right[1] = readings.plantar_counts[3];
+    pressures.left[0] = plantar[0];
+    pressures.left[1] = plantar[1];
+    pressures.right[0] = plantar[2];
+    pressures.right[1] = plantar[3];
     const gait::GaitPhaseEstimate phase = classifier.step(pressures, t);
     for (size_t leg = 0; leg < 2; ++leg) {
       const auto& estimate = phase.legs[leg];
@@ -129,6 +141,12 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
 
     const controller::ControllerStepOutput command = core.step(input, gait_input, truth_input, t);
     torque = command.torques.torque;
+    if (sc.model_can_link) {
+      for (auto& tau : torque) {
+        std::int16_t raw = 0;
+        tau = !command.torques.state_invalid && can::torque_to_raw(tau, raw) ? can::raw_to_torque(raw) : 0.0;
+      }
+    }
 
     for (size_t j = 0; j < 4; ++j) {
       whole[j].add(truth.pilot_position[j], truth.exo_position[j], truth.interaction_torque[j], torque[j]);

@@ -57,6 +57,14 @@ struct HualexScenario {
   int updates_per_rl_step = kHualexUpdatesPerRlStep;
   double score_window_s = 10.0;
   bool explore = true;  // with an agent: exploration noise on the actions
+  // Model the distributed cluster's CAN link exactly, so a lock-step cluster run equals this one
+  // bit for bit (test/cluster): the plantar frames come every plantar_period_steps samples after
+  // that sample's feedback frames, so the gateway's SensorFrame k carries the counts sensed at the
+  // last multiple of the period before k (zeros at k = 0); the torque is quantised to the command
+  // frame's resolution (can/protocol.hpp; out of range: that joint disabled, 0 N m); a non-finite
+  // state disables all four joints (the command's one enable flag).
+  bool model_can_link = false;
+  int plantar_period_steps = 10;  // the nodes' 100 Hz plantar frames
 
   static gait::GaitPhaseClassifierConfig default_classifier();  // heel cell 0, toe cell 1
   static estimation::JointStateEstimatorConfig default_estimator();

@@ -64,6 +64,17 @@ struct TruthRing {
   std::array<bool, kSize> used{};
 };
 
+// Recent gait phases by the sample index they were computed from (see the control loop).
+struct GaitRing {
+  static constexpr size_t kSize = 64;
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::array<msg::GaitPhase, kSize> slots{};
+  std::array<bool, kSize> used{};
+  msg::GaitPhase newest;
+  bool any = false;
+};
+
 // Policies decoded on the DDS thread. The control thread reads `latest` and acknowledges what it
 // uses; a policy is freed only when two newer ones exist and it is not acknowledged, so the control
 // thread never frees (or touches freed) memory.
@@ -156,9 +167,12 @@ int main(int argc, char** argv) {
     StateMailbox mailbox;
     TruthRing truths;
     PolicyExchange policies;
-    msg::GaitPhase gait_sample;
-    std::mutex gait_mutex;
-    bool gait_valid = false;
+    // Recent gait phases by the sample index they were computed from. Real time: the newest. Lock
+    // step: the one of the joint state's own sample (it exists before the next step can), so the
+    // run does not depend on which of the estimator and the classifier answered first.
+    GaitRing gaits;
+    const bool match_gait_by_sample = s.mode == "lockstep" && s.plant == "hualex";
+    uint64_t gait_mismatches = 0;
 
     dds::Reader<msg::JointState, msg::JointStatePubSubType> state_reader(
         ctx, "joint_state", "stream_1khz", [&](const msg::JointState& st, const dds::SampleMeta&) {
@@ -171,9 +185,15 @@ int main(int argc, char** argv) {
         });
     dds::Reader<msg::GaitPhase, msg::GaitPhasePubSubType> gait_reader(
         ctx, "gait_phase", "stream_1khz", [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(gait_mutex);
-          gait_sample = g;
-          gait_valid = true;
+          {
+            std::lock_guard<std::mutex> lock(gaits.mutex);
+            const size_t slot = g.sample_index() % GaitRing::kSize;
+            gaits.slots[slot] = g;
+            gaits.used[slot] = true;
+            gaits.newest = g;
+            gaits.any = true;
+          }
+          if (match_gait_by_sample) gaits.arrived.notify_all();
         });
     dds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(
         ctx, "sim_truth", "stream_1khz", [&](const msg::SimTruth& t, const dds::SampleMeta&) {
@@ -285,6 +305,9 @@ int main(int argc, char** argv) {
       notifier.watchdog();
       const uint64_t now_ns = service::monotonic_ns();
       if (!got) {
+        // Lock-step before the first state: the nodes take any command as the answer to their
+        // first sample, so a "disable" now would shift the whole run by one step.
+        if (s.mode == "lockstep" && samples == 0) continue;
         // No state: the estimator or the bus is gone. Command zero torque, disabled.
         if (!disabled) log->warn("no joint state for {} ms: actuators disabled", s.state_timeout_ms);
         disabled = true;
@@ -312,18 +335,33 @@ int main(int argc, char** argv) {
                                                 state.acceleration()[static_cast<size_t>(j)]};
       }
       {
-        std::unique_lock<std::mutex> lock(gait_mutex, std::try_to_lock);
-        if (lock.owns_lock() && gait_valid) {
-          gait.valid = true;
+        auto to_input = [&gait](const msg::GaitPhase& g) {
           auto phase = [](msg::LegPhase ph) {
             return ph == msg::PHASE_STANCE ? controller::LegPhaseInput::kStance
                    : ph == msg::PHASE_SWING ? controller::LegPhaseInput::kSwing
                                             : controller::LegPhaseInput::kUnknown;
           };
-          gait.phase = {phase(gait_sample.left()), phase(gait_sample.right())};
-          gait.progress = {gait_sample.left_progress(), gait_sample.right_progress()};
-          gait.progress_valid = {gait_sample.left_progress_valid(), gait_sample.right_progress_valid()};
-          gait.cycle_frequency_hz = {gait_sample.left_cycle_frequency_hz(), gait_sample.right_cycle_frequency_hz()};
+          gait.valid = true;
+          gait.phase = {phase(g.left()), phase(g.right())};
+          gait.progress = {g.left_progress(), g.right_progress()};
+          gait.progress_valid = {g.left_progress_valid(), g.right_progress_valid()};
+          gait.cycle_frequency_hz = {g.left_cycle_frequency_hz(), g.right_cycle_frequency_hz()};
+        };
+        const size_t slot = input.sample_index % GaitRing::kSize;
+        auto matches = [&] { return gaits.used[slot] && gaits.slots[slot].sample_index() == input.sample_index; };
+        if (match_gait_by_sample) {
+          std::unique_lock<std::mutex> lock(gaits.mutex);
+          if (gaits.arrived.wait_for(lock, timeout, matches)) {
+            to_input(gaits.slots[slot]);
+          } else {
+            if (gait_mismatches++ == 0) {
+              log->warn("lock-step: no gait phase for sample {}; using the newest", input.sample_index);
+            }
+            if (gaits.any) to_input(gaits.newest);
+          }
+        } else {
+          std::unique_lock<std::mutex> lock(gaits.mutex, std::try_to_lock);
+          if (lock.owns_lock() && gaits.any) to_input(gaits.newest);
         }
       }
       truth.valid = false;
@@ -384,10 +422,11 @@ int main(int argc, char** argv) {
     const auto& c = core->counters();
     log->info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
               "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
-              "{} invalid states",
+              "{} invalid states, {} gait phases not matched",
               commands.load(), disabled_commands.load(), samples, c.rl_steps, c.transitions_queued,
               c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-              policy_version.load(), policies.received.load(), policies.rejected.load(), c.invalid_states);
+              policy_version.load(), policies.received.load(), policies.rejected.load(), c.invalid_states,
+              gait_mismatches);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     log->flush();

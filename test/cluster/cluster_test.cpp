@@ -22,6 +22,7 @@
 #include "dds/context.hpp"
 #include "dds/reader.hpp"
 #include "exo_msgs/statusPubSubTypes.h"
+#include "hualex_simulation.hpp"
 #include "one_dof_simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -182,6 +183,64 @@ TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   }
   EXPECT_GT(compared, 2700u);
   EXPECT_EQ(different, 0u) << "of " << compared << " samples";
+}
+
+// The same for HUALEX (the demo's default plant) with the controller's fixed default gains: four
+// joints, the gait classifier on the plantar frames, the DMP prediction, the phase-switched law.
+// The in-process run models the CAN link (HualexScenario::model_can_link): plantar frames at
+// 100 Hz held by the gateway, the torque quantised as the command frame carries it.
+TEST(Cluster, HualexLockStepRunEqualsTheInProcessRunBitForBit) {
+  const uint32_t domain = domain_for(4);
+  const fs::path out = fs::path(kBuild) / "test-output/cluster/lockstep_hualex";
+  exo::dds::DdsContextConfig config = observer_config(domain, "cluster_test_recorder");
+  config.transport = {};
+  exo::dds::DdsContext ctx(config);
+  std::mutex mutex;
+  std::map<uint64_t, exo::msg::SimTruth> truth;
+  exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType> reader(
+      ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        truth.emplace(t.sample_index(), t);
+      });
+  const int rc = run_demo("--plant hualex --mode lockstep --no-learning --duration 3 --seed 5 --truth-readers 3 "
+                          "--domain " + std::to_string(domain), out);
+  ASSERT_EQ(rc, 0) << diagnostics(out);
+
+  const auto assets = exo::sim::HualexAssets::load(kRoot + "/deploy");
+  exo::sim::HualexScenario sc;  // pilot B on flat ground, multi-controller: the demo's defaults
+  sc.gains.fill({2.0, 10.0, 0.5});  // the controller's default gains
+  sc.plant.model_error = 0.0;       // exo-sim-nodes' default
+  sc.plant.pilot_motion.seed = 5;
+  sc.plant.sensor_seed = 5;
+  sc.duration_s = 3.0;
+  sc.model_can_link = true;
+  const auto in_process = exo::sim::run_hualex(assets, sc, nullptr, true);
+  ASSERT_FALSE(in_process.diverged);
+
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_GT(truth.size(), 2700u) << "recorded too few SimTruth samples: " << truth.size();
+  size_t compared = 0, different = 0;
+  for (const auto& [k, t] : truth) {
+    if (k >= in_process.trace.size()) continue;
+    const auto& expected = in_process.trace[k];
+    ++compared;
+    for (size_t j = 0; j < 4; ++j) {
+      if (t.exo_position()[j] != expected.exo_rad[j] || t.pilot_position()[j] != expected.pilot_rad[j] ||
+          t.interaction_torque()[j] != expected.interaction_nm[j]) {
+        if (different++ < 5) {
+          ADD_FAILURE() << "sample " << k << " joint " << j << ": cluster exo " << t.exo_position()[j]
+                        << " vs in-process " << expected.exo_rad[j] << ", tau_h " << t.interaction_torque()[j]
+                        << " vs " << expected.interaction_nm[j];
+        }
+        break;
+      }
+    }
+  }
+  EXPECT_GT(compared, 2700u);
+  EXPECT_EQ(different, 0u) << "of " << compared << " samples";
+  // The run exercised the law: both legs changed phase, the prediction ran, the exo moved.
+  EXPECT_GT(in_process.controller.phase_changes, 4u);
+  EXPECT_LT(in_process.dmp_unavailable_steps, 2u * 3000u);
 }
 
 // A dead peer: the learner is killed mid-run. The controller keeps its 1 kHz loop, keeps using the
