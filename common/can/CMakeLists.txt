@@ -1,4 +1,4 @@
-# exo_can: the node-controller CAN protocol (codec, CRC, counters), the DBC reader and bus-load
+# exo_can: the node-controller CAN protocol (codec, CRC, counters), the bus-load
 # calculation, the CanBus interface with its udp and socketcan backends, candump log files.
 exo_library(exo_can
   SOURCES
@@ -6,7 +6,6 @@ exo_library(exo_can
     can_bus.cpp
     candump_log.cpp
     crc8.cpp
-    dbc.cpp
     frame_decoder.cpp
     protocol.cpp
     rolling_counter.cpp

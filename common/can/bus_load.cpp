@@ -27,18 +27,6 @@ BusLoad compute_bus_load(const std::vector<PeriodicFrame>& frames, double bitrat
   return load;
 }
 
-std::vector<PeriodicFrame> periodic_frames(const DbcFile& dbc) {
-  std::vector<PeriodicFrame> frames;
-  for (const DbcMessage& message : dbc.messages) {
-    if (!message.cycle_time_ms || *message.cycle_time_ms == 0) {
-      throw std::invalid_argument("DBC message " + message.name +
-                                  " has no GenMsgCycleTime: its bus load is unknown");
-    }
-    frames.push_back({message.id, message.extended, message.dlc, 1000.0 / *message.cycle_time_ms});
-  }
-  return frames;
-}
-
 std::vector<PeriodicFrame> protocol_periodic_frames() {
   std::vector<PeriodicFrame> frames;
   for (const FrameSpec& spec : kFrameTable) {

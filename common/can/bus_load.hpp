@@ -3,7 +3,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "can/dbc.hpp"
 #include "can/protocol.hpp"
 
 namespace exo::can {
@@ -28,10 +27,6 @@ struct BusLoad {
 };
 
 BusLoad compute_bus_load(const std::vector<PeriodicFrame>& frames, double bitrate_bps);
-
-// The periodic frames of a DBC: rate = 1000 / GenMsgCycleTime. Throws std::invalid_argument
-// naming the message when one has no (or a zero) cycle time, since its load would be unknown.
-std::vector<PeriodicFrame> periodic_frames(const DbcFile& dbc);
 
 // The same from the codec's frame table (what the gateway actually schedules).
 std::vector<PeriodicFrame> protocol_periodic_frames();

@@ -1,5 +1,7 @@
 #pragma once
-// Sensitivity amplification control (SAC, BLEEX; seed eq. 4).
+// Sensitivity amplification control (SAC, BLEEX; seed eq. 4). In this project SAC always means
+// sensitivity amplification control, the model-based exoskeleton law; it is NOT Soft Actor-Critic
+// (the learner is DDPG-style: learning/ddpg_agent.hpp).
 //
 // Sign convention, derived. The exo obeys  L(th) := J th'' + B th' + m g l sin th = tau_e + tau_h
 // (actuator plus pilot). SAC feeds the *identified* load back positively:

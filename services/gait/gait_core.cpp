@@ -1,6 +1,6 @@
 #include "gait_core.hpp"
 
-namespace exo::gait_service {
+namespace exo::gait {
 
 GaitCore::GaitCore(const GaitCoreConfig& config)
     : config_(config), classifier_(config.classifier) {}
@@ -43,4 +43,4 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   return output_;
 }
 
-}  // namespace exo::gait_service
+}  // namespace exo::gait

@@ -17,7 +17,7 @@
 
 #include "gait/gait_phase_classifier.hpp"
 
-namespace exo::gait_service {
+namespace exo::gait {
 
 struct GaitCoreConfig {
   gait::GaitPhaseClassifierConfig classifier = default_classifier_config();
@@ -79,4 +79,4 @@ class GaitCore {
   GaitCoreCounters counters_{};
 };
 
-}  // namespace exo::gait_service
+}  // namespace exo::gait

@@ -64,12 +64,12 @@ int main(int argc, char** argv) {
     return exo::service::kExitOk;
   }
 
-  exo::gait_service::GaitCoreConfig config;
+  exo::gait::GaitCoreConfig config;
   config.classifier.load_on_fraction = load_on_fraction;
   config.classifier.load_off_fraction = load_off_fraction;
-  std::unique_ptr<exo::gait_service::GaitCore> core;
+  std::unique_ptr<exo::gait::GaitCore> core;
   try {
-    core = std::make_unique<exo::gait_service::GaitCore>(config);
+    core = std::make_unique<exo::gait::GaitCore>(config);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "exo-gait: bad configuration: %s\n", e.what());
     return exo::service::kExitConfig;
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     SensorFrameReader reader(
         context, "sensor_frame", "stream_1khz",
         [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
-          exo::gait_service::PlantarSample sample;
+          exo::gait::PlantarSample sample;
           for (std::size_t i = 0; i < 4; ++i) sample.pressure[i] = frame.plantar_pressure()[i];
           sample.sample_index = frame.sample_index();
           std::lock_guard<std::mutex> lock(core_mutex);

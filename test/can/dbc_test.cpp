@@ -7,7 +7,7 @@
 #include <string>
 
 #include "can/bus_load.hpp"
-#include "can/dbc.hpp"
+#include "dbc.hpp"
 #include "can/protocol.hpp"
 
 namespace exo::can {

@@ -7,7 +7,7 @@
 
 #include "gait_core.hpp"
 
-namespace exo::gait_service {
+namespace exo::gait {
 namespace {
 
 constexpr double kStride_s = 1.1;
@@ -114,4 +114,4 @@ TEST(GaitCore, IndexFarBehindRestartsTheClassifier) {
 }
 
 }  // namespace
-}  // namespace exo::gait_service
+}  // namespace exo::gait

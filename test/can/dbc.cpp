@@ -1,4 +1,4 @@
-#include "can/dbc.hpp"
+#include "dbc.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -229,6 +229,18 @@ DbcFile load_dbc_file(const std::string& path) {
     throw DbcParseError("cannot open DBC file " + path);
   }
   return parse_dbc(file, path);
+}
+
+std::vector<PeriodicFrame> periodic_frames(const DbcFile& dbc) {
+  std::vector<PeriodicFrame> frames;
+  for (const DbcMessage& message : dbc.messages) {
+    if (!message.cycle_time_ms || *message.cycle_time_ms == 0) {
+      throw std::invalid_argument("DBC message " + message.name +
+                                  " has no GenMsgCycleTime: its bus load is unknown");
+    }
+    frames.push_back({message.id, message.extended, message.dlc, 1000.0 / *message.cycle_time_ms});
+  }
+  return frames;
 }
 
 }  // namespace exo::can

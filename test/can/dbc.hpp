@@ -1,4 +1,6 @@
 #pragma once
+// Test-only: the DBC reader that checks deploy/can/hualex.dbc against the codec (no production
+// code reads DBC files).
 
 // A small reader of the DBC format: enough for deploy/can/hualex.dbc and for files like it.
 // Understood: BU_ (nodes), BO_ (messages), SG_ (signals, without multiplexing), the message
@@ -13,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "can/bus_load.hpp"
 
 namespace exo::can {
 
@@ -64,5 +68,9 @@ struct DbcFile {
 // Throws DbcParseError("<source>:<line>: <what>") on malformed BO_/SG_/BA_ lines.
 DbcFile parse_dbc(std::istream& input, const std::string& source_name = "<dbc>");
 DbcFile load_dbc_file(const std::string& path);
+
+// The periodic frames of a DBC: rate = 1000 / GenMsgCycleTime. Throws std::invalid_argument
+// naming the message when one has no (or a zero) cycle time, since its load would be unknown.
+std::vector<PeriodicFrame> periodic_frames(const DbcFile& dbc);
 
 }  // namespace exo::can
