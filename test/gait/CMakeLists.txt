@@ -10,3 +10,4 @@ exo_test(test_gait_classify_command
     ${PROJECT_SOURCE_DIR}/sim/gait_classify_command.cpp
   LIBS exo_gait CLI11::CLI11 LABELS unit)
 target_include_directories(test_gait_classify_command PRIVATE ${PROJECT_SOURCE_DIR}/sim)
+exo_test(test_pilot_motion_predictor SOURCES pilot_motion_predictor_test.cpp LIBS exo_gait LABELS unit)

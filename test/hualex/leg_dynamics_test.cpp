@@ -368,3 +368,24 @@ TEST_F(LegDynamics, PilotScalingChangesTheDynamics) {
 
 }  // namespace
 }  // namespace exo::hualex
+
+// The one stance constraint of the controller and the plant: on HUALEX's axes the backpack keeps
+// its pitch when ankle = slope + lean + knee - hip, and the map carries rates the same way.
+TEST(StanceConstraint, ClosesTheChainWithTheBackpacksPitch) {
+  const auto exo = exo::hualex::load_exo_model(exo::hualex::test::hualex_urdf_path());
+  for (double slope : {0.0, 0.17}) {
+    for (double lean : {0.0, 0.1}) {
+      const auto model = exo::hualex::make_stance_leg_model(exo, exo::hualex::Side::kLeft, {}, slope);
+      const auto c = exo::hualex::stance_constraint(model, lean);
+      const Eigen::Vector2d z(0.4, 0.25);  // (knee, hip)
+      const Eigen::Vector3d q = c.map * z + c.offset;
+      EXPECT_NEAR(q(exo::hualex::kStanceAnkle), slope + lean + 0.4 - 0.25, 1e-12);
+      EXPECT_DOUBLE_EQ(q(exo::hualex::kStanceKnee), 0.4);
+      EXPECT_DOUBLE_EQ(q(exo::hualex::kStanceHip), 0.25);
+      // The upper body's absolute angle is -lean for any (knee, hip).
+      const auto& s = model.absolute_angle_map();
+      const double upper = model.absolute_angle_offset_rad()(exo::hualex::kStanceHip) + s.row(exo::hualex::kStanceHip).dot(q);
+      EXPECT_NEAR(upper, -lean, 1e-12);
+    }
+  }
+}
