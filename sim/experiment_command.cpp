@@ -135,6 +135,10 @@ int table_b1_command(int argc, char** argv) {
   app.add_option("--updates-per-step", o.updates_per_step, "actor-critic updates per 10 ms RL step")
       ->check(CLI::Range(0, 100))
       ->default_str("4");
+  std::vector<std::string> column_names;
+  for (const auto& c : table_b1_columns()) column_names.push_back(c.name);
+  app.add_option("--column", o.only_columns, "run only this scenario (repeatable; default: all four)")
+      ->check(CLI::IsMember(column_names));
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
   const auto result = run_table_b1(o);

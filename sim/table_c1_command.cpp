@@ -115,6 +115,7 @@ int table_c1_command(int argc, char** argv) {
   int jobs = 0;
   int updates_per_step = kHualexUpdatesPerRlStep;
   double model_error = 0.1;
+  uint64_t seed_base = 1;
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -127,6 +128,10 @@ int table_c1_command(int argc, char** argv) {
   app.add_option("--model-error", model_error, "true link masses/inertias are (1 + E) x identified")
       ->check(CLI::Range(0.0, 1.0))
       ->default_str("0.1");
+  app.add_option("--seed", seed_base,
+                 "seed of pilot A's learner and walks (B: seed + 1, C: seed + 2); results depend on it")
+      ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
+      ->default_str("1");
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
 
@@ -136,7 +141,7 @@ int table_c1_command(int argc, char** argv) {
   std::vector<std::function<void()>> pilot_jobs;
   for (size_t p = 0; p < kPilots.size(); ++p) {
     pilot_jobs.push_back([&, p] {
-      const uint64_t seed = p + 1;
+      const uint64_t seed = seed_base + p;
       learning::ActorCriticAgent agent(hualex_actor_critic_config(seed));
       PilotOutcome& out = outcomes[p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
