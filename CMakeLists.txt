@@ -13,6 +13,17 @@ endif()
 
 option(EXO_BUILD_TESTS "Build the unit, integration and fault tests" ON)
 option(EXO_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Sanitizer trees (local only): -DEXO_SANITIZE=thread or address instruments every target,
+# compile and link; e.g. cmake -B build-tsan -DEXO_SANITIZE=thread, then ctest -L rt there.
+set(EXO_SANITIZE "" CACHE STRING "Sanitizer for every target: empty, address or thread")
+set_property(CACHE EXO_SANITIZE PROPERTY STRINGS "" address thread)
+if(EXO_SANITIZE)
+  if(NOT EXO_SANITIZE MATCHES "^(address|thread)$")
+    message(FATAL_ERROR "EXO_SANITIZE must be empty, address or thread (got '${EXO_SANITIZE}')")
+  endif()
+  add_compile_options(-fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${EXO_SANITIZE})
+endif()
 
 # Warnings apply to our own code only (generated IDL code gets its own, quieter flags).
 set(EXO_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)

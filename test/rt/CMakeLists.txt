@@ -1,0 +1,16 @@
+# The real-time hand-over library (common/rt). Label rt: run them under the sanitizers with
+#   cmake -B build-tsan -DEXO_SANITIZE=thread ... && cmake --build build-tsan --target <these>
+#   ctest --test-dir build-tsan -L rt
+exo_test(test_rt_spsc_ring SOURCES spsc_ring_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
+exo_test(test_rt_mailbox SOURCES mailbox_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
+exo_test(test_rt_bounded_queue SOURCES bounded_queue_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
+exo_test(test_rt_pointer_exchange SOURCES pointer_exchange_test.cpp LIBS exo_rt LABELS unit rt
+         TIMEOUT 300)
+exo_test(test_rt_policy_exchange SOURCES policy_exchange_test.cpp LIBS exo_rt exo_learning
+         LABELS unit rt TIMEOUT 300)
+# The allocation counter replaces malloc/operator new, which the sanitizers' allocators own:
+# only in plain builds.
+if(NOT EXO_SANITIZE)
+  exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
+           LABELS unit rt TIMEOUT 60)
+endif()
