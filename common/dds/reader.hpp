@@ -10,6 +10,7 @@
 
 #include "dds/context.hpp"
 #include "dds/endpoint.hpp"
+#include "dds/topic_spec.hpp"
 
 namespace exo::dds {
 
@@ -40,6 +41,10 @@ class Reader {
                                })
                          : detail::ReaderCore::SampleCallback(),
               &scratch_) {}
+
+  // The topic's name and profile from the table (dds/topics.hpp).
+  Reader(DdsContext& context, const TopicSpec<T, TPubSub>& topic, Callback on_sample = {})
+      : Reader(context, topic.name, topic.profile, std::move(on_sample)) {}
 
   // The newest available sample into `newest`; older unread ones are taken too (and counted).
   // False when nothing new arrived (`newest` is then unchanged).
@@ -77,5 +82,10 @@ class Reader {
   T scratch_{};  // callback mode: each sample is deserialised here (preallocated)
   detail::ReaderCore core_;
 };
+
+template <class T, class TPubSub>
+Reader(DdsContext&, const TopicSpec<T, TPubSub>&) -> Reader<T, TPubSub>;
+template <class T, class TPubSub, class Callback>
+Reader(DdsContext&, const TopicSpec<T, TPubSub>&, Callback) -> Reader<T, TPubSub>;
 
 }  // namespace exo::dds

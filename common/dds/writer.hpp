@@ -8,6 +8,7 @@
 #include "dds/context.hpp"
 #include "dds/endpoint.hpp"
 #include "dds/header.hpp"
+#include "dds/topic_spec.hpp"
 
 namespace exo::dds {
 
@@ -25,6 +26,9 @@ class Writer {
  public:
   Writer(DdsContext& context, const std::string& topic, const std::string& qos_profile)
       : type_(new TPubSub()), core_(context, topic, type_, qos_profile) {}
+  // The topic's name and profile from the table (dds/topics.hpp).
+  Writer(DdsContext& context, const TopicSpec<T, TPubSub>& topic)
+      : Writer(context, topic.name, topic.profile) {}
 
   // Writes the sample as it is (header untouched).
   bool write(const T& sample) noexcept { return core_.write(const_cast<T*>(&sample)); }
@@ -52,5 +56,8 @@ class Writer {
   detail::WriterCore core_;
   HeaderStamper stamper_;
 };
+
+template <class T, class TPubSub>
+Writer(DdsContext&, const TopicSpec<T, TPubSub>&) -> Writer<T, TPubSub>;
 
 }  // namespace exo::dds

@@ -2,27 +2,24 @@
 // IMU + hips -> walking speed). Event-driven: the core runs in the sensor_frame reader's
 // callback (a few hundred flops, allocation-free), and the JointState goes out in the same call,
 // so the estimator adds no queueing delay. The stamp is the SensorFrame's (sensing time).
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <exception>
-#include <mutex>
+#include <cstdint>
+#include <memory>
 #include <thread>
 
-#include "dds/context.hpp"
-#include "dds/reader.hpp"
-#include "dds/writer.hpp"
+#include "dds/topics.hpp"
 #include "estimator_core.hpp"
-#include "exo_msgs/jointPubSubTypes.h"
-#include "exo_msgs/sensorsPubSubTypes.h"
-#include "service/service_options.hpp"
-#include "service/run_service.hpp"
-#include "service/service_runtime.hpp"
+#include "rt/mailbox.hpp"
+#include "service/node.hpp"
 
 namespace {
 
-using SensorFrameReader = exo::dds::Reader<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType>;
-using JointStateWriter = exo::dds::Writer<exo::msg::JointState, exo::msg::JointStatePubSubType>;
+namespace topics = exo::dds::topics;
+
+// What the main thread reports, handed over from the callback that steps the core.
+struct EstimatorReport {
+  exo::estimator::EstimatorCounters counters;
+  double walking_speed_mps = 0.0;
+};
 
 exo::estimator::SensorSample to_sample(const exo::msg::SensorFrame& frame) {
   exo::estimator::SensorSample s;
@@ -64,61 +61,49 @@ int main(int argc, char** argv) {
   options.add("jerk_density", jerk_density,
               "white-jerk spectral density of the joint filters, rad^2/s^5 (bandwidth vs noise)");
   options.add("leg_length_m", leg_length_m, "hip-to-floor leg length for the cadence speed, m");
-  if (!options.parse(argc, argv)) return options.exit_code();
+  return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
+    exo::estimator::EstimatorConfig config;
+    config.joint_count = joints;
+    config.joint.jerk_density = jerk_density;
+    config.walking_speed.leg_length_m = leg_length_m;
+    auto core = exo::service::validate_config(
+        [&] { return std::make_unique<exo::estimator::EstimatorCore>(config); });
 
-  exo::estimator::EstimatorConfig config;
-  config.joint_count = joints;
-  config.joint.jerk_density = jerk_density;
-  config.walking_speed.leg_length_m = leg_length_m;
-  std::unique_ptr<exo::estimator::EstimatorCore> core;
-  try {
-    core = std::make_unique<exo::estimator::EstimatorCore>(config);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "exo-estimator: bad configuration: %s\n", e.what());
-    return exo::service::kExitConfig;
-  }
-
-  auto log = exo::service::make_logger("exo-estimator", options.common().log_level);
-  exo::service::install_shutdown_handlers();
-  return exo::service::run_service(*log, [&] {
-    exo::dds::DdsContext context(options.common().dds_config("exo-estimator"));
-    JointStateWriter writer(context, "joint_state", "stream_1khz");
-    std::mutex core_mutex;  // the callback steps the core; the main loop reads its counters
+    exo::dds::Writer writer(node.dds(), topics::kJointState);
+    exo::rt::Mailbox<EstimatorReport> report;  // the callback steps the core; main reports
     exo::msg::JointState state;
-    SensorFrameReader reader(
-        context, "sensor_frame", "stream_1khz",
-        [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(core_mutex);
-          to_message(core->step(to_sample(frame)), state);
-          writer.publish(state, frame.header().stamp_ns());
-        });
+    exo::dds::Reader reader(node.dds(), topics::kSensorFrame,
+                            [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
+                              to_message(core->step(to_sample(frame)), state);
+                              writer.publish(state, frame.header().stamp_ns());
+                              report.write({core->counters(), core->output().walking_speed_mps});
+                            });
 
-    exo::service::SystemdNotifier notifier(options.common().notify_systemd);
-    log->info("ready joints={} jerk_density={} domain={} topic_prefix={}", joints, jerk_density,
-              options.common().domain_id, options.common().topic_prefix);
-    notifier.ready("estimating");
-    auto next_report = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (!exo::service::shutdown_requested()) {
+    auto& log = node.log();
+    log.info("ready joints={} jerk_density={} domain={} topic_prefix={}", joints, jerk_density,
+             node.common().domain_id, node.common().topic_prefix);
+    node.ready("estimating");
+    EstimatorReport last;
+    exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
+    while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      notifier.watchdog();
-      if (std::chrono::steady_clock::now() < next_report) continue;
-      next_report += std::chrono::seconds(10);
-      std::lock_guard<std::mutex> lock(core_mutex);
-      const auto& c = core->counters();
-      log->info("frames={} skipped_samples={} repeated={} node_not_ok=[{},{},{},{}] lost_in={} "
-                "speed_mps={:.2f}",
-                c.frames, c.skipped_samples, c.repeated_frames, c.node_not_ok_samples[0],
-                c.node_not_ok_samples[1], c.node_not_ok_samples[2], c.node_not_ok_samples[3],
-                reader.counters().lost, core->output().walking_speed_mps);
+      node.watchdog();
+      if (!every_10s.due()) continue;
+      report.take(last);
+      const auto& c = last.counters;
+      log.info("frames={} skipped_samples={} repeated={} node_not_ok=[{},{},{},{}] lost_in={} "
+               "speed_mps={:.2f}",
+               c.frames, c.skipped_samples, c.repeated_frames, c.node_not_ok_samples[0],
+               c.node_not_ok_samples[1], c.node_not_ok_samples[2], c.node_not_ok_samples[3],
+               reader.counters().lost, last.walking_speed_mps);
     }
-    notifier.stopping();
-    // Endpoints go before the context (declaration order does it: reader, writer, context).
-    std::lock_guard<std::mutex> lock(core_mutex);
-    const auto& c = core->counters();
-    log->info("stopped frames={} published={} skipped_samples={} long_gaps={} repeated={} "
-              "restarts={} joint_count_mismatches={} sensor_frames_lost={}",
-              c.frames, writer.counters().written, c.skipped_samples, c.long_gaps,
-              c.repeated_frames, c.restarts, c.joint_count_mismatches, reader.counters().lost);
+    node.stopping();
+    report.take(last);
+    const auto& c = last.counters;
+    log.info("stopped frames={} published={} skipped_samples={} long_gaps={} repeated={} "
+             "restarts={} joint_count_mismatches={} sensor_frames_lost={}",
+             c.frames, writer.counters().written, c.skipped_samples, c.long_gaps,
+             c.repeated_frames, c.restarts, c.joint_count_mismatches, reader.counters().lost);
     return exo::service::kExitOk;
   });
 }

@@ -5,26 +5,24 @@
 //
 // With --joints 1 (the 1-DOF rig: no feet, no plantar sensors) there is nothing to classify: the
 // service logs that and exits 0 without joining DDS, so a launcher may start it for either plant.
-#include <chrono>
-#include <cstdio>
-#include <exception>
 #include <memory>
-#include <mutex>
 #include <thread>
 
-#include "dds/context.hpp"
-#include "dds/reader.hpp"
-#include "dds/writer.hpp"
-#include "exo_msgs/sensorsPubSubTypes.h"
+#include "dds/topics.hpp"
 #include "gait_core.hpp"
-#include "service/service_options.hpp"
-#include "service/run_service.hpp"
-#include "service/service_runtime.hpp"
+#include "rt/mailbox.hpp"
+#include "service/node.hpp"
 
 namespace {
 
-using SensorFrameReader = exo::dds::Reader<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType>;
-using GaitPhaseWriter = exo::dds::Writer<exo::msg::GaitPhase, exo::msg::GaitPhasePubSubType>;
+namespace topics = exo::dds::topics;
+
+// What the main thread reports, handed over from the callback that steps the core.
+struct GaitReport {
+  exo::gait_service::GaitCoreCounters counters;
+  exo::gait::LegPhase left = exo::gait::LegPhase::unknown, right = exo::gait::LegPhase::unknown;
+  exo::gait::GaitPhaseCounters left_classifier, right_classifier;
+};
 
 exo::msg::LegPhase to_message(exo::gait::LegPhase phase) {
   switch (phase) {
@@ -51,43 +49,30 @@ int main(int argc, char** argv) {
               "foot load fraction (of its adapted range) that starts a stance");
   options.add("load_off_fraction", load_off_fraction,
               "foot load fraction that ends a stance (hysteresis: < load_on_fraction)");
-  if (!options.parse(argc, argv)) return options.exit_code();
-  if (joints != 1 && joints != 4) {
-    std::fprintf(stderr, "exo-gait: bad configuration: joints must be 1 or 4, got %zu\n", joints);
-    return exo::service::kExitConfig;
-  }
+  return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
+    auto& log = node.log();
+    if (joints != 1 && joints != 4) {
+      throw exo::service::ConfigError("joints must be 1 or 4, got " + std::to_string(joints));
+    }
+    if (joints == 1) {
+      log.info("joints=1 (1-DOF rig): no feet, nothing to classify; exiting");
+      return exo::service::kExitOk;
+    }
+    exo::gait_service::GaitCoreConfig config;
+    config.classifier.load_on_fraction = load_on_fraction;
+    config.classifier.load_off_fraction = load_off_fraction;
+    auto core = exo::service::validate_config(
+        [&] { return std::make_unique<exo::gait_service::GaitCore>(config); });
 
-  auto log = exo::service::make_logger("exo-gait", options.common().log_level);
-  if (joints == 1) {
-    log->info("joints=1 (1-DOF rig): no feet, nothing to classify; exiting");
-    log->flush();
-    return exo::service::kExitOk;
-  }
-
-  exo::gait_service::GaitCoreConfig config;
-  config.classifier.load_on_fraction = load_on_fraction;
-  config.classifier.load_off_fraction = load_off_fraction;
-  std::unique_ptr<exo::gait_service::GaitCore> core;
-  try {
-    core = std::make_unique<exo::gait_service::GaitCore>(config);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "exo-gait: bad configuration: %s\n", e.what());
-    return exo::service::kExitConfig;
-  }
-
-  exo::service::install_shutdown_handlers();
-  return exo::service::run_service(*log, [&] {
-    exo::dds::DdsContext context(options.common().dds_config("exo-gait"));
-    GaitPhaseWriter writer(context, "gait_phase", "stream_1khz");
-    std::mutex core_mutex;  // the callback steps the core; the main loop reads its counters
+    exo::dds::Writer writer(node.dds(), topics::kGaitPhase);
+    exo::rt::Mailbox<GaitReport> report;  // the callback steps the core; main reports
     exo::msg::GaitPhase phase;
-    SensorFrameReader reader(
-        context, "sensor_frame", "stream_1khz",
+    exo::dds::Reader reader(
+        node.dds(), topics::kSensorFrame,
         [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
           exo::gait_service::PlantarSample sample;
           for (std::size_t i = 0; i < 4; ++i) sample.pressure[i] = frame.plantar_pressure()[i];
           sample.sample_index = frame.sample_index();
-          std::lock_guard<std::mutex> lock(core_mutex);
           const auto& out = core->step(sample);
           phase.left(to_message(out.left));
           phase.right(to_message(out.right));
@@ -99,34 +84,34 @@ int main(int argc, char** argv) {
           phase.right_cycle_frequency_hz(out.right_cycle_frequency_hz);
           phase.sample_index(out.sample_index);
           writer.publish(phase, frame.header().stamp_ns());
+          report.write({core->counters(), out.left, out.right,
+                        core->classifier().counters(exo::gait::Foot::left),
+                        core->classifier().counters(exo::gait::Foot::right)});
         });
 
-    exo::service::SystemdNotifier notifier(options.common().notify_systemd);
-    log->info("ready joints={} domain={} topic_prefix={}", joints, options.common().domain_id,
-              options.common().topic_prefix);
-    notifier.ready("classifying");
-    auto next_report = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (!exo::service::shutdown_requested()) {
+    log.info("ready joints={} domain={} topic_prefix={}", joints, node.common().domain_id,
+             node.common().topic_prefix);
+    node.ready("classifying");
+    GaitReport last;
+    exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
+    while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      notifier.watchdog();
-      if (std::chrono::steady_clock::now() < next_report) continue;
-      next_report += std::chrono::seconds(10);
-      std::lock_guard<std::mutex> lock(core_mutex);
-      const auto& c = core->counters();
-      log->info("frames={} repeated={} strides left={} right={} phase left={} right={}", c.frames,
-                c.repeated_frames, c.left_strides, c.right_strides,
-                exo::gait::to_string(core->output().left),
-                exo::gait::to_string(core->output().right));
+      node.watchdog();
+      if (!every_10s.due()) continue;
+      report.take(last);
+      const auto& c = last.counters;
+      log.info("frames={} repeated={} strides left={} right={} phase left={} right={}", c.frames,
+               c.repeated_frames, c.left_strides, c.right_strides, exo::gait::to_string(last.left),
+               exo::gait::to_string(last.right));
     }
-    notifier.stopping();
-    std::lock_guard<std::mutex> lock(core_mutex);
-    const auto& c = core->counters();
-    const auto& left = core->classifier().counters(exo::gait::Foot::left);
-    const auto& right = core->classifier().counters(exo::gait::Foot::right);
-    log->info("stopped frames={} published={} repeated={} restarts={} strides left={} right={} "
-              "rejected_knocks left={} right={} sensor_frames_lost={}",
-              c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.left_strides,
-              c.right_strides, left.rejected_knocks, right.rejected_knocks, reader.counters().lost);
+    node.stopping();
+    report.take(last);
+    const auto& c = last.counters;
+    log.info("stopped frames={} published={} repeated={} restarts={} strides left={} right={} "
+             "rejected_knocks left={} right={} sensor_frames_lost={}",
+             c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.left_strides,
+             c.right_strides, last.left_classifier.rejected_knocks,
+             last.right_classifier.rejected_knocks, reader.counters().lost);
     return exo::service::kExitOk;
   });
 }

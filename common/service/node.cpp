@@ -1,0 +1,18 @@
+#include "service/node.hpp"
+
+namespace exo::service {
+
+Node::Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log)
+    : name_(options.service_name()),
+      common_(options.common()),
+      log_(std::move(log)),
+      notifier_(options.common().notify_systemd) {}
+
+Node::~Node() = default;
+
+dds::DdsContext& Node::dds() {
+  if (!dds_) dds_ = std::make_unique<dds::DdsContext>(common_.dds_config(name_));
+  return *dds_;
+}
+
+}  // namespace exo::service

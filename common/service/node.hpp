@@ -1,0 +1,123 @@
+#pragma once
+// The node runtime every service main runs on, in this order:
+//
+//   1. options   ServiceOptions parses the command line and the YAML config (--help: exit 0; a bad
+//                option, value or config key: one line on stderr, exit 2)
+//   2. logger    one structured line per event on stderr (make_logger), level from --log-level
+//   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
+//   4. systemd   sd_notify READY / STATUS / WATCHDOG / STOPPING (no-ops outside systemd)
+//   5. DDS       node.dds(): the process's one DdsContext, created on first use from the common
+//                options (a service that exits early, e.g. exo-gait --joints 1, never joins DDS)
+//   6. status    PeriodicSchedule: periodic status/log lines on the absolute monotonic grid
+//   7. exit code one map for every service:
+//        0  clean stop (signal, --duration reached, --help)
+//        1  runtime failure: any other exception escaping the body (a CAN bus that cannot be
+//           opened, an unusable checkpoint, a diverged plant, ...) or the body returning 1
+//        2  bad configuration or command line: a CLI/YAML error, ConfigError (validate_config()
+//           turns any exception of a validation step into one), and DdsError, i.e. an unusable
+//           QoS file or profile or a bad DDS domain id (those are configuration too)
+//
+//   int main(int argc, char** argv) {
+//     service::ServiceOptions options("exo-x", "what it does");
+//     options.add("joints", joints, "...");
+//     return service::run_node(options, argc, argv, [&](service::Node& node) {
+//       auto core = service::validate_config([&] { return std::make_unique<Core>(config); });
+//       topics::kJointState::Writer writer(node.dds(), topics::kJointState);   // endpoints
+//       node.ready("running");
+//       while (node.running()) { ...; node.watchdog(); }
+//       node.stopping();
+//       return service::kExitOk;
+//     });
+//   }
+//
+// The endpoints are the body's locals, so they are destroyed before the context that Node owns.
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <spdlog/logger.h>
+
+#include "dds/context.hpp"
+#include "service/run_service.hpp"
+#include "service/service_options.hpp"
+#include "service/service_runtime.hpp"
+
+namespace exo::service {
+
+class Node {
+ public:
+  Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const std::string& name() const { return name_; }
+  spdlog::logger& log() { return *log_; }
+  const CommonSettings& common() const { return common_; }
+
+  // The process's DDS participant, created on the first call (throws DdsError: exit 2).
+  dds::DdsContext& dds();
+
+  // False once SIGINT/SIGTERM arrived (or request_shutdown()).
+  bool running() const { return !shutdown_requested(); }
+
+  SystemdNotifier& notifier() { return notifier_; }
+  void ready(const std::string& status) { notifier_.ready(status); }
+  void status(const std::string& status) { notifier_.status(status); }
+  void watchdog() { notifier_.watchdog(); }
+  void stopping() { notifier_.stopping(); }
+
+ private:
+  std::string name_;
+  CommonSettings common_;
+  std::shared_ptr<spdlog::logger> log_;
+  SystemdNotifier notifier_;
+  std::unique_ptr<dds::DdsContext> dds_;
+};
+
+// Runs a configuration step; any exception it throws becomes a ConfigError (exit 2) with the
+// same message. Returns what the step returns.
+template <class Step>
+auto validate_config(Step&& step) -> decltype(step()) {
+  try {
+    return step();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError(e.what());
+  }
+}
+
+// Steps 1-7 above around `body(Node&) -> int`.
+template <class Body>
+int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
+  if (!options.parse(argc, argv)) return options.exit_code();
+  auto log = make_logger(options.service_name(), options.common().log_level);
+  install_shutdown_handlers();
+  return run_service(*log, [&] {
+    Node node(options, log);
+    return body(node);
+  });
+}
+
+// Due once per period on CLOCK_MONOTONIC (first due one period after construction); after a
+// stall it resumes on the grid instead of firing a burst of catch-up periods.
+class PeriodicSchedule {
+ public:
+  explicit PeriodicSchedule(std::uint64_t period_ns, std::uint64_t now_ns = monotonic_ns())
+      : period_ns_(period_ns), next_ns_(now_ns + period_ns) {}
+  bool due(std::uint64_t now_ns = monotonic_ns()) {
+    if (now_ns < next_ns_) return false;
+    next_ns_ += period_ns_;
+    if (next_ns_ <= now_ns) next_ns_ = now_ns + period_ns_;
+    return true;
+  }
+  std::uint64_t period_ns() const { return period_ns_; }
+
+ private:
+  std::uint64_t period_ns_;
+  std::uint64_t next_ns_;
+};
+
+}  // namespace exo::service
