@@ -2,26 +2,30 @@
 // the control law with the gains in force, evaluates the newest valid policy snapshot at the RL
 // rate, and publishes JointCommand; transitions go to the learner in batches from another thread,
 // so the control thread never waits on the learner or the network.
+//
+// Threads and hand-overs (common/rt; nothing on the control thread locks, allocates or frees):
+//   DDS listener  joint_state     -> rt::Mailbox<StateSample>      -> control loop (waits <= 20 ms)
+//   DDS listener  gait_phase      -> rt::Mailbox<GaitInput>        -> control loop
+//   DDS listener  sim_truth       -> rt::SampleIndexRing<TruthInput> -> control loop (reward)
+//   DDS listener  policy_snapshot -> PolicyHandover (decode there)  -> control loop (pointer)
+//   control loop  transitions     -> TransitionQueue (rt::SpscRing) -> publisher thread (batches)
 #include <atomic>
 #include <chrono>
-#include <cmath>
-#include <condition_variable>
-#include <deque>
 #include <memory>
-#include <mutex>
 #include <thread>
 
+#include "dds/topics.hpp"
+#include "loop_timing.hpp"
+#include "policy_handover.hpp"
+#include "rt/mailbox.hpp"
+#include "rt/sample_index_ring.hpp"
+#include "service/node.hpp"
+#include "state_watchdog.hpp"
+// The controller core, its laws and the learner preset (moving to common/controller and
+// common/learning): re-point these includes at merge time.
 #include "controller_core.hpp"
-#include "dds/reader.hpp"
-#include "dds/writer.hpp"
-#include "exo_msgs/jointPubSubTypes.h"
-#include "exo_msgs/learningPubSubTypes.h"
-#include "exo_msgs/sensorsPubSubTypes.h"
-#include "exo_msgs/statusPubSubTypes.h"
 #include "law_factory.hpp"
 #include "learner_presets.hpp"
-#include "service/service_options.hpp"
-#include "service/service_runtime.hpp"
 
 namespace {
 
@@ -46,33 +50,75 @@ struct Settings {
   std::string deploy_dir;
 };
 
-// Newest JointState handed from the DDS thread to the control thread.
-struct StateMailbox {
-  std::mutex mutex;
-  std::condition_variable ready;
-  msg::JointState state;
-  bool fresh = false;
+namespace topics = dds::topics;
+
+// A joint state as the control loop needs it, converted on the DDS thread (trivially copyable:
+// the mailbox copies it without allocating).
+struct StateSample {
+  controller::JointStateInput input;
+  uint64_t stamp_ns = 0;
 };
 
-// Recent simulator truth by sample index (reward only).
-struct TruthRing {
-  static constexpr size_t kSize = 64;
-  std::mutex mutex;
-  std::array<msg::SimTruth, kSize> slots{};
-  std::array<bool, kSize> used{};
-};
+StateSample to_state_sample(const msg::JointState& st, int joints) {
+  StateSample s;
+  s.input.sample_index = st.sample_index();
+  s.input.joint_count = joints;
+  for (int j = 0; j < joints; ++j) {
+    const auto k = static_cast<size_t>(j);
+    s.input.joints[k] = {st.position()[k], st.velocity()[k], st.acceleration()[k]};
+  }
+  s.stamp_ns = st.header().stamp_ns();
+  return s;
+}
 
-// Policies decoded on the DDS thread. The control thread reads `latest` and acknowledges what it
-// uses; a policy is freed only when two newer ones exist and it is not acknowledged, so the control
-// thread never frees (or touches freed) memory.
-struct PolicyExchange {
-  std::atomic<learning::Policy*> latest{nullptr};
-  std::atomic<learning::Policy*> acknowledged{nullptr};
-  std::mutex owner_mutex;  // DDS thread side only
-  std::deque<std::unique_ptr<learning::Policy>> owned;
-  std::atomic<uint64_t> received{0}, rejected{0};
-  std::atomic<uint64_t> last_version{0};
-};
+controller::GaitInput to_gait_input(const msg::GaitPhase& g) {
+  auto phase = [](msg::LegPhase ph) {
+    return ph == msg::PHASE_STANCE ? controller::LegPhaseInput::kStance
+           : ph == msg::PHASE_SWING ? controller::LegPhaseInput::kSwing
+                                    : controller::LegPhaseInput::kUnknown;
+  };
+  controller::GaitInput gait;
+  gait.valid = true;
+  gait.phase = {phase(g.left()), phase(g.right())};
+  gait.progress = {g.left_progress(), g.right_progress()};
+  gait.progress_valid = {g.left_progress_valid(), g.right_progress_valid()};
+  gait.cycle_frequency_hz = {g.left_cycle_frequency_hz(), g.right_cycle_frequency_hz()};
+  return gait;
+}
+
+controller::TruthInput to_truth_input(const msg::SimTruth& t) {
+  controller::TruthInput truth;
+  truth.valid = true;
+  truth.sample_index = t.sample_index();
+  for (size_t j = 0; j < controller::kMaxJoints; ++j) {
+    truth.pilot_position[j] = t.pilot_position()[j];
+    truth.pilot_velocity[j] = t.pilot_velocity()[j];
+    truth.exo_position[j] = t.exo_position()[j];
+    truth.exo_velocity[j] = t.exo_velocity()[j];
+  }
+  return truth;
+}
+
+void to_message(const controller::ControllerStepOutput& out, int joints, msg::JointCommand& command) {
+  command.joint_count(static_cast<uint32_t>(joints));
+  for (size_t j = 0; j < controller::kMaxJoints; ++j) {
+    command.torque()[j] = out.torques.torque[j];
+    command.sac_torque()[j] = out.torques.sac[j];
+    command.pd_torque()[j] = out.torques.pd[j];
+    command.gains()[j].alpha(out.gains[j].alpha);
+    command.gains()[j].p(out.gains[j].p);
+    command.gains()[j].d(out.gains[j].d);
+  }
+  command.enable(!out.torques.state_invalid);
+}
+
+void to_message(const controller::TransitionRecord& rec, msg::Transition& t) {
+  t.joint(rec.joint);
+  t.state(rec.state);
+  t.action(rec.action);
+  t.reward(rec.reward);
+  t.next_state(rec.next_state);
+}
 
 }  // namespace
 
@@ -102,100 +148,63 @@ int main(int argc, char** argv) {
   options.add("terrain", s.terrain, "HUALEX terrain: flat | slope | stairs (selects the DMPs)")
       ->check(CLI::IsMember({"flat", "slope", "stairs"}));
   options.add("deploy_dir", s.deploy_dir, "folder with models/hualex.urdf and data/ (default: found)");
-  if (!options.parse(argc, argv)) return options.exit_code();
-  auto log = service::make_logger("exo-controller", options.common().log_level);
+  return service::run_node(options, argc, argv, [&](service::Node& node) {
+    auto& log = node.log();
+    controller::ControllerCoreConfig core_config;
+    core_config.default_gains = {s.alpha, s.p, s.d};
+    core_config.learning = s.learning;
+    core_config.policy_timeout_s = s.policy_timeout_s;
+    core_config.reward_k1 = s.reward_k1;
+    core_config.reward_k2 = s.reward_k2;
+    core_config.exploration_std_initial = s.exploration_std;
+    core_config.seed = s.seed;
 
-  controller::ControllerCoreConfig core_config;
-  core_config.default_gains = {s.alpha, s.p, s.d};
-  core_config.learning = s.learning;
-  core_config.policy_timeout_s = s.policy_timeout_s;
-  core_config.reward_k1 = s.reward_k1;
-  core_config.reward_k2 = s.reward_k2;
-  core_config.exploration_std_initial = s.exploration_std;
-  core_config.seed = s.seed;
+    controller::TransitionQueue transitions(8192);
+    std::unique_ptr<controller::ControllerCore> core;
+    controller::StateWatchdog watchdog = service::validate_config([&] {
+      if (!control::gains_are_valid(core_config.default_gains)) {
+        throw std::invalid_argument("default gains need alpha >= 1, p >= 0, d >= 0");
+      }
+      if (!(s.state_timeout_ms > 0) || s.batch_period_ms < 1 || s.status_period_ms < 10) {
+        throw std::invalid_argument("state_timeout_ms > 0, batch_period_ms >= 1, status_period_ms >= 10");
+      }
+      // Exploration before the first snapshot stays in the learner's action box.
+      const auto preset = sim::actor_critic_preset(s.plant, s.seed);
+      for (int i = 0; i < 3; ++i) {
+        core_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
+        core_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);
+      }
+      controller::LawSettings law{s.plant, s.pilot, s.amplitude, s.frequency, s.hualex_pilot, s.terrain, s.deploy_dir};
+      core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law),
+                                                          transitions);
+      return controller::StateWatchdog(s.state_timeout_ms);
+    });
+    const int joints = core->joint_count();
 
-  std::unique_ptr<controller::ControllerCore> core;
-  controller::TransitionQueue transitions(8192);
-  try {
-    if (!control::gains_are_valid(core_config.default_gains)) {
-      throw std::invalid_argument("default gains need alpha >= 1, p >= 0, d >= 0");
-    }
-    if (!(s.state_timeout_ms > 0) || s.batch_period_ms < 1 || s.status_period_ms < 10) {
-      throw std::invalid_argument("state_timeout_ms > 0, batch_period_ms >= 1, status_period_ms >= 10");
-    }
-    // Exploration before the first snapshot stays in the learner's action box.
-    const auto preset = sim::actor_critic_preset(s.plant, s.seed);
-    for (int i = 0; i < 3; ++i) {
-      core_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
-      core_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);
-    }
-    controller::LawSettings law{s.plant, s.pilot, s.amplitude, s.frequency, s.hualex_pilot, s.terrain, s.deploy_dir};
-    core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law),
-                                                        transitions);
-  } catch (const std::exception& e) {
-    log->error("bad configuration: {}", e.what());
-    log->flush();
-    return service::kExitConfig;
-  }
-  const int joints = core->joint_count();
+    rt::Mailbox<StateSample> states;
+    rt::Mailbox<controller::GaitInput> gaits;
+    rt::SampleIndexRing<controller::TruthInput> truths(64);  // recent truth by sample (reward only)
+    controller::PolicyHandover policies;
 
-  service::install_shutdown_handlers();
-  service::SystemdNotifier notifier(options.common().notify_systemd);
-  try {
-    dds::DdsContext ctx(options.common().dds_config("exo-controller"));
-    StateMailbox mailbox;
-    TruthRing truths;
-    PolicyExchange policies;
-    msg::GaitPhase gait_sample;
-    std::mutex gait_mutex;
-    bool gait_valid = false;
+    dds::DdsContext& ctx = node.dds();
+    dds::Reader state_reader(ctx, topics::kJointState, [&](const msg::JointState& st, const dds::SampleMeta&) {
+      states.write(to_state_sample(st, joints));
+    });
+    dds::Reader gait_reader(ctx, topics::kGaitPhase, [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
+      gaits.write(to_gait_input(g));
+    });
+    dds::Reader truth_reader(ctx, topics::kSimTruth, [&](const msg::SimTruth& t, const dds::SampleMeta&) {
+      truths.push(t.sample_index(), to_truth_input(t));
+    });
+    dds::Reader policy_reader(ctx, topics::kPolicySnapshot, [&](const msg::PolicySnapshot& snap, const dds::SampleMeta&) {
+      const std::string error = policies.on_snapshot(snap.blob().data(), snap.blob().size());
+      if (!error.empty()) spdlog::warn("policy snapshot rejected, keeping the policy in force: {}", error);
+    });
+    dds::Writer command_writer(ctx, topics::kJointCommand);
+    dds::Writer batch_writer(ctx, topics::kTransitionBatch);
+    dds::Writer status_writer(ctx, topics::kControllerStatus);
 
-    dds::Reader<msg::JointState, msg::JointStatePubSubType> state_reader(
-        ctx, "joint_state", "stream_1khz", [&](const msg::JointState& st, const dds::SampleMeta&) {
-          {
-            std::lock_guard<std::mutex> lock(mailbox.mutex);
-            mailbox.state = st;
-            mailbox.fresh = true;
-          }
-          mailbox.ready.notify_one();
-        });
-    dds::Reader<msg::GaitPhase, msg::GaitPhasePubSubType> gait_reader(
-        ctx, "gait_phase", "stream_1khz", [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(gait_mutex);
-          gait_sample = g;
-          gait_valid = true;
-        });
-    dds::Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(
-        ctx, "sim_truth", "stream_1khz", [&](const msg::SimTruth& t, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(truths.mutex);
-          const size_t slot = t.sample_index() % TruthRing::kSize;
-          truths.slots[slot] = t;
-          truths.used[slot] = true;
-        });
-    dds::Reader<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy_reader(
-        ctx, "policy_snapshot", "policy", [&](const msg::PolicySnapshot& snap, const dds::SampleMeta&) {
-          try {
-            auto policy = std::make_unique<learning::Policy>(learning::PolicySnapshot::decode(snap.blob()));
-            // The newest arrival wins (one learner writer, reliable and ordered); a learner
-            // restarted without its checkpoint starts again at low versions, and that is fine.
-            std::lock_guard<std::mutex> lock(policies.owner_mutex);
-            policies.last_version = policy->policy_version();
-            policies.latest.store(policy.get());
-            policies.owned.push_back(std::move(policy));
-            while (policies.owned.size() > 2 && policies.owned.front().get() != policies.acknowledged.load()) {
-              policies.owned.pop_front();
-            }
-            ++policies.received;
-          } catch (const std::exception& e) {
-            ++policies.rejected;
-            spdlog::warn("policy snapshot rejected, keeping the policy in force: {}", e.what());
-          }
-        });
-    dds::Writer<msg::JointCommand, msg::JointCommandPubSubType> command_writer(ctx, "joint_command", "stream_1khz");
-    dds::Writer<msg::TransitionBatch, msg::TransitionBatchPubSubType> batch_writer(ctx, "transition_batch", "batch");
-    dds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType> status_writer(ctx, "controller_status", "status");
-
-    // Shared with the publisher thread (plain counters written by the control thread only).
+    // Shared with the publisher thread (written by the control thread only).
     std::atomic<uint64_t> deadline_misses{0}, commands{0}, disabled_commands{0};
     std::atomic<double> period_mean_us{0.0}, period_jitter_us{0.0};
     std::atomic<uint64_t> policy_version{0};
@@ -204,18 +213,14 @@ int main(int argc, char** argv) {
     std::thread publisher([&] {
       msg::TransitionBatch batch;
       batch.transitions().reserve(512);
-      auto next_status = std::chrono::steady_clock::now();
+      service::PeriodicSchedule status_schedule(static_cast<uint64_t>(s.status_period_ms) * 1'000'000ULL, 0);
       controller::TransitionRecord rec;
-      while (!service::shutdown_requested()) {
+      msg::Transition t;
+      while (node.running()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(s.batch_period_ms));
         batch.transitions().clear();
         while (transitions.pop(rec)) {
-          msg::Transition t;
-          t.joint(rec.joint);
-          t.state(rec.state);
-          t.action(rec.action);
-          t.reward(rec.reward);
-          t.next_state(rec.next_state);
+          to_message(rec, t);
           batch.transitions().push_back(t);
           if (batch.transitions().size() == 512) {
             batch_writer.publish(batch);
@@ -223,8 +228,7 @@ int main(int argc, char** argv) {
           }
         }
         if (!batch.transitions().empty()) batch_writer.publish(batch);
-        if (std::chrono::steady_clock::now() >= next_status) {
-          next_status += std::chrono::milliseconds(s.status_period_ms);
+        if (status_schedule.due()) {
           msg::ControllerStatus st;
           const auto ps = static_cast<controller::PolicyState>(policy_state.load());
           st.policy_source(ps == controller::PolicyState::kLearned ? msg::POLICY_LEARNED : msg::POLICY_DEFAULT_GAINS);
@@ -235,150 +239,73 @@ int main(int argc, char** argv) {
           st.reason(!s.learning ? "learning disabled: fixed default gains"
                     : ps == controller::PolicyState::kLearned ? "" : controller::to_string(ps));
           status_writer.publish(st);
-          notifier.status("commands " + std::to_string(commands.load()) + ", policy v" +
-                          std::to_string(policy_version.load()));
+          node.status("commands " + std::to_string(commands.load()) + ", policy v" +
+                      std::to_string(policy_version.load()));
         }
       }
     });
 
-    log->info("running: plant {} ({} joint(s)), mode {}, learning {}, default gains alpha {} P {} D {}",
-              s.plant, joints, s.mode, s.learning ? "on" : "off", s.alpha, s.p, s.d);
-    notifier.ready("waiting for joint states");
+    log.info("running: plant {} ({} joint(s)), mode {}, learning {}, default gains alpha {} P {} D {}",
+             s.plant, joints, s.mode, s.learning ? "on" : "off", s.alpha, s.p, s.d);
+    node.ready("waiting for joint states");
 
     // The control loop (this thread).
-    msg::JointState state;
+    StateSample state;
     msg::JointCommand command;
-    controller::JointStateInput input;
     controller::GaitInput gait;
     controller::TruthInput truth;
-    learning::Policy* current_policy = nullptr;
-    uint64_t last_sample = 0, samples = 0;
-    uint64_t last_arrival_ns = 0;
-    double mean = 0, m2 = 0;
-    uint64_t periods = 0;
-    bool disabled = true;
-    const auto timeout = std::chrono::microseconds(static_cast<int64_t>(s.state_timeout_ms * 1000));
-    while (!service::shutdown_requested()) {
-      bool got = false;
-      {
-        std::unique_lock<std::mutex> lock(mailbox.mutex);
-        got = mailbox.ready.wait_for(lock, timeout, [&] { return mailbox.fresh; });
-        if (got) {
-          state = mailbox.state;
-          mailbox.fresh = false;
-        }
-      }
-      notifier.watchdog();
+    controller::LoopTiming timing(s.mode == "realtime");
+    while (node.running()) {
+      const bool got = states.wait_take(state, watchdog.timeout());
+      node.watchdog();
       const uint64_t now_ns = service::monotonic_ns();
       if (!got) {
         // No state: the estimator or the bus is gone. Command zero torque, disabled.
-        if (!disabled) log->warn("no joint state for {} ms: actuators disabled", s.state_timeout_ms);
-        disabled = true;
+        if (watchdog.on_silence() == controller::StateWatchdog::Change::kLost) {
+          log.warn("no joint state for {} ms: actuators disabled", s.state_timeout_ms);
+        }
         command = {};
         command.enable(false);
         command.joint_count(static_cast<uint32_t>(joints));
-        command.sample_index(last_sample);
+        command.sample_index(timing.last_sample());
         command_writer.publish(command);
         ++disabled_commands;
         continue;
       }
-      if (disabled && samples > 0) log->info("joint states back: actuators enabled");
-      disabled = false;
-
-      if (auto* p = policies.latest.load(); p != current_policy) {
-        current_policy = p;
-        policies.acknowledged.store(p);
-        core->set_policy(p, static_cast<double>(now_ns) * 1e-9);
+      if (watchdog.on_state() == controller::StateWatchdog::Change::kResumed) {
+        log.info("joint states back: actuators enabled");
       }
 
-      input.sample_index = state.sample_index();
-      input.joint_count = joints;
-      for (int j = 0; j < joints; ++j) {
-        input.joints[static_cast<size_t>(j)] = {state.position()[static_cast<size_t>(j)], state.velocity()[static_cast<size_t>(j)],
-                                                state.acceleration()[static_cast<size_t>(j)]};
-      }
-      {
-        std::unique_lock<std::mutex> lock(gait_mutex, std::try_to_lock);
-        if (lock.owns_lock() && gait_valid) {
-          gait.valid = true;
-          auto phase = [](msg::LegPhase ph) {
-            return ph == msg::PHASE_STANCE ? controller::LegPhaseInput::kStance
-                   : ph == msg::PHASE_SWING ? controller::LegPhaseInput::kSwing
-                                            : controller::LegPhaseInput::kUnknown;
-          };
-          gait.phase = {phase(gait_sample.left()), phase(gait_sample.right())};
-          gait.progress = {gait_sample.left_progress(), gait_sample.right_progress()};
-          gait.progress_valid = {gait_sample.left_progress_valid(), gait_sample.right_progress_valid()};
-          gait.cycle_frequency_hz = {gait_sample.left_cycle_frequency_hz(), gait_sample.right_cycle_frequency_hz()};
-        }
-      }
-      truth.valid = false;
-      {
-        std::unique_lock<std::mutex> lock(truths.mutex, std::try_to_lock);
-        const size_t slot = input.sample_index % TruthRing::kSize;
-        if (lock.owns_lock() && truths.used[slot] && truths.slots[slot].sample_index() == input.sample_index) {
-          const auto& t = truths.slots[slot];
-          truth.valid = true;
-          truth.sample_index = t.sample_index();
-          for (size_t j = 0; j < controller::kMaxJoints; ++j) {
-            truth.pilot_position[j] = t.pilot_position()[j];
-            truth.pilot_velocity[j] = t.pilot_velocity()[j];
-            truth.exo_position[j] = t.exo_position()[j];
-            truth.exo_velocity[j] = t.exo_velocity()[j];
-          }
-        }
-      }
+      if (learning::Policy* p = policies.take_newest()) core->set_policy(p, static_cast<double>(now_ns) * 1e-9);
+      gaits.take(gait);  // keeps the last phase when none arrived
+      const controller::TruthInput* t = truths.find(state.input.sample_index);
+      truth = t != nullptr ? *t : controller::TruthInput{};
 
-      const auto out = core->step(input, gait, truth, static_cast<double>(now_ns) * 1e-9);
+      const auto out = core->step(state.input, gait, truth, static_cast<double>(now_ns) * 1e-9);
 
-      command.joint_count(static_cast<uint32_t>(joints));
-      for (size_t j = 0; j < controller::kMaxJoints; ++j) {
-        command.torque()[j] = out.torques.torque[j];
-        command.sac_torque()[j] = out.torques.sac[j];
-        command.pd_torque()[j] = out.torques.pd[j];
-        command.gains()[j].alpha(out.gains[j].alpha);
-        command.gains()[j].p(out.gains[j].p);
-        command.gains()[j].d(out.gains[j].d);
-      }
-      command.enable(!out.torques.state_invalid);
-      command.sample_index(state.sample_index());
-      command_writer.publish(command, state.header().stamp_ns());
+      to_message(out, joints, command);
+      command.sample_index(state.input.sample_index);
+      command_writer.publish(command, state.stamp_ns);
       ++commands;
 
-      // Loop timing over new samples (real-time mode): period between state arrivals.
-      if (state.sample_index() != last_sample || samples == 0) {
-        if (s.mode == "realtime" && last_arrival_ns != 0) {
-          const double period_us = static_cast<double>(now_ns - last_arrival_ns) / 1e3;
-          ++periods;
-          const double delta = period_us - mean;
-          mean += delta / static_cast<double>(periods);
-          m2 += delta * (period_us - mean);
-          if (period_us > 1500.0) deadline_misses += static_cast<uint64_t>(period_us / 1000.0 - 0.5);
-          period_mean_us = mean;
-          period_jitter_us = periods > 1 ? std::sqrt(m2 / static_cast<double>(periods - 1)) : 0.0;
-        }
-        last_arrival_ns = now_ns;
-        last_sample = state.sample_index();
-        ++samples;
+      if (timing.on_state(state.input.sample_index, now_ns)) {
+        deadline_misses = timing.deadline_misses();
+        period_mean_us = timing.mean_period_us();
+        period_jitter_us = timing.jitter_us();
       }
       policy_version = core->policy_version();
       policy_state = static_cast<int>(core->policy_state());
     }
 
-    notifier.stopping();
+    node.stopping();
     publisher.join();
     const auto& c = core->counters();
-    log->info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
-              "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
-              "{} invalid states",
-              commands.load(), disabled_commands.load(), samples, c.rl_steps, c.transitions_queued,
-              c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-              core->policy_version(), policies.received.load(), policies.rejected.load(), c.invalid_states);
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    log->flush();
-    return service::kExitFailure;
-  }
-  log->flush();
-  return service::kExitOk;
+    log.info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
+             "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
+             "{} invalid states",
+             commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
+             c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
+             core->policy_version(), policies.received(), policies.rejected(), c.invalid_states);
+    return service::kExitOk;
+  });
 }

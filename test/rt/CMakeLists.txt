@@ -14,3 +14,5 @@ if(NOT EXO_SANITIZE)
   exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
            LABELS unit rt TIMEOUT 60)
 endif()
+exo_test(test_rt_sample_index_ring SOURCES sample_index_ring_test.cpp LIBS exo_rt LABELS unit rt
+         TIMEOUT 120)

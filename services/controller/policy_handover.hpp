@@ -1,0 +1,36 @@
+#pragma once
+// Policy snapshots from the learner to the 1 kHz loop. The DDS thread decodes each blob into a
+// learning::Policy (allocating there) and hands it over through rt::PointerExchange; the control
+// thread takes the newest by pointer without allocating, freeing or waiting, and a policy is never
+// freed while the control thread may still use it (see rt/pointer_exchange.hpp for why).
+// A blob that does not decode is rejected (counted, reason returned) and the policy in force stays.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "learning/policy_snapshot.hpp"
+#include "rt/pointer_exchange.hpp"
+
+namespace exo::controller {
+
+class PolicyHandover {
+ public:
+  // DDS thread. Empty string: accepted; else the reason it was rejected.
+  std::string on_snapshot(const std::uint8_t* blob, std::size_t size);
+
+  // Control thread: the newest policy if one arrived since the last call, else nullptr. After a
+  // non-null return the previously returned policy must no longer be used (hand the new one to
+  // the core at once).
+  learning::Policy* take_newest() { return exchange_.acquire(); }
+
+  std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+  std::uint64_t rejected() const { return rejected_.load(std::memory_order_relaxed); }
+  // Accepted but replaced by a newer one before the control thread took it.
+  std::uint64_t superseded() const { return exchange_.replaced_unseen(); }
+
+ private:
+  rt::PointerExchange<learning::Policy> exchange_;
+  std::atomic<std::uint64_t> received_{0}, rejected_{0};
+};
+
+}  // namespace exo::controller
