@@ -1,0 +1,137 @@
+// The controller shell's named pieces: state watchdog, loop timing, policy hand-over.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "learning/mlp.hpp"
+#include "learning/policy_snapshot.hpp"
+#include "loop_timing.hpp"
+#include "policy_handover.hpp"
+#include "state_watchdog.hpp"
+
+namespace {
+
+using exo::controller::LoopTiming;
+using exo::controller::PolicyHandover;
+using exo::controller::StateWatchdog;
+using Change = StateWatchdog::Change;
+
+TEST(StateWatchdog, StartsDisabledAndReportsEachTransitionOnce) {
+  StateWatchdog w(20.0);
+  EXPECT_EQ(w.timeout(), std::chrono::microseconds(20000));
+  EXPECT_TRUE(w.disabled());
+  // Silence before the first state: already disabled, nothing to report.
+  EXPECT_EQ(w.on_silence(), Change::kNone);
+  EXPECT_EQ(w.on_state(), Change::kNone);  // the first state is not a resumption
+  EXPECT_FALSE(w.disabled());
+  EXPECT_EQ(w.on_state(), Change::kNone);
+  EXPECT_EQ(w.on_silence(), Change::kLost);
+  EXPECT_TRUE(w.disabled());
+  EXPECT_EQ(w.on_silence(), Change::kNone);
+  EXPECT_EQ(w.on_state(), Change::kResumed);
+  EXPECT_FALSE(w.disabled());
+  EXPECT_EQ(w.states(), 3u);
+  EXPECT_EQ(w.silences(), 3u);
+}
+
+TEST(StateWatchdog, RejectsANonPositiveTimeout) {
+  EXPECT_THROW(StateWatchdog(0.0), std::invalid_argument);
+  EXPECT_THROW(StateWatchdog(-1.0), std::invalid_argument);
+  EXPECT_EQ(StateWatchdog(0.5).timeout(), std::chrono::microseconds(500));
+}
+
+TEST(LoopTiming, MeasuresPeriodJitterAndMissesOverNewSamplesOnly) {
+  LoopTiming t(true);
+  std::uint64_t now = 1'000'000'000;
+  EXPECT_TRUE(t.on_state(1, now));
+  EXPECT_FALSE(t.on_state(1, now + 100'000));  // repeated sample: not new, not timed
+  for (std::uint64_t k = 2; k <= 11; ++k) {
+    now += (k % 2 == 0) ? 900'000 : 1'100'000;  // 0.9 / 1.1 ms alternating
+    EXPECT_TRUE(t.on_state(k, now));
+  }
+  EXPECT_EQ(t.samples(), 11u);
+  EXPECT_EQ(t.last_sample(), 11u);
+  EXPECT_NEAR(t.mean_period_us(), 1000.0, 1e-9);
+  EXPECT_NEAR(t.jitter_us(), 105.409, 1e-3);  // sample std of five 900s and five 1100s
+  EXPECT_EQ(t.deadline_misses(), 0u);
+  now += 3'000'000;  // a 3 ms gap: two periods missed
+  t.on_state(12, now);
+  EXPECT_EQ(t.deadline_misses(), 2u);
+}
+
+TEST(LoopTiming, LockstepCountsSamplesButMeasuresNothing) {
+  LoopTiming t(false);
+  t.on_state(1, 0);
+  t.on_state(2, 50'000'000);
+  EXPECT_EQ(t.samples(), 2u);
+  EXPECT_EQ(t.mean_period_us(), 0.0);
+  EXPECT_EQ(t.deadline_misses(), 0u);
+}
+
+std::vector<std::uint8_t> snapshot(std::uint64_t version) {
+  exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
+  Eigen::VectorXd scale(3), low(3), high(3);
+  scale << 1.0, 5.0, 50.0;
+  low << 1.0, 0.0, 0.0;
+  high << 10.0, 30.0, 3.0;
+  return exo::learning::PolicySnapshot::encode(actor, scale, low, high, version);
+}
+
+TEST(PolicyHandover, AcceptsValidSnapshotsAndRejectsCorruptOnesKeepingThePolicyInForce) {
+  PolicyHandover h;
+  EXPECT_EQ(h.take_newest(), nullptr);
+  auto good = snapshot(7);
+  EXPECT_EQ(h.on_snapshot(good.data(), good.size()), "");
+  exo::learning::Policy* p = h.take_newest();
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->policy_version(), 7u);
+  EXPECT_EQ(h.take_newest(), nullptr);
+
+  auto bad = snapshot(8);
+  bad[bad.size() / 2] ^= 0xFF;  // breaks the CRC
+  EXPECT_NE(h.on_snapshot(bad.data(), bad.size()), "");
+  EXPECT_NE(h.on_snapshot(bad.data(), 10), "");  // truncated
+  EXPECT_EQ(h.take_newest(), nullptr);  // nothing new: version 7 stays in force
+  EXPECT_EQ(p->policy_version(), 7u);
+  EXPECT_EQ(h.received(), 1u);
+  EXPECT_EQ(h.rejected(), 2u);
+
+  auto v9 = snapshot(9), v10 = snapshot(10);
+  h.on_snapshot(v9.data(), v9.size());
+  h.on_snapshot(v10.data(), v10.size());
+  exo::learning::Policy* newest = h.take_newest();
+  ASSERT_NE(newest, nullptr);
+  EXPECT_EQ(newest->policy_version(), 10u);
+  EXPECT_EQ(h.superseded(), 1u);
+}
+
+// Snapshots arriving back-to-back on a DDS thread while the control thread evaluates the policy
+// it holds at every iteration (run under ThreadSanitizer/AddressSanitizer via the rt trees).
+TEST(PolicyHandover, BackToBackSnapshotsNeverPullThePolicyFromUnderTheControlLoop) {
+  constexpr std::uint64_t kSnapshots = 2000;
+  std::vector<std::vector<std::uint8_t>> blobs;
+  for (std::uint64_t v = 1; v <= kSnapshots; ++v) blobs.push_back(snapshot(v));
+  PolicyHandover h;
+  std::atomic<bool> done{false};
+  std::thread dds([&] {
+    for (const auto& b : blobs) h.on_snapshot(b.data(), b.size());
+    done = true;
+  });
+  exo::learning::Policy* held = nullptr;
+  std::uint64_t last = 0;
+  const Eigen::Vector3d s(0.1, 0.2, 0.3);
+  while (!(done.load() && held != nullptr && held->policy_version() == kSnapshots)) {
+    if (auto* p = h.take_newest()) held = p;
+    if (held == nullptr) continue;
+    ASSERT_GE(held->policy_version(), last);
+    last = held->policy_version();
+    ASSERT_TRUE(held->act(s).allFinite());
+  }
+  dds.join();
+  EXPECT_EQ(h.received(), kSnapshots);
+}
+
+}  // namespace
