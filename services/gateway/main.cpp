@@ -10,21 +10,16 @@
 #include <string>
 
 #include "can/can_bus.hpp"
-#include "dds/context.hpp"
-#include "dds/reader.hpp"
-#include "dds/writer.hpp"
-#include "exo_msgs/jointPubSubTypes.h"
-#include "exo_msgs/sensorsPubSubTypes.h"
-#include "exo_msgs/statusPubSubTypes.h"
+#include "dds/topics.hpp"
 #include "frame_recorder.hpp"
 #include "gateway_core.hpp"
-#include "service/service_options.hpp"
-#include "service/service_runtime.hpp"
+#include "service/node.hpp"
 
 namespace {
 
 using exo::gateway::GatewayCore;
 using exo::service::monotonic_ns;
+namespace topics = exo::dds::topics;
 
 struct GatewaySettings {
   std::string can_bus = "udp://239.0.0.1:47000";
@@ -99,58 +94,49 @@ int main(int argc, char** argv) {
               "publish an incomplete sample cycle after this long");
   options.add("record", settings.record, "write every frame seen to this candump -l log file");
   options.add("status_period_ms", settings.status_period_ms, "GatewayStatus period");
-  if (!options.parse(argc, argv)) return options.exit_code();
+  return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
+    auto& log = node.log();
+    exo::gateway::GatewayConfig config;
+    const exo::can::CanBusUri bus_uri = exo::service::validate_config([&] {
+      config.joint_count = settings.joints;
+      if (!(settings.node_timeout_ms > 0) || !(settings.command_timeout_ms > 0) ||
+          !(settings.cycle_timeout_ms > 0) || !(settings.status_period_ms >= 10)) {
+        throw std::invalid_argument(
+            "node_timeout_ms, command_timeout_ms, cycle_timeout_ms must be > 0 and "
+            "status_period_ms >= 10");
+      }
+      config.node_timeout_ns = ms_to_ns(settings.node_timeout_ms);
+      config.command_timeout_ns = ms_to_ns(settings.command_timeout_ms);
+      config.cycle_timeout_ns = ms_to_ns(settings.cycle_timeout_ms);
+      config.validate();
+      exo::can::CanBusUri uri = exo::can::parse_can_bus_uri(settings.can_bus);
+      uri.receive_own_frames = false;  // our own commands go to the core as sent frames
+      return uri;
+    });
 
-  exo::gateway::GatewayConfig config;
-  std::optional<exo::can::CanBusUri> bus_uri;
-  try {
-    config.joint_count = settings.joints;
-    if (!(settings.node_timeout_ms > 0) || !(settings.command_timeout_ms > 0) ||
-        !(settings.cycle_timeout_ms > 0) || !(settings.status_period_ms >= 10)) {
-      throw std::invalid_argument(
-          "node_timeout_ms, command_timeout_ms, cycle_timeout_ms must be > 0 and "
-          "status_period_ms >= 10");
-    }
-    config.node_timeout_ns = ms_to_ns(settings.node_timeout_ms);
-    config.command_timeout_ns = ms_to_ns(settings.command_timeout_ms);
-    config.cycle_timeout_ns = ms_to_ns(settings.cycle_timeout_ms);
-    config.validate();
-    bus_uri = exo::can::parse_can_bus_uri(settings.can_bus);
-    bus_uri->receive_own_frames = false;  // our own commands go to the core as sent frames
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "exo-gateway: %s\n", e.what());
-    return exo::service::kExitConfig;
-  }
-
-  auto log = exo::service::make_logger("exo-gateway", options.common().log_level);
-  exo::service::install_shutdown_handlers();
-  try {
     GatewayCore core(config);
-    std::unique_ptr<exo::can::CanBus> bus = exo::can::open_can_bus(*bus_uri);
+    std::unique_ptr<exo::can::CanBus> bus = exo::can::open_can_bus(bus_uri);
     std::unique_ptr<exo::gateway::FrameRecorder> recorder;
     if (!settings.record.empty()) {
       const std::string interface =
-          bus_uri->scheme == exo::can::CanBusUri::Scheme::kSocketCan ? bus_uri->interface : "can0";
+          bus_uri.scheme == exo::can::CanBusUri::Scheme::kSocketCan ? bus_uri.interface : "can0";
       recorder = std::make_unique<exo::gateway::FrameRecorder>(settings.record, interface,
                                                                realtime_minus_monotonic_ns());
-      log->info("recording every frame to {} (interface name {})", settings.record, interface);
+      log.info("recording every frame to {} (interface name {})", settings.record, interface);
     }
 
-    exo::dds::DdsContext context(options.common().dds_config("exo-gateway"));
+    exo::dds::DdsContext& context = node.dds();
     {
-      exo::dds::Writer<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType> sensor_writer(
-          context, "sensor_frame", "stream_1khz");
-      exo::dds::Writer<exo::msg::GatewayStatus, exo::msg::GatewayStatusPubSubType> status_writer(
-          context, "gateway_status", "status");
-      exo::dds::Reader<exo::msg::JointCommand, exo::msg::JointCommandPubSubType> command_reader(
-          context, "joint_command", "stream_1khz");
+      exo::dds::Writer sensor_writer(context, topics::kSensorFrame);
+      exo::dds::Writer status_writer(context, topics::kGatewayStatus);
+      exo::dds::Reader command_reader(context, topics::kJointCommand);
 
-      exo::service::SystemdNotifier notifier(options.common().notify_systemd);
-      log->info("started bus={} joints={} node_timeout_ms={} command_timeout_ms={} domain={} "
+      auto& notifier = node.notifier();
+      log.info("started bus={} joints={} node_timeout_ms={} command_timeout_ms={} domain={} "
                 "prefix={}",
                 bus->name(), config.joint_count, settings.node_timeout_ms,
-                settings.command_timeout_ms, options.common().domain_id,
-                options.common().topic_prefix);
+                settings.command_timeout_ms, node.common().domain_id,
+                node.common().topic_prefix);
       notifier.ready("gateway running on " + bus->name());
 
       exo::msg::SensorFrame sensor_message;
@@ -166,7 +152,7 @@ int main(int argc, char** argv) {
       // The longest the loop sleeps on the bus: commands are polled at least this often.
       constexpr std::uint64_t kMaxWait_ns = 200'000;
 
-      while (!exo::service::shutdown_requested()) {
+      while (node.running()) {
         std::uint64_t now = monotonic_ns();
         std::uint64_t wait_ns = kMaxWait_ns;
         if (const std::uint64_t deadline = core.cycle_deadline_ns(); deadline != 0) {
@@ -206,7 +192,7 @@ int main(int argc, char** argv) {
           to_message(sample, sensor_message);
           sensor_writer.publish(sensor_message, sample.stamp_ns);
         }
-        while (core.take_event(event)) log_event(*log, event);
+        while (core.take_event(event)) log_event(log, event);
 
         if (now >= next_status_ns) {
           next_status_ns += status_period_ns;
@@ -219,7 +205,7 @@ int main(int argc, char** argv) {
           status_message.node_ok_mask(stats.node_ok_mask);
           status_writer.publish(status_message);
           notifier.watchdog();
-          log->debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
+          log.debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
                      "node_ok_mask={:#x} cycles={}",
                      stats.frames_received, stats.frames_sent, stats.frames_rejected,
                      stats.bus_load_percent, stats.node_ok_mask, stats.cycles_published);
@@ -236,7 +222,7 @@ int main(int argc, char** argv) {
                       std::to_string(stats.rejected_by_reason[reason]);
       }
       if (recorder) recorder->stop();
-      log->info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
+      log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
                 "command_timeouts={} disable_frames={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={}",
@@ -248,11 +234,6 @@ int main(int argc, char** argv) {
                 recorder ? recorder->frames_written() : 0,
                 recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index());
     }  // endpoints destroyed before the context
-  } catch (const std::exception& e) {
-    log->error("fatal: {}", e.what());
-    log->flush();
-    return exo::service::kExitFailure;
-  }
-  log->flush();
-  return exo::service::kExitOk;
+    return exo::service::kExitOk;
+  });
 }

@@ -1,24 +1,27 @@
 // exo-learner: trains the shared actor-critic on the controller's transition batches and
 // publishes policy snapshots. May run on another machine: it only needs the DDS topics.
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <thread>
 
-#include "dds/reader.hpp"
-#include "dds/writer.hpp"
-#include "exo_msgs/learningPubSubTypes.h"
-#include "exo_msgs/statusPubSubTypes.h"
+#include "dds/topics.hpp"
 #include "learner_core.hpp"
+#include "rt/bounded_queue.hpp"
+#include "service/node.hpp"
+// The learner presets (moving to common/learning): re-point this include at merge time.
 #include "learner_presets.hpp"
-#include "service/service_options.hpp"
-#include "service/service_runtime.hpp"
 
 namespace {
 
 using namespace exo;
+namespace topics = dds::topics;
+
+// Transitions from the batch reader's listener to the training loop: 16384 = ~40 s of a 4-joint
+// controller at the 100 Hz RL rate; a training loop that far behind drops (counted).
+constexpr size_t kInboxCapacity = 16384;
 
 struct Settings {
   std::string plant = "1dof";    // selects the learner preset the in-process tables use
@@ -78,73 +81,61 @@ int main(int argc, char** argv) {
   options.add("p_max", s.p_max, "upper bound of P, N m/rad (< 0: preset)");
   options.add("d_max", s.d_max, "upper bound of D, N m s/rad (< 0: preset)");
   options.add("batch_size", s.batch_size, "minibatch size (0: preset)");
-  if (!options.parse(argc, argv)) return options.exit_code();
-  auto log = service::make_logger("exo-learner", options.common().log_level);
-
-  learning::ActorCriticConfig config;
-  std::unique_ptr<learner::LearnerCore> core;
-  try {
-    config = sim::actor_critic_preset(s.plant, s.seed);
-    if (s.discount >= 0) config.discount = s.discount;
-    if (s.target_mix >= 0) config.target_mix = s.target_mix;
-    if (s.actor_learning_rate > 0) config.actor_learning_rate = s.actor_learning_rate;
-    if (s.critic_learning_rate > 0) config.critic_learning_rate = s.critic_learning_rate;
-    if (s.alpha_max >= 0) config.action_high(0) = s.alpha_max;
-    if (s.p_max >= 0) config.action_high(1) = s.p_max;
-    if (s.d_max >= 0) config.action_high(2) = s.d_max;
-    if (s.batch_size > 0) config.batch_size = s.batch_size;
-    if (s.updates_per_second < 0) s.updates_per_second = sim::learner_updates_per_second(s.plant);
-    if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
-        !(s.checkpoint_period_s > 0)) {
-      throw std::invalid_argument("updates_per_second >= 0, policy/status periods >= 10 ms, checkpoint period > 0");
+  return service::run_node(options, argc, argv, [&](service::Node& node) {
+    auto& log = node.log();
+    learning::ActorCriticConfig config;
+    auto core = service::validate_config([&] {
+      config = sim::actor_critic_preset(s.plant, s.seed);
+      if (s.discount >= 0) config.discount = s.discount;
+      if (s.target_mix >= 0) config.target_mix = s.target_mix;
+      if (s.actor_learning_rate > 0) config.actor_learning_rate = s.actor_learning_rate;
+      if (s.critic_learning_rate > 0) config.critic_learning_rate = s.critic_learning_rate;
+      if (s.alpha_max >= 0) config.action_high(0) = s.alpha_max;
+      if (s.p_max >= 0) config.action_high(1) = s.p_max;
+      if (s.d_max >= 0) config.action_high(2) = s.d_max;
+      if (s.batch_size > 0) config.batch_size = s.batch_size;
+      if (s.updates_per_second < 0) s.updates_per_second = sim::learner_updates_per_second(s.plant);
+      if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
+          !(s.checkpoint_period_s > 0)) {
+        throw std::invalid_argument("updates_per_second >= 0, policy/status periods >= 10 ms, checkpoint period > 0");
+      }
+      config.validate();
+      return std::make_unique<learner::LearnerCore>(config, s.joints);
+    });
+    if (!s.checkpoint.empty() && std::filesystem::exists(s.checkpoint) && !s.fresh) {
+      try {
+        core->resume(read_file(s.checkpoint));
+        log.info("resumed from checkpoint {}: {} updates, {} transitions", s.checkpoint, core->agent().update_count(),
+                 core->agent().transitions_observed());
+      } catch (const std::exception& e) {
+        log.error("checkpoint {} unusable ({}); move it away or pass --fresh", s.checkpoint, e.what());
+        return service::kExitFailure;
+      }
     }
-    config.validate();
-    core = std::make_unique<learner::LearnerCore>(config, s.joints);
-  } catch (const std::exception& e) {
-    log->error("bad configuration: {}", e.what());
-    log->flush();
-    return service::kExitConfig;
-  }
-  if (!s.checkpoint.empty() && std::filesystem::exists(s.checkpoint) && !s.fresh) {
-    try {
-      core->resume(read_file(s.checkpoint));
-      log->info("resumed from checkpoint {}: {} updates, {} transitions", s.checkpoint, core->agent().update_count(),
-                core->agent().transitions_observed());
-    } catch (const std::exception& e) {
-      log->error("checkpoint {} unusable ({}); move it away or pass --fresh", s.checkpoint, e.what());
-      log->flush();
-      return service::kExitFailure;
-    }
-  }
 
-  service::install_shutdown_handlers();
-  service::SystemdNotifier notifier(options.common().notify_systemd);
-  try {
-    dds::DdsContext ctx(options.common().dds_config("exo-learner"));
-    std::mutex inbox_mutex;
-    std::vector<learner::TransitionSample> inbox, work;
-    uint64_t batches = 0;
-    dds::Reader<msg::TransitionBatch, msg::TransitionBatchPubSubType> batch_reader(
-        ctx, "transition_batch", "batch", [&](const msg::TransitionBatch& b, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(inbox_mutex);
-          ++batches;
-          for (const auto& t : b.transitions()) {
-            learner::TransitionSample x;
-            x.joint = t.joint();
-            for (int i = 0; i < 3; ++i) {
-              x.state[i] = t.state()[static_cast<size_t>(i)];
-              x.action[i] = t.action()[static_cast<size_t>(i)];
-              x.next_state[i] = t.next_state()[static_cast<size_t>(i)];
-            }
-            x.reward = t.reward();
-            inbox.push_back(x);
-          }
-        });
-    dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy_writer(ctx, "policy_snapshot", "policy");
-    dds::Writer<msg::LearnerStatus, msg::LearnerStatusPubSubType> status_writer(ctx, "learner_status", "status");
-    log->info("running: {} joint(s), {} updates/s, snapshot every {} ms{}", s.joints, s.updates_per_second,
-              s.policy_period_ms, s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
-    notifier.ready("waiting for transitions");
+    rt::BoundedQueue<learner::TransitionSample> inbox(kInboxCapacity);
+    std::vector<learner::TransitionSample> work;
+    work.reserve(kInboxCapacity);
+    std::atomic<uint64_t> batches{0};
+    dds::Reader batch_reader(node.dds(), topics::kTransitionBatch, [&](const msg::TransitionBatch& b, const dds::SampleMeta&) {
+      batches.fetch_add(1, std::memory_order_relaxed);
+      for (const auto& t : b.transitions()) {
+        learner::TransitionSample x;
+        x.joint = t.joint();
+        for (int i = 0; i < 3; ++i) {
+          x.state[i] = t.state()[static_cast<size_t>(i)];
+          x.action[i] = t.action()[static_cast<size_t>(i)];
+          x.next_state[i] = t.next_state()[static_cast<size_t>(i)];
+        }
+        x.reward = t.reward();
+        inbox.push(x);  // full: dropped and counted
+      }
+    });
+    dds::Writer policy_writer(node.dds(), topics::kPolicySnapshot);
+    dds::Writer status_writer(node.dds(), topics::kLearnerStatus);
+    log.info("running: {} joint(s), {} updates/s, snapshot every {} ms{}", s.joints, s.updates_per_second,
+             s.policy_period_ms, s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
+    node.ready("waiting for transitions");
 
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();
@@ -160,14 +151,11 @@ int main(int argc, char** argv) {
       try {
         write_file_atomic(s.checkpoint, core->checkpoint());
       } catch (const std::exception& e) {
-        log->warn("checkpoint not written: {}", e.what());
+        log.warn("checkpoint not written: {}", e.what());
       }
     };
-    while (!service::shutdown_requested()) {
-      {
-        std::lock_guard<std::mutex> lock(inbox_mutex);
-        work.swap(inbox);
-      }
+    while (node.running()) {
+      inbox.drain(work);
       if (!work.empty()) {
         core->add(work);
         work.clear();
@@ -202,25 +190,21 @@ int main(int argc, char** argv) {
         st.actor_loss(actor);
         st.critic_loss(critic);
         status_writer.publish(st);
-        notifier.status("updates " + std::to_string(core->counters().updates));
+        node.status("updates " + std::to_string(core->counters().updates));
       }
       if (now >= next_checkpoint) {
         next_checkpoint += std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(s.checkpoint_period_s));
         save_checkpoint();
       }
-      notifier.watchdog();
+      node.watchdog();
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    notifier.stopping();
+    node.stopping();
     save_checkpoint();
-    log->info("stopped: {} batches, {} transitions ({} rejected), {} updates, policy v{}{}", batches,
-              core->counters().transitions_received, core->counters().transitions_rejected, core->counters().updates,
-              last_published_version, s.checkpoint.empty() ? "" : ", checkpoint saved");
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    log->flush();
-    return service::kExitFailure;
-  }
-  log->flush();
-  return service::kExitOk;
+    log.info("stopped: {} batches, {} transitions ({} rejected, {} dropped in the inbox), {} updates, policy v{}{}",
+             batches.load(), core->counters().transitions_received, core->counters().transitions_rejected,
+             inbox.dropped(), core->counters().updates, last_published_version,
+             s.checkpoint.empty() ? "" : ", checkpoint saved");
+    return service::kExitOk;
+  });
 }

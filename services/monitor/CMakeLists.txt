@@ -3,4 +3,4 @@
 exo_library(exo_monitor_core SOURCES monitor_core.cpp monitor_report.cpp
   LIBS exo_metrics exo_plot exo_io nlohmann_json::nlohmann_json)
 target_include_directories(exo_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-exo_executable(exo-monitor SOURCES main.cpp LIBS exo_monitor_core exo_service exo_dds exo_idl)
+exo_executable(exo-monitor SOURCES main.cpp LIBS exo_monitor_core exo_service exo_rt exo_dds exo_idl)

@@ -5,67 +5,33 @@
 // It must never slow the 1 kHz producers: it only reads, with the topics' best-effort profiles
 // (the reliable batch/policy profiles are KEEP_LAST, so a slow monitor costs a writer nothing).
 // The DDS listener threads only copy a few numbers into bounded queues (a full queue drops and
-// counts); metrics, files and plots are done by the main thread.
+// counts, rt::BoundedQueue); metrics, files and plots are done by the main thread.
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <mutex>
 #include <thread>
 #include <vector>
 
-#include "dds/context.hpp"
-#include "dds/reader.hpp"
-#include "exo_msgs/jointPubSubTypes.h"
-#include "exo_msgs/learningPubSubTypes.h"
-#include "exo_msgs/sensorsPubSubTypes.h"
-#include "exo_msgs/statusPubSubTypes.h"
+#include "dds/topics.hpp"
 #include "io/csv_writer.hpp"
 #include "monitor_core.hpp"
 #include "monitor_report.hpp"
-#include "service/service_options.hpp"
-#include "service/service_runtime.hpp"
+#include "rt/bounded_queue.hpp"
+#include "service/node.hpp"
 
 namespace {
 
 using namespace exo;
 
+namespace topics = dds::topics;
+
 // Bounded hand-over from a DDS listener thread to the main thread; preallocated, so the
 // listener never allocates. Full: the sample is dropped and counted.
 template <class T>
-class SampleQueue {
- public:
-  explicit SampleQueue(std::size_t capacity) : capacity_(capacity) { items_.reserve(capacity); }
-  void push(const T& item) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (items_.size() >= capacity_) {
-      ++dropped_;
-      return;
-    }
-    items_.push_back(item);
-  }
-  // Swaps the queued items into `out` (which must be empty; its capacity is reused).
-  void drain(std::vector<T>& out) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    out.swap(items_);
-    if (items_.capacity() < capacity_) items_.reserve(capacity_);
-  }
-  std::uint64_t dropped() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return dropped_;
-  }
-
- private:
-  std::size_t capacity_;
-  mutable std::mutex mutex_;
-  std::vector<T> items_;
-  std::uint64_t dropped_ = 0;
-};
+using SampleQueue = rt::BoundedQueue<T>;
 
 constexpr std::size_t kQueueCapacity = 8192;  // 8 s of a 1 kHz stream
-
-template <class Msg, class PubSub>
-using Reader = dds::Reader<Msg, PubSub>;
 
 monitor::TopicCounters counters_of(const dds::ReaderCounters& c, std::uint64_t dropped) {
   return {c.received, c.lost, c.reordered, dropped};
@@ -93,37 +59,31 @@ int main(int argc, char** argv) {
               "one tracking.csv row / plot point per this many samples (10: 100 Hz)");
   options.add("duration_s", duration_s, "stop by itself after this many seconds (0: on signal)");
   options.add("live", live, "print the live summary line every second on stdout");
-  if (!options.parse(argc, argv)) return options.exit_code();
+  return service::run_node(options, argc, argv, [&](service::Node& node) {
+    auto& log = node.log();
+    std::unique_ptr<monitor::MonitorCore> core;
+    std::unique_ptr<monitor::MonitorRecorder> recorder;
+    service::validate_config([&] {
+      if (!(plot_period_s > 0.0)) throw std::invalid_argument("plot_period_s must be > 0");
+      if (!(duration_s >= 0.0)) throw std::invalid_argument("duration_s must be >= 0");
+      monitor::MonitorConfig config;
+      config.joint_count = joints;
+      config.tracking_decimation = tracking_decimation;
+      core = std::make_unique<monitor::MonitorCore>(config);
+      recorder = std::make_unique<monitor::MonitorRecorder>(out_dir, *core);
+    });
 
-  std::unique_ptr<monitor::MonitorCore> core;
-  std::unique_ptr<monitor::MonitorRecorder> recorder;
-  try {
-    if (!(plot_period_s > 0.0)) throw std::invalid_argument("plot_period_s must be > 0");
-    if (!(duration_s >= 0.0)) throw std::invalid_argument("duration_s must be >= 0");
-    monitor::MonitorConfig config;
-    config.joint_count = joints;
-    config.tracking_decimation = tracking_decimation;
-    core = std::make_unique<monitor::MonitorCore>(config);
-    recorder = std::make_unique<monitor::MonitorRecorder>(out_dir, *core);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "exo-monitor: bad configuration: %s\n", e.what());
-    return service::kExitConfig;
-  }
-
-  auto log = service::make_logger("exo-monitor", options.common().log_level);
-  service::install_shutdown_handlers();
-  const auto start = std::chrono::steady_clock::now();
-  const auto elapsed_s = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  try {
-    dds::DdsContext context(options.common().dds_config("exo-monitor"));
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed_s = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    dds::DdsContext& context = node.dds();
     SampleQueue<monitor::SimTruthSample> truth_queue(kQueueCapacity);
     SampleQueue<monitor::JointCommandSample> command_queue(kQueueCapacity);
 
     // 1 kHz streams: callbacks (a depth-1 history polled would count overwritten samples as lost).
-    Reader<msg::SimTruth, msg::SimTruthPubSubType> truth_reader(
-        context, "sim_truth", "stream_1khz_log", [&](const msg::SimTruth& m, const dds::SampleMeta&) {
+    dds::Reader truth_reader(
+        context, topics::kSimTruth.with_profile(dds::qos::kStream1kHzLog), [&](const msg::SimTruth& m, const dds::SampleMeta&) {
           monitor::SimTruthSample s;
           s.joint_count = m.joint_count();
           for (std::size_t j = 0; j < monitor::kMaxJoints; ++j) {
@@ -134,8 +94,8 @@ int main(int argc, char** argv) {
           s.sample_index = m.sample_index();
           truth_queue.push(s);
         });
-    Reader<msg::JointCommand, msg::JointCommandPubSubType> command_reader(
-        context, "joint_command", "stream_1khz_log",
+    dds::Reader command_reader(
+        context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
         [&](const msg::JointCommand& m, const dds::SampleMeta&) {
           monitor::JointCommandSample s;
           s.joint_count = m.joint_count();
@@ -144,24 +104,15 @@ int main(int argc, char** argv) {
           command_queue.push(s);
         });
     // Counted only (received/lost/reordered by the Reader from header sequence numbers).
-    Reader<msg::SensorFrame, msg::SensorFramePubSubType> sensor_reader(
-        context, "sensor_frame", "stream_1khz", [](const msg::SensorFrame&, const dds::SampleMeta&) {});
-    Reader<msg::JointState, msg::JointStatePubSubType> state_reader(
-        context, "joint_state", "stream_1khz", [](const msg::JointState&, const dds::SampleMeta&) {});
-    Reader<msg::GaitPhase, msg::GaitPhasePubSubType> gait_reader(
-        context, "gait_phase", "stream_1khz", [](const msg::GaitPhase&, const dds::SampleMeta&) {});
-    Reader<msg::TransitionBatch, msg::TransitionBatchPubSubType> batch_reader(
-        context, "transition_batch", "batch",
-        [](const msg::TransitionBatch&, const dds::SampleMeta&) {});
+    dds::Reader sensor_reader(context, topics::kSensorFrame, [](const msg::SensorFrame&, const dds::SampleMeta&) {});
+    dds::Reader state_reader(context, topics::kJointState, [](const msg::JointState&, const dds::SampleMeta&) {});
+    dds::Reader gait_reader(context, topics::kGaitPhase, [](const msg::GaitPhase&, const dds::SampleMeta&) {});
+    dds::Reader batch_reader(context, topics::kTransitionBatch, [](const msg::TransitionBatch&, const dds::SampleMeta&) {});
     // 1 Hz status and the policy: polled by the main thread.
-    Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> controller_reader(
-        context, "controller_status", "status");
-    Reader<msg::LearnerStatus, msg::LearnerStatusPubSubType> learner_reader(
-        context, "learner_status", "status");
-    Reader<msg::GatewayStatus, msg::GatewayStatusPubSubType> gateway_reader(
-        context, "gateway_status", "status");
-    Reader<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy_reader(
-        context, "policy_snapshot", "policy");
+    dds::Reader controller_reader(context, topics::kControllerStatus);
+    dds::Reader learner_reader(context, topics::kLearnerStatus);
+    dds::Reader gateway_reader(context, topics::kGatewayStatus);
+    dds::Reader policy_reader(context, topics::kPolicySnapshot);
 
     std::vector<monitor::SimTruthSample> truths;
     std::vector<monitor::JointCommandSample> commands;
@@ -225,19 +176,18 @@ int main(int argc, char** argv) {
       try {
         recorder->write_plots(*core);
       } catch (const std::exception& e) {
-        log->warn("plots not written: {}", e.what());
+        log.warn("plots not written: {}", e.what());
       }
     };
 
-    service::SystemdNotifier notifier(options.common().notify_systemd);
-    log->info("ready joints={} out={} domain={} topic_prefix={}", joints, out_dir,
-              options.common().domain_id, options.common().topic_prefix);
-    notifier.ready("monitoring");
+    log.info("ready joints={} out={} domain={} topic_prefix={}", joints, out_dir,
+             node.common().domain_id, node.common().topic_prefix);
+    node.ready("monitoring");
     double next_status_s = 1.0;
     double next_plot_s = plot_period_s;
-    while (!service::shutdown_requested()) {
+    while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      notifier.watchdog();
+      node.watchdog();
       process();
       const double now = elapsed_s();
       if (now >= next_status_s) {
@@ -256,7 +206,7 @@ int main(int argc, char** argv) {
       }
       if (duration_s > 0.0 && now >= duration_s) break;
     }
-    notifier.stopping();
+    node.stopping();
     process();
     update_counters();
     const double duration = elapsed_s();
@@ -264,21 +214,8 @@ int main(int argc, char** argv) {
     recorder->flush();
     plots();
     recorder->write_summary(*core, duration);
-    log->info("stopped duration_s={:.1f} sim_truth_samples={} messages_lost={} summary={}/summary.json",
-              duration, core->truth_samples(), core->total_messages_lost(), out_dir);
-  } catch (const service::ConfigError& e) {
-    log->error("bad configuration: {}", e.what());
-    log->flush();
-    return service::kExitConfig;
-  } catch (const dds::DdsError& e) {
-    log->error("DDS: {}", e.what());
-    log->flush();
-    return service::kExitConfig;
-  } catch (const std::exception& e) {
-    log->error("failed: {}", e.what());
-    log->flush();
-    return service::kExitFailure;
-  }
-  log->flush();
-  return service::kExitOk;
+    log.info("stopped duration_s={:.1f} sim_truth_samples={} messages_lost={} summary={}/summary.json",
+             duration, core->truth_samples(), core->total_messages_lost(), out_dir);
+    return service::kExitOk;
+  });
 }

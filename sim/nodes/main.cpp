@@ -12,14 +12,11 @@
 
 #include "can/can_bus.hpp"
 #include "can/candump_log.hpp"
-#include "dds/context.hpp"
-#include "dds/writer.hpp"
-#include "exo_msgs/statusPubSubTypes.h"
+#include "dds/topics.hpp"
 #include "nodes/candump_replay.hpp"
 #include "nodes/node_emulator.hpp"
 #include "nodes/node_plant_factory.hpp"
-#include "service/service_options.hpp"
-#include "service/service_runtime.hpp"
+#include "service/node.hpp"
 
 namespace {
 
@@ -43,7 +40,7 @@ struct Settings {
 class TruthPublisher {
  public:
   TruthPublisher(exo::dds::DdsContext& context, int joint_count)
-      : writer_(context, "sim_truth", "stream_1khz") {
+      : writer_(context, exo::dds::topics::kSimTruth) {
     message_.joint_count(static_cast<std::uint32_t>(joint_count));
   }
   void publish(const exo::sim::NodePlant& plant, std::uint64_t sample_index) {
@@ -116,72 +113,61 @@ int main(int argc, char** argv) {
               "wait (up to 10 s) for this many sim_truth readers before the first step (0: no wait)");
   options.add("node_command_timeout_ms", s.node_command_timeout_ms,
               "realtime node watchdog: no valid command this long -> zero torque");
-  if (!options.parse(argc, argv)) return options.exit_code();
+  return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
+    auto& log = node.log();
+    exo::can::CanBusUri bus_uri;
+    exo::sim::NodeEmulatorConfig emulator_config;
+    exo::service::validate_config([&] {
+      if (!(s.duration >= 0.0)) throw std::invalid_argument("duration must be >= 0 s");
+      if (s.node_command_timeout_ms == 0) {
+        throw std::invalid_argument("node_command_timeout_ms must be > 0");
+      }
+      if (s.plant.plant == "hualex" && !exo::sim::hualex_node_plant_available()) {
+        throw std::invalid_argument(
+            "hualex plant not built: this exo-sim-nodes was configured without "
+            "sim/nodes/hualex_node_plant.hpp; use --plant 1dof");
+      }
+      bus_uri = exo::can::parse_can_bus_uri(s.can_bus);
+      bus_uri.receive_own_frames = false;
+      if (s.replay.empty() && bus_uri.receive_ids.empty()) {
+        bus_uri.receive_ids = {exo::can::kJointTorqueCommandId};  // the nodes listen to commands only
+      }
+      emulator_config.timing = exo::sim::parse_node_timing(s.mode.c_str());
+      emulator_config.command_timeout_ticks = s.node_command_timeout_ms;  // 1 tick = 1 ms
+      s.plant.duration_s = s.duration;
+    });
 
-  exo::can::CanBusUri bus_uri;
-  exo::sim::NodeEmulatorConfig emulator_config;
-  try {
-    if (!(s.duration >= 0.0)) throw std::invalid_argument("duration must be >= 0 s");
-    if (s.node_command_timeout_ms == 0) {
-      throw std::invalid_argument("node_command_timeout_ms must be > 0");
-    }
-    if (s.plant.plant == "hualex" && !exo::sim::hualex_node_plant_available()) {
-      throw std::invalid_argument(
-          "hualex plant not built: this exo-sim-nodes was configured without "
-          "sim/nodes/hualex_node_plant.hpp; use --plant 1dof");
-    }
-    bus_uri = exo::can::parse_can_bus_uri(s.can_bus);
-    bus_uri.receive_own_frames = false;
-    if (s.replay.empty() && bus_uri.receive_ids.empty()) {
-      bus_uri.receive_ids = {exo::can::kJointTorqueCommandId};  // the nodes listen to commands only
-    }
-    emulator_config.timing = exo::sim::parse_node_timing(s.mode.c_str());
-    emulator_config.command_timeout_ticks = s.node_command_timeout_ms;  // 1 tick = 1 ms
-    s.plant.duration_s = s.duration;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "exo-sim-nodes: %s\n", e.what());
-    return exo::service::kExitConfig;
-  }
-
-  auto log = exo::service::make_logger("exo-sim-nodes", options.common().log_level);
-  exo::service::install_shutdown_handlers();
-  int exit_code = exo::service::kExitOk;
-  try {
+    int exit_code = exo::service::kExitOk;
     std::unique_ptr<exo::can::CanBus> bus = exo::can::open_can_bus(bus_uri);
-    if (!s.replay.empty()) {
-      const int code = run_replay(s, *bus, *log);
-      log->flush();
-      return code;
-    }
+    if (!s.replay.empty()) return run_replay(s, *bus, log);
     std::unique_ptr<exo::sim::NodePlant> plant;
     try {
       plant = exo::sim::make_node_plant(s.plant);
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "exo-sim-nodes: %s\n", e.what());
-      return exo::service::kExitConfig;
+      throw exo::service::ConfigError(e.what());
     }
     NodeEmulator emulator(*plant, emulator_config);
     const bool lockstep = emulator_config.timing == exo::sim::NodeTiming::kLockstep;
     const std::uint64_t step_limit =
         s.duration > 0.0 ? static_cast<std::uint64_t>(s.duration * 1000.0 + 0.5) : 0;
 
-    exo::dds::DdsContext context(options.common().dds_config("exo-sim-nodes"));
+    exo::dds::DdsContext& context = node.dds();
     {
       TruthPublisher truth(context, plant->joint_count());
-      exo::service::SystemdNotifier notifier(options.common().notify_systemd);
-      log->info("started mode={} plant={} joints={} bus={} duration_s={} domain={} prefix={}",
+      auto& notifier = node.notifier();
+      log.info("started mode={} plant={} joints={} bus={} duration_s={} domain={} prefix={}",
                 s.mode, s.plant.plant, plant->joint_count(), bus->name(), s.duration,
-                options.common().domain_id, options.common().topic_prefix);
+                node.common().domain_id, node.common().topic_prefix);
       notifier.ready("simulated nodes running on " + bus->name());
 
       if (s.truth_readers > 0) {
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
         while (truth.matched_readers() < static_cast<std::int32_t>(s.truth_readers) &&
-               std::chrono::steady_clock::now() < deadline && !exo::service::shutdown_requested()) {
+               std::chrono::steady_clock::now() < deadline && node.running()) {
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
         if (truth.matched_readers() < static_cast<std::int32_t>(s.truth_readers)) {
-          log->warn("only {} of {} sim_truth readers matched after 10 s: starting anyway",
+          log.warn("only {} of {} sim_truth readers matched after 10 s: starting anyway",
                     truth.matched_readers(), s.truth_readers);
         } else {
           // The reader side completes its own match a moment after the writer side.
@@ -198,7 +184,7 @@ int main(int argc, char** argv) {
       std::uint64_t last_emission_ns = monotonic_ns();
       bool warned_waiting = false;
 
-      while (!exo::service::shutdown_requested()) {
+      while (node.running()) {
         NodeEmulator::Outcome outcome = NodeEmulator::Outcome::kNothing;
         if (!lockstep) {
           // Listen until the next sample instant, then tick (absolute schedule).
@@ -231,7 +217,7 @@ int main(int argc, char** argv) {
               monotonic_ns() - last_emission_ns > 1'000'000'000ULL) {
             warned_waiting = true;
             ++long_waits;
-            log->warn("lockstep: no command for sample {} for over 1 s; waiting",
+            log.warn("lockstep: no command for sample {} for over 1 s; waiting",
                       emulator.sample_index());
           }
         }
@@ -243,7 +229,7 @@ int main(int argc, char** argv) {
           truth.publish(*plant, emulator.sample_index());
           if (plant->diverged()) {
             diverged = true;
-            log->error("the plant diverged at sample {} (t = {:.3f} s); stopping",
+            log.error("the plant diverged at sample {} (t = {:.3f} s); stopping",
                        emulator.sample_index(), plant->time_s());
             break;
           }
@@ -262,7 +248,7 @@ int main(int argc, char** argv) {
                       exo::can::to_string(static_cast<exo::can::Rejection>(reason)) + ": " +
                       std::to_string(stats.commands_rejected[reason]);
       }
-      log->info("summary mode={} steps={} sim_time_s={:.3f} commands_received={} "
+      log.info("summary mode={} steps={} sim_time_s={:.3f} commands_received={} "
                 "commands_applied={} commands_superseded={} command_timeouts={} timeout_steps={} "
                 "lockstep_long_waits={} rejected_frames={} ({}) boot_resends={} "
                 "deadline_misses={} send_failures={} encode_failures={} diverged={}",
@@ -280,11 +266,6 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       if (diverged) exit_code = exo::service::kExitFailure;
     }  // endpoints before the context
-  } catch (const std::exception& e) {
-    log->error("fatal: {}", e.what());
-    log->flush();
-    return exo::service::kExitFailure;
-  }
-  log->flush();
-  return exit_code;
+    return exit_code;
+  });
 }
