@@ -18,8 +18,8 @@
   offered deadline <= requested deadline, reliable writer >= reader, same durability or stronger
   on the writer)
     stream_1khz  sensor frames, joint state, joint commands, gait phase, sim truth
+    stream_1khz_log  (reader only) the same stream with KEEP_LAST 64 for scoring readers
     policy       policy snapshots (actor weights)
-    config       configuration / parameters
     status       controller, learner and gateway status
     batch        transition batches
 -->
@@ -329,62 +329,6 @@
         </liveliness>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
-    </data_reader>
-
-    <!-- config: parameters that a process needs whenever it (re)starts: RELIABLE +
-         TRANSIENT_LOCAL + KEEP_LAST 1, the newest configuration is the state. No deadline
-         (published on change only). -->
-    <data_writer profile_name="config">
-      <topic>
-        <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>1</depth>
-        </historyQos>
-      </topic>
-      <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time>
-            <sec>0</sec>
-            <nanosec>1000000</nanosec>
-          </max_blocking_time>
-        </reliability>
-        <durability>
-          <kind>TRANSIENT_LOCAL</kind>
-        </durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration>
-            <sec>1</sec>
-          </lease_duration>
-          <announcement_period>
-            <sec>0</sec>
-            <nanosec>250000000</nanosec>
-          </announcement_period>
-        </liveliness>
-      </qos>
-    </data_writer>
-    <data_reader profile_name="config">
-      <topic>
-        <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>1</depth>
-        </historyQos>
-      </topic>
-      <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-        </reliability>
-        <durability>
-          <kind>TRANSIENT_LOCAL</kind>
-        </durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration>
-            <sec>1</sec>
-          </lease_duration>
-        </liveliness>
-      </qos>
     </data_reader>
 
     <!-- status: controller/learner/gateway status, published periodically (>= 1 Hz). Every

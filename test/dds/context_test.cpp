@@ -114,7 +114,7 @@ TEST(DdsQosFile, UnknownEndpointProfileIsNamed) {
 
 TEST(DdsQosFile, AllEndpointProfilesLoadAndMatch) {
   DdsContext context(config_for("profiles"));
-  for (const char* profile : {"stream_1khz", "policy", "config", "status", "batch"}) {
+  for (const char* profile : {"stream_1khz", "policy", "status", "batch"}) {
     JointStateWriter writer(context, std::string("p_") + profile, profile);
     JointStateReader reader(context, std::string("p_") + profile, profile);
     // Same-named writer and reader profiles must be QoS-compatible, or they never match.

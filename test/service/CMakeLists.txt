@@ -1,0 +1,11 @@
+# The node runtime (common/service/node.hpp): its exit-code map in-process, then the same map
+# for every service executable (a bad QoS file, QoS profile or DDS domain exits 2; none of these
+# cases gets as far as creating a participant, so nothing goes on the network).
+exo_test(test_service_node SOURCES node_test.cpp LIBS exo_service LABELS unit TIMEOUT 30)
+set(EXO_SERVICE_EXECUTABLES exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-monitor
+    exo-sim-nodes)
+exo_test(test_service_exit_codes
+         SOURCES exit_codes_test.cpp ${PROJECT_SOURCE_DIR}/test/services/estimator/service_test_support.cpp
+         LIBS exo_dds exo_idl LABELS dds TIMEOUT 120)
+add_dependencies(test_service_exit_codes ${EXO_SERVICE_EXECUTABLES})
+target_compile_definitions(test_service_exit_codes PRIVATE EXO_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

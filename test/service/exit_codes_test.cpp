@@ -1,0 +1,66 @@
+// Every service executable on the one exit-code map of the node runtime: a missing QoS file, an
+// unknown participant profile or an out-of-range DDS domain is a configuration error (2), for all
+// seven, and so is a bad option value. Nothing here creates a participant.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "services/estimator/service_test_support.hpp"
+
+namespace {
+
+using exo::service_test::qos_file;
+using exo::service_test::run_to_completion;
+
+const std::vector<std::string> kServices = {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller",
+                                            "exo-learner", "exo-monitor", "exo-sim-nodes"};
+
+std::string binary(const std::string& name) { return std::string(EXO_BIN_DIR) + "/" + name; }
+
+std::vector<std::string> with_common(std::vector<std::string> args, const std::string& service) {
+  args.insert(args.end(), {"--notify-systemd", "false"});
+  if (service == "exo-monitor") {
+    args.insert(args.end(), {"--out", std::string(EXO_BINARY_DIR) + "/exit_codes_monitor_out"});
+  }
+  return args;
+}
+
+TEST(ServiceExitCodes, MissingQosFileIsAConfigurationError) {
+  for (const auto& service : kServices) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary(service), with_common({"--qos-file", "/nonexistent/exo_qos.xml"}, service), &err), 2)
+        << service << ": " << err;
+    EXPECT_NE(err.find("/nonexistent/exo_qos.xml"), std::string::npos) << service << ": " << err;
+  }
+}
+
+TEST(ServiceExitCodes, UnknownParticipantProfileIsAConfigurationError) {
+  for (const auto& service : kServices) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary(service),
+                                with_common({"--qos-file", qos_file(), "--participant-profile", "no_such_profile"}, service),
+                                &err),
+              2)
+        << service << ": " << err;
+    EXPECT_NE(err.find("no_such_profile"), std::string::npos) << service << ": " << err;
+  }
+}
+
+TEST(ServiceExitCodes, OutOfRangeDomainIsAConfigurationError) {
+  for (const auto& service : kServices) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary(service), with_common({"--qos-file", qos_file(), "--domain", "233"}, service), &err), 2)
+        << service << ": " << err;
+  }
+}
+
+TEST(ServiceExitCodes, BadOptionValueIsTwoAndHelpIsZero) {
+  for (const auto& service : kServices) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary(service), {"--log-level", "loud"}, &err), 2) << service << ": " << err;
+    EXPECT_EQ(run_to_completion(binary(service), {"--help"}, &err), 0) << service << ": " << err;
+  }
+}
+
+}  // namespace
