@@ -33,6 +33,7 @@
 // The endpoints are the body's locals, so they are destroyed before the context that Node owns.
 #include <memory>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 
@@ -100,6 +101,27 @@ int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
     return body(node);
   });
 }
+
+// A service's helper thread (e.g. the controller's batch publisher) that loops while
+// node.running(). Destroying it requests the shutdown and joins, so an exception that unwinds the
+// body stops the thread instead of terminating the process (std::thread's destructor would).
+class BackgroundThread {
+ public:
+  template <class Loop>
+  explicit BackgroundThread(Loop&& loop) : thread_(std::forward<Loop>(loop)) {}
+  ~BackgroundThread() { join(); }
+  BackgroundThread(const BackgroundThread&) = delete;
+  BackgroundThread& operator=(const BackgroundThread&) = delete;
+  // Waits for the loop to end (it must be ending: node.running() false or its own condition).
+  void join() {
+    if (!thread_.joinable()) return;
+    request_shutdown();
+    thread_.join();
+  }
+
+ private:
+  std::thread thread_;
+};
 
 // Due once per period on CLOCK_MONOTONIC (first due one period after construction); after a
 // stall it resumes on the grid instead of firing a burst of catch-up periods.

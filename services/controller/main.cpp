@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
     std::atomic<uint64_t> policy_version{0};
     std::atomic<int> policy_state{0};
 
-    std::thread publisher([&] {
+    service::BackgroundThread publisher([&] {
       msg::TransitionBatch batch;
       batch.transitions().reserve(512);
       service::PeriodicSchedule status_schedule(static_cast<uint64_t>(s.status_period_ms) * 1'000'000ULL, 0);

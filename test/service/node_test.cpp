@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -84,6 +87,22 @@ TEST(RunNode, NodeCarriesTheCommonSettingsAndCreatesNoParticipantUnlessAsked) {
                   return 0;  // dds() never called: the bad domain does not matter
                 }),
             0);
+}
+
+// Sets the process-wide shutdown flag: keep it after every test that needs node.running().
+TEST(BackgroundThread, AnExceptionUnwindingTheBodyStopsAndJoinsTheThread) {
+  std::atomic<bool> stopped{false};
+  EXPECT_EQ(run({"exo-test"},
+                [&](Node& node) -> int {
+                  BackgroundThread worker([&] {
+                    while (node.running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                    stopped = true;
+                  });
+                  throw std::runtime_error("control loop failed");
+                }),
+            1);
+  EXPECT_TRUE(stopped.load());
+  EXPECT_TRUE(shutdown_requested());
 }
 
 TEST(PeriodicSchedule, DueOncePerPeriodAndResumesOnTheGridAfterAStall) {
