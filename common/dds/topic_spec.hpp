@@ -12,7 +12,9 @@ struct TopicSpec {
   const char* profile;  // data_writer / data_reader profile of deploy/qos/exo_qos.xml
 
   // The same topic with another endpoint profile (e.g. a logging reader's deeper history).
-  constexpr TopicSpec with_profile(const char* other_profile) const { return {name, other_profile}; }
+  constexpr TopicSpec with_profile(const char* other_profile) const {
+    return {name, other_profile};
+  }
 };
 
 }  // namespace exo::dds

@@ -27,23 +27,33 @@ inline constexpr const char* kBatch = "batch";
 
 namespace topics {
 // gateway -> estimator, gait, monitor
-inline constexpr TopicSpec<msg::SensorFrame, msg::SensorFramePubSubType> kSensorFrame{"sensor_frame", qos::kStream1kHz};
+inline constexpr TopicSpec<msg::SensorFrame, msg::SensorFramePubSubType> kSensorFrame{
+    "sensor_frame", qos::kStream1kHz};
 // estimator -> controller, monitor
-inline constexpr TopicSpec<msg::JointState, msg::JointStatePubSubType> kJointState{"joint_state", qos::kStream1kHz};
+inline constexpr TopicSpec<msg::JointState, msg::JointStatePubSubType> kJointState{
+    "joint_state", qos::kStream1kHz};
 // gait -> controller, monitor
-inline constexpr TopicSpec<msg::GaitPhase, msg::GaitPhasePubSubType> kGaitPhase{"gait_phase", qos::kStream1kHz};
+inline constexpr TopicSpec<msg::GaitPhase, msg::GaitPhasePubSubType> kGaitPhase{"gait_phase",
+                                                                                qos::kStream1kHz};
 // controller -> gateway, monitor
-inline constexpr TopicSpec<msg::JointCommand, msg::JointCommandPubSubType> kJointCommand{"joint_command", qos::kStream1kHz};
+inline constexpr TopicSpec<msg::JointCommand, msg::JointCommandPubSubType> kJointCommand{
+    "joint_command", qos::kStream1kHz};
 // sim nodes -> controller (reward), monitor (scoring)
-inline constexpr TopicSpec<msg::SimTruth, msg::SimTruthPubSubType> kSimTruth{"sim_truth", qos::kStream1kHz};
+inline constexpr TopicSpec<msg::SimTruth, msg::SimTruthPubSubType> kSimTruth{"sim_truth",
+                                                                             qos::kStream1kHz};
 // controller -> learner, monitor
-inline constexpr TopicSpec<msg::TransitionBatch, msg::TransitionBatchPubSubType> kTransitionBatch{"transition_batch", qos::kBatch};
+inline constexpr TopicSpec<msg::TransitionBatch, msg::TransitionBatchPubSubType> kTransitionBatch{
+    "transition_batch", qos::kBatch};
 // learner -> controller, monitor
-inline constexpr TopicSpec<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> kPolicySnapshot{"policy_snapshot", qos::kPolicy};
+inline constexpr TopicSpec<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> kPolicySnapshot{
+    "policy_snapshot", qos::kPolicy};
 // status of the controller, learner, gateway -> monitor
-inline constexpr TopicSpec<msg::ControllerStatus, msg::ControllerStatusPubSubType> kControllerStatus{"controller_status", qos::kStatus};
-inline constexpr TopicSpec<msg::LearnerStatus, msg::LearnerStatusPubSubType> kLearnerStatus{"learner_status", qos::kStatus};
-inline constexpr TopicSpec<msg::GatewayStatus, msg::GatewayStatusPubSubType> kGatewayStatus{"gateway_status", qos::kStatus};
+inline constexpr TopicSpec<msg::ControllerStatus, msg::ControllerStatusPubSubType>
+    kControllerStatus{"controller_status", qos::kStatus};
+inline constexpr TopicSpec<msg::LearnerStatus, msg::LearnerStatusPubSubType> kLearnerStatus{
+    "learner_status", qos::kStatus};
+inline constexpr TopicSpec<msg::GatewayStatus, msg::GatewayStatusPubSubType> kGatewayStatus{
+    "gateway_status", qos::kStatus};
 }  // namespace topics
 
 }  // namespace exo::dds

@@ -31,7 +31,8 @@ class BoundedQueue {
   explicit BoundedQueue(std::size_t capacity)
       : capacity_(capacity), cells_(new Cell[capacity == 0 ? 1 : capacity]) {
     if (capacity == 0) throw std::invalid_argument("exo::rt::BoundedQueue: capacity must be > 0");
-    for (std::size_t i = 0; i < capacity_; ++i) cells_[i].sequence.store(i, std::memory_order_relaxed);
+    for (std::size_t i = 0; i < capacity_; ++i)
+      cells_[i].sequence.store(i, std::memory_order_relaxed);
   }
   BoundedQueue(const BoundedQueue&) = delete;
   BoundedQueue& operator=(const BoundedQueue&) = delete;

@@ -102,9 +102,9 @@ class Mailbox {
   }
 
   T slots_[3]{};
-  unsigned back_ = 0;                                     // writer-owned slot
-  alignas(kCacheLine) std::atomic<unsigned> middle_{1};   // spare slot index | kFresh
-  alignas(kCacheLine) unsigned front_ = 2;                // reader-owned slot
+  unsigned back_ = 0;                                    // writer-owned slot
+  alignas(kCacheLine) std::atomic<unsigned> middle_{1};  // spare slot index | kFresh
+  alignas(kCacheLine) unsigned front_ = 2;               // reader-owned slot
   std::atomic<std::uint64_t> writes_{0}, overwritten_{0};
   std::atomic<bool> waiting_{false};
   std::mutex wake_mutex_;

@@ -26,7 +26,8 @@ namespace exo::rt {
 template <class T>
 class SpscRing {
  public:
-  explicit SpscRing(std::size_t capacity) : capacity_(capacity), slots_(new T[capacity == 0 ? 1 : capacity]) {
+  explicit SpscRing(std::size_t capacity)
+      : capacity_(capacity), slots_(new T[capacity == 0 ? 1 : capacity]) {
     if (capacity == 0) throw std::invalid_argument("exo::rt::SpscRing: capacity must be > 0");
   }
   SpscRing(const SpscRing&) = delete;

@@ -22,7 +22,8 @@ class LoopTiming {
       const double delta = period_us - mean_us_;
       mean_us_ += delta / static_cast<double>(periods_);
       m2_ += delta * (period_us - mean_us_);
-      if (period_us > 1500.0) deadline_misses_ += static_cast<std::uint64_t>(period_us / 1000.0 - 0.5);
+      if (period_us > 1500.0)
+        deadline_misses_ += static_cast<std::uint64_t>(period_us / 1000.0 - 0.5);
     }
     last_arrival_ns_ = now_ns;
     last_sample_ = sample_index;
@@ -34,7 +35,9 @@ class LoopTiming {
   std::uint64_t last_sample() const { return last_sample_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
   double mean_period_us() const { return mean_us_; }
-  double jitter_us() const { return periods_ > 1 ? std::sqrt(m2_ / static_cast<double>(periods_ - 1)) : 0.0; }
+  double jitter_us() const {
+    return periods_ > 1 ? std::sqrt(m2_ / static_cast<double>(periods_ - 1)) : 0.0;
+  }
 
  private:
   bool measure_;

@@ -44,7 +44,9 @@ TEST(BoundedQueue, WrapsAroundManyTimes) {
   EXPECT_EQ(q.dropped(), 0u);
 }
 
-TEST(BoundedQueue, RejectsZeroCapacity) { EXPECT_THROW(BoundedQueue<int>(0), std::invalid_argument); }
+TEST(BoundedQueue, RejectsZeroCapacity) {
+  EXPECT_THROW(BoundedQueue<int>(0), std::invalid_argument);
+}
 
 struct Item {
   std::uint32_t producer = 0;
@@ -95,8 +97,12 @@ TEST(BoundedQueue, StressManyProducersOneConsumer) {
 TEST(BoundedQueue, ThreadedWithoutOverflowLosesNothing) {
   constexpr std::uint64_t kItems = 20000;
   BoundedQueue<std::uint64_t> q(2 * kItems);
-  std::thread a([&] { for (std::uint64_t k = 0; k < kItems; ++k) q.push(2 * k); });
-  std::thread b([&] { for (std::uint64_t k = 0; k < kItems; ++k) q.push(2 * k + 1); });
+  std::thread a([&] {
+    for (std::uint64_t k = 0; k < kItems; ++k) q.push(2 * k);
+  });
+  std::thread b([&] {
+    for (std::uint64_t k = 0; k < kItems; ++k) q.push(2 * k + 1);
+  });
   a.join();
   b.join();
   std::vector<std::uint64_t> all;

@@ -129,7 +129,8 @@ TEST(PointerExchange, StressRapidArrivalsAgainstARunningConsumer) {
     EXPECT_EQ(x.published(), kObjects);
     EXPECT_EQ(x.taken() + x.replaced_unseen(), kObjects);
     EXPECT_EQ(x.retire_deferred(), 0u);
-    EXPECT_LE(g_live.load(), 1 + 1 + static_cast<std::int64_t>(PointerExchange<Versioned>::kRetiredCapacity));
+    EXPECT_LE(g_live.load(),
+              1 + 1 + static_cast<std::int64_t>(PointerExchange<Versioned>::kRetiredCapacity));
   }
   EXPECT_EQ(g_live.load(), 0);
   EXPECT_GT(switches, 1u);

@@ -13,8 +13,9 @@ namespace {
 using exo::service_test::qos_file;
 using exo::service_test::run_to_completion;
 
-const std::vector<std::string> kServices = {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller",
-                                            "exo-learner", "exo-monitor", "exo-sim-nodes"};
+const std::vector<std::string> kServices = {"exo-gateway",    "exo-estimator", "exo-gait",
+                                            "exo-controller", "exo-learner",   "exo-monitor",
+                                            "exo-sim-nodes"};
 
 std::string binary(const std::string& name) { return std::string(EXO_BIN_DIR) + "/" + name; }
 
@@ -29,7 +30,10 @@ std::vector<std::string> with_common(std::vector<std::string> args, const std::s
 TEST(ServiceExitCodes, MissingQosFileIsAConfigurationError) {
   for (const auto& service : kServices) {
     std::string err;
-    EXPECT_EQ(run_to_completion(binary(service), with_common({"--qos-file", "/nonexistent/exo_qos.xml"}, service), &err), 2)
+    EXPECT_EQ(
+        run_to_completion(binary(service),
+                          with_common({"--qos-file", "/nonexistent/exo_qos.xml"}, service), &err),
+        2)
         << service << ": " << err;
     EXPECT_NE(err.find("/nonexistent/exo_qos.xml"), std::string::npos) << service << ": " << err;
   }
@@ -39,7 +43,9 @@ TEST(ServiceExitCodes, UnknownParticipantProfileIsAConfigurationError) {
   for (const auto& service : kServices) {
     std::string err;
     EXPECT_EQ(run_to_completion(binary(service),
-                                with_common({"--qos-file", qos_file(), "--participant-profile", "no_such_profile"}, service),
+                                with_common({"--qos-file", qos_file(), "--participant-profile",
+                                             "no_such_profile"},
+                                            service),
                                 &err),
               2)
         << service << ": " << err;
@@ -50,7 +56,10 @@ TEST(ServiceExitCodes, UnknownParticipantProfileIsAConfigurationError) {
 TEST(ServiceExitCodes, OutOfRangeDomainIsAConfigurationError) {
   for (const auto& service : kServices) {
     std::string err;
-    EXPECT_EQ(run_to_completion(binary(service), with_common({"--qos-file", qos_file(), "--domain", "233"}, service), &err), 2)
+    EXPECT_EQ(run_to_completion(binary(service),
+                                with_common({"--qos-file", qos_file(), "--domain", "233"}, service),
+                                &err),
+              2)
         << service << ": " << err;
   }
 }
@@ -58,7 +67,8 @@ TEST(ServiceExitCodes, OutOfRangeDomainIsAConfigurationError) {
 TEST(ServiceExitCodes, BadOptionValueIsTwoAndHelpIsZero) {
   for (const auto& service : kServices) {
     std::string err;
-    EXPECT_EQ(run_to_completion(binary(service), {"--log-level", "loud"}, &err), 2) << service << ": " << err;
+    EXPECT_EQ(run_to_completion(binary(service), {"--log-level", "loud"}, &err), 2)
+        << service << ": " << err;
     EXPECT_EQ(run_to_completion(binary(service), {"--help"}, &err), 0) << service << ": " << err;
   }
 }

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -95,7 +95,8 @@ TEST(BackgroundThread, AnExceptionUnwindingTheBodyStopsAndJoinsTheThread) {
   EXPECT_EQ(run({"exo-test"},
                 [&](Node& node) -> int {
                   BackgroundThread worker([&] {
-                    while (node.running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                    while (node.running())
+                      std::this_thread::sleep_for(std::chrono::milliseconds(1));
                     stopped = true;
                   });
                   throw std::runtime_error("control loop failed");

@@ -94,7 +94,7 @@ TEST(PolicyHandover, AcceptsValidSnapshotsAndRejectsCorruptOnesKeepingThePolicyI
   bad[bad.size() / 2] ^= 0xFF;  // breaks the CRC
   EXPECT_NE(h.on_snapshot(bad.data(), bad.size()), "");
   EXPECT_NE(h.on_snapshot(bad.data(), 10), "");  // truncated
-  EXPECT_EQ(h.take_newest(), nullptr);  // nothing new: version 7 stays in force
+  EXPECT_EQ(h.take_newest(), nullptr);           // nothing new: version 7 stays in force
   EXPECT_EQ(p->policy_version(), 7u);
   EXPECT_EQ(h.received(), 1u);
   EXPECT_EQ(h.rejected(), 2u);
