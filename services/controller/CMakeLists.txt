@@ -1,2 +1,6 @@
-# exo-controller: the controller core of common/controller as a DDS service (the shell only).
-exo_executable(exo-controller SOURCES main.cpp LIBS exo_controller exo_service exo_dds exo_idl)
+# exo-controller: the controller core of common/controller as a DDS service. The shell's named
+# pieces (state watchdog, policy hand-over, loop timing) are a library of their own, unit-tested.
+exo_library(exo_controller_shell SOURCES policy_handover.cpp LIBS exo_rt exo_learning)
+target_include_directories(exo_controller_shell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+exo_executable(exo-controller SOURCES main.cpp
+  LIBS exo_controller exo_controller_shell exo_service exo_rt exo_dds exo_idl)
