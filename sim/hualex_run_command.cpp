@@ -84,8 +84,8 @@ int run_hualex_command(const HualexRunOptions& o) {
 
   const auto wall_start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
-  std::unique_ptr<learning::ActorCriticAgent> agent;
-  if (o.learn) agent = std::make_unique<learning::ActorCriticAgent>(hualex_actor_critic_config(o.seed));
+  std::unique_ptr<learning::DdpgAgent> agent;
+  if (o.learn) agent = std::make_unique<learning::DdpgAgent>(hualex_ddpg_config(o.seed));
   const bool want_trace = !o.csv_path.empty() || !o.plot_path.empty();
   const HualexRunResult run = run_hualex(assets, sc, agent.get(), want_trace);
   const double wall =

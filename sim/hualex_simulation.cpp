@@ -26,7 +26,7 @@ estimation::JointStateEstimatorConfig HualexScenario::default_estimator() {
 }
 
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
-                           learning::ActorCriticAgent* agent, bool record_trace) {
+                           learning::DdpgAgent* agent, bool record_trace) {
   if (!(sc.duration_s > 0.0) || !std::isfinite(sc.duration_s) || !(sc.control_period_s > 0.0) ||
       sc.rl_period_steps < 1 || sc.updates_per_rl_step < 0 || !(sc.prediction_lead_s >= 0.0) ||
       sc.plantar_period_steps < 1) {
@@ -34,9 +34,9 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
         "HUALEX run: duration and control period must be > 0, RL period >= 1 step, updates >= 0, "
         "prediction lead >= 0 s, plantar period >= 1 step");
   }
-  std::unique_ptr<controller::ActorCriticRlAgent> rl_agent;
+  std::unique_ptr<controller::DdpgRlAgent> rl_agent;
   if (agent != nullptr) {
-    rl_agent = std::make_unique<controller::ActorCriticRlAgent>(*agent, sc.updates_per_rl_step, sc.explore);
+    rl_agent = std::make_unique<controller::DdpgRlAgent>(*agent, sc.updates_per_rl_step, sc.explore);
   }
   const hualex::PilotAnthropometrics pilot = hualex::standard_pilot(sc.pilot);
   const hualex::ExoModel identified = hualex::scale_to_pilot(assets.nominal_exo, pilot);
@@ -205,7 +205,7 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
 
 namespace {
 
-std::vector<learning::LossSample> loss_series(const learning::ActorCriticAgent& agent,
+std::vector<learning::LossSample> loss_series(const learning::DdpgAgent& agent,
                                               double rl_period_s, bool actor) {
   std::vector<learning::LossSample> out;
   out.reserve(agent.loss_history().size());
@@ -218,12 +218,12 @@ std::vector<learning::LossSample> loss_series(const learning::ActorCriticAgent& 
 
 }  // namespace
 
-std::vector<learning::LossSample> hualex_actor_loss(const learning::ActorCriticAgent& agent,
+std::vector<learning::LossSample> hualex_actor_loss(const learning::DdpgAgent& agent,
                                                     double rl_period_s) {
   return loss_series(agent, rl_period_s, true);
 }
 
-std::vector<learning::LossSample> hualex_critic_loss(const learning::ActorCriticAgent& agent,
+std::vector<learning::LossSample> hualex_critic_loss(const learning::DdpgAgent& agent,
                                                      double rl_period_s) {
   return loss_series(agent, rl_period_s, false);
 }

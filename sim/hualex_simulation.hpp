@@ -4,7 +4,7 @@
 // HUALEX's law (controller/hualex_joint_controller.hpp: DMP prediction driven by the classifier's
 // progress and stride frequency, phase-switched SAC + PD), at 1 kHz, lock-step, deterministic.
 // Optionally ONE shared actor-critic agent learns the gains of all four joints
-// (controller::ActorCriticRlAgent): every RL step (10 ms) each joint contributes one transition
+// (controller::DdpgRlAgent): every RL step (10 ms) each joint contributes one transition
 // (s = estimated (theta, theta', theta''), a = (alpha, P, D), r = -(k1 e^2 + k2 e'^2) averaged
 // over the period, e = pilot's true angle - exo's true angle) to the same replay buffer, and each
 // joint acts on its own state with the same policy. The distributed learner does the same.
@@ -24,7 +24,7 @@
 #include "hualex/exo_model.hpp"
 #include "hualex/pilot.hpp"
 #include "hualex_plant.hpp"
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/convergence.hpp"
 #include "learning/presets.hpp"
 #include "metrics/tracking_metrics.hpp"
@@ -35,7 +35,7 @@ namespace exo::sim {
 using hualex::find_deploy_dir;
 using hualex::HualexAssets;
 using controller::hualex_default_gains;
-using learning::hualex_actor_critic_config;
+using learning::hualex_ddpg_config;
 using learning::kHualexUpdatesPerRlStep;
 
 struct HualexScenario {
@@ -98,13 +98,13 @@ struct HualexRunResult {
 // state: pass the same agent to consecutive runs to continue learning). Throws
 // std::invalid_argument for a scenario that cannot run.
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& scenario,
-                           learning::ActorCriticAgent* agent = nullptr, bool record_trace = false);
+                           learning::DdpgAgent* agent = nullptr, bool record_trace = false);
 
 // The agent's loss histories as time series: four transitions per 10 ms RL step, so
 // time = transitions_observed / 4 x 10 ms.
-std::vector<learning::LossSample> hualex_actor_loss(const learning::ActorCriticAgent& agent,
+std::vector<learning::LossSample> hualex_actor_loss(const learning::DdpgAgent& agent,
                                                     double rl_period_s = 0.01);
-std::vector<learning::LossSample> hualex_critic_loss(const learning::ActorCriticAgent& agent,
+std::vector<learning::LossSample> hualex_critic_loss(const learning::DdpgAgent& agent,
                                                      double rl_period_s = 0.01);
 
 }  // namespace exo::sim

@@ -89,8 +89,8 @@ RunOutcome run_continuous(const OneDofScenario& sc, const TableB1Options& o, uin
                           bool record) {
   auto config = o.actor_critic;
   config.seed = seed;
-  learning::ActorCriticAgent agent(config);
-  controller::ActorCriticRlAgent scheduler(agent, o.updates_per_step);
+  learning::DdpgAgent agent(config);
+  controller::DdpgRlAgent scheduler(agent, o.updates_per_step);
   RunOutcome out;
   out.run = run_one_dof(sc, &scheduler, record);
   out.actor_loss.reserve(agent.loss_history().size());

@@ -142,7 +142,7 @@ int table_c1_command(int argc, char** argv) {
   for (size_t p = 0; p < kPilots.size(); ++p) {
     pilot_jobs.push_back([&, p] {
       const uint64_t seed = seed_base + p;
-      learning::ActorCriticAgent agent(hualex_actor_critic_config(seed));
+      learning::DdpgAgent agent(hualex_ddpg_config(seed));
       PilotOutcome& out = outcomes[p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
         HualexScenario sc;

@@ -13,7 +13,7 @@ void load(const TransitionRecord& t, Eigen::VectorXd& state, Eigen::VectorXd& ac
 
 }  // namespace
 
-ActorCriticRlAgent::ActorCriticRlAgent(learning::ActorCriticAgent& agent, int updates_per_rl_step, bool explore)
+DdpgRlAgent::DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore)
     : agent_(agent), updates_per_rl_step_(updates_per_rl_step), explore_(explore) {
   if (updates_per_rl_step < 0) throw std::invalid_argument("actor-critic: updates per RL step must be >= 0");
   if (agent.config().state_dim != 3 || agent.config().action_dim != 3) {
@@ -21,15 +21,15 @@ ActorCriticRlAgent::ActorCriticRlAgent(learning::ActorCriticAgent& agent, int up
   }
 }
 
-bool ActorCriticRlAgent::observe(const TransitionRecord& t) {
+bool DdpgRlAgent::observe(const TransitionRecord& t) {
   load(t, state_, action_, next_state_);
   agent_.observe(state_, action_, t.reward, next_state_);
   return true;
 }
 
-void ActorCriticRlAgent::end_of_transitions() { agent_.train(updates_per_rl_step_); }
+void DdpgRlAgent::end_of_transitions() { agent_.train(updates_per_rl_step_); }
 
-bool ActorCriticRlAgent::act(int, const control::JointKinematics& s, const control::MultiControllerGains&, double,
+bool DdpgRlAgent::act(int, const control::JointKinematics& s, const control::MultiControllerGains&, double,
                              control::MultiControllerGains& gains) {
   state_ << s.position, s.velocity, s.acceleration;
   agent_.act(state_, explore_, action_);

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 
 #include "controller/rl_agent.hpp"
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/discrete_q.hpp"
 
 namespace exo::controller {
@@ -14,16 +14,16 @@ namespace exo::controller {
 // own state and contributes its transition to the same replay buffer; `updates_per_rl_step`
 // training updates run after each RL step's transitions. `explore` adds the agent's own
 // (correlated, decaying) exploration noise.
-class ActorCriticRlAgent final : public RlAgent {
+class DdpgRlAgent final : public RlAgent {
  public:
-  ActorCriticRlAgent(learning::ActorCriticAgent& agent, int updates_per_rl_step, bool explore = true);
+  DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore = true);
   bool observe(const TransitionRecord& transition) override;
   void end_of_transitions() override;
   bool act(int joint, const control::JointKinematics& state, const control::MultiControllerGains& defaults,
            double now_s, control::MultiControllerGains& gains) override;
 
  private:
-  learning::ActorCriticAgent& agent_;
+  learning::DdpgAgent& agent_;
   int updates_per_rl_step_;
   bool explore_;
   Eigen::VectorXd state_ = Eigen::VectorXd::Zero(3), action_ = Eigen::VectorXd::Zero(3),

@@ -3,7 +3,7 @@
 // transitions: the controller core's only view of learning. Two kinds exist:
 //   SnapshotPolicyAgent (snapshot_policy_agent.hpp): the distributed setting; evaluates the
 //     newest policy snapshot from the learner, explores, and queues transitions for it;
-//   ActorCriticRlAgent / DiscreteQRlAgent (embedded_agents.hpp): a learner in the same process
+//   DdpgRlAgent / DiscreteQRlAgent (embedded_agents.hpp): a learner in the same process
 //     (the simulator's experiments, a single-computer deployment), trained at every RL step.
 #include "control/multi_controller_gains.hpp"
 #include "control/sensitivity_amplification_controller.hpp"

@@ -3,7 +3,7 @@
 exo_library(exo_learning
   SOURCES
     action_scaling.cpp
-    actor_critic.cpp
+    ddpg_agent.cpp
     adam.cpp
     byte_codec.cpp
     convergence.cpp

@@ -43,7 +43,7 @@ class PolicySnapshotError : public std::runtime_error {
 
 // The exoskeleton joint policy a = (alpha, P, D) = bounds(tanh(actor(s ./ scale))) for
 // s = (theta, theta_dot, theta_ddot), as loaded from a snapshot. act() is allocation-free and
-// bit-identical to ActorCriticAgent::act(state, false) of the agent that wrote the snapshot
+// bit-identical to DdpgAgent::act(state, false) of the agent that wrote the snapshot
 // (with WeightEncoding::kFloat64).
 class Policy {
  public:

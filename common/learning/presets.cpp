@@ -4,8 +4,8 @@
 
 namespace exo::learning {
 
-ActorCriticConfig one_dof_actor_critic_config(std::uint64_t seed) {
-  ActorCriticConfig c;
+DdpgConfig one_dof_ddpg_config(std::uint64_t seed) {
+  DdpgConfig c;
   // Action bounds. alpha in [1, 10]: 1 is no amplification, above ~10 the SAC term
   // (1 - 1/alpha) J^ theta_ddot_hat feeds the estimator's acceleration noise back into the joint.
   // The PD pulls the exo towards the DMP *prediction*, which misses the pilot by ~0.07 rad RMS
@@ -45,8 +45,8 @@ ActorCriticConfig one_dof_actor_critic_config(std::uint64_t seed) {
   return c;
 }
 
-ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed) {
-  ActorCriticConfig c;
+DdpgConfig hualex_ddpg_config(std::uint64_t seed) {
+  DdpgConfig c;
   // Walking: hip ~0.4 rad, 3 rad/s, 30 rad/s^2; knee ~0.6 rad, 6 rad/s, 60 rad/s^2.
   c.state_scale = (Eigen::VectorXd(3) << 0.6, 5.0, 50.0).finished();
   // alpha in [1, 8]: the estimator's SAC stability margin (joint_state_estimator.hpp) holds to
@@ -75,9 +75,9 @@ ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed) {
   return c;
 }
 
-ActorCriticConfig actor_critic_preset(const std::string& plant, std::uint64_t seed) {
-  if (plant == "1dof") return one_dof_actor_critic_config(seed);
-  if (plant == "hualex") return hualex_actor_critic_config(seed);
+DdpgConfig ddpg_preset(const std::string& plant, std::uint64_t seed) {
+  if (plant == "1dof") return one_dof_ddpg_config(seed);
+  if (plant == "hualex") return hualex_ddpg_config(seed);
   throw std::invalid_argument("unknown plant '" + plant + "' (expected 1dof or hualex)");
 }
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 
 namespace exo::learning {
 
@@ -20,12 +20,12 @@ inline constexpr int kOneDofUpdatesPerRlStep = 4;
 inline constexpr int kHualexUpdatesPerRlStep = 2;
 
 // The 1-DOF rig (J 0.3 kg m^2, B 4 N m s/rad, m g l 9.8 N m, cuff 120 N m/rad and 3 N m s/rad).
-ActorCriticConfig one_dof_actor_critic_config(std::uint64_t seed = 1);
+DdpgConfig one_dof_ddpg_config(std::uint64_t seed = 1);
 // HUALEX: state scales of walking hip/knee motion, gain bounds; the rest is the library default.
-ActorCriticConfig hualex_actor_critic_config(std::uint64_t seed = 1);
+DdpgConfig hualex_ddpg_config(std::uint64_t seed = 1);
 
 // "1dof" or "hualex"; throws std::invalid_argument otherwise.
-ActorCriticConfig actor_critic_preset(const std::string& plant, std::uint64_t seed);
+DdpgConfig ddpg_preset(const std::string& plant, std::uint64_t seed);
 int updates_per_rl_step(const std::string& plant);
 // Training updates per second that match the experiments' updates per 10 ms RL step.
 double learner_updates_per_second(const std::string& plant);

@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
         throw std::invalid_argument("state_timeout_ms > 0, batch_period_ms >= 1, status_period_ms >= 10");
       }
       // Exploration before the first snapshot stays in the learner's action box.
-      const auto preset = learning::actor_critic_preset(s.plant, s.seed);
+      const auto preset = learning::ddpg_preset(s.plant, s.seed);
       for (int i = 0; i < 3; ++i) {
         agent_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
         agent_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);

@@ -5,7 +5,7 @@
 
 namespace exo::learner {
 
-LearnerCore::LearnerCore(const learning::ActorCriticConfig& config, int joint_count)
+LearnerCore::LearnerCore(const learning::DdpgConfig& config, int joint_count)
     : agent_(config), joint_count_(joint_count), s_(3), a_(3), s2_(3) {
   if (joint_count < 1 || joint_count > 4) throw std::invalid_argument("learner: joints must be 1..4");
 }

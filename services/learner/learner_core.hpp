@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 
 namespace exo::learner {
 
@@ -26,7 +26,7 @@ struct LearnerCounters {
 
 class LearnerCore {
  public:
-  LearnerCore(const learning::ActorCriticConfig& config, int joint_count);
+  LearnerCore(const learning::DdpgConfig& config, int joint_count);
 
   // Stores transitions; invalid ones are counted and skipped. Returns how many were accepted.
   size_t add(const std::vector<TransitionSample>& batch);
@@ -43,10 +43,10 @@ class LearnerCore {
   // Mean losses of the updates since the previous call (NaN when there were none).
   void recent_losses(double& actor, double& critic);
   const LearnerCounters& counters() const { return counters_; }
-  const learning::ActorCriticAgent& agent() const { return agent_; }
+  const learning::DdpgAgent& agent() const { return agent_; }
 
  private:
-  learning::ActorCriticAgent agent_;
+  learning::DdpgAgent agent_;
   int joint_count_;
   LearnerCounters counters_;
   size_t losses_read_ = 0;

@@ -82,9 +82,9 @@ int main(int argc, char** argv) {
   options.add("batch_size", s.batch_size, "minibatch size (0: preset)");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
-    learning::ActorCriticConfig config;
+    learning::DdpgConfig config;
     auto core = service::validate_config([&] {
-      config = learning::actor_critic_preset(s.plant, s.seed);
+      config = learning::ddpg_preset(s.plant, s.seed);
       if (s.discount >= 0) config.discount = s.discount;
       if (s.target_mix >= 0) config.target_mix = s.target_mix;
       if (s.actor_learning_rate > 0) config.actor_learning_rate = s.actor_learning_rate;

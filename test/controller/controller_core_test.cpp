@@ -12,7 +12,7 @@
 #include "controller/hualex_joint_controller.hpp"
 #include "controller/rig_joint_controller.hpp"
 #include "controller/snapshot_policy_agent.hpp"
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "support/allocation_counter.hpp"
 
 using namespace exo;
@@ -49,9 +49,9 @@ JointStateInput state_at(uint64_t k, double pos = 0.1, double vel = 0.2, double 
 }
 
 learning::Policy make_policy(uint64_t seed) {
-  learning::ActorCriticConfig c;
+  learning::DdpgConfig c;
   c.seed = seed;
-  learning::ActorCriticAgent agent(c);
+  learning::DdpgAgent agent(c);
   return learning::PolicySnapshot::decode(agent.snapshot());
 }
 
@@ -225,11 +225,11 @@ TEST(ControllerCore, NonFiniteStateGivesZeroTorqueAndNoTransition) {
   EXPECT_EQ(sink.records.size(), 1u);
 }
 
-TEST(ControllerCore, TheEmbeddedActorCriticTrainsOncePerRlStepOnEveryJointsTransition) {
-  learning::ActorCriticConfig ac;
+TEST(ControllerCore, TheEmbeddedDdpgAgentTrainsOncePerRlStepOnEveryJointsTransition) {
+  learning::DdpgConfig ac;
   ac.min_replay_size = 1;
-  learning::ActorCriticAgent learner(ac);
-  ActorCriticRlAgent agent(learner, 2);
+  learning::DdpgAgent learner(ac);
+  DdpgRlAgent agent(learner, 2);
   const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
   ControllerCore core(ControllerCoreConfig{}, std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}),
                       &agent);

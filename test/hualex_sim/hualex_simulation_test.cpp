@@ -47,7 +47,7 @@ TEST(HualexSimulation, ClassifierOnSimulatedPlantarCellsAgreesWithTruePhase) {
 
 TEST(HualexSimulation, ShortLearningRunIsDeterministicForASeed) {
   auto run_with = [](std::uint64_t seed) {
-    learning::ActorCriticAgent agent(hualex_actor_critic_config(seed));
+    learning::DdpgAgent agent(hualex_ddpg_config(seed));
     auto sc = scenario(control::ControllerMode::kMulti, 2.0, 4.0);
     const auto run = run_hualex(assets(), sc, &agent);
     return std::make_pair(run, agent.loss_history());

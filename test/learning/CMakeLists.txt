@@ -1,6 +1,6 @@
 # Allocation checks: test/support/allocation_counter.cpp replaces operator new and malloc in the binaries that list it.
 exo_test(test_learning_mlp SOURCES mlp_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_learning LABELS unit)
-exo_test(test_learning_actor_critic SOURCES actor_critic_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_learning LABELS unit)
+exo_test(test_learning_ddpg_agent SOURCES ddpg_agent_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_learning LABELS unit)
 exo_test(test_learning_policy_snapshot SOURCES policy_snapshot_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_learning LABELS unit)
 exo_test(test_learning_discrete_q SOURCES discrete_q_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_learning LABELS unit)
 exo_test(test_learning_convergence SOURCES convergence_test.cpp LIBS exo_learning LABELS unit)

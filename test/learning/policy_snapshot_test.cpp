@@ -5,7 +5,7 @@
 #include <string>
 
 #include "support/allocation_counter.hpp"
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/byte_codec.hpp"
 #include "learning/policy_snapshot.hpp"
 
@@ -16,10 +16,10 @@ namespace {
 constexpr std::size_t kVersionOffset = 4;
 constexpr std::size_t kLayerSizesOffset = 24;
 
-ActorCriticAgent trained_agent() {
-  ActorCriticConfig config;
+DdpgAgent trained_agent() {
+  DdpgConfig config;
   config.seed = 21;
-  ActorCriticAgent agent(config);
+  DdpgAgent agent(config);
   DeterministicRng environment(2);
   for (int step = 0; step < 200; ++step) {
     const Eigen::Vector3d state(environment.uniform(-0.5, 0.5), environment.uniform(-3, 3), environment.uniform(-20, 20));
@@ -52,7 +52,7 @@ TEST(Crc32, MatchesTheStandardCheckValue) {
 }
 
 TEST(PolicySnapshot, RoundTripReproducesTheAgentsDeterministicActionsBitForBit) {
-  ActorCriticAgent agent = trained_agent();
+  DdpgAgent agent = trained_agent();
   Policy policy = PolicySnapshot::decode(agent.snapshot());
   EXPECT_EQ(policy.policy_version(), static_cast<std::uint64_t>(agent.update_count()));
   EXPECT_EQ(policy.actor().parameters(), agent.actor().parameters());
@@ -69,7 +69,7 @@ TEST(PolicySnapshot, RoundTripReproducesTheAgentsDeterministicActionsBitForBit) 
 }
 
 TEST(PolicySnapshot, Float32EncodingIsSmallerAndClose) {
-  ActorCriticAgent agent = trained_agent();
+  DdpgAgent agent = trained_agent();
   const std::vector<std::uint8_t> single = agent.snapshot(WeightEncoding::kFloat32);
   const std::vector<std::uint8_t> full = agent.snapshot(WeightEncoding::kFloat64);
   EXPECT_EQ(full.size() - single.size(), 4U * static_cast<std::size_t>(agent.actor().parameter_count()));
@@ -132,17 +132,17 @@ TEST(PolicySnapshot, UnsupportedVersionIsRejectedWithItsNumber) {
 }
 
 TEST(PolicySnapshot, WrongDimensionsAreRejected) {
-  ActorCriticConfig config;
+  DdpgConfig config;
   config.state_dim = 2;
   config.state_scale = Eigen::Vector2d(0.5, 3.0);
-  ActorCriticAgent two_state_agent(config);
+  DdpgAgent two_state_agent(config);
   EXPECT_EQ(rejection_reason(two_state_agent.snapshot()), SnapshotErrorReason::kWrongDimensions);
 
-  ActorCriticConfig four_actions;
+  DdpgConfig four_actions;
   four_actions.action_dim = 4;
   four_actions.action_low = Eigen::Vector4d(1, 0, 0, 0);
   four_actions.action_high = Eigen::Vector4d(10, 100, 10, 1);
-  EXPECT_EQ(rejection_reason(ActorCriticAgent(four_actions).snapshot()), SnapshotErrorReason::kWrongDimensions);
+  EXPECT_EQ(rejection_reason(DdpgAgent(four_actions).snapshot()), SnapshotErrorReason::kWrongDimensions);
 }
 
 TEST(PolicySnapshot, InconsistentLayerSizesAreASizeMismatch) {
@@ -154,7 +154,7 @@ TEST(PolicySnapshot, InconsistentLayerSizesAreASizeMismatch) {
 }
 
 TEST(PolicySnapshot, NonFiniteWeightsAreRejected) {
-  ActorCriticAgent agent = trained_agent();
+  DdpgAgent agent = trained_agent();
   Mlp actor = agent.actor();
   actor.mutable_parameters()[5] = std::numeric_limits<double>::quiet_NaN();
   const std::vector<std::uint8_t> blob = PolicySnapshot::encode(actor, agent.config().state_scale, agent.config().action_low,
@@ -163,7 +163,7 @@ TEST(PolicySnapshot, NonFiniteWeightsAreRejected) {
 }
 
 TEST(PolicySnapshot, AlphaBelowOneAndBadScalesAreInvalidFields) {
-  ActorCriticAgent agent = trained_agent();
+  DdpgAgent agent = trained_agent();
   Eigen::VectorXd low = agent.config().action_low;
   low[0] = 0.5;
   EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), agent.config().state_scale, low,

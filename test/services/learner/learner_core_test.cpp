@@ -29,7 +29,7 @@ std::vector<learner::TransitionSample> batch(int n, int joints) {
 }  // namespace
 
 TEST(LearnerCore, RejectsNonFiniteAndForeignJointTransitions) {
-  learner::LearnerCore core(learning::ActorCriticConfig{}, 4);
+  learner::LearnerCore core(learning::DdpgConfig{}, 4);
   auto b = batch(10, 4);
   b[3].reward = NAN;
   b[5].state[2] = INFINITY;
@@ -40,7 +40,7 @@ TEST(LearnerCore, RejectsNonFiniteAndForeignJointTransitions) {
 }
 
 TEST(LearnerCore, TrainsOnceTheReplayIsFullEnoughAndSnapshotsDecode) {
-  learner::LearnerCore core(learning::ActorCriticConfig{}, 1);
+  learner::LearnerCore core(learning::DdpgConfig{}, 1);
   core.add(batch(10, 1));
   EXPECT_EQ(core.train(5), 0);  // below the minimum replay size
   core.add(batch(200, 1));
@@ -56,11 +56,11 @@ TEST(LearnerCore, TrainsOnceTheReplayIsFullEnoughAndSnapshotsDecode) {
 }
 
 TEST(LearnerCore, ResumesFromACheckpointWithVersionsContinuing) {
-  learner::LearnerCore a(learning::ActorCriticConfig{}, 1);
+  learner::LearnerCore a(learning::DdpgConfig{}, 1);
   a.add(batch(300, 1));
   a.train(30);
   const auto bytes = a.checkpoint();
-  learner::LearnerCore b(learning::ActorCriticConfig{}, 1);
+  learner::LearnerCore b(learning::DdpgConfig{}, 1);
   b.resume(bytes);
   EXPECT_EQ(b.policy_version(), 30u);
   b.train(5);
@@ -70,6 +70,6 @@ TEST(LearnerCore, ResumesFromACheckpointWithVersionsContinuing) {
 
   auto corrupt = bytes;
   corrupt[corrupt.size() / 2] ^= 0x40;
-  learner::LearnerCore c(learning::ActorCriticConfig{}, 1);
+  learner::LearnerCore c(learning::DdpgConfig{}, 1);
   EXPECT_THROW(c.resume(corrupt), std::exception);
 }

@@ -1,4 +1,4 @@
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 
 #include <algorithm>
 #include <array>
@@ -23,14 +23,14 @@ std::vector<int> layer_sizes(Eigen::Index inputs, const std::vector<int>& hidden
   return sizes;
 }
 
-const ActorCriticConfig& validated(const ActorCriticConfig& config) {
+const DdpgConfig& validated(const DdpgConfig& config) {
   config.validate();
   return config;
 }
 
 void require(bool condition, const std::string& message) {
   if (!condition) {
-    throw std::invalid_argument("ActorCriticConfig: " + message);
+    throw std::invalid_argument("DdpgConfig: " + message);
   }
 }
 
@@ -54,7 +54,7 @@ void read_optimizer(ByteReader& reader, AdamOptimizer& optimizer) {
 
 }  // namespace
 
-void ActorCriticConfig::validate() const {
+void DdpgConfig::validate() const {
   require(state_dim > 0 && action_dim > 0, "state_dim and action_dim must be positive");
   for (int size : actor_hidden_sizes) require(size > 0, "actor_hidden_sizes must be positive");
   for (int size : critic_hidden_sizes) require(size > 0, "critic_hidden_sizes must be positive");
@@ -89,7 +89,7 @@ void ActorCriticConfig::validate() const {
           "for other action layouts)");
 }
 
-ActorCriticAgent::ActorCriticAgent(ActorCriticConfig config)
+DdpgAgent::DdpgAgent(DdpgConfig config)
     : config_(validated(config)),
       scaling_(config_.action_low, config_.action_high),
       rng_(config_.seed),
@@ -118,26 +118,26 @@ ActorCriticAgent::ActorCriticAgent(ActorCriticConfig config)
   target_critic_ = critic_;
 }
 
-double ActorCriticAgent::exploration_std() const {
+double DdpgAgent::exploration_std() const {
   return config_.exploration_std_final + (config_.exploration_std_initial - config_.exploration_std_final) *
                                              std::exp(-static_cast<double>(exploration_steps_) /
                                                       config_.exploration_decay_steps);
 }
 
-Eigen::VectorXd ActorCriticAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool explore) {
+Eigen::VectorXd DdpgAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool explore) {
   Eigen::VectorXd action(config_.action_dim);
   act(state, explore, action);
   return action;
 }
 
-void ActorCriticAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool explore,
+void DdpgAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool explore,
                            Eigen::Ref<Eigen::VectorXd> action) {
   if (state.size() != config_.state_dim || action.size() != config_.action_dim) {
-    throw std::invalid_argument("ActorCriticAgent::act: expected a state of size " + std::to_string(config_.state_dim) +
+    throw std::invalid_argument("DdpgAgent::act: expected a state of size " + std::to_string(config_.state_dim) +
                                 " and an action of size " + std::to_string(config_.action_dim));
   }
   if (!all_finite(state)) {
-    throw std::invalid_argument("ActorCriticAgent::act: the state is not finite");
+    throw std::invalid_argument("DdpgAgent::act: the state is not finite");
   }
   evaluate_deterministic_policy(actor_, act_workspace_, config_.state_scale, scaling_, state, unit_action_, action);
   if (!explore) {
@@ -159,15 +159,15 @@ void ActorCriticAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool 
   scaling_.unit_to_action(unit_action_, action);
 }
 
-void ActorCriticAgent::observe(const Eigen::Ref<const Eigen::VectorXd>& state,
+void DdpgAgent::observe(const Eigen::Ref<const Eigen::VectorXd>& state,
                                const Eigen::Ref<const Eigen::VectorXd>& action, double reward,
                                const Eigen::Ref<const Eigen::VectorXd>& next_state) {
   if (state.size() != config_.state_dim || next_state.size() != config_.state_dim ||
       action.size() != config_.action_dim) {
-    throw std::invalid_argument("ActorCriticAgent::observe: transition sizes do not match the config");
+    throw std::invalid_argument("DdpgAgent::observe: transition sizes do not match the config");
   }
   if (!all_finite(state) || !all_finite(next_state) || !all_finite(action) || !std::isfinite(reward)) {
-    throw std::invalid_argument("ActorCriticAgent::observe: the transition contains a non-finite value");
+    throw std::invalid_argument("DdpgAgent::observe: the transition contains a non-finite value");
   }
   clamped_action_ = action.cwiseMax(config_.action_low).cwiseMin(config_.action_high);
   if (clamped_action_ != action) {
@@ -179,7 +179,7 @@ void ActorCriticAgent::observe(const Eigen::Ref<const Eigen::VectorXd>& state,
   replay_.push(normalised_state_, unit_action_, config_.reward_scale * reward, normalised_next_state_);
 }
 
-void ActorCriticAgent::update_once(double& actor_loss, double& critic_loss) {
+void DdpgAgent::update_once(double& actor_loss, double& critic_loss) {
   replay_.sample(rng_, batch_);
 
   critic_loss = critic_loss_and_gradient(critic_, target_actor_, target_critic_, batch_, config_.discount,
@@ -206,7 +206,7 @@ void ActorCriticAgent::update_once(double& actor_loss, double& critic_loss) {
   ++update_count_;
 }
 
-TrainingResult ActorCriticAgent::train(int updates) {
+TrainingResult DdpgAgent::train(int updates) {
   TrainingResult result;
   if (updates <= 0 || replay_.size() < config_.min_replay_size) {
     return result;
@@ -216,7 +216,7 @@ TrainingResult ActorCriticAgent::train(int updates) {
     double critic_loss = 0.0;
     update_once(actor_loss, critic_loss);
     if (!std::isfinite(actor_loss) || !std::isfinite(critic_loss)) {
-      throw std::runtime_error("ActorCriticAgent::train: the losses diverged to a non-finite value at update " +
+      throw std::runtime_error("DdpgAgent::train: the losses diverged to a non-finite value at update " +
                                std::to_string(update_count_) + "; lower the learning rates or the reward scale");
     }
     loss_history_.push_back(LossRecord{update_count_, replay_.total_pushed(), actor_loss, critic_loss});
@@ -229,7 +229,7 @@ TrainingResult ActorCriticAgent::train(int updates) {
   return result;
 }
 
-std::vector<LossSample> ActorCriticAgent::actor_loss_series(double rl_step_s) const {
+std::vector<LossSample> DdpgAgent::actor_loss_series(double rl_step_s) const {
   std::vector<LossSample> series;
   series.reserve(loss_history_.size());
   for (const LossRecord& record : loss_history_) {
@@ -238,7 +238,7 @@ std::vector<LossSample> ActorCriticAgent::actor_loss_series(double rl_step_s) co
   return series;
 }
 
-std::vector<LossSample> ActorCriticAgent::critic_loss_series(double rl_step_s) const {
+std::vector<LossSample> DdpgAgent::critic_loss_series(double rl_step_s) const {
   std::vector<LossSample> series;
   series.reserve(loss_history_.size());
   for (const LossRecord& record : loss_history_) {
@@ -247,12 +247,12 @@ std::vector<LossSample> ActorCriticAgent::critic_loss_series(double rl_step_s) c
   return series;
 }
 
-std::vector<std::uint8_t> ActorCriticAgent::snapshot(WeightEncoding encoding) const {
+std::vector<std::uint8_t> DdpgAgent::snapshot(WeightEncoding encoding) const {
   return PolicySnapshot::encode(actor_, config_.state_scale, config_.action_low, config_.action_high,
                                 static_cast<std::uint64_t>(update_count_), encoding);
 }
 
-std::vector<std::uint8_t> ActorCriticAgent::save_checkpoint(bool include_replay) const {
+std::vector<std::uint8_t> DdpgAgent::save_checkpoint(bool include_replay) const {
   ByteWriter writer;
   writer.raw(kCheckpointMagic.data(), kCheckpointMagic.size());
   writer.u16(kCheckpointVersion);
@@ -295,7 +295,7 @@ std::vector<std::uint8_t> ActorCriticAgent::save_checkpoint(bool include_replay)
   return writer.take();
 }
 
-void ActorCriticAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
+void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   const std::string what = "actor-critic checkpoint";
   if (bytes.size() < kCheckpointMagic.size() + 2 + 4) {
     throw std::runtime_error(what + " is truncated (" + std::to_string(bytes.size()) + " bytes)");

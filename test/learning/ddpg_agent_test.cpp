@@ -5,7 +5,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "gradient_check.hpp"
-#include "learning/actor_critic.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/ddpg_losses.hpp"
 #include "learning/policy_snapshot.hpp"
 
@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(BothActivations, DdpgGradientTest, ::testing::Values(Ac
 // distance to it, and the next state is independent of the action. With discount 0.9 the optimal
 // Q(s, a) = r(s, a) + const, so the greedy policy must approach a*(s).
 struct ContextualBandit {
-  ActorCriticConfig config;
+  DdpgConfig config;
 
   Eigen::Vector3d optimal_action(const Eigen::Vector3d& state) const {
     const Eigen::Vector3d normalised = state.cwiseQuotient(config.state_scale);
@@ -140,11 +140,11 @@ struct ContextualBandit {
   }
 };
 
-TEST(ActorCriticAgent, LearnsTheOptimalActionOfAContextualBandit) {
+TEST(DdpgAgent, LearnsTheOptimalActionOfAContextualBandit) {
   ContextualBandit bandit;
   bandit.config.seed = 3;
   bandit.config.exploration_decay_steps = 1500;
-  ActorCriticAgent agent(bandit.config);
+  DdpgAgent agent(bandit.config);
   DeterministicRng environment(99);
   Eigen::Vector3d state = bandit.draw_state(environment);
   for (int step = 0; step < 4000; ++step) {
@@ -174,8 +174,8 @@ TEST(ActorCriticAgent, LearnsTheOptimalActionOfAContextualBandit) {
   EXPECT_LT(late, early);
 }
 
-ActorCriticAgent run_agent(const ActorCriticConfig& config, int steps) {
-  ActorCriticAgent agent(config);
+DdpgAgent run_agent(const DdpgConfig& config, int steps) {
+  DdpgAgent agent(config);
   DeterministicRng environment(1);
   Eigen::VectorXd state = Eigen::VectorXd::Zero(3);
   for (int step = 0; step < steps; ++step) {
@@ -189,29 +189,29 @@ ActorCriticAgent run_agent(const ActorCriticConfig& config, int steps) {
   return agent;
 }
 
-TEST(ActorCriticAgent, SeededRunsAreBitIdentical) {
-  ActorCriticConfig config;
+TEST(DdpgAgent, SeededRunsAreBitIdentical) {
+  DdpgConfig config;
   config.seed = 17;
-  const ActorCriticAgent first = run_agent(config, 300);
-  const ActorCriticAgent second = run_agent(config, 300);
+  const DdpgAgent first = run_agent(config, 300);
+  const DdpgAgent second = run_agent(config, 300);
   EXPECT_GT(first.update_count(), 400);
   EXPECT_EQ(first.actor().parameters(), second.actor().parameters());
   EXPECT_EQ(first.critic().parameters(), second.critic().parameters());
   EXPECT_EQ(first.target_actor().parameters(), second.target_actor().parameters());
   EXPECT_EQ(first.snapshot(), second.snapshot());
   config.seed = 18;
-  const ActorCriticAgent other = run_agent(config, 300);
+  const DdpgAgent other = run_agent(config, 300);
   EXPECT_NE(first.actor().parameters(), other.actor().parameters());
 }
 
-TEST(ActorCriticAgent, TargetsFollowTheConfiguredSoftUpdate) {
+TEST(DdpgAgent, TargetsFollowTheConfiguredSoftUpdate) {
   // One update with target_mix = m must leave target = m * online + (1 - m) * initial, where the
   // initial target equals the initial online network.
-  ActorCriticConfig config;
+  DdpgConfig config;
   config.target_mix = 0.9;
   config.min_replay_size = 1;
   config.batch_size = 4;
-  ActorCriticAgent agent(config);
+  DdpgAgent agent(config);
   const Eigen::VectorXd initial_actor = agent.actor().parameters();
   EXPECT_EQ(agent.target_actor().parameters(), initial_actor);
   agent.observe(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(2, 10, 1), -1.0, Eigen::Vector3d(0.2, 0.1, 0.0));
@@ -221,11 +221,11 @@ TEST(ActorCriticAgent, TargetsFollowTheConfiguredSoftUpdate) {
   EXPECT_NE(agent.target_actor().parameters(), agent.actor().parameters());
 }
 
-TEST(ActorCriticAgent, ActionsStayWithinBoundsAndExplorationDecays) {
-  ActorCriticConfig config;
+TEST(DdpgAgent, ActionsStayWithinBoundsAndExplorationDecays) {
+  DdpgConfig config;
   config.exploration_std_initial = 2.0;  // large, so clipping at the bounds happens
   config.exploration_correlation = 0.8;
-  ActorCriticAgent agent(config);
+  DdpgAgent agent(config);
   const double initial_std = agent.exploration_std();
   for (int i = 0; i < 3000; ++i) {
     const Eigen::VectorXd action = agent.act(Eigen::Vector3d(0.1 * i, -0.3, 4.0), true);
@@ -237,10 +237,10 @@ TEST(ActorCriticAgent, ActionsStayWithinBoundsAndExplorationDecays) {
   EXPECT_NEAR(agent.exploration_std(), 0.05 + 1.95 * std::exp(-1.5), 1e-12);
 }
 
-TEST(ActorCriticAgent, TrainWaitsForTheReplayBufferAndCountsClampedActions) {
-  ActorCriticConfig config;
+TEST(DdpgAgent, TrainWaitsForTheReplayBufferAndCountsClampedActions) {
+  DdpgConfig config;
   config.min_replay_size = 10;
-  ActorCriticAgent agent(config);
+  DdpgAgent agent(config);
   for (int i = 0; i < 9; ++i) {
     agent.observe(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.5, 10, 1), -1.0, Eigen::Vector3d::Zero());
   }
@@ -258,8 +258,8 @@ TEST(ActorCriticAgent, TrainWaitsForTheReplayBufferAndCountsClampedActions) {
                std::invalid_argument);
 }
 
-TEST(ActorCriticAgent, ActAndObserveAllocateNothing) {
-  ActorCriticAgent agent{ActorCriticConfig{}};
+TEST(DdpgAgent, ActAndObserveAllocateNothing) {
+  DdpgAgent agent{DdpgConfig{}};
   Eigen::VectorXd state(3), action(3);
   state << 0.1, -0.4, 2.0;
   AllocationCounter counter;
@@ -271,12 +271,12 @@ TEST(ActorCriticAgent, ActAndObserveAllocateNothing) {
   EXPECT_EQ(counter.count(), 0);
 }
 
-TEST(ActorCriticAgent, CheckpointRestoresTheRunExactly) {
-  ActorCriticConfig config;
+TEST(DdpgAgent, CheckpointRestoresTheRunExactly) {
+  DdpgConfig config;
   config.seed = 4;
-  ActorCriticAgent original = run_agent(config, 150);
+  DdpgAgent original = run_agent(config, 150);
   const std::vector<std::uint8_t> checkpoint = original.save_checkpoint();
-  ActorCriticAgent restored{config};
+  DdpgAgent restored{config};
   restored.load_checkpoint(checkpoint);
   EXPECT_EQ(restored.loss_history().size(), original.loss_history().size());
 
@@ -298,15 +298,15 @@ TEST(ActorCriticAgent, CheckpointRestoresTheRunExactly) {
   // A checkpoint without the replay buffer is smaller and still restores the networks.
   const std::vector<std::uint8_t> light = original.save_checkpoint(false);
   EXPECT_LT(light.size(), checkpoint.size());
-  ActorCriticAgent from_light{config};
+  DdpgAgent from_light{config};
   from_light.load_checkpoint(light);
   EXPECT_EQ(from_light.actor().parameters(), original.actor().parameters());
   EXPECT_EQ(from_light.replay().size(), 0);
 }
 
-TEST(ActorCriticAgent, CheckpointRejectsCorruptionAndOtherShapes) {
-  ActorCriticConfig config;
-  ActorCriticAgent agent = run_agent(config, 80);
+TEST(DdpgAgent, CheckpointRejectsCorruptionAndOtherShapes) {
+  DdpgConfig config;
+  DdpgAgent agent = run_agent(config, 80);
   std::vector<std::uint8_t> checkpoint = agent.save_checkpoint();
   const Eigen::VectorXd before = agent.actor().parameters();
 
@@ -317,18 +317,18 @@ TEST(ActorCriticAgent, CheckpointRejectsCorruptionAndOtherShapes) {
   EXPECT_THROW(agent.load_checkpoint(truncated), std::runtime_error);
   EXPECT_EQ(agent.actor().parameters(), before);  // failed loads leave the agent untouched
 
-  ActorCriticConfig wider = config;
+  DdpgConfig wider = config;
   wider.actor_hidden_sizes = {48, 32};
-  ActorCriticAgent other{wider};
+  DdpgAgent other{wider};
   EXPECT_THROW(other.load_checkpoint(checkpoint), std::runtime_error);
-  ActorCriticConfig other_bounds = config;
+  DdpgConfig other_bounds = config;
   other_bounds.action_high[1] = 150.0;
-  ActorCriticAgent rebounded{other_bounds};
+  DdpgAgent rebounded{other_bounds};
   EXPECT_THROW(rebounded.load_checkpoint(checkpoint), std::runtime_error);
 }
 
-TEST(ActorCriticConfig, ValidationNamesTheBadField) {
-  ActorCriticConfig config;
+TEST(DdpgConfig, ValidationNamesTheBadField) {
+  DdpgConfig config;
   config.target_mix = 0.0;
   try {
     config.validate();
@@ -336,15 +336,15 @@ TEST(ActorCriticConfig, ValidationNamesTheBadField) {
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("target_mix"), std::string::npos);
   }
-  config = ActorCriticConfig{};
+  config = DdpgConfig{};
   config.action_low[0] = 12.0;  // above the upper bound 10
-  EXPECT_THROW(ActorCriticAgent{config}, std::invalid_argument);
-  config = ActorCriticConfig{};
+  EXPECT_THROW(DdpgAgent{config}, std::invalid_argument);
+  config = DdpgConfig{};
   config.action_low[0] = 0.8;  // alpha < 1
   EXPECT_THROW(config.validate(), std::invalid_argument);
   config.first_action_is_alpha = false;
   EXPECT_NO_THROW(config.validate());
-  config = ActorCriticConfig{};
+  config = DdpgConfig{};
   config.state_scale = Eigen::VectorXd::Ones(2);
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }

@@ -1,4 +1,7 @@
 #pragma once
+// The continuous learner of the multi-controller's coefficients: a DDPG actor-critic (deterministic
+// policy gradient; the paper's "actor-critic"). Not to be confused with SAC, which here is the
+// sensitivity amplification controller (control/sensitivity_amplification_controller.hpp).
 
 #include <cstdint>
 #include <vector>
@@ -19,7 +22,7 @@ namespace exo::learning {
 // Defaults are the paper's where it gives them (discount 0.9, target step 0.9) and small, fast
 // choices elsewhere. The exoskeleton's state is s = (theta [rad], theta_dot [rad/s],
 // theta_ddot [rad/s^2]) and its action a = (alpha [-], P [N m/rad], D [N m s/rad]).
-struct ActorCriticConfig {
+struct DdpgConfig {
   Eigen::Index state_dim = 3;
   Eigen::Index action_dim = 3;
   std::vector<int> actor_hidden_sizes{32, 32};
@@ -103,9 +106,9 @@ struct TrainingResult {
 // Per update: sample a batch from the replay buffer; one Adam step on the critic's TD loss; one
 // Adam step on the actor's deterministic-policy-gradient loss through the updated critic; then
 // soft-update both targets. See ddpg_losses.hpp for the losses.
-class ActorCriticAgent {
+class DdpgAgent {
  public:
-  explicit ActorCriticAgent(ActorCriticConfig config);
+  explicit DdpgAgent(DdpgConfig config);
 
   // The action to apply, within [action_low, action_high]. With explore = false this is the
   // deterministic policy, equal bit-for-bit to a Policy decoded from snapshot(). The three-argument
@@ -140,7 +143,7 @@ class ActorCriticAgent {
   std::vector<std::uint8_t> save_checkpoint(bool include_replay = true) const;
   void load_checkpoint(const std::vector<std::uint8_t>& bytes);
 
-  const ActorCriticConfig& config() const { return config_; }
+  const DdpgConfig& config() const { return config_; }
   const Mlp& actor() const { return actor_; }
   const Mlp& critic() const { return critic_; }
   const Mlp& target_actor() const { return target_actor_; }
@@ -158,7 +161,7 @@ class ActorCriticAgent {
  private:
   void update_once(double& actor_loss, double& critic_loss);
 
-  ActorCriticConfig config_;
+  DdpgConfig config_;
   ActionScaling scaling_;
   DeterministicRng rng_;
   Mlp actor_;
