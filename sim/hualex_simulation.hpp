@@ -24,8 +24,8 @@
 #include "hualex/exo_model.hpp"
 #include "hualex/pilot.hpp"
 #include "hualex_plant.hpp"
-#include "learning/ddpg_agent.hpp"
 #include "learning/convergence.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/presets.hpp"
 #include "metrics/tracking_metrics.hpp"
 

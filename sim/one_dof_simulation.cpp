@@ -10,7 +10,8 @@
 
 namespace exo::sim {
 
-OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent, bool record_trace) {
+OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent,
+                            bool record_trace) {
   sc.identified.validate();
   if (!(sc.duration_s > 0) || !std::isfinite(sc.duration_s)) {
     throw std::invalid_argument("duration must be > 0 s");
@@ -28,8 +29,9 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
   // motion, in the controller core.
   control::MultiControllerConfig law_config;
   law_config.mode = sc.controller;
-  law_config.model = {sc.identified.inertia_kg_m2, sc.identified.damping_nms_per_rad, sc.identified.mass_kg,
-                      sc.identified.com_distance_m, sc.identified.gravity_m_s2};
+  law_config.model = {sc.identified.inertia_kg_m2, sc.identified.damping_nms_per_rad,
+                      sc.identified.mass_kg, sc.identified.com_distance_m,
+                      sc.identified.gravity_m_s2};
   law_config.torque_limit_nm = sc.identified.torque_limit_nm;
   auto law = std::make_unique<controller::RigJointController>(law_config, sc.pilot);
   const controller::RigJointController& rig_law = *law;
@@ -44,7 +46,8 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
   const double dt = sc.control_period_s;
   const auto steps = static_cast<uint64_t>(std::llround(sc.duration_s / dt));
   const auto window_start =
-      steps - std::min<uint64_t>(steps, static_cast<uint64_t>(std::llround(sc.score_window_s / dt)));
+      steps -
+      std::min<uint64_t>(steps, static_cast<uint64_t>(std::llround(sc.score_window_s / dt)));
 
   OneDofRunResult result;
   if (record_trace) result.trace.reserve(steps);
@@ -72,7 +75,8 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
     truth_input.exo_velocity[0] = x.velocity;
     const auto out = core.step(input, {}, truth_input, t);
     double torque = out.torques.torque[0];
-    if (sc.command_resolution_nm > 0) torque = std::round(torque / sc.command_resolution_nm) * sc.command_resolution_nm;
+    if (sc.command_resolution_nm > 0)
+      torque = std::round(torque / sc.command_resolution_nm) * sc.command_resolution_nm;
 
     const double tau_h = rig::interaction_torque(truth, x, human);
     whole.add(human.position, x.position, tau_h, torque);
@@ -81,9 +85,10 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
     if (record_trace) {
       const auto& g = out.gains[0];
       const auto& s = input.joints[0];
-      result.trace.push_back({t, human.position, human.velocity, out.torques.desired[0].position, x.position,
-                              x.velocity, s.position, s.velocity, s.acceleration, torque, out.torques.sac[0],
-                              out.torques.pd[0], tau_h, g.alpha, g.p, g.d});
+      result.trace.push_back({t, human.position, human.velocity, out.torques.desired[0].position,
+                              x.position, x.velocity, s.position, s.velocity, s.acceleration,
+                              torque, out.torques.sac[0], out.torques.pd[0], tau_h, g.alpha, g.p,
+                              g.d});
     }
     x = rig::rk4_step(truth, x, torque, t, dt, pilot_at);
     result.steps = k + 1;

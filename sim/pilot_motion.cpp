@@ -37,7 +37,8 @@ rig::PilotSample PilotMotion::actual(double t) const {
     d.gain += amp_weight_[k] * std::sin(amp_freq_[k] * t + amp_phase_[k]);
     d.gain_rate += amp_weight_[k] * amp_freq_[k] * std::cos(amp_freq_[k] * t + amp_phase_[k]);
     d.phase_rad += phase_weight_[k] * std::sin(phase_freq_[k] * t + phase_phase_[k]);
-    d.phase_rate_rad_s += phase_weight_[k] * phase_freq_[k] * std::cos(phase_freq_[k] * t + phase_phase_[k]);
+    d.phase_rate_rad_s +=
+        phase_weight_[k] * phase_freq_[k] * std::cos(phase_freq_[k] * t + phase_phase_[k]);
   }
   return reference_.sample(t, d);
 }

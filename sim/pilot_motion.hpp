@@ -13,7 +13,9 @@
 namespace exo::sim {
 
 using PilotPattern = rig::MotionPattern;
-inline PilotPattern parse_pilot_pattern(const std::string& name) { return rig::parse_motion_pattern(name); }
+inline PilotPattern parse_pilot_pattern(const std::string& name) {
+  return rig::parse_motion_pattern(name);
+}
 
 struct PilotMotionConfig : rig::ReferenceMotionConfig {
   double variability = 0.03;  // relative amplitude / phase variability (a few per cent)

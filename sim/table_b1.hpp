@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "learning/ddpg_agent.hpp"
 #include "learning/convergence.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/discrete_q.hpp"
 #include "learning/presets.hpp"
 #include "one_dof_simulation.hpp"

@@ -9,7 +9,8 @@ double identified_load_torque(const OneDofIdentifiedModel& m, const JointKinemat
          m.mass_kg * m.gravity_m_s2 * m.com_distance_m * std::sin(s.position);
 }
 
-double sensitivity_amplification_torque(const OneDofIdentifiedModel& m, const JointKinematics& s, double alpha) {
+double sensitivity_amplification_torque(const OneDofIdentifiedModel& m, const JointKinematics& s,
+                                        double alpha) {
   return (1.0 - 1.0 / alpha) * identified_load_torque(m, s);
 }
 

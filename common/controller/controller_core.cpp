@@ -5,12 +5,14 @@
 
 namespace exo::controller {
 
-ControllerCore::ControllerCore(const ControllerCoreConfig& config, std::unique_ptr<JointSpaceController> law,
-                               RlAgent* agent)
+ControllerCore::ControllerCore(const ControllerCoreConfig& config,
+                               std::unique_ptr<JointSpaceController> law, RlAgent* agent)
     : config_(config), law_(std::move(law)), agent_(agent) {
   if (!law_) throw std::invalid_argument("controller: no control law");
-  if (config_.rl_period_samples < 1) throw std::invalid_argument("controller: RL period must be >= 1 sample");
-  if (!(config_.sample_period_s > 0.0)) throw std::invalid_argument("controller: sample period must be > 0 s");
+  if (config_.rl_period_samples < 1)
+    throw std::invalid_argument("controller: RL period must be >= 1 sample");
+  if (!(config_.sample_period_s > 0.0))
+    throw std::invalid_argument("controller: sample period must be > 0 s");
   for (const auto& g : config_.default_gains) {
     if (!control::gains_are_valid(g)) {
       throw std::invalid_argument("controller: default gains must have alpha >= 1, P >= 0, D >= 0");
@@ -42,7 +44,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   bool finite = true;
   for (int j = 0; j < n; ++j) {
     const auto& s = state.joints[static_cast<size_t>(j)];
-    finite = finite && std::isfinite(s.position) && std::isfinite(s.velocity) && std::isfinite(s.acceleration);
+    finite = finite && std::isfinite(s.position) && std::isfinite(s.velocity) &&
+             std::isfinite(s.acceleration);
   }
   ++counters_.rl_steps;
   if (!finite) {
@@ -103,14 +106,15 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
   // The reward of the RL step in progress accumulates once per new sample.
   if (have_previous_) accumulate_reward(state, truth);
 
-  const bool rl_boundary = !started_ || state.sample_index % static_cast<uint64_t>(config_.rl_period_samples) == 0;
+  const bool rl_boundary =
+      !started_ || state.sample_index % static_cast<uint64_t>(config_.rl_period_samples) == 0;
   if (rl_boundary) {
     end_rl_step(state, now_s);
     out.rl_step = true;
   }
 
-  law_->compute(state, gait, static_cast<double>(state.sample_index) * config_.sample_period_s, gains_,
-                out.torques);
+  law_->compute(state, gait, static_cast<double>(state.sample_index) * config_.sample_period_s,
+                gains_, out.torques);
   if (out.torques.state_invalid) ++counters_.invalid_states;
   last_torques_ = out.torques;
   out.gains = gains_;

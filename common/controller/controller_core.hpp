@@ -25,11 +25,13 @@ struct ControllerCoreConfig {
   int rl_period_samples = 10;  // RL step 10 ms over the 1 ms loop
   double sample_period_s = 0.001;
   // Per joint; what runs without an agent or a usable action. Conservative: alpha 2, soft PD.
-  std::array<control::MultiControllerGains, kMaxJoints> default_gains = uniform_gains({2.0, 10.0, 0.5});
+  std::array<control::MultiControllerGains, kMaxJoints> default_gains =
+      uniform_gains({2.0, 10.0, 0.5});
   double reward_k1 = 1.0;
   double reward_k2 = 2.0;
 
-  static std::array<control::MultiControllerGains, kMaxJoints> uniform_gains(const control::MultiControllerGains& g) {
+  static std::array<control::MultiControllerGains, kMaxJoints> uniform_gains(
+      const control::MultiControllerGains& g) {
     return {g, g, g, g};
   }
 };
@@ -50,9 +52,9 @@ struct ControllerStepOutput {
 struct ControllerCounters {
   uint64_t steps = 0;
   uint64_t rl_steps = 0;
-  uint64_t repeated_samples = 0;   // same sample_index again: the previous output, law not run
-  uint64_t skipped_samples = 0;    // sample_index jumped (lost states)
-  uint64_t invalid_states = 0;     // the law saw a non-finite state (zero torque)
+  uint64_t repeated_samples = 0;      // same sample_index again: the previous output, law not run
+  uint64_t skipped_samples = 0;       // sample_index jumped (lost states)
+  uint64_t invalid_states = 0;        // the law saw a non-finite state (zero torque)
   uint64_t unlearnable_rl_steps = 0;  // RL step at a non-finite state: no transition, gains held
   uint64_t transitions_queued = 0;
   uint64_t transitions_dropped = 0;  // the agent (its queue) refused them
@@ -67,8 +69,8 @@ class ControllerCore {
   ControllerCore(const ControllerCoreConfig& config, std::unique_ptr<JointSpaceController> law,
                  RlAgent* agent = nullptr);
 
-  ControllerStepOutput step(const JointStateInput& state, const GaitInput& gait, const TruthInput& truth,
-                            double now_s);
+  ControllerStepOutput step(const JointStateInput& state, const GaitInput& gait,
+                            const TruthInput& truth, double now_s);
 
   const ControllerCounters& counters() const { return counters_; }
   const ControllerCoreConfig& config() const { return config_; }

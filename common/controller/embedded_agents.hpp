@@ -19,8 +19,9 @@ class DdpgRlAgent final : public RlAgent {
   DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore = true);
   bool observe(const TransitionRecord& transition) override;
   void end_of_transitions() override;
-  bool act(int joint, const control::JointKinematics& state, const control::MultiControllerGains& defaults,
-           double now_s, control::MultiControllerGains& gains) override;
+  bool act(int joint, const control::JointKinematics& state,
+           const control::MultiControllerGains& defaults, double now_s,
+           control::MultiControllerGains& gains) override;
 
  private:
   learning::DdpgAgent& agent_;
@@ -35,8 +36,9 @@ class DiscreteQRlAgent final : public RlAgent {
  public:
   explicit DiscreteQRlAgent(learning::DiscreteQLearner& learner, bool explore = true);
   bool observe(const TransitionRecord& transition) override;
-  bool act(int joint, const control::JointKinematics& state, const control::MultiControllerGains& defaults,
-           double now_s, control::MultiControllerGains& gains) override;
+  bool act(int joint, const control::JointKinematics& state,
+           const control::MultiControllerGains& defaults, double now_s,
+           control::MultiControllerGains& gains) override;
 
  private:
   learning::DiscreteQLearner& learner_;

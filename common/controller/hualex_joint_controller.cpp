@@ -5,7 +5,8 @@
 namespace exo::controller {
 namespace {
 
-control::HualexControllerConfig law_config(const hualex::HualexAssets& assets, const HualexJointControllerConfig& c) {
+control::HualexControllerConfig law_config(const hualex::HualexAssets& assets,
+                                           const HualexJointControllerConfig& c) {
   control::HualexControllerConfig law;
   law.mode = c.mode;
   // The identified model is the URDF's exo with its adjustable links set to the pilot.
@@ -18,9 +19,12 @@ control::HualexControllerConfig law_config(const hualex::HualexAssets& assets, c
 
 gait::LegPhase to_leg_phase(LegPhaseInput p) {
   switch (p) {
-    case LegPhaseInput::kStance: return gait::LegPhase::stance;
-    case LegPhaseInput::kSwing: return gait::LegPhase::swing;
-    case LegPhaseInput::kUnknown: break;
+    case LegPhaseInput::kStance:
+      return gait::LegPhase::stance;
+    case LegPhaseInput::kSwing:
+      return gait::LegPhase::swing;
+    case LegPhaseInput::kUnknown:
+      break;
   }
   return gait::LegPhase::unknown;
 }
@@ -33,15 +37,16 @@ HualexJointController::HualexJointController(const hualex::HualexAssets& assets,
       predictor_(assets.gait_patterns, {config.terrain, config.prediction_lead_s}),
       controller_(law_config(assets, config)) {}
 
-void HualexJointController::compute(const JointStateInput& state, const GaitInput& gait, double time_s,
-                                    const std::array<control::MultiControllerGains, kMaxJoints>& gains,
-                                    ControlTorques& out) {
+void HualexJointController::compute(
+    const JointStateInput& state, const GaitInput& gait, double time_s,
+    const std::array<control::MultiControllerGains, kMaxJoints>& gains, ControlTorques& out) {
   for (size_t j = 0; j < 4; ++j) inputs_.joints[j] = state.joints[j];
   for (size_t leg = 0; leg < 2; ++leg) {
     const size_t hip = 2 * leg, knee = hip + 1;
     inputs_.phase[leg] = gait.valid ? to_leg_phase(gait.phase[leg]) : gait::LegPhase::unknown;
     gait::LegJointPrediction p;
-    if (gait.valid && predictor_.predict(gait.progress[leg], gait.progress_valid[leg], gait.cycle_frequency_hz[leg], p)) {
+    if (gait.valid && predictor_.predict(gait.progress[leg], gait.progress_valid[leg],
+                                         gait.cycle_frequency_hz[leg], p)) {
       inputs_.desired[hip] = {p.hip_rad, p.hip_rate_rad_s};
       inputs_.desired[knee] = {p.knee_rad, p.knee_rate_rad_s};
     } else {

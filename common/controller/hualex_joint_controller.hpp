@@ -14,7 +14,7 @@ namespace exo::controller {
 
 struct HualexJointControllerConfig {
   control::ControllerMode mode = control::ControllerMode::kMulti;
-  hualex::PilotId pilot = hualex::PilotId::kB;  // the adjustable links are set to this pilot
+  hualex::PilotId pilot = hualex::PilotId::kB;   // the adjustable links are set to this pilot
   gait::Terrain terrain = gait::Terrain::kFlat;  // which DMPs predict, the stance foot's slope
   double trunk_forward_lean_rad = 0.0;           // backpack pitch held by the pilot
   double phase_blend_s = 0.05;                   // model cross-fade after a phase change
@@ -24,7 +24,8 @@ struct HualexJointControllerConfig {
 class HualexJointController : public JointSpaceController {
  public:
   // Throws std::invalid_argument for a bad configuration (see HualexController).
-  HualexJointController(const hualex::HualexAssets& assets, const HualexJointControllerConfig& config);
+  HualexJointController(const hualex::HualexAssets& assets,
+                        const HualexJointControllerConfig& config);
   int joint_count() const override { return 4; }
   void compute(const JointStateInput& state, const GaitInput& gait, double time_s,
                const std::array<control::MultiControllerGains, kMaxJoints>& gains,

@@ -21,16 +21,16 @@ enum class LegPhaseInput : uint8_t { kUnknown, kStance, kSwing };
 
 struct GaitInput {
   bool valid = false;
-  std::array<LegPhaseInput, 2> phase{};    // left, right
-  std::array<double, 2> progress{};        // gait-cycle progress [0, 1)
-  std::array<bool, 2> progress_valid{};    // false until a stride period is known
+  std::array<LegPhaseInput, 2> phase{};        // left, right
+  std::array<double, 2> progress{};            // gait-cycle progress [0, 1)
+  std::array<bool, 2> progress_valid{};        // false until a stride period is known
   std::array<double, 2> cycle_frequency_hz{};  // 0: unknown
 };
 
 struct ControlTorques {
-  std::array<double, kMaxJoints> torque{};      // limited, what is sent
-  std::array<double, kMaxJoints> sac{};         // tau_e
-  std::array<double, kMaxJoints> pd{};          // tau_c
+  std::array<double, kMaxJoints> torque{};                   // limited, what is sent
+  std::array<double, kMaxJoints> sac{};                      // tau_e
+  std::array<double, kMaxJoints> pd{};                       // tau_c
   std::array<control::DesiredMotion, kMaxJoints> desired{};  // the prediction the PD tracks
   std::array<double, 2> stance_weight{};  // HUALEX: the stance model's blend weight per leg
   bool state_invalid = false;

@@ -13,7 +13,8 @@ struct LawSettings {
   std::string plant = "1dof";  // 1dof | hualex
   control::ControllerMode mode = control::ControllerMode::kMulti;
   rig::ReferenceMotionConfig reference;  // 1dof: the rig's reference motion (the prediction th_d)
-  HualexJointControllerConfig hualex;    // hualex: pilot, terrain, lean, blend, lead (mode above wins)
+  HualexJointControllerConfig
+      hualex;              // hualex: pilot, terrain, lean, blend, lead (mode above wins)
   std::string deploy_dir;  // hualex: models/hualex.urdf and data/normative_gait.csv (empty: found)
 };
 

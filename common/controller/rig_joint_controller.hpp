@@ -8,7 +8,8 @@ namespace exo::controller {
 
 class RigJointController : public JointSpaceController {
  public:
-  RigJointController(const control::MultiControllerConfig& config, const rig::ReferenceMotionConfig& reference);
+  RigJointController(const control::MultiControllerConfig& config,
+                     const rig::ReferenceMotionConfig& reference);
   int joint_count() const override { return 1; }
   void compute(const JointStateInput& state, const GaitInput& gait, double time_s,
                const std::array<control::MultiControllerGains, kMaxJoints>& gains,

@@ -8,14 +8,18 @@ namespace exo::controller {
 
 const char* to_string(PolicyState s) {
   switch (s) {
-    case PolicyState::kMissing: return "no policy snapshot received yet";
-    case PolicyState::kLearned: return "learned policy";
-    case PolicyState::kStale: return "policy snapshot stale (learner silent)";
+    case PolicyState::kMissing:
+      return "no policy snapshot received yet";
+    case PolicyState::kLearned:
+      return "learned policy";
+    case PolicyState::kStale:
+      return "policy snapshot stale (learner silent)";
   }
   return "?";
 }
 
-SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config, TransitionSink& sink)
+SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config,
+                                         TransitionSink& sink)
     : config_(config), sink_(sink), rng_(config.seed) {
   for (size_t i = 0; i < 3; ++i) {
     if (!(config_.action_high[i] > config_.action_low[i])) {
@@ -24,9 +28,11 @@ SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config
   }
   if (!(config_.exploration_std_initial >= 0.0) || !(config_.exploration_std_final >= 0.0) ||
       !(config_.exploration_decay_steps > 0.0)) {
-    throw std::invalid_argument("controller: exploration noise must be >= 0 and its decay > 0 steps");
+    throw std::invalid_argument(
+        "controller: exploration noise must be >= 0 and its decay > 0 steps");
   }
-  if (!(config_.policy_timeout_s > 0.0)) throw std::invalid_argument("controller: policy timeout must be > 0 s");
+  if (!(config_.policy_timeout_s > 0.0))
+    throw std::invalid_argument("controller: policy timeout must be > 0 s");
 }
 
 void SnapshotPolicyAgent::set_policy(learning::Policy* policy, double received_at_s) {
@@ -37,13 +43,17 @@ void SnapshotPolicyAgent::set_policy(learning::Policy* policy, double received_a
 double SnapshotPolicyAgent::exploration_std() const {
   const double k = static_cast<double>(rl_steps_);
   return config_.exploration_std_final +
-         (config_.exploration_std_initial - config_.exploration_std_final) * std::exp(-k / config_.exploration_decay_steps);
+         (config_.exploration_std_initial - config_.exploration_std_final) *
+             std::exp(-k / config_.exploration_decay_steps);
 }
 
-bool SnapshotPolicyAgent::act(int, const control::JointKinematics& s, const control::MultiControllerGains& defaults,
-                              double now_s, control::MultiControllerGains& gains) {
+bool SnapshotPolicyAgent::act(int, const control::JointKinematics& s,
+                              const control::MultiControllerGains& defaults, double now_s,
+                              control::MultiControllerGains& gains) {
   const bool fresh = policy_ != nullptr && now_s - policy_received_s_ <= config_.policy_timeout_s;
-  policy_state_ = policy_ == nullptr ? PolicyState::kMissing : fresh ? PolicyState::kLearned : PolicyState::kStale;
+  policy_state_ = policy_ == nullptr ? PolicyState::kMissing
+                  : fresh            ? PolicyState::kLearned
+                                     : PolicyState::kStale;
   if (policy_state_ == PolicyState::kStale) return false;  // default gains, no noise
 
   Eigen::Vector3d action(defaults.alpha, defaults.p, defaults.d);

@@ -41,8 +41,9 @@ class SnapshotPolicyAgent final : public RlAgent {
 
   bool observe(const TransitionRecord& transition) override { return sink_.push(transition); }
   void end_of_transitions() override { ++rl_steps_; }
-  bool act(int joint, const control::JointKinematics& state, const control::MultiControllerGains& defaults,
-           double now_s, control::MultiControllerGains& gains) override;
+  bool act(int joint, const control::JointKinematics& state,
+           const control::MultiControllerGains& defaults, double now_s,
+           control::MultiControllerGains& gains) override;
 
   PolicyState policy_state() const { return policy_state_; }
   uint64_t policy_version() const { return policy_ != nullptr ? policy_->policy_version() : 0; }

@@ -44,9 +44,10 @@ std::string find_deploy_dir() {
     if (is_deploy_dir(c)) return std::filesystem::weakly_canonical(c, ec).string();
     tried += (tried.empty() ? "" : ", ") + c.string();
   }
-  throw std::runtime_error("cannot find the deploy folder (models/hualex.urdf, "
-                           "data/normative_gait.csv); tried " + tried +
-                           "; set EXO_DEPLOY_DIR to the repository's deploy/ folder");
+  throw std::runtime_error(
+      "cannot find the deploy folder (models/hualex.urdf, "
+      "data/normative_gait.csv); tried " +
+      tried + "; set EXO_DEPLOY_DIR to the repository's deploy/ folder");
 }
 
 }  // namespace exo::hualex

@@ -45,7 +45,8 @@ ReferenceMotion::ReferenceMotion(const ReferenceMotionConfig& config) : config_(
   for (double f : {config_.frequency_hz, config_.slow_frequency_hz, config_.fast_frequency_hz}) {
     if (!(f > 0 && f <= 5)) throw std::invalid_argument("pilot frequencies must be in (0, 5] Hz");
   }
-  if (config_.cycles_per_segment < 1) throw std::invalid_argument("cycles per segment must be >= 1");
+  if (config_.cycles_per_segment < 1)
+    throw std::invalid_argument("cycles per segment must be >= 1");
 }
 
 void ReferenceMotion::nominal_phase(double t, double& phase, double& rate) const {

@@ -16,12 +16,12 @@ const char* to_string(MotionPattern pattern);
 struct ReferenceMotionConfig {
   MotionPattern pattern = MotionPattern::kSine;
   double amplitude_rad = 0.5;
-  double frequency_hz = 1.0;          // sine
-  double slow_frequency_hz = 0.625;   // variable: 3 cycles slow ...
-  double fast_frequency_hz = 1.25;    // ... then 3 cycles fast, repeated
+  double frequency_hz = 1.0;         // sine
+  double slow_frequency_hz = 0.625;  // variable: 3 cycles slow ...
+  double fast_frequency_hz = 1.25;   // ... then 3 cycles fast, repeated
   int cycles_per_segment = 3;
-  double switch_ramp_s = 0.25;        // smooth frequency change (no velocity step)
-  double start_ramp_s = 1.0;          // the motion starts from standing still
+  double switch_ramp_s = 0.25;  // smooth frequency change (no velocity step)
+  double start_ramp_s = 1.0;    // the motion starts from standing still
 };
 
 // A smooth deviation from the reference: amplitude factor and phase offset with their rates.

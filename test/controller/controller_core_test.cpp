@@ -37,7 +37,8 @@ class RecordingSink final : public TransitionSink {
 
 // Forwards to the snapshot agent and records calls, to check what the core asks when.
 std::unique_ptr<JointSpaceController> rig_law() {
-  return std::make_unique<RigJointController>(control::MultiControllerConfig{}, rig::ReferenceMotionConfig{});
+  return std::make_unique<RigJointController>(control::MultiControllerConfig{},
+                                              rig::ReferenceMotionConfig{});
 }
 
 JointStateInput state_at(uint64_t k, double pos = 0.1, double vel = 0.2, double acc = 0.3) {
@@ -72,7 +73,8 @@ TEST(ControllerCore, WithoutAnAgentRunsTheDefaultGainsThroughTheRigLaw) {
     const auto s = state_at(k, 0.01 * static_cast<double>(k), 0.5, 1.0);
     const auto out = core.step(s, {}, {}, 0.0);
     const auto pred = motion.sample(static_cast<double>(k) * 0.001);
-    const auto expected = reference.step(s.joints[0], {pred.position, pred.velocity}, c.default_gains[0]);
+    const auto expected =
+        reference.step(s.joints[0], {pred.position, pred.velocity}, c.default_gains[0]);
     EXPECT_DOUBLE_EQ(out.torques.torque[0], expected.torque) << k;
     EXPECT_EQ(out.gains[0].alpha, c.default_gains[0].alpha);
   }
@@ -93,7 +95,8 @@ TEST(ControllerCore, PolicyChoosesGainsAtTheRlRateAndHoldsThem) {
     const auto out = core.step(s, {}, {}, 0.5);
     if (k % 10 == 0) {
       EXPECT_TRUE(out.rl_step);
-      const auto a = policy.act(Eigen::Vector3d(s.joints[0].position, s.joints[0].velocity, s.joints[0].acceleration));
+      const auto a = policy.act(
+          Eigen::Vector3d(s.joints[0].position, s.joints[0].velocity, s.joints[0].acceleration));
       EXPECT_DOUBLE_EQ(out.gains[0].alpha, a(0));
       EXPECT_DOUBLE_EQ(out.gains[0].p, a(1));
       EXPECT_DOUBLE_EQ(out.gains[0].d, a(2));
@@ -231,8 +234,9 @@ TEST(ControllerCore, TheEmbeddedDdpgAgentTrainsOncePerRlStepOnEveryJointsTransit
   learning::DdpgAgent learner(ac);
   DdpgRlAgent agent(learner, 2);
   const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
-  ControllerCore core(ControllerCoreConfig{}, std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}),
-                      &agent);
+  ControllerCore core(
+      ControllerCoreConfig{},
+      std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
   JointStateInput s;
   s.joint_count = 4;
   for (uint64_t k = 0; k <= 30; ++k) {
@@ -255,7 +259,8 @@ TEST(ControllerCore, StepAllocatesNothing) {
   truth.valid = true;
   core.step(state_at(0), {}, truth, 0.0);
   exo::test::AllocationCounter allocations;  // operator new and malloc (Eigen)
-  for (uint64_t k = 1; k < 2000; ++k) core.step(state_at(k, 0.001 * static_cast<double>(k)), {}, truth, 0.1);
+  for (uint64_t k = 1; k < 2000; ++k)
+    core.step(state_at(k, 0.001 * static_cast<double>(k)), {}, truth, 0.1);
   EXPECT_EQ(allocations.count(), 0);
   EXPECT_GT(core.counters().transitions_queued, 100u);
 }

@@ -13,7 +13,8 @@ using namespace exo::gait;
 namespace {
 
 GaitPatternGenerator patterns() {
-  static const NormativeGaitData data = load_normative_gait(std::string(EXO_SOURCE_DIR) + "/deploy/data/normative_gait.csv");
+  static const NormativeGaitData data =
+      load_normative_gait(std::string(EXO_SOURCE_DIR) + "/deploy/data/normative_gait.csv");
   return GaitPatternGenerator(data);
 }
 

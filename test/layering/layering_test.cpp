@@ -83,16 +83,18 @@ std::string run(const std::string& command) {
 
 // A violation if `inc` names one of `forbidden` (relative to `forbidden_dir`) and does not
 // resolve to a file outside it.
-void check(const Include& inc, const fs::path& forbidden_dir, const std::set<std::string>& forbidden,
-           std::vector<std::string>& violations) {
+void check(const Include& inc, const fs::path& forbidden_dir,
+           const std::set<std::string>& forbidden, std::vector<std::string>& violations) {
   const fs::path resolved = resolve(inc);
-  const bool resolves_inside = resolved.is_absolute() && inside(resolved, fs::weakly_canonical(forbidden_dir));
+  const bool resolves_inside =
+      resolved.is_absolute() && inside(resolved, fs::weakly_canonical(forbidden_dir));
   const bool local_elsewhere = resolved.is_absolute() && !resolves_inside;
   const std::string name = forbidden_dir.filename().string();
-  const bool spelled = inc.target.rfind(name + "/", 0) == 0 || inc.target.find("/" + name + "/") != std::string::npos;
+  const bool spelled = inc.target.rfind(name + "/", 0) == 0 ||
+                       inc.target.find("/" + name + "/") != std::string::npos;
   if (resolves_inside || (!local_elsewhere && (spelled || forbidden.count(inc.target) != 0))) {
-    violations.push_back(fs::relative(inc.file, kRoot).string() + ":" + std::to_string(inc.line) + " includes \"" +
-                         inc.target + "\"");
+    violations.push_back(fs::relative(inc.file, kRoot).string() + ":" + std::to_string(inc.line) +
+                         " includes \"" + inc.target + "\"");
   }
 }
 
@@ -104,7 +106,8 @@ TEST(Layering, CommonAndServicesNeverIncludeTheSimulator) {
   // Names that exist in common/ too are common's (e.g. a folder-qualified "gait/..." header).
   std::vector<std::string> violations;
   for (const char* dir : {"common", "services"}) {
-    for (const auto& inc : includes_under(kRoot / dir)) check(inc, kRoot / "sim", sim_headers, violations);
+    for (const auto& inc : includes_under(kRoot / dir))
+      check(inc, kRoot / "sim", sim_headers, violations);
   }
   std::string list;
   for (const auto& v : violations) list += v + "\n";
@@ -114,7 +117,8 @@ TEST(Layering, CommonAndServicesNeverIncludeTheSimulator) {
 TEST(Layering, CommonNeverIncludesAService) {
   std::vector<std::string> violations;
   const auto service_headers = headers_under(kRoot / "services");
-  for (const auto& inc : includes_under(kRoot / "common")) check(inc, kRoot / "services", service_headers, violations);
+  for (const auto& inc : includes_under(kRoot / "common"))
+    check(inc, kRoot / "services", service_headers, violations);
   std::string list;
   for (const auto& v : violations) list += v + "\n";
   EXPECT_TRUE(violations.empty()) << list;
@@ -127,28 +131,36 @@ TEST(Layering, TheCheckCatchesAnInclusionOfTheSimulator) {
   {
     std::ofstream f(dir / "probe.cpp");
     f << "#include \"hualex_simulation.hpp\"\n#include \"sim/one_dof_simulation.hpp\"\n"
-      << "#include \"" << (kRoot / "sim" / "pilot_motion.hpp").string() << "\"\n#include \"gait/terrain.hpp\"\n";
+      << "#include \"" << (kRoot / "sim" / "pilot_motion.hpp").string()
+      << "\"\n#include \"gait/terrain.hpp\"\n";
   }
   std::vector<std::string> violations;
-  for (const auto& inc : includes_under(dir)) check(inc, kRoot / "sim", headers_under(kRoot / "sim"), violations);
+  for (const auto& inc : includes_under(dir))
+    check(inc, kRoot / "sim", headers_under(kRoot / "sim"), violations);
   fs::remove_all(dir);
   EXPECT_EQ(violations.size(), 3u);
 }
 
 TEST(Layering, ProductionExecutablesLinkNoSimulatorAndNoOpenCv) {
-  for (const char* program : {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller", "exo-learner"}) {
+  for (const char* program :
+       {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller", "exo-learner"}) {
     const fs::path path = kBin / program;
     ASSERT_TRUE(fs::exists(path)) << path;
     const std::string libraries = run("ldd '" + path.string() + "' 2>&1");
     ASSERT_NE(libraries.find("libc.so"), std::string::npos) << "ldd did not run: " << libraries;
-    EXPECT_EQ(libraries.find("libopencv"), std::string::npos) << program << " links OpenCV:\n" << libraries;
+    EXPECT_EQ(libraries.find("libopencv"), std::string::npos) << program << " links OpenCV:\n"
+                                                              << libraries;
     // Static libraries leave no trace in ldd: look for the simulator's namespace in the symbols.
     const std::string symbols = run("nm -C '" + path.string() + "' 2>&1 | grep -c 'exo::sim::'");
-    EXPECT_EQ(std::stoi(symbols.empty() ? "0" : symbols), 0) << program << " contains exo::sim:: symbols";
-    const std::string controller_symbols = run("nm -C '" + path.string() + "' 2>&1 | grep -c 'exo::'");
-    EXPECT_GT(std::stoi(controller_symbols.empty() ? "0" : controller_symbols), 0) << "nm saw no symbols";
+    EXPECT_EQ(std::stoi(symbols.empty() ? "0" : symbols), 0)
+        << program << " contains exo::sim:: symbols";
+    const std::string controller_symbols =
+        run("nm -C '" + path.string() + "' 2>&1 | grep -c 'exo::'");
+    EXPECT_GT(std::stoi(controller_symbols.empty() ? "0" : controller_symbols), 0)
+        << "nm saw no symbols";
   }
   // The monitor and exo-sim may plot: the check above would see OpenCV there.
   const std::string sim_libraries = run("ldd '" + (kBin / "exo-sim").string() + "' 2>&1");
-  EXPECT_NE(sim_libraries.find("libopencv"), std::string::npos) << "exo-sim should plot with OpenCV";
+  EXPECT_NE(sim_libraries.find("libopencv"), std::string::npos)
+      << "exo-sim should plot with OpenCV";
 }

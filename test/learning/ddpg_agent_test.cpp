@@ -3,11 +3,11 @@
 #include <cmath>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
 #include "gradient_check.hpp"
 #include "learning/ddpg_agent.hpp"
 #include "learning/ddpg_losses.hpp"
 #include "learning/policy_snapshot.hpp"
+#include "support/allocation_counter.hpp"
 
 namespace exo::learning {
 namespace {

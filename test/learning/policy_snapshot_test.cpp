@@ -4,10 +4,10 @@
 #include <limits>
 #include <string>
 
-#include "support/allocation_counter.hpp"
-#include "learning/ddpg_agent.hpp"
 #include "learning/byte_codec.hpp"
+#include "learning/ddpg_agent.hpp"
 #include "learning/policy_snapshot.hpp"
+#include "support/allocation_counter.hpp"
 
 namespace exo::learning {
 namespace {
