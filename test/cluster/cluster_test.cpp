@@ -83,6 +83,28 @@ exo::dds::DdsContextConfig observer_config(uint32_t domain, const std::string& n
   return c;
 }
 
+// Runs a lock-step demo with `demo_args` and records every SimTruth sample it publishes. The
+// recorder uses the cluster's own profile (shared memory): a best-effort stream loses far fewer
+// samples through SHM than through loopback UDP when lock-step runs flat out. The demo waits for
+// three truth readers: the monitor, the controller and this recorder.
+std::map<uint64_t, exo::msg::SimTruth> record_lockstep_truth(uint32_t domain, const fs::path& out,
+                                                            const std::string& demo_args, int& rc) {
+  exo::dds::DdsContextConfig config = observer_config(domain, "cluster_test_recorder");
+  config.transport = {};
+  exo::dds::DdsContext ctx(config);
+  std::mutex mutex;
+  std::map<uint64_t, exo::msg::SimTruth> truth;
+  exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType> reader(
+      ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        truth.emplace(t.sample_index(), t);
+      });
+  rc = run_demo(demo_args + " --mode lockstep --no-learning --truth-readers 3 --domain " + std::to_string(domain),
+                out);
+  std::lock_guard<std::mutex> lock(mutex);
+  return truth;
+}
+
 }  // namespace
 
 // ~20 s of the 1-DOF cluster in real time with learning, watched by a UDP-only observer.
@@ -145,21 +167,8 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
 TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   const uint32_t domain = domain_for(1);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/lockstep";
-  // The recorder uses the cluster's own profile (shared memory): a best-effort stream loses far
-  // fewer samples through SHM than through loopback UDP when lock-step runs flat out.
-  exo::dds::DdsContextConfig config = observer_config(domain, "cluster_test_recorder");
-  config.transport = {};
-  exo::dds::DdsContext ctx(config);
-  std::mutex mutex;
-  std::map<uint64_t, exo::msg::SimTruth> truth;
-  exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType> reader(
-      ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        truth.emplace(t.sample_index(), t);
-      });
-  // Three truth readers: the monitor, the controller and this recorder.
-  const int rc = run_demo("--plant 1dof --mode lockstep --no-learning --duration 3 --seed 5 --truth-readers 3 --domain " +
-                              std::to_string(domain), out);
+  int rc = -1;
+  const auto truth = record_lockstep_truth(domain, out, "--plant 1dof --duration 3 --seed 5", rc);
   ASSERT_EQ(rc, 0) << diagnostics(out);
 
   exo::sim::OneDofScenario sc;
@@ -169,7 +178,6 @@ TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   sc.command_resolution_nm = 0.05;
   const auto in_process = exo::sim::run_one_dof(sc, nullptr, true);
 
-  std::lock_guard<std::mutex> lock(mutex);
   ASSERT_GT(truth.size(), 2700u) << "recorded too few SimTruth samples: " << truth.size();
   size_t compared = 0, different = 0;
   for (const auto& [k, t] : truth) {
@@ -195,18 +203,8 @@ TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
 TEST(Cluster, HualexLockStepRunEqualsTheInProcessRunBitForBit) {
   const uint32_t domain = domain_for(4);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/lockstep_hualex";
-  exo::dds::DdsContextConfig config = observer_config(domain, "cluster_test_recorder");
-  config.transport = {};
-  exo::dds::DdsContext ctx(config);
-  std::mutex mutex;
-  std::map<uint64_t, exo::msg::SimTruth> truth;
-  exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType> reader(
-      ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        truth.emplace(t.sample_index(), t);
-      });
-  const int rc = run_demo("--plant hualex --mode lockstep --no-learning --duration 3 --seed 5 --truth-readers 3 "
-                          "--domain " + std::to_string(domain), out);
+  int rc = -1;
+  const auto truth = record_lockstep_truth(domain, out, "--plant hualex --duration 3 --seed 5", rc);
   ASSERT_EQ(rc, 0) << diagnostics(out);
 
   const auto assets = exo::sim::HualexAssets::load(kRoot + "/deploy");
@@ -220,7 +218,6 @@ TEST(Cluster, HualexLockStepRunEqualsTheInProcessRunBitForBit) {
   const auto in_process = exo::sim::run_hualex(assets, sc, nullptr, true);
   ASSERT_FALSE(in_process.diverged);
 
-  std::lock_guard<std::mutex> lock(mutex);
   ASSERT_GT(truth.size(), 2700u) << "recorded too few SimTruth samples: " << truth.size();
   size_t compared = 0, different = 0;
   for (const auto& [k, t] : truth) {
