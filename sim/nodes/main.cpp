@@ -122,11 +122,6 @@ int main(int argc, char** argv) {
       if (s.node_command_timeout_ms == 0) {
         throw std::invalid_argument("node_command_timeout_ms must be > 0");
       }
-      if (s.plant.plant == "hualex" && !exo::sim::hualex_node_plant_available()) {
-        throw std::invalid_argument(
-            "hualex plant not built: this exo-sim-nodes was configured without "
-            "sim/nodes/hualex_node_plant.hpp; use --plant 1dof");
-      }
       bus_uri = exo::can::parse_can_bus_uri(s.can_bus);
       bus_uri.receive_own_frames = false;
       if (s.replay.empty() && bus_uri.receive_ids.empty()) {

@@ -3,20 +3,16 @@
 #include <stdexcept>
 #include <utility>
 
-#include "nodes/one_dof_node_plant.hpp"
-#include "pilot_motion.hpp"
-
-#ifdef EXO_HAVE_HUALEX_NODE_PLANT
 #include "hualex/pilot.hpp"
 #include "hualex/pilot_scaling.hpp"
 #include "hualex_simulation.hpp"
 #include "nodes/hualex_node_plant.hpp"
-#endif
+#include "nodes/one_dof_node_plant.hpp"
+#include "pilot_motion.hpp"
 
 namespace exo::sim {
 namespace {
 
-#ifdef EXO_HAVE_HUALEX_NODE_PLANT
 // HualexNodePlant keeps references to the model data it was built from: own them alongside.
 class OwningHualexNodePlant final : public NodePlant {
  public:
@@ -41,17 +37,8 @@ class OwningHualexNodePlant final : public NodePlant {
   hualex::ExoModel identified_;
   HualexNodePlant plant_;
 };
-#endif
 
 }  // namespace
-
-bool hualex_node_plant_available() {
-#ifdef EXO_HAVE_HUALEX_NODE_PLANT
-  return true;
-#else
-  return false;
-#endif
-}
 
 std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
   if (!(settings.model_error >= 0.0 && settings.model_error <= 1.0)) {
@@ -69,7 +56,6 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
     return std::make_unique<OneDofNodePlant>(config);
   }
   if (settings.plant == "hualex") {
-#ifdef EXO_HAVE_HUALEX_NODE_PLANT
     HualexPlantConfig config;
     config.model_error = settings.model_error;
     config.pilot_motion.seed = settings.seed;
@@ -79,11 +65,6 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
     return std::make_unique<OwningHualexNodePlant>(
         HualexAssets::load(find_deploy_dir()),
         hualex::standard_pilot(hualex::parse_pilot_id(settings.hualex_pilot)), config);
-#else
-    throw std::invalid_argument(
-        "hualex plant not built: this exo-sim-nodes was configured without "
-        "sim/nodes/hualex_node_plant.hpp; use --plant 1dof or rebuild");
-#endif
   }
   throw std::invalid_argument("unknown plant '" + settings.plant + "' (expected 1dof or hualex)");
 }

@@ -1,6 +1,6 @@
 #pragma once
 // Builds the plant exo-sim-nodes emulates from its settings: "1dof" (OneDofNodePlant) or "hualex"
-// (HualexNodePlant, when it was built: EXO_HAVE_HUALEX_NODE_PLANT).
+// (HualexNodePlant).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -22,10 +22,9 @@ struct NodePlantSettings {
   double duration_s = 0.0;         // hualex: the pilot's schedule is precomputed this long (0: 600 s)
 };
 
-// Throws std::invalid_argument with a message a user can act on (unknown plant, bad value,
-// "hualex plant not built").
+// Throws std::invalid_argument with a message a user can act on (unknown plant, bad value), and
+// std::runtime_error for missing model or gait-data files.
 std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings);
 
-bool hualex_node_plant_available();
 
 }  // namespace exo::sim
