@@ -47,8 +47,10 @@ HualexPlant::HualexPlant(const hualex::ExoModel& identified,
     throw std::invalid_argument("HUALEX plant: plantar gain must be > 0 and noise >= 0");
   }
   for (int leg = 0; leg < 2; ++leg) {
-    // The controller's constraint (hualex::stance_constraint) on the true model: the plant knows
-    // nothing more about the ankle than the controller does.
+    // The constraint the controller assumes (hualex::stance_constraint), on the true model: the
+    // pilot's trunk really holds the backpack's pitch, so the plant closes the chain the same way.
+    // What the plant models beyond the controller (true masses, the backpack's share by phase) is
+    // in acceleration() below.
     const auto constraint = hualex::stance_constraint(models_[static_cast<size_t>(leg)].stance_single,
                                                       config.trunk_forward_lean_rad);
     stance_map_[static_cast<size_t>(leg)] = constraint.map;
