@@ -87,8 +87,6 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   std::array<uint64_t, 2> agree{};
   std::array<double, 4> torque{};
   std::array<uint16_t, 4> plantar{}, plantar_in_flight{};
-  double total_reward = 0.0;
-  uint64_t reward_terms = 0;
 
   for (uint64_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -153,10 +151,6 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
       if (k >= window_start) {
         window[j].add(truth.pilot_position[j], truth.exo_position[j], truth.interaction_torque[j], torque[j]);
       }
-      const double e = truth_input.pilot_position[j] - truth_input.exo_position[j];
-      const double e_rate = truth_input.pilot_velocity[j] - truth_input.exo_velocity[j];
-      total_reward += -(sc.reward_k1 * e * e + sc.reward_k2 * e_rate * e_rate);
-      ++reward_terms;
     }
 
     if (record_trace) {
@@ -199,7 +193,9 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   }
   result.controller = hualex_law.controller().counters();
   result.dmp_unavailable_steps = hualex_law.prediction_unavailable();
-  result.mean_reward = reward_terms ? total_reward / static_cast<double>(reward_terms) : 0.0;
+  const auto& counters = core.counters();
+  result.mean_reward =
+      counters.reward_terms ? counters.reward_total / static_cast<double>(counters.reward_terms) : 0.0;
   return result;
 }
 

@@ -90,7 +90,7 @@ struct HualexRunResult {
   std::array<double, 2> phase_agreement{};
   uint64_t dmp_unavailable_steps = 0;  // leg-samples without a stride period: PD held the state
   control::HualexControllerCounters controller;
-  double mean_reward = 0.0;  // -(k1 e^2 + k2 e'^2) over all joints and samples
+  double mean_reward = 0.0;  // the controller core's reward terms, mean over joints and samples
   std::vector<HualexTraceSample> trace;
 };
 

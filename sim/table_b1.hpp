@@ -18,7 +18,6 @@ namespace exo::sim {
 // 120 N m/rad and 3 N m s/rad): the continuous learner's are the shared preset
 // (learning/presets.cpp, the distributed learner uses them too), the discrete baseline's are
 // derived in table_b1.cpp.
-inline learning::DdpgConfig table_b1_ddpg_config() { return learning::one_dof_ddpg_config(); }
 learning::DiscreteQConfig table_b1_discrete_config();
 // "Converged" (DESIGN.md) with the window the experiment uses (see table_b1.cpp for why).
 learning::ConvergenceCriterion table_b1_convergence_criterion();
@@ -29,7 +28,7 @@ struct TableB1Options {
   double score_window_s = 10.0;
   int jobs = 0;  // 0: all cores
   int updates_per_step = learning::kOneDofUpdatesPerRlStep;
-  learning::DdpgConfig actor_critic = table_b1_ddpg_config();
+  learning::DdpgConfig actor_critic = learning::one_dof_ddpg_config();
   learning::DiscreteQConfig discrete = table_b1_discrete_config();
   learning::ConvergenceCriterion convergence = table_b1_convergence_criterion();
   uint64_t tuning_seed = 1000;  // grid searches run on this seed, not on the scored ones

@@ -30,11 +30,14 @@ void ControllerCore::accumulate_reward(const JointStateInput& state, const Truth
       e = truth.pilot_position[jj] - truth.exo_position[jj];
       e_rate = truth.pilot_velocity[jj] - truth.exo_velocity[jj];
     } else {
-      e = last_torques_.desired[jj].position - state.joints[jj].position;
-      e_rate = last_torques_.desired[jj].velocity - state.joints[jj].velocity;
+      e = last_output_.torques.desired[jj].position - state.joints[jj].position;
+      e_rate = last_output_.torques.desired[jj].velocity - state.joints[jj].velocity;
     }
-    reward_sum_[jj] += -(config_.reward_k1 * e * e + config_.reward_k2 * e_rate * e_rate);
+    const double r = -(config_.reward_k1 * e * e + config_.reward_k2 * e_rate * e_rate);
+    reward_sum_[jj] += r;
+    counters_.reward_total += r;
   }
+  counters_.reward_terms += static_cast<uint64_t>(n);
   ++reward_count_;
   ++(truth.valid ? counters_.truth_rewards : counters_.fallback_rewards);
 }
@@ -116,7 +119,6 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
   law_->compute(state, gait, static_cast<double>(state.sample_index) * config_.sample_period_s,
                 gains_, out.torques);
   if (out.torques.state_invalid) ++counters_.invalid_states;
-  last_torques_ = out.torques;
   out.gains = gains_;
   last_output_ = out;
   started_ = true;

@@ -60,6 +60,9 @@ struct ControllerCounters {
   uint64_t transitions_dropped = 0;  // the agent (its queue) refused them
   uint64_t truth_rewards = 0, fallback_rewards = 0;
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
+  // Every joint-sample's reward term, for reporting: the mean reward is total / terms.
+  double reward_total = 0.0;
+  uint64_t reward_terms = 0;
 };
 
 class ControllerCore {
@@ -94,7 +97,6 @@ class ControllerCore {
   std::array<std::array<double, 3>, kMaxJoints> previous_action_{};
   std::array<double, kMaxJoints> reward_sum_{};
   int reward_count_ = 0;
-  ControlTorques last_torques_{};
   ControllerStepOutput last_output_{};
   ControllerCounters counters_;
 };
