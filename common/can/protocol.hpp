@@ -100,11 +100,28 @@ enum NodeFaultFlag : std::uint8_t {
 
 // One broadcast frame commands all four joints. A joint whose enable bit is clear must hold zero
 // torque whatever its torque field says.
+//
+// Its counter is not a free-running frame counter: it is the low 4 bits of the node sample index
+// the command answers (the gateway's SensorSample.sample_index, which the nodes count the same
+// way). One command per sample cycle, so it still advances by 1 per frame, and a cycle that got
+// no command shows as a skip; a receiver can tell which of its samples a command answers (the
+// lock-step nodes step only on the answer to their current sample) and a log can pair every
+// command with its cycle (end-to-end latency from can.log alone).
 struct JointTorqueCommand {
   std::array<double, kJointCount> torque_Nm{};  // |torque| <= kMaxTorque_Nm
   std::array<bool, kJointCount> enable{};
-  std::uint8_t counter = 0;  // 0..15
+  std::uint8_t counter = 0;  // 0..15: command_counter(sample index answered)
 };
+
+// The counter of the command that answers sample `sample_index`.
+constexpr std::uint8_t command_counter(std::uint64_t sample_index) noexcept {
+  return static_cast<std::uint8_t>(sample_index & 0x0FU);
+}
+// Whether a command with `counter` answers sample `sample_index` (modulo 16: the receiver must
+// know the sample is recent, e.g. its current or previous one).
+constexpr bool command_answers(std::uint8_t counter, std::uint64_t sample_index) noexcept {
+  return counter == command_counter(sample_index);
+}
 
 struct JointFeedback {
   std::uint8_t node = 0;            // 0..3

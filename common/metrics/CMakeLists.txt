@@ -1,1 +1,1 @@
-exo_library(exo_metrics SOURCES tracking_metrics.cpp)
+exo_library(exo_metrics SOURCES tracking_metrics.cpp latency_histogram.cpp)

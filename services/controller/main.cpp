@@ -282,9 +282,10 @@ int main(int argc, char** argv) {
       node.watchdog();
       const uint64_t now_ns = service::monotonic_ns();
       if (!got) {
-        // Lock-step before the first state: the nodes take any command as the answer to their
-        // first sample, so a "disable" now would shift the whole run by one step.
-        if (s.mode == "lockstep" && timing.samples() == 0) continue;
+        // Lock-step: nothing is paced, so silence is a pause, not a dead estimator; and the nodes
+        // do not move until the answer to their current sample arrives, so waiting is safe. (A
+        // disable before the first state would even be taken as the answer to sample 0.)
+        if (s.mode == "lockstep") continue;
         // No state: the estimator or the bus is gone. Command zero torque, disabled.
         if (watchdog.on_silence() == controller::StateWatchdog::Change::kLost) {
           log.warn("no joint state for {} ms: actuators disabled", s.state_timeout_ms);

@@ -1,5 +1,5 @@
 # exo-gateway: CAN <-> DDS for the node controllers (core library + thin DDS shell).
-exo_library(exo_gateway_core SOURCES gateway_core.cpp LIBS exo_can)
+exo_library(exo_gateway_core SOURCES gateway_core.cpp LIBS exo_can exo_metrics)
 target_include_directories(exo_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 exo_executable(exo-gateway

@@ -131,6 +131,7 @@ void GatewayCore::handle_feedback(const can::DecodedFrame& decoded, std::uint64_
     current_.stamp_ns = now_ns;
   }
   cycle_mask_ |= bit;
+  cycle_last_frame_ns_ = now_ns;
   state.skipped_in_cycle = decoded.skipped;
   current_.encoder_ticks[node] = static_cast<std::int32_t>(feedback.encoder_ticks);
   current_.node_status[node] = static_cast<std::uint8_t>(feedback.status);
@@ -202,11 +203,60 @@ void GatewayCore::close_cycle(bool timed_out) noexcept {
   } else {
     ++stats_.outputs_dropped;
   }
+
+  // Pairing: the newest cycle is superseded (a re-sent boot sample keeps its record).
+  if (!newest_cycle_.valid || newest_cycle_.sample_index != sample.sample_index) {
+    if (newest_cycle_.valid && command_seen_) {
+      ++stats_.cycles_since_first_command;
+      if (!newest_cycle_.commanded) ++stats_.cycles_without_command;
+    }
+    previous_cycle_ = newest_cycle_;
+    newest_cycle_ = CycleRecord{};
+    newest_cycle_.valid = true;
+    newest_cycle_.sample_index = sample.sample_index;
+  }
+  newest_cycle_.last_frame_ns = cycle_last_frame_ns_;
   if (command_timed_out_) send_disable(cycle_start_ns_);
 }
 
-void GatewayCore::on_command(const CommandRequest& command, std::uint64_t now_ns) noexcept {
+GatewayCore::CommandVerdict GatewayCore::classify(std::uint64_t index) const noexcept {
+  if (frame_index_used_ && index <= last_frame_index_) {
+    return index == last_frame_index_ ? CommandVerdict::kDuplicated : CommandVerdict::kStale;
+  }
+  if (newest_cycle_.valid && index == newest_cycle_.sample_index) {
+    return newest_cycle_.answered ? CommandVerdict::kDuplicated : CommandVerdict::kOnTime;
+  }
+  if (previous_cycle_.valid && index == previous_cycle_.sample_index && !previous_cycle_.answered &&
+      !newest_cycle_.answered) {
+    return CommandVerdict::kLate;
+  }
+  return CommandVerdict::kStale;
+}
+
+GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& command,
+                                                   std::uint64_t now_ns) noexcept {
   ++stats_.commands_received;
+  const CommandVerdict verdict = classify(command.sample_index);
+  if (verdict == CommandVerdict::kDuplicated) {
+    ++stats_.commands_duplicated;
+    // The current cycle went out as a disable frame (command timeout) and this is the controller's
+    // answer to it: the controller is back. Nothing is sent (the nodes would reject the repeated
+    // counter); the next cycle's command goes out, no disable frame for it.
+    if (command_timed_out_ && newest_cycle_.valid &&
+        newest_cycle_.sample_index == command.sample_index && !newest_cycle_.commanded) {
+      newest_cycle_.commanded = true;
+      last_command_ns_ = now_ns;
+      command_timed_out_ = false;
+      queue_event(GatewayEvent::Kind::kCommandResumed, 0, 0.0, now_ns);
+    }
+    return verdict;
+  }
+  if (verdict == CommandVerdict::kStale) {
+    ++stats_.commands_stale;
+    return verdict;
+  }
+  CycleRecord& cycle = verdict == CommandVerdict::kOnTime ? newest_cycle_ : previous_cycle_;
+  ++(verdict == CommandVerdict::kOnTime ? stats_.commands_on_time : stats_.commands_late);
   command_seen_ = true;
   last_command_ns_ = now_ns;
   if (command_timed_out_) {
@@ -229,24 +279,37 @@ void GatewayCore::on_command(const CommandRequest& command, std::uint64_t now_ns
     frame_command.torque_Nm[joint] = torque;
     frame_command.enable[joint] = true;
   }
-  frame_command.counter = command_counter_;
+  frame_command.counter = can::command_counter(cycle.sample_index);
+  cycle.answered = true;
+  cycle.commanded = true;
+  frame_index_used_ = true;
+  last_frame_index_ = cycle.sample_index;
   can_frame frame{};
   if (can::encode(frame_command, frame) == can::EncodeStatus::kOk) {
-    command_counter_ = static_cast<std::uint8_t>((command_counter_ + 1) & 0x0FU);
     ++stats_.commands_sent;
-    queue_frame(frame);
+    queue_frame(frame, cycle.last_frame_ns);
   }
+  return verdict;
 }
 
 void GatewayCore::send_disable(std::uint64_t now_ns) noexcept {
   (void)now_ns;
+  // A disable frame answers the newest cycle like a command would, so its counter never repeats
+  // (the nodes would reject it); when that cycle is answered already the next cycle's close sends
+  // it (within one sample period while the nodes report).
+  if (!newest_cycle_.valid || newest_cycle_.answered ||
+      (frame_index_used_ && newest_cycle_.sample_index <= last_frame_index_)) {
+    return;
+  }
   can::JointTorqueCommand disable;  // all torques 0, all enable bits clear
-  disable.counter = command_counter_;
+  disable.counter = can::command_counter(newest_cycle_.sample_index);
+  newest_cycle_.answered = true;
+  frame_index_used_ = true;
+  last_frame_index_ = newest_cycle_.sample_index;
   can_frame frame{};
   if (can::encode(disable, frame) == can::EncodeStatus::kOk) {
-    command_counter_ = static_cast<std::uint8_t>((command_counter_ + 1) & 0x0FU);
     ++stats_.disable_frames_sent;
-    queue_frame(frame);
+    queue_frame(frame, 0);
   }
 }
 
@@ -289,6 +352,14 @@ void GatewayCore::poll(std::uint64_t now_ns) noexcept {
 void GatewayCore::on_frame_sent(const can_frame& frame, std::uint64_t now_ns) noexcept {
   ++stats_.frames_sent;
   count_bits(frame, now_ns);
+  if (frame.can_id == can::kJointTorqueCommandId && in_flight_cycle_ns_ != 0) {
+    const std::uint64_t latency_ns =
+        now_ns > in_flight_cycle_ns_ ? now_ns - in_flight_cycle_ns_ : 0;
+    ++stats_.latency_histogram[metrics::latency_bin(latency_ns)];
+    ++stats_.latency_samples;
+    if (latency_ns > stats_.latency_max_ns) stats_.latency_max_ns = latency_ns;
+  }
+  in_flight_cycle_ns_ = 0;
 }
 
 void GatewayCore::count_bits(const can_frame& frame, std::uint64_t now_ns) noexcept {
@@ -306,12 +377,18 @@ void GatewayCore::queue_event(GatewayEvent::Kind kind, std::uint8_t node, double
   if (!events_.push({kind, node, value, time_ns})) ++stats_.events_dropped;
 }
 
-void GatewayCore::queue_frame(const can_frame& frame) noexcept {
-  if (!frames_.push(frame)) ++stats_.outputs_dropped;
+void GatewayCore::queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept {
+  if (!frames_.push({frame, answered_cycle_ns})) ++stats_.outputs_dropped;
 }
 
 bool GatewayCore::take_sample(SensorSample& out) noexcept { return samples_.pop(out); }
-bool GatewayCore::take_frame_to_send(can_frame& out) noexcept { return frames_.pop(out); }
+bool GatewayCore::take_frame_to_send(can_frame& out) noexcept {
+  OutFrame item{};
+  if (!frames_.pop(item)) return false;
+  out = item.frame;
+  in_flight_cycle_ns_ = item.answered_cycle_ns;
+  return true;
+}
 bool GatewayCore::take_event(GatewayEvent& out) noexcept { return events_.pop(out); }
 
 GatewayStatistics GatewayCore::statistics() const noexcept {

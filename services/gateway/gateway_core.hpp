@@ -20,6 +20,20 @@
 // period passed) and that provisional step is taken back from the reference's next delta, so a
 // lost reference frame neither stalls nor double-counts the index. Every published cycle advances
 // the index by at least 1 (a late frame that opened a cycle of its own does not repeat an index).
+//
+// Command pairing. Every controller command names the sample it answers (JointCommand.sample_index,
+// the cycle's sample_index). The core keeps the newest two published cycles and forwards a command
+// only if it answers one of them and is newer than every command already sent:
+//   - the newest cycle: on time;
+//   - the previous cycle while the newest is unanswered: late (the controller missed a cycle);
+//   - a cycle already answered: duplicated, dropped (the nodes would reject the repeated counter);
+//   - anything else (older, unknown, from the future): stale, dropped.
+// The frame's counter is the low 4 bits of that sample index (can::command_counter). End-to-end
+// latency per forwarded command: from the arrival of the answered cycle's last feedback frame to
+// the moment the shell put the command frame on the bus (on_frame_sent), in a fixed histogram. A
+// cycle that the next cycle closed before any command answered it counts as a cycle without
+// command (from the first forwarded command on). The command watchdog counts forwarded commands
+// only: a controller that sends only stale commands is a silent controller.
 #include <linux/can.h>
 
 #include <array>
@@ -28,6 +42,7 @@
 
 #include "can/frame_decoder.hpp"
 #include "can/protocol.hpp"
+#include "metrics/latency_histogram.hpp"
 
 namespace exo::gateway {
 
@@ -106,7 +121,19 @@ struct GatewayStatistics {
   std::uint64_t outputs_dropped = 0;  // sample or frame queue full
   double bus_load_percent = 0.0;      // of the last complete window
   std::uint32_t node_ok_mask = 0;     // watchdog view: bit i, node i alive
+
+  // Command pairing (see the header comment).
+  std::uint64_t commands_on_time = 0;
+  std::uint64_t commands_late = 0;
+  std::uint64_t commands_duplicated = 0;
+  std::uint64_t commands_stale = 0;
+  std::uint64_t cycles_without_command = 0;
+  std::uint64_t cycles_since_first_command = 0;  // cycles published after the first forwarded one
+  metrics::LatencyHistogram latency_histogram{};  // metrics/latency_histogram.hpp
+  std::uint64_t latency_samples = 0;
+  std::uint64_t latency_max_ns = 0;
 };
+
 
 class GatewayCore {
  public:
@@ -118,8 +145,10 @@ class GatewayCore {
   // Every frame the shell actually put on the bus (counts toward bus load and frames_sent).
   void on_frame_sent(const can_frame& frame, std::uint64_t now_ns) noexcept;
 
-  // A controller command: queues exactly one torque command frame.
-  void on_command(const CommandRequest& command, std::uint64_t now_ns) noexcept;
+  // A controller command: queues one torque command frame if it answers a current cycle (see
+  // "Command pairing"). Returns what became of it.
+  enum class CommandVerdict : std::uint8_t { kOnTime, kLate, kDuplicated, kStale };
+  CommandVerdict on_command(const CommandRequest& command, std::uint64_t now_ns) noexcept;
 
   // Timeouts: open cycle, node watchdog, command watchdog, bus-load window. Call it at least
   // every few hundred microseconds and whenever the shell wakes up.
@@ -127,7 +156,7 @@ class GatewayCore {
 
   // Output queues (fixed capacity; overflow counted in outputs_dropped / events_dropped).
   bool take_sample(SensorSample& out) noexcept;
-  bool take_frame_to_send(can_frame& out) noexcept;
+  bool take_frame_to_send(can_frame& out) noexcept;  // then on_frame_sent if it went out
   bool take_event(GatewayEvent& out) noexcept;
 
   GatewayStatistics statistics() const noexcept;
@@ -170,7 +199,7 @@ class GatewayCore {
   int reference_node() const noexcept;
   void queue_event(GatewayEvent::Kind kind, std::uint8_t node, double value,
                    std::uint64_t time_ns) noexcept;
-  void queue_frame(const can_frame& frame) noexcept;
+  void queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept;
   void send_disable(std::uint64_t now_ns) noexcept;
   void count_bits(const can_frame& frame, std::uint64_t now_ns) noexcept;
 
@@ -197,10 +226,23 @@ class GatewayCore {
   std::array<double, 3> pending_acceleration_{}, pending_rate_{};
 
   // Commands.
-  bool command_seen_ = false;
+  bool command_seen_ = false;  // a command was forwarded
   bool command_timed_out_ = false;
   std::uint64_t last_command_ns_ = 0;
-  std::uint8_t command_counter_ = 0;
+  // The newest two published cycles (pairing) and the last sample index put in a frame.
+  struct CycleRecord {
+    bool valid = false;
+    std::uint64_t sample_index = 0;
+    std::uint64_t last_frame_ns = 0;  // arrival of its last feedback frame
+    bool answered = false;            // a command or disable frame answering it was queued
+    bool commanded = false;           // ... and it was the controller's command
+  };
+  CommandVerdict classify(std::uint64_t sample_index) const noexcept;
+  CycleRecord newest_cycle_{}, previous_cycle_{};
+  std::uint64_t cycle_last_frame_ns_ = 0;  // of the open cycle
+  bool frame_index_used_ = false;
+  std::uint64_t last_frame_index_ = 0;
+  std::uint64_t in_flight_cycle_ns_ = 0;  // of the frame last taken by the shell (0: not a command)
 
   // Bus load.
   std::uint64_t window_start_ns_ = 0;
@@ -209,7 +251,11 @@ class GatewayCore {
 
   GatewayStatistics stats_{};
   Ring<SensorSample, 8> samples_;
-  Ring<can_frame, 8> frames_;
+  struct OutFrame {
+    can_frame frame;
+    std::uint64_t answered_cycle_ns;  // 0: a disable frame (no latency to measure)
+  };
+  Ring<OutFrame, 8> frames_;
   Ring<GatewayEvent, 64> events_;
 };
 

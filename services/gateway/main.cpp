@@ -52,6 +52,23 @@ void to_message(const exo::gateway::SensorSample& in, exo::msg::SensorFrame& out
   out.sample_index(in.sample_index);
 }
 
+// Command pairing and e2e latency (cumulative since start-up) into the status message.
+void fill_pairing(const exo::gateway::GatewayStatistics& stats, exo::msg::GatewayStatus& out) {
+  out.cycles_published(stats.cycles_published);
+  out.commands_on_time(stats.commands_on_time);
+  out.commands_late(stats.commands_late);
+  out.commands_duplicated(stats.commands_duplicated);
+  out.commands_stale(stats.commands_stale);
+  out.cycles_without_command(stats.cycles_without_command);
+  out.cycles_since_first_command(stats.cycles_since_first_command);
+  static_assert(std::tuple_size<decltype(stats.latency_histogram)>::value ==
+                    std::tuple_size<std::decay_t<decltype(out.e2e_latency_histogram())>>::value,
+                "GatewayStatus.e2e_latency_histogram must have metrics::kLatencyBins bins");
+  out.e2e_latency_bin_us(static_cast<double>(exo::metrics::kLatencyBinWidth_ns) * 1e-3);
+  out.e2e_latency_histogram(stats.latency_histogram);
+  out.e2e_latency_max_us(static_cast<double>(stats.latency_max_ns) * 1e-3);
+}
+
 void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
   using Kind = exo::gateway::GatewayEvent::Kind;
   switch (event.kind) {
@@ -203,6 +220,7 @@ int main(int argc, char** argv) {
           status_message.frames_rejected(stats.frames_rejected);
           status_message.bus_load_percent(stats.bus_load_percent);
           status_message.node_ok_mask(stats.node_ok_mask);
+          fill_pairing(stats, status_message);
           status_writer.publish(status_message);
           notifier.watchdog();
           log.debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
@@ -222,6 +240,16 @@ int main(int argc, char** argv) {
                       std::to_string(stats.rejected_by_reason[reason]);
       }
       if (recorder) recorder->stop();
+      const auto quantile_us = [&](double q) {
+        return exo::metrics::latency_quantile_ns(stats.latency_histogram, q, stats.latency_max_ns) *
+               1e-3;
+      };
+      log.info("e2e latency_us median={:.0f} p99={:.0f} p999={:.0f} max={:.0f} commands on_time={} "
+               "late={} duplicated={} stale={} cycles_without_command={} of {}",
+               quantile_us(0.5), quantile_us(0.99), quantile_us(0.999),
+               static_cast<double>(stats.latency_max_ns) * 1e-3, stats.commands_on_time,
+               stats.commands_late, stats.commands_duplicated, stats.commands_stale,
+               stats.cycles_without_command, stats.cycles_since_first_command);
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
                 "command_timeouts={} disable_frames={} send_failures={} recorded={} "

@@ -37,6 +37,35 @@ monitor::TopicCounters counters_of(const dds::ReaderCounters& c, std::uint64_t d
   return {c.received, c.lost, c.reordered, dropped};
 }
 
+monitor::GatewayStatusSample to_sample(const msg::GatewayStatus& in, double now) {
+  static_assert(std::tuple_size<std::decay_t<decltype(in.e2e_latency_histogram())>>::value ==
+                    metrics::kLatencyBins,
+                "GatewayStatus.e2e_latency_histogram must have metrics::kLatencyBins bins");
+  monitor::GatewayStatusSample s;
+  s.time_s = now;
+  s.frames_received = in.frames_received();
+  s.frames_sent = in.frames_sent();
+  s.frames_rejected = in.frames_rejected();
+  s.bus_load_percent = in.bus_load_percent();
+  s.node_ok_mask = in.node_ok_mask();
+  s.cycles_published = in.cycles_published();
+  s.commands_on_time = in.commands_on_time();
+  s.commands_late = in.commands_late();
+  s.commands_duplicated = in.commands_duplicated();
+  s.commands_stale = in.commands_stale();
+  s.cycles_without_command = in.cycles_without_command();
+  s.cycles_since_first_command = in.cycles_since_first_command();
+  s.latency_histogram = in.e2e_latency_histogram();
+  s.latency_max_us = in.e2e_latency_max_us();
+  s.commands_foreign = in.commands_foreign();
+  s.foreign_writers = in.foreign_writers();
+  s.realtime = in.realtime();
+  s.rt_priority = in.rt_priority();
+  s.allocation_counting = in.allocation_counting();
+  s.rt_thread_allocations = in.rt_thread_allocations();
+  return s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,6 +172,10 @@ int main(int argc, char** argv) {
         s.loop_period_mean_us = controller_status.loop_period_mean_us();
         s.loop_jitter_us = controller_status.loop_jitter_us();
         s.reason = controller_status.reason();
+        s.realtime = controller_status.realtime();
+        s.rt_priority = controller_status.rt_priority();
+        s.allocation_counting = controller_status.allocation_counting();
+        s.rt_thread_allocations = controller_status.rt_thread_allocations();
         core->add_controller_status(s);
       }
       while (learner_reader.take_next(learner_status)) {
@@ -150,11 +183,7 @@ int main(int argc, char** argv) {
                                   learner_status.updates(), learner_status.policy_version(),
                                   learner_status.actor_loss(), learner_status.critic_loss()});
       }
-      while (gateway_reader.take_next(gateway_status)) {
-        core->add_gateway_status({now, gateway_status.frames_received(),
-                                  gateway_status.frames_sent(), gateway_status.frames_rejected(),
-                                  gateway_status.bus_load_percent(), gateway_status.node_ok_mask()});
-      }
+      while (gateway_reader.take_next(gateway_status)) core->add_gateway_status(to_sample(gateway_status, now));
       while (policy_reader.take_next(policy)) {
         core->add_policy_snapshot({now, policy.version(), policy.blob().size()});
       }

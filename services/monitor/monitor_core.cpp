@@ -216,6 +216,18 @@ double MonitorCore::controller_rate_hz() const {
   return rate_count_ == 0 ? kNaN : rate_sum_hz_ / static_cast<double>(rate_count_);
 }
 
+double MonitorCore::e2e_latency_quantile_us(double q) const {
+  if (!last_gateway_ || metrics::latency_samples(last_gateway_->latency_histogram) == 0) return kNaN;
+  const auto max_ns = static_cast<std::uint64_t>(last_gateway_->latency_max_us * 1e3 + 0.5);
+  return metrics::latency_quantile_ns(last_gateway_->latency_histogram, q, max_ns) * 1e-3;
+}
+
+double MonitorCore::cycles_without_command_percent() const {
+  if (!last_gateway_ || last_gateway_->cycles_since_first_command == 0) return kNaN;
+  return 100.0 * static_cast<double>(last_gateway_->cycles_without_command) /
+         static_cast<double>(last_gateway_->cycles_since_first_command);
+}
+
 double MonitorCore::deadline_miss_percent() const {
   return elapsed_periods_ > 0.0 ? 100.0 * miss_increments_ / elapsed_periods_ : kNaN;
 }
@@ -256,6 +268,27 @@ const StatusPoint& MonitorCore::sample_status(double time_s) {
   if (last_gateway_) {
     p.bus_load_percent = last_gateway_->bus_load_percent;
     p.frames_rejected = static_cast<double>(last_gateway_->frames_rejected);
+    // The interval since the previous point: histogram and counter differences.
+    const GatewayStatusSample before = gateway_at_last_point_.value_or(GatewayStatusSample{});
+    metrics::LatencyHistogram interval{};
+    for (std::size_t bin = 0; bin < metrics::kLatencyBins; ++bin) {
+      const std::uint32_t now_count = last_gateway_->latency_histogram[bin];
+      const std::uint32_t then_count = before.latency_histogram[bin];
+      interval[bin] = now_count >= then_count ? now_count - then_count : now_count;  // restarted
+    }
+    if (metrics::latency_samples(interval) > 0) {
+      const auto max_ns = static_cast<std::uint64_t>(last_gateway_->latency_max_us * 1e3);
+      p.e2e_latency_median_us = metrics::latency_quantile_ns(interval, 0.5, max_ns) * 1e-3;
+      p.e2e_latency_p99_us = metrics::latency_quantile_ns(interval, 0.99, max_ns) * 1e-3;
+    }
+    if (last_gateway_->cycles_since_first_command > before.cycles_since_first_command) {
+      p.cycles_without_command_percent =
+          100.0 *
+          static_cast<double>(last_gateway_->cycles_without_command - before.cycles_without_command) /
+          static_cast<double>(last_gateway_->cycles_since_first_command -
+                              before.cycles_since_first_command);
+    }
+    gateway_at_last_point_ = last_gateway_;
   }
   p.messages_lost = static_cast<double>(total_messages_lost());
   for (std::size_t j = 0; j < kMaxJoints; ++j) {

@@ -26,6 +26,8 @@
 
 #include "metrics/tracking_metrics.hpp"
 
+#include "metrics/latency_histogram.hpp"
+
 namespace exo::monitor {
 
 inline constexpr std::size_t kMaxJoints = 4;
@@ -68,6 +70,10 @@ struct ControllerStatusSample {
   double loop_period_mean_us = 0.0;
   double loop_jitter_us = 0.0;
   std::string reason;
+  bool realtime = false;             // the 1 kHz thread runs SCHED_FIFO
+  std::int32_t rt_priority = 0;
+  bool allocation_counting = false;  // rt_thread_allocations is live
+  std::uint64_t rt_thread_allocations = 0;
 };
 
 struct LearnerStatusSample {
@@ -86,6 +92,22 @@ struct GatewayStatusSample {
   std::uint64_t frames_rejected = 0;
   double bus_load_percent = 0.0;
   std::uint32_t node_ok_mask = 0;
+  // Command pairing and e2e latency, cumulative (GatewayStatus).
+  std::uint64_t cycles_published = 0;
+  std::uint64_t commands_on_time = 0;
+  std::uint64_t commands_late = 0;
+  std::uint64_t commands_duplicated = 0;
+  std::uint64_t commands_stale = 0;
+  std::uint64_t cycles_without_command = 0;
+  std::uint64_t cycles_since_first_command = 0;
+  metrics::LatencyHistogram latency_histogram{};
+  double latency_max_us = 0.0;
+  std::uint64_t commands_foreign = 0;
+  std::uint32_t foreign_writers = 0;
+  bool realtime = false;
+  std::int32_t rt_priority = 0;
+  bool allocation_counting = false;
+  std::uint64_t rt_thread_allocations = 0;
 };
 
 struct PolicySnapshotSample {
@@ -116,6 +138,10 @@ struct StatusPoint {
   double learner_updates = std::numeric_limits<double>::quiet_NaN();
   double bus_load_percent = std::numeric_limits<double>::quiet_NaN();
   double frames_rejected = std::numeric_limits<double>::quiet_NaN();
+  // Since the previous status point (GatewayStatus differences).
+  double e2e_latency_median_us = std::numeric_limits<double>::quiet_NaN();
+  double e2e_latency_p99_us = std::numeric_limits<double>::quiet_NaN();
+  double cycles_without_command_percent = std::numeric_limits<double>::quiet_NaN();
   double messages_lost = 0.0;  // all topics
   std::array<double, kMaxJoints> nmse{};  // running, whole run so far
 };
@@ -192,6 +218,9 @@ class MonitorCore {
   const std::optional<GatewayStatusSample>& last_gateway_status() const { return last_gateway_; }
   double mean_bus_load_percent() const;  // over the gateway statuses; NaN without any
   double max_bus_load_percent() const { return max_bus_load_; }
+  // Whole run, from the last GatewayStatus: NaN without one (or before the first command).
+  double e2e_latency_quantile_us(double q) const;
+  double cycles_without_command_percent() const;
   std::optional<std::uint64_t> last_snapshot_version() const { return last_snapshot_version_; }
   std::uint64_t snapshots() const { return snapshots_; }
   // The policy in force at the end: the controller's version if it reported, else the newest
@@ -245,6 +274,7 @@ class MonitorCore {
   // Learner, gateway, snapshots.
   std::optional<LearnerStatusSample> last_learner_;
   std::optional<GatewayStatusSample> last_gateway_;
+  std::optional<GatewayStatusSample> gateway_at_last_point_;  // for the per-interval figures
   double bus_load_sum_ = 0.0;
   std::uint64_t bus_load_count_ = 0;
   double max_bus_load_ = std::numeric_limits<double>::quiet_NaN();

@@ -1,6 +1,8 @@
 #include "monitor_report.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -83,6 +85,38 @@ json summary_json(const MonitorCore& core, double duration_s) {
   s["bus_load_percent_max"] = number(core.max_bus_load_percent());
   const auto& gateway = core.last_gateway_status();
   s["can_frames_rejected"] = gateway ? json(gateway->frames_rejected) : json(nullptr);
+  s["e2e_latency_us"] = gateway ? json{{"median", number(core.e2e_latency_quantile_us(0.5))},
+                                       {"p99", number(core.e2e_latency_quantile_us(0.99))},
+                                       {"p999", number(core.e2e_latency_quantile_us(0.999))},
+                                       {"max", metrics::latency_samples(gateway->latency_histogram) > 0
+                                                   ? number(gateway->latency_max_us)
+                                                   : json(nullptr)},
+                                       {"samples", metrics::latency_samples(gateway->latency_histogram)}}
+                                : json(nullptr);
+  s["cycles_without_command_percent"] = number(core.cycles_without_command_percent());
+  s["gateway_commands"] = gateway ? json{{"on_time", gateway->commands_on_time},
+                                         {"late", gateway->commands_late},
+                                         {"duplicated", gateway->commands_duplicated},
+                                         {"stale", gateway->commands_stale},
+                                         {"foreign", gateway->commands_foreign},
+                                         {"foreign_writers", gateway->foreign_writers},
+                                         {"cycles", gateway->cycles_published},
+                                         {"cycles_without_command", gateway->cycles_without_command},
+                                         {"cycles_since_first_command",
+                                          gateway->cycles_since_first_command}}
+                                  : json(nullptr);
+  const auto realtime = [](bool rt, std::int32_t priority, bool counting, std::uint64_t allocations) {
+    return json{{"sched_fifo", rt},
+                {"priority", priority},
+                {"rt_thread_allocations", counting ? json(allocations) : json(nullptr)}};
+  };
+  s["realtime"] = {
+      {"controller", ctrl ? realtime(ctrl->realtime, ctrl->rt_priority, ctrl->allocation_counting,
+                                     ctrl->rt_thread_allocations)
+                          : json(nullptr)},
+      {"gateway", gateway ? realtime(gateway->realtime, gateway->rt_priority,
+                                     gateway->allocation_counting, gateway->rt_thread_allocations)
+                          : json(nullptr)}};
 
   json received = json::object(), lost = json::object(), reordered = json::object(),
        dropped = json::object();
@@ -161,6 +195,59 @@ plot::Figure learner_figure(const MonitorCore& core) {
   return figure;
 }
 
+plot::Figure latency_figure(const MonitorCore& core) {
+  plot::Figure figure;
+  figure.title = "End-to-end latency: a cycle's last feedback frame in -> its command frame out";
+  figure.panel_height_px = 320;
+  plot::Panel histogram;
+  histogram.title = "latency histogram, whole run (GatewayStatus, 10 us bins)";
+  histogram.x_label = "latency (us)";
+  histogram.y_label = "commands";
+  histogram.log_y = true;
+  plot::Series bars;
+  bars.label = "commands per bin";
+  double highest_us = 0.0;
+  if (const auto& gateway = core.last_gateway_status()) {
+    const double width_us = static_cast<double>(metrics::kLatencyBinWidth_ns) * 1e-3;
+    for (std::size_t bin = 0; bin < metrics::kLatencyBins; ++bin) {
+      const double count = gateway->latency_histogram[bin];
+      if (count <= 0.0) continue;
+      // A step outline: the bin's top edge, dropping to the axis on both sides.
+      const double left = static_cast<double>(bin) * width_us;
+      for (const auto& [x, y] : {std::pair{left, 0.5}, {left, count}, {left + width_us, count},
+                                 {left + width_us, 0.5}}) {
+        bars.x.push_back(x);
+        bars.y.push_back(y);
+      }
+      highest_us = left + width_us;
+    }
+    for (const auto& [q, name] : {std::pair{0.5, "median"}, {0.99, "p99"}, {0.999, "p99.9"}}) {
+      const double value = core.e2e_latency_quantile_us(q);
+      if (std::isfinite(value)) {
+        char label[48];
+        std::snprintf(label, sizeof label, "%s %.0f us", name, value);
+        histogram.vertical_markers.push_back({std::min(value, highest_us), label});
+      }
+    }
+  }
+  histogram.series = {std::move(bars)};
+  if (highest_us > 0.0) histogram.x_range = std::pair{0.0, highest_us};
+  plot::Panel over_time;
+  over_time.title = "latency per status interval";
+  over_time.x_label = "monitor time (s)";
+  over_time.y_label = "us";
+  over_time.series = {status_series(core, "median", &StatusPoint::e2e_latency_median_us),
+                      status_series(core, "p99", &StatusPoint::e2e_latency_p99_us)};
+  plot::Panel missing;
+  missing.title = "cycles without a command before the next cycle (per status interval)";
+  missing.x_label = "monitor time (s)";
+  missing.y_label = "% of cycles";
+  missing.series = {
+      status_series(core, "without command", &StatusPoint::cycles_without_command_percent)};
+  figure.panels = {std::move(histogram), std::move(over_time), std::move(missing)};
+  return figure;
+}
+
 plot::Figure timing_figure(const MonitorCore& core) {
   plot::Figure figure;
   figure.title = "Controller loop timing and CAN bus load";
@@ -205,7 +292,8 @@ MonitorRecorder::MonitorRecorder(const std::string& directory, const MonitorCore
       "time_s", "controller_rate_hz", "loop_period_mean_us", "loop_jitter_us",
       "deadline_miss_percent", "controller_policy_version", "snapshot_policy_version",
       "actor_loss", "critic_loss", "learner_updates", "bus_load_percent", "can_frames_rejected",
-      "messages_lost"};
+      "messages_lost", "e2e_latency_median_us", "e2e_latency_p99_us",
+      "cycles_without_command_percent"};
   for (const auto& joint : core.joints()) status_columns.push_back("nmse_" + joint);
   status_ = std::make_unique<io::CsvWriter>(directory_ + "/status.csv", status_columns);
 }
@@ -227,7 +315,8 @@ void MonitorRecorder::write_status_row(const MonitorCore&, const StatusPoint& p)
                              p.loop_jitter_us,   p.deadline_miss_percent,  p.controller_policy_version,
                              p.snapshot_policy_version, p.actor_loss,      p.critic_loss,
                              p.learner_updates,  p.bus_load_percent,       p.frames_rejected,
-                             p.messages_lost};
+                             p.messages_lost,    p.e2e_latency_median_us,  p.e2e_latency_p99_us,
+                             p.cycles_without_command_percent};
   for (std::size_t j = 0; j < joints_; ++j) row.push_back(p.nmse[j]);
   status_->row(row);
 }
@@ -237,6 +326,7 @@ void MonitorRecorder::write_plots(const MonitorCore& core) {
   plot::write_png(interaction_torque_figure(core), directory_ + "/interaction_torque.png");
   plot::write_png(learner_figure(core), directory_ + "/learner.png");
   plot::write_png(timing_figure(core), directory_ + "/timing.png");
+  plot::write_png(latency_figure(core), directory_ + "/latency.png");
 }
 
 void MonitorRecorder::write_summary(const MonitorCore& core, double duration_s) {

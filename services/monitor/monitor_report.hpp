@@ -4,7 +4,7 @@
 //   tracking.csv          per joint pilot/exo angle and interaction torque, every
 //                         tracking_decimation samples (100 Hz)
 //   status.csv            the 1 Hz status series (controller, learner, gateway, losses, nMSE)
-//   tracking.png, interaction_torque.png, learner.png, timing.png
+//   tracking.png, interaction_torque.png, learner.png, timing.png, latency.png
 //
 // summary.json (NaN/unknown values are null):
 //   duration_s, joints [names], controller_rate_hz, loop_period_mean_us, loop_jitter_us,
@@ -14,6 +14,12 @@
 //   nmse / nmse_first_half / nmse_second_half / mse_rad2 / rms_interaction_torque_nm /
 //   max_abs_command_torque_nm: {joint: value},
 //   bus_load_percent (mean over gateway statuses), bus_load_percent_max, can_frames_rejected,
+//   e2e_latency_us: {median, p99, p999, max, samples} (GatewayStatus histogram, 10 us bins; the
+//   quantiles are bin centres), cycles_without_command_percent (of the cycles after the first
+//   command), gateway_commands: {on_time, late, duplicated, stale, foreign, foreign_writers,
+//   cycles, cycles_without_command, cycles_since_first_command},
+//   realtime: {controller, gateway: {sched_fifo, priority, rt_thread_allocations (null unless
+//   counting)} | null},
 //   messages_received / messages_lost / messages_reordered / monitor_dropped: {topic: count},
 //   sim_truth_samples, sim_truth_repeated, joint_commands,
 //   learner: {updates, transitions_received, policy_version, actor_loss, critic_loss} | null.
@@ -36,6 +42,7 @@ plot::Figure tracking_figure(const MonitorCore& core);
 plot::Figure interaction_torque_figure(const MonitorCore& core);
 plot::Figure learner_figure(const MonitorCore& core);
 plot::Figure timing_figure(const MonitorCore& core);
+plot::Figure latency_figure(const MonitorCore& core);
 
 // The CSV logs and PNG files of one run directory. Throws std::runtime_error naming the path
 // when the directory cannot be created or a file cannot be written.

@@ -244,11 +244,13 @@ int main(int argc, char** argv) {
                       std::to_string(stats.commands_rejected[reason]);
       }
       log.info("summary mode={} steps={} sim_time_s={:.3f} commands_received={} "
-                "commands_applied={} commands_superseded={} command_timeouts={} timeout_steps={} "
+                "commands_applied={} commands_superseded={} commands_not_current={} "
+                "command_timeouts={} timeout_steps={} "
                 "lockstep_long_waits={} rejected_frames={} ({}) boot_resends={} "
                 "deadline_misses={} send_failures={} encode_failures={} diverged={}",
                 s.mode, stats.steps, plant->time_s(), stats.commands_received,
-                stats.commands_applied, stats.commands_superseded, stats.command_timeouts,
+                stats.commands_applied, stats.commands_superseded, stats.commands_not_current,
+                stats.command_timeouts,
                 stats.timeout_ticks, long_waits, stats.commands_rejected_total,
                 rejections.empty() ? "none" : rejections, stats.boot_resends, deadline_misses,
                 send_failures, stats.encode_failures, diverged);

@@ -37,16 +37,26 @@ NodeEmulator::NodeEmulator(NodePlant& plant, const NodeEmulatorConfig& config)
 
 void NodeEmulator::on_frame(const can_frame& frame) noexcept {
   if ((frame.can_id & CAN_SFF_MASK) != can::kJointTorqueCommandId) return;  // other nodes' traffic
+  // Real time: the rolling-counter check (a repeated or stale command is rejected). Lock-step:
+  // the frame checks without counter tracking, then only the answer to the sample the nodes sent
+  // last is used (its counter is that sample index's low bits): a stronger check than the rolling
+  // counter, and one that an early, late or foreign frame cannot desynchronise.
+  const bool lockstep = config_.timing == NodeTiming::kLockstep;
   can::DecodedFrame decoded;
-  const can::Rejection rejection = decoder_.decode(frame, decoded);
+  const can::Rejection rejection = lockstep ? can::decode(frame, decoded) : decoder_.decode(frame, decoded);
   if (rejection != can::Rejection::kNone) {
     ++stats_.commands_rejected[static_cast<std::size_t>(rejection)];
     ++stats_.commands_rejected_total;
     return;
   }
   ++stats_.commands_received;
+  const auto& command = std::get<can::JointTorqueCommand>(decoded.payload);
+  if (lockstep && !can::command_answers(command.counter, sample_index_)) {
+    ++stats_.commands_not_current;
+    return;
+  }
   if (has_new_command_) ++stats_.commands_superseded;
-  newest_ = std::get<can::JointTorqueCommand>(decoded.payload);
+  newest_ = command;
   has_new_command_ = true;
   ticks_since_command_ = 0;
 }

@@ -18,8 +18,9 @@
 // Real time: each tick applies the newest valid command (enable bit clear -> 0 N m), steps the
 // plant, sends the new sample. Node watchdog: no valid command for command_timeout_ticks -> zero
 // torque, status kCommandTimeout (counted once per episode).
-// Lock-step: after sending sample k the nodes wait for the next valid command frame, apply it,
-// step, send sample k + 1. Deterministic: nothing depends on arrival times.
+// Lock-step: after sending sample k the nodes wait for the valid command frame that answers it
+// (counter == can::command_counter(k)), apply it, step, send sample k + 1; other commands are
+// counted and ignored. Deterministic: nothing depends on arrival times or on arrival order.
 #include <linux/can.h>
 
 #include <array>
@@ -50,6 +51,7 @@ struct NodeEmulatorStatistics {
   std::uint64_t commands_applied = 0;    // valid commands used for a step
   std::uint64_t commands_superseded = 0;  // valid commands replaced by a newer one before use
   std::uint64_t commands_received = 0;   // valid command frames
+  std::uint64_t commands_not_current = 0;  // lock-step: valid, but not answering the current sample
   std::array<std::uint64_t, can::kRejectionCount> commands_rejected{};  // by reason
   std::uint64_t commands_rejected_total = 0;
   std::uint64_t command_timeouts = 0;    // real time: watchdog episodes

@@ -99,10 +99,16 @@ TEST_F(Fixture, LockstepBootsThenStepsExactlyOncePerCommand) {
   can_frame corrupt = command_frame(1.0, true, 1);
   corrupt.data[3] ^= 0x01;
   emulator.on_frame(corrupt);
-  emulator.on_frame(command_frame(1.0, true, 0));  // counter 0 again
   EXPECT_EQ(emulator.lockstep_poll(false), Outcome::kNothing);
-  EXPECT_EQ(emulator.statistics().commands_rejected_total, 2U);
+  EXPECT_EQ(emulator.statistics().commands_rejected_total, 1U);
   EXPECT_EQ(emulator.statistics().commands_rejected[static_cast<int>(can::Rejection::kBadCrc)], 1U);
+  // Valid commands that do not answer sample 1 — the old answer again, one from the future — are
+  // counted and ignored, and do not stop the answer to sample 1 from being used after them.
+  emulator.on_frame(command_frame(1.0, true, 0));
+  emulator.on_frame(command_frame(1.0, true, 2));
+  EXPECT_EQ(emulator.lockstep_poll(false), Outcome::kNothing);
+  EXPECT_EQ(emulator.statistics().commands_not_current, 2U);
+  EXPECT_EQ(plant.steps(), 1U);
 
   // A disabled joint holds zero torque whatever the torque field says.
   emulator.on_frame(command_frame(7.0, false, 1));

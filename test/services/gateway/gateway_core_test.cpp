@@ -192,12 +192,23 @@ can::JointTorqueCommand decode_command(const can_frame& frame) {
   return std::get<can::JointTorqueCommand>(decoded.payload);
 }
 
+// Publishes one complete cycle of all nodes and returns its sample index.
+std::uint64_t publish_cycle(GatewayCore& core, std::uint64_t time, std::uint8_t counter,
+                            NodeStatus status = NodeStatus::kActive) {
+  send_cycle(core, time, counter, status);
+  const auto samples = drain_samples(core);
+  EXPECT_EQ(samples.size(), 1U);
+  return samples.empty() ? 0 : samples.back().sample_index;
+}
+
 TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   GatewayCore core(GatewayConfig{});
   CommandRequest request;
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {1.0, std::numeric_limits<double>::quiet_NaN(), 200.0, -3.02};
+  request.sample_index = publish_cycle(core, 0, 0);
+  drain_events(core);
   core.on_command(request, 0);
   can_frame frame{};
   ASSERT_TRUE(core.take_frame_to_send(frame));
@@ -220,7 +231,7 @@ TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   EXPECT_EQ(events[1].value, 200.0);
 }
 
-TEST(GatewayCore, CommandCountersAdvanceAndDisabledOrAbsentJointsHoldZero) {
+TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHoldZero) {
   GatewayConfig config;
   config.joint_count = 1;
   GatewayCore core(config);
@@ -228,14 +239,17 @@ TEST(GatewayCore, CommandCountersAdvanceAndDisabledOrAbsentJointsHoldZero) {
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {2.0, 5.0, 5.0, 5.0};
+  request.sample_index = publish_cycle(core, 0, 6);
   core.on_command(request, 0);
   request.enable = false;
+  request.sample_index = publish_cycle(core, kMs, 7);
   core.on_command(request, kMs);
   can_frame first{}, second{};
   ASSERT_TRUE(core.take_frame_to_send(first));
   ASSERT_TRUE(core.take_frame_to_send(second));
   const auto a = decode_command(first), b = decode_command(second);
-  EXPECT_EQ((a.counter + 1) & 0x0F, b.counter);
+  EXPECT_EQ(a.counter, can::command_counter(request.sample_index - 1));
+  EXPECT_EQ(b.counter, can::command_counter(request.sample_index));
   EXPECT_TRUE(a.enable[0]);
   for (int joint = 1; joint < 4; ++joint) {
     EXPECT_FALSE(a.enable[joint]) << "the rig has node 0 only";
@@ -245,7 +259,9 @@ TEST(GatewayCore, CommandCountersAdvanceAndDisabledOrAbsentJointsHoldZero) {
 }
 
 TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
-  GatewayCore core(GatewayConfig{});
+  GatewayConfig config;
+  config.node_timeout_ns = 100 * kMs;  // the nodes report sparsely here; only the controller is silent
+  GatewayCore core(config);
   can_frame frame{};
   core.poll(100 * kMs);
   EXPECT_FALSE(core.take_frame_to_send(frame)) << "no command ever: nothing to time out";
@@ -253,27 +269,137 @@ TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
+  request.sample_index = publish_cycle(core, 100 * kMs, 0);
   core.on_command(request, 100 * kMs);
   ASSERT_TRUE(core.take_frame_to_send(frame));
+  // The next cycle is not answered; its disable frame goes out when the watchdog fires.
+  const std::uint64_t unanswered = publish_cycle(core, 110 * kMs, 1);
   core.poll(119 * kMs);
   EXPECT_FALSE(core.take_frame_to_send(frame));
   core.poll(121 * kMs);
   ASSERT_TRUE(core.take_frame_to_send(frame));
   const auto disable = decode_command(frame);
+  EXPECT_EQ(disable.counter, can::command_counter(unanswered));
   for (int joint = 0; joint < 4; ++joint) {
     EXPECT_FALSE(disable.enable[joint]);
     EXPECT_EQ(disable.torque_Nm[joint], 0.0);
   }
-  // While the controller stays silent, every node cycle carries another enable=false frame.
-  send_cycle(core, 122 * kMs, 0, NodeStatus::kActive);
+  // While the controller stays silent, every node cycle carries another enable=false frame, each
+  // answering its own cycle (a repeated counter would be rejected by the nodes).
+  const std::uint64_t next = publish_cycle(core, 122 * kMs, 2);
   ASSERT_TRUE(core.take_frame_to_send(frame));
   EXPECT_FALSE(decode_command(frame).enable[0]);
+  EXPECT_EQ(decode_command(frame).counter, can::command_counter(next));
   auto stats = core.statistics();
   EXPECT_EQ(stats.command_timeouts, 1U);
   EXPECT_EQ(stats.disable_frames_sent, 2U);
-  core.on_command(request, 130 * kMs);
+  // The controller's answer to a cycle a disable frame already answered is not sent (the nodes
+  // would reject the repeated counter) but ends the timeout: the next cycle is the controller's.
+  request.sample_index = next;
+  EXPECT_EQ(core.on_command(request, 123 * kMs), GatewayCore::CommandVerdict::kDuplicated);
+  EXPECT_FALSE(core.take_frame_to_send(frame));
+  request.sample_index = publish_cycle(core, 124 * kMs, 3);
+  EXPECT_FALSE(core.take_frame_to_send(frame)) << "no disable frame once the controller is back";
+  EXPECT_EQ(core.on_command(request, 124 * kMs), GatewayCore::CommandVerdict::kOnTime);
+  ASSERT_TRUE(core.take_frame_to_send(frame));
+  EXPECT_TRUE(decode_command(frame).enable[0]);
+  EXPECT_EQ(core.statistics().disable_frames_sent, 2U);
   auto events = drain_events(core);
   EXPECT_EQ(events.back().kind, GatewayEvent::Kind::kCommandResumed);
+}
+
+TEST(GatewayCore, CommandsArePairedWithTheCycleTheyAnswer) {
+  GatewayCore core(GatewayConfig{});
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
+  can_frame frame{};
+  using Verdict = GatewayCore::CommandVerdict;
+
+  request.sample_index = 5;
+  EXPECT_EQ(core.on_command(request, 0), Verdict::kStale) << "no cycle yet";
+  EXPECT_FALSE(core.take_frame_to_send(frame));
+
+  const std::uint64_t s1 = publish_cycle(core, 0, 0);
+  request.sample_index = s1 + 1;
+  EXPECT_EQ(core.on_command(request, 100'000), Verdict::kStale) << "from the future";
+  request.sample_index = s1;
+  EXPECT_EQ(core.on_command(request, 200'000), Verdict::kOnTime);
+  EXPECT_EQ(core.on_command(request, 300'000), Verdict::kDuplicated);
+  EXPECT_TRUE(core.take_frame_to_send(frame));
+  EXPECT_FALSE(core.take_frame_to_send(frame)) << "one frame per cycle";
+
+  // s2 gets no command before s3 closes; its answer then is late and still forwarded.
+  const std::uint64_t s2 = publish_cycle(core, kMs, 1);
+  const std::uint64_t s3 = publish_cycle(core, 2 * kMs, 2);
+  request.sample_index = s2;
+  EXPECT_EQ(core.on_command(request, 2 * kMs + 100'000), Verdict::kLate);
+  ASSERT_TRUE(core.take_frame_to_send(frame));
+  EXPECT_EQ(decode_command(frame).counter, can::command_counter(s2));
+  request.sample_index = s3;
+  EXPECT_EQ(core.on_command(request, 2 * kMs + 200'000), Verdict::kOnTime);
+  request.sample_index = s2;
+  EXPECT_EQ(core.on_command(request, 2 * kMs + 300'000), Verdict::kStale)
+      << "older than a command already sent";
+
+  // s4, s5 and s6 unanswered: an answer to s4 once s6 closed is neither current nor previous.
+  const std::uint64_t s4 = publish_cycle(core, 3 * kMs, 3);
+  publish_cycle(core, 4 * kMs, 4);
+  publish_cycle(core, 5 * kMs, 5);
+  request.sample_index = s4;
+  EXPECT_EQ(core.on_command(request, 5 * kMs + 100'000), Verdict::kStale);
+
+  const auto stats = core.statistics();
+  EXPECT_EQ(stats.commands_on_time, 2U);
+  EXPECT_EQ(stats.commands_late, 1U);
+  EXPECT_EQ(stats.commands_duplicated, 1U);
+  EXPECT_EQ(stats.commands_stale, 4U);
+  EXPECT_EQ(stats.commands_sent, 3U);
+  // From the first forwarded command on: s1 answered, s2 not in time, s3 answered, s4 and s5 not.
+  EXPECT_EQ(stats.cycles_since_first_command, 5U);
+  EXPECT_EQ(stats.cycles_without_command, 3U);
+}
+
+TEST(GatewayCore, LatencyRunsFromTheCyclesLastFrameToTheCommandOnTheBus) {
+  GatewayCore core(GatewayConfig{});
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  can_frame frame{};
+  // send_cycle puts the last of four frames 150 us after the first.
+  const std::array<std::uint64_t, 3> sent_after_last_frame_ns = {420'000, 455'000, 1'260'000};
+  for (std::size_t k = 0; k < sent_after_last_frame_ns.size(); ++k) {
+    const std::uint64_t start = k * 2 * kMs;
+    request.sample_index = publish_cycle(core, start, static_cast<std::uint8_t>(k));
+    core.on_command(request, start + 200'000);
+    ASSERT_TRUE(core.take_frame_to_send(frame));
+    core.on_frame_sent(frame, start + 150'000 + sent_after_last_frame_ns[k]);
+  }
+  // A failed send (no on_frame_sent) measures nothing.
+  request.sample_index = publish_cycle(core, 10 * kMs, 5);
+  core.on_command(request, 10 * kMs);
+  ASSERT_TRUE(core.take_frame_to_send(frame));
+  const auto stats = core.statistics();
+  EXPECT_EQ(stats.latency_samples, 3U);
+  EXPECT_EQ(stats.latency_histogram[42], 1U);
+  EXPECT_EQ(stats.latency_histogram[45], 1U);
+  EXPECT_EQ(stats.latency_histogram[126], 1U);
+  EXPECT_EQ(stats.latency_max_ns, 1'260'000U);
+  EXPECT_DOUBLE_EQ(metrics::latency_quantile_ns(stats.latency_histogram, 0.5, stats.latency_max_ns),
+                   455'000.0);
+  EXPECT_DOUBLE_EQ(metrics::latency_quantile_ns(stats.latency_histogram, 0.99, stats.latency_max_ns),
+                   1'265'000.0);
+}
+
+TEST(GatewayCore, LatencyQuantilesOfAnEmptyOrOverflowingHistogram) {
+  metrics::LatencyHistogram histogram{};
+  EXPECT_EQ(metrics::latency_quantile_ns(histogram, 0.5, 0), 0.0);
+  histogram[0] = 98;
+  histogram[metrics::kLatencyBins - 1] = 2;  // beyond the histogram's range: reported as the maximum
+  EXPECT_DOUBLE_EQ(metrics::latency_quantile_ns(histogram, 0.5, 9'000'000), 5'000.0);
+  EXPECT_DOUBLE_EQ(metrics::latency_quantile_ns(histogram, 0.98, 9'000'000), 5'000.0);
+  EXPECT_DOUBLE_EQ(metrics::latency_quantile_ns(histogram, 0.99, 9'000'000), 9'000'000.0);
 }
 
 TEST(GatewayCore, RejectedFramesAreCountedByReason) {

@@ -53,6 +53,7 @@ TEST(GatewayWithNodes, SampleIndexMatchesTheNodesAndCommandsReachThePlant) {
     command.joint_count = 1;
     command.enable = true;
     command.torque_Nm[0] = 0.5 + 0.01 * k;
+    command.sample_index = sample.sample_index;  // the cycle it answers (0: the boot sample)
     gateway.on_command(command, now);
     deliver_to_nodes();
     ASSERT_EQ(nodes.lockstep_poll(false), sim::NodeEmulator::Outcome::kStepped);
