@@ -23,11 +23,13 @@ std::string profile_error(const char* kind, const std::string& profile, const Dd
          "' (expected one of stream_1khz, policy, config, status, batch)";
 }
 
-WriterId writer_id_of(const fdds::SampleInfo& info) {
+WriterId writer_id_of(const fdds::InstanceHandle_t& handle) {
   WriterId id{};
-  std::memcpy(id.data(), info.publication_handle.value, id.size());
+  std::memcpy(id.data(), handle.value, id.size());
   return id;
 }
+
+WriterId writer_id_of(const fdds::SampleInfo& info) { return writer_id_of(info.publication_handle); }
 
 }  // namespace
 
@@ -136,9 +138,9 @@ bool ReaderCore::take_next(void* sample, SampleMeta* meta) noexcept {
     if (!info.valid_data) continue;  // dispose/unregister notifications carry no sample
     received_.fetch_add(1, std::memory_order_relaxed);
     SampleMeta observed;
+    observed.writer = writer_id_of(info);
     if (sequence_of_ != nullptr) {
-      const SequenceObservation seen =
-          sequence_tracker_.observe(writer_id_of(info), sequence_of_(sample));
+      const SequenceObservation seen = sequence_tracker_.observe(observed.writer, sequence_of_(sample));
       observed.lost_before = seen.lost;
       observed.reordered = seen.reordered;
       if (seen.lost != 0) lost_.fetch_add(seen.lost, std::memory_order_relaxed);
@@ -180,6 +182,48 @@ void ReaderCore::on_data_available(fdds::DataReader*) {
 void ReaderCore::on_subscription_matched(fdds::DataReader*,
                                          const fdds::SubscriptionMatchedStatus& status) {
   matched_.store(status.current_count);
+  note_writer(writer_id_of(status.last_publication_handle), status.current_count_change, 0);
+}
+
+void ReaderCore::note_writer(const WriterId& id, int matched_change, int alive_change) {
+  std::lock_guard<std::mutex> lock(writers_mutex_);
+  KnownWriter* entry = nullptr;
+  for (std::size_t i = 0; i < writer_count_; ++i) {
+    if (writers_[i].id == id) entry = &writers_[i];
+  }
+  if (entry == nullptr) {
+    if (matched_change <= 0 && alive_change <= 0) return;  // never known: nothing to forget
+    if (writer_count_ == kMaxKnownWriters) {
+      // Reuse the slot of a writer that is gone; with none, presence becomes unknown.
+      for (std::size_t i = 0; i < writer_count_ && entry == nullptr; ++i) {
+        if (!writers_[i].matched || writers_[i].not_alive) entry = &writers_[i];
+      }
+      if (entry == nullptr) {
+        writers_overflowed_ = true;
+        return;
+      }
+    } else {
+      entry = &writers_[writer_count_++];
+    }
+    *entry = KnownWriter{id, false, false};
+  }
+  if (matched_change > 0) entry->matched = true;
+  if (matched_change < 0) entry->matched = false;
+  if (alive_change > 0) entry->not_alive = false;
+  if (alive_change < 0) entry->not_alive = true;
+}
+
+WriterPresence ReaderCore::writer_presence(const WriterId& writer) const noexcept {
+  std::unique_lock<std::mutex> lock(writers_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return WriterPresence::kUnknown;
+  for (std::size_t i = 0; i < writer_count_; ++i) {
+    if (writers_[i].id == writer) {
+      return writers_[i].matched && !writers_[i].not_alive ? WriterPresence::kPresent
+                                                           : WriterPresence::kGone;
+    }
+  }
+  // A writer we never saw match (or forgot after it went): gone, unless the table overflowed.
+  return writers_overflowed_ ? WriterPresence::kUnknown : WriterPresence::kGone;
 }
 
 void ReaderCore::on_requested_deadline_missed(fdds::DataReader*,
@@ -190,6 +234,9 @@ void ReaderCore::on_requested_deadline_missed(fdds::DataReader*,
 void ReaderCore::on_liveliness_changed(fdds::DataReader*,
                                        const fdds::LivelinessChangedStatus& status) {
   alive_writers_.store(status.alive_count);
+  if (status.alive_count_change != 0) {
+    note_writer(writer_id_of(status.last_publication_handle), 0, status.alive_count_change);
+  }
   // A writer leaving "alive" shows as alive_count_change < 0: its lease expired (it then also
   // counts as not alive) or it was removed (participant gone). Coming back from "not alive"
   // shows as not_alive_count_change < 0 with alive_count_change > 0; a brand-new writer has

@@ -6,7 +6,9 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <array>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -15,6 +17,7 @@
 
 #include "dds/context.hpp"
 #include "dds/sequence_tracker.hpp"
+#include "dds/writer_binding.hpp"
 
 namespace eprosima::fastdds::dds {
 class DataWriter;
@@ -53,6 +56,7 @@ struct ReaderCounters {
 struct SampleMeta {
   std::uint64_t lost_before = 0;  // sequence numbers skipped just before this sample
   bool reordered = false;
+  WriterId writer{};  // who wrote it (the DataWriter's GUID as SampleInfo::publication_handle)
 };
 
 namespace detail {
@@ -113,6 +117,9 @@ class ReaderCore final : public eprosima::fastdds::dds::DataReaderListener {
   ReaderCounters counters() const noexcept;
   std::int32_t matched_count() const noexcept { return matched_.load(); }
   eprosima::fastdds::dds::DataReader& entity() { return *reader_; }
+  // Whether a writer of this topic is still matched and alive. Never blocks (kUnknown when the
+  // DDS thread is updating the table right now, or the writer is not in it and it is full).
+  WriterPresence writer_presence(const WriterId& writer) const noexcept;
 
   void on_data_available(eprosima::fastdds::dds::DataReader*) override;
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
@@ -145,6 +152,19 @@ class ReaderCore final : public eprosima::fastdds::dds::DataReaderListener {
   std::atomic<std::uint64_t> incompatible_qos_{0};
   std::atomic<std::int32_t> alive_writers_{0};
   std::atomic<std::int32_t> matched_{0};
+
+  // Writers matched (and not declared not-alive), updated by the DDS listener thread.
+  struct KnownWriter {
+    WriterId id{};
+    bool matched = false;
+    bool not_alive = false;
+  };
+  static constexpr std::size_t kMaxKnownWriters = 32;
+  void note_writer(const WriterId& id, int matched_change, int alive_change);
+  mutable std::mutex writers_mutex_;
+  std::array<KnownWriter, kMaxKnownWriters> writers_{};
+  std::size_t writer_count_ = 0;
+  bool writers_overflowed_ = false;
 };
 
 }  // namespace detail

@@ -63,6 +63,10 @@ class Reader {
   ReaderCounters counters() const noexcept { return core_.counters(); }
   // Writers currently matched (for wait_for_matched and startup checks).
   std::int32_t matched_count() const noexcept { return core_.matched_count(); }
+  // Whether a writer (SampleMeta::writer) is still matched and alive; never blocks.
+  WriterPresence writer_presence(const WriterId& writer) const noexcept {
+    return core_.writer_presence(writer);
+  }
   eprosima::fastdds::dds::DataReader& entity() { return core_.entity(); }
 
  private:

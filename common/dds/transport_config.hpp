@@ -28,7 +28,7 @@ struct TransportConfig {
   // participant ids 0..max_initial_peers_range-1 of the domain) or "a.b.c.d:port" (required).
   // Include 127.0.0.1 (and whitelist it) to also reach local processes. localhost: ignored.
   std::vector<std::string> initial_peers;
-  std::uint32_t max_initial_peers_range = 16;
+  std::uint32_t max_initial_peers_range = 32;  // as deploy/qos/exo_qos.xml (why: there)
 };
 
 // "profile" | "localhost" | "udp"; throws std::invalid_argument naming the accepted values.

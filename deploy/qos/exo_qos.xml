@@ -38,13 +38,16 @@
            without a port is expanded to the well-known metatraffic unicast ports of participant
            ids 0..(range-1) of the domain, port = 7400 + 250 * domain + 10 + 2 * participant_id
            (RTPS 2.2 9.6.1.1, Fast DDS defaults PB=7400 DG=250 PG=2 d1=10). Every process creates
-           one participant and takes the next free id, so 16 covers the 7 cluster processes plus
-           tools (monitor CLI, tests) with margin; the default of 4 would leave later processes
-           undiscovered until they announce themselves. -->
+           one participant and takes the next free id; within one process Fast DDS 2.9 hands out
+           ids from a counter that never goes back (a test binary that creates and deletes
+           participants one after the other, or a container of several components, uses up ids),
+           and two participants whose ids are both beyond the range never meet. 32 covers the 7
+           cluster processes, a composed chain of 4 and tools or test binaries with margin; the
+           default of 4 would leave later processes undiscovered until they announce themselves. -->
       <transport_descriptor>
         <transport_id>exo_udp_loopback</transport_id>
         <type>UDPv4</type>
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -54,7 +57,7 @@
       <transport_descriptor>
         <transport_id>exo_udp_any</transport_id>
         <type>UDPv4</type>
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 

@@ -218,7 +218,23 @@ int main(int argc, char** argv) {
     dds::Reader truth_reader(ctx, topics::kSimTruth, [&](const msg::SimTruth& t, const dds::SampleMeta&) {
       truths.push(t.sample_index(), to_truth_input(t));
     });
-    dds::Reader policy_reader(ctx, topics::kPolicySnapshot, [&](const msg::PolicySnapshot& snap, const dds::SampleMeta&) {
+    // One learner at a time (dds/writer_binding.hpp): a second writer's snapshots are never used.
+    dds::WriterBinding policy_binding;
+    std::atomic<uint64_t> policy_foreign{0};
+    std::atomic<uint32_t> policy_foreign_writers{0};
+    dds::Reader<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy_reader(ctx, topics::kPolicySnapshot, [&](const msg::PolicySnapshot& snap, const dds::SampleMeta& meta) {
+      const auto source = policy_binding.check(meta.writer, [&](const dds::WriterId& bound) {
+        return policy_reader.writer_presence(bound);
+      });
+      policy_foreign = policy_binding.rejected_samples();
+      policy_foreign_writers = policy_binding.foreign_writers();
+      if (source == dds::WriterBinding::Verdict::kForeignFirst) {
+        spdlog::warn("policy snapshot from a second writer rejected: policies are taken from the bound "
+                     "learner writer only (until it is gone)");
+      } else if (source == dds::WriterBinding::Verdict::kRebound) {
+        spdlog::warn("the bound learner writer is gone: policy snapshots now taken from another writer");
+      }
+      if (!dds::WriterBinding::accepted(source)) return;
       const std::string error = policies.on_snapshot(snap.blob().data(), snap.blob().size());
       if (!error.empty()) spdlog::warn("policy snapshot rejected, keeping the policy in force: {}", error);
     });
@@ -258,6 +274,8 @@ int main(int argc, char** argv) {
           st.deadline_misses(deadline_misses.load());
           st.loop_period_mean_us(period_mean_us.load());
           st.loop_jitter_us(period_jitter_us.load());
+          st.policy_snapshots_foreign(policy_foreign.load());
+          st.policy_foreign_writers(policy_foreign_writers.load());
           st.reason(!s.learning ? "learning disabled: fixed default gains"
                     : ps == controller::PolicyState::kLearned ? "" : controller::to_string(ps));
           status_writer.publish(st);
@@ -344,10 +362,11 @@ int main(int argc, char** argv) {
     const auto& c = core->counters();
     log.info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
              "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
-             "{} invalid states, {} gait phases not matched by sample",
+             "{} invalid states, {} gait phases not matched by sample, {} foreign snapshots from {} writer(s)",
              commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
              c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-             policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches);
+             policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches,
+             policy_foreign.load(), policy_foreign_writers.load());
     return service::kExitOk;
   });
 }

@@ -69,6 +69,18 @@ void fill_pairing(const exo::gateway::GatewayStatistics& stats, exo::msg::Gatewa
   out.e2e_latency_max_us(static_cast<double>(stats.latency_max_ns) * 1e-3);
 }
 
+// A writer GUID as hex (prefix.entity), for log lines.
+std::string writer_name(const exo::dds::WriterId& id) {
+  std::string text;
+  char byte[3];
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    std::snprintf(byte, sizeof byte, "%02x", id[i]);
+    text += byte;
+    if (i == 11) text += '.';
+  }
+  return text;
+}
+
 void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
   using Kind = exo::gateway::GatewayEvent::Kind;
   switch (event.kind) {
@@ -159,6 +171,8 @@ int main(int argc, char** argv) {
       exo::msg::SensorFrame sensor_message;
       exo::msg::GatewayStatus status_message;
       exo::msg::JointCommand command_message;
+      exo::dds::SampleMeta command_meta;
+      exo::dds::WriterBinding command_binding;
       exo::gateway::SensorSample sample;
       exo::gateway::GatewayEvent event;
       exo::gateway::CommandRequest request;
@@ -187,7 +201,22 @@ int main(int argc, char** argv) {
           }
         }
         now = monotonic_ns();
-        while (command_reader.take_next(command_message)) {
+        while (command_reader.take_next(command_message, &command_meta)) {
+          // Only the bound controller writer moves the actuators (see dds/writer_binding.hpp).
+          const auto source = command_binding.check(command_meta.writer, [&](const auto& bound) {
+            return command_reader.writer_presence(bound);
+          });
+          if (source == exo::dds::WriterBinding::Verdict::kForeignFirst) {
+            log.warn("joint_command from a second writer {} rejected: commands are taken from the "
+                     "bound controller writer {} only (until it is gone)",
+                     writer_name(command_meta.writer), writer_name(command_binding.bound_writer()));
+          } else if (source == exo::dds::WriterBinding::Verdict::kRebound) {
+            log.warn("the bound controller writer is gone: joint_command now bound to writer {}",
+                     writer_name(command_meta.writer));
+          } else if (source == exo::dds::WriterBinding::Verdict::kBound) {
+            log.info("joint_command bound to controller writer {}", writer_name(command_meta.writer));
+          }
+          if (!exo::dds::WriterBinding::accepted(source)) continue;
           request.joint_count = command_message.joint_count();
           request.torque_Nm = command_message.torque();
           request.enable = command_message.enable();
@@ -221,6 +250,8 @@ int main(int argc, char** argv) {
           status_message.bus_load_percent(stats.bus_load_percent);
           status_message.node_ok_mask(stats.node_ok_mask);
           fill_pairing(stats, status_message);
+          status_message.commands_foreign(command_binding.rejected_samples());
+          status_message.foreign_writers(command_binding.foreign_writers());
           status_writer.publish(status_message);
           notifier.watchdog();
           log.debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
@@ -250,6 +281,10 @@ int main(int argc, char** argv) {
                static_cast<double>(stats.latency_max_ns) * 1e-3, stats.commands_on_time,
                stats.commands_late, stats.commands_duplicated, stats.commands_stale,
                stats.cycles_without_command, stats.cycles_since_first_command);
+      log.info("command writers: bound {} rebinds={} foreign_commands={} foreign_writers={}",
+               command_binding.bound() ? writer_name(command_binding.bound_writer()) : "none",
+               command_binding.rebinds(), command_binding.rejected_samples(),
+               command_binding.foreign_writers());
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
                 "command_timeouts={} disable_frames={} send_failures={} recorded={} "

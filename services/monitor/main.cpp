@@ -176,6 +176,8 @@ int main(int argc, char** argv) {
         s.rt_priority = controller_status.rt_priority();
         s.allocation_counting = controller_status.allocation_counting();
         s.rt_thread_allocations = controller_status.rt_thread_allocations();
+        s.policy_snapshots_foreign = controller_status.policy_snapshots_foreign();
+        s.policy_foreign_writers = controller_status.policy_foreign_writers();
         core->add_controller_status(s);
       }
       while (learner_reader.take_next(learner_status)) {

@@ -74,6 +74,8 @@ struct ControllerStatusSample {
   std::int32_t rt_priority = 0;
   bool allocation_counting = false;  // rt_thread_allocations is live
   std::uint64_t rt_thread_allocations = 0;
+  std::uint64_t policy_snapshots_foreign = 0;  // from a writer other than the bound learner
+  std::uint32_t policy_foreign_writers = 0;
 };
 
 struct LearnerStatusSample {

@@ -105,6 +105,14 @@ json summary_json(const MonitorCore& core, double duration_s) {
                                          {"cycles_since_first_command",
                                           gateway->cycles_since_first_command}}
                                   : json(nullptr);
+  // Samples of writers other than the bound one, rejected (dds/writer_binding.hpp).
+  s["foreign_writers"] = {
+      {"joint_command", gateway ? json{{"rejected", gateway->commands_foreign},
+                                       {"writers", gateway->foreign_writers}}
+                                : json(nullptr)},
+      {"policy_snapshot", ctrl ? json{{"rejected", ctrl->policy_snapshots_foreign},
+                                      {"writers", ctrl->policy_foreign_writers}}
+                               : json(nullptr)}};
   const auto realtime = [](bool rt, std::int32_t priority, bool counting, std::uint64_t allocations) {
     return json{{"sched_fifo", rt},
                 {"priority", priority},

@@ -20,6 +20,8 @@
 //   cycles, cycles_without_command, cycles_since_first_command},
 //   realtime: {controller, gateway: {sched_fifo, priority, rt_thread_allocations (null unless
 //   counting)} | null},
+//   foreign_writers: {joint_command (gateway), policy_snapshot (controller): {rejected, writers}
+//   | null}: samples of writers other than the bound one, never used,
 //   messages_received / messages_lost / messages_reordered / monitor_dropped: {topic: count},
 //   sim_truth_samples, sim_truth_repeated, joint_commands,
 //   learner: {updates, transitions_received, policy_version, actor_loss, critic_loss} | null.

@@ -2,7 +2,7 @@
 # launched by deploy/exo-demo exactly as a user does. Label `cluster`; each test on its own domain.
 exo_test(test_cluster
   SOURCES cluster_test.cpp
-  LIBS exo_dds exo_idl exo_sim_core nlohmann_json::nlohmann_json
+  LIBS exo_dds exo_idl exo_can exo_learning exo_sim_core nlohmann_json::nlohmann_json
   LABELS cluster
   TIMEOUT 600)
 foreach(exe exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-monitor exo-sim-nodes exo-sim)

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,9 +20,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "can/frame_decoder.hpp"
+#include "can/protocol.hpp"
 #include "dds/context.hpp"
 #include "dds/reader.hpp"
+#include "dds/topics.hpp"
+#include "dds/writer.hpp"
 #include "exo_msgs/statusPubSubTypes.h"
+#include "learning/mlp.hpp"
+#include "learning/random.hpp"
+#include "learning/policy_snapshot.hpp"
 #include "hualex_simulation.hpp"
 #include "one_dof_simulation.hpp"
 
@@ -290,4 +298,115 @@ TEST(Cluster, LearnerInAnotherNetworkNamespaceStillLearns) {
   // The learner really ran inside the namespace.
   const std::string learner_log = slurp(out / "logs/exo-learner.log");
   EXPECT_NE(learner_log.find("running"), std::string::npos) << learner_log;
+}
+
+namespace {
+
+// Command frames (0x010) of a candump -l log, decoded.
+std::vector<exo::can::JointTorqueCommand> command_frames(const fs::path& log) {
+  std::vector<exo::can::JointTorqueCommand> commands;
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto hash = line.find("010#");
+    if (hash == std::string::npos) continue;
+    const std::string hex = line.substr(hash + 4);
+    can_frame frame{};
+    frame.can_id = exo::can::kJointTorqueCommandId;
+    frame.len = static_cast<std::uint8_t>(std::min<std::size_t>(hex.size() / 2, 8));
+    for (std::size_t i = 0; i < frame.len; ++i) {
+      frame.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+    }
+    exo::can::DecodedFrame decoded;
+    if (exo::can::decode(frame, decoded) == exo::can::Rejection::kNone) {
+      commands.push_back(std::get<exo::can::JointTorqueCommand>(decoded.payload));
+    }
+  }
+  return commands;
+}
+
+}  // namespace
+
+// Defence in depth without credentials: a participant of ours that is not the controller joins the
+// running HUALEX demo and commands +37.55 N m on all four joints, enable set, answering the newest
+// sensor sample (the worst case: it copies the controller's sample index), and publishes a valid
+// policy snapshot with an absurd version. The gateway takes commands from the bound controller
+// writer only and the controller policies from the bound learner only: not one of its torques is
+// on the bus, its policy is never in force, and both are counted.
+TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
+  const uint32_t domain = domain_for(8);
+  const fs::path out = fs::path(kBuild) / "test-output/cluster/hostile_writer";
+  int rc = -1;
+  std::thread demo([&] {
+    rc = run_demo("--plant hualex --duration 10 --domain " + std::to_string(domain), out);
+  });
+
+  exo::dds::DdsContextConfig config;
+  config.domain_id = domain;
+  config.topic_prefix = "exo";
+  config.qos_file = kRoot + "/deploy/qos/exo_qos.xml";
+  config.participant_name = "intruder";
+  std::uint64_t published = 0, policies = 0;
+  {
+    exo::dds::DdsContext intruder(config);
+    exo::dds::Reader sensors(intruder, exo::dds::topics::kSensorFrame);
+    exo::dds::Writer commands(intruder, exo::dds::topics::kJointCommand);
+    exo::dds::Writer snapshots(intruder, exo::dds::topics::kPolicySnapshot);
+    exo::msg::SensorFrame frame;
+    // Wait for the plant to run, then a little more so that the controller is bound first.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    bool running = false;
+    while (!running && std::chrono::steady_clock::now() < give_up) {
+      while (sensors.take_next(frame)) running = running || frame.sample_index() > 500;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(running) << diagnostics(out);
+
+    exo::learning::DeterministicRng rng(7);
+    exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
+    actor.initialise(rng, 0.1);
+    exo::msg::PolicySnapshot snapshot;
+    snapshot.version(999'999);
+    snapshot.blob(exo::learning::PolicySnapshot::encode(
+        actor, Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, -1.0),
+        Eigen::VectorXd::Constant(3, 1.0), 999'999));
+
+    exo::msg::JointCommand command;
+    command.joint_count(4);
+    command.enable(true);
+    for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
+    const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+    while (std::chrono::steady_clock::now() < stop) {
+      while (sensors.take_next(frame)) command.sample_index(frame.sample_index());
+      if (commands.publish(command)) ++published;
+      if (published % 500 == 0 && snapshots.publish(snapshot)) ++policies;
+      std::this_thread::sleep_for(std::chrono::microseconds(900));
+    }
+  }
+  demo.join();
+  ASSERT_EQ(rc, 0) << diagnostics(out);
+  ASSERT_GT(published, 2000U);
+  ASSERT_GT(policies, 2U);
+
+  const auto frames = command_frames(out / "can.log");
+  ASSERT_GT(frames.size(), 5000U) << "the demo's can.log";
+  std::size_t intruder_frames = 0;
+  for (const auto& c : frames) {
+    bool all = true;
+    for (std::size_t j = 0; j < 4; ++j) all = all && c.enable[j] && std::abs(c.torque_Nm[j] - 37.55) < 0.03;
+    if (all) ++intruder_frames;
+  }
+  EXPECT_EQ(intruder_frames, 0U) << "of " << frames.size() << " command frames";
+
+  const json s = summary(out);
+  ASSERT_TRUE(s.contains("foreign_writers")) << s.dump();
+  // Counted as seen: the 1 kHz stream is best effort with a short keep-last history, so some of
+  // the intruder's samples never reach the gateway's loop at all (none of them reach the bus).
+  EXPECT_GT(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.5 * published)
+      << s.dump();
+  EXPECT_EQ(s["foreign_writers"]["joint_command"]["writers"].get<int>(), 1);
+  EXPECT_GE(s["foreign_writers"]["policy_snapshot"]["rejected"].get<double>(), 1.0) << s.dump();
+  EXPECT_NE(s["policy_version_last"].get<double>(), 999'999.0);
+  const std::string gateway_log = slurp(out / "logs/exo-gateway.log");
+  EXPECT_NE(gateway_log.find("from a second writer"), std::string::npos) << "logged once";
 }

@@ -2,6 +2,7 @@
 exo_test(test_dds_sequence_tracker SOURCES sequence_tracker_test.cpp LIBS exo_dds LABELS unit TIMEOUT 20)
 exo_test(test_dds_transport_config SOURCES transport_config_test.cpp LIBS exo_dds LABELS unit TIMEOUT 20)
 exo_test(test_dds_network_hygiene SOURCES network_hygiene_test.cpp LIBS exo_dds LABELS unit TIMEOUT 20)
+exo_test(test_dds_writer_binding SOURCES writer_binding_test.cpp LIBS exo_dds LABELS unit TIMEOUT 20)
 # Real participants on a private domain over loopback/SHM (label dds), including two spawned
 # child processes. Each case waits at most a few seconds; the whole binary runs in ~4-7 s.
 exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp

@@ -333,6 +333,43 @@ TEST(DdsCallback, EverySampleReachesTheCallbackInOrder) {
   EXPECT_THROW(reader.take(unused), std::logic_error);
 }
 
+// A sample names its writer; a deleted writer is gone, its sibling stays present.
+TEST(DdsWriterPresence, SamplesNameTheirWriterWhichIsGoneWhenDeleted) {
+  DdsContext producer(config_for("producer"));
+  DdsContext consumer(config_for("consumer"));
+  auto writer_a = std::make_unique<JointStateWriter>(producer, "identity", "stream_1khz");
+  JointStateWriter writer_b(producer, "identity", "stream_1khz");
+  JointStateReader reader(consumer, "identity", "stream_1khz");
+  ASSERT_TRUE(wait_for_matched(reader, 2, kDiscoveryTimeout));
+
+  exo::msg::JointState sample = joint_state_sample(0.0);
+  exo::msg::JointState taken;
+  exo::dds::SampleMeta meta;
+  exo::dds::WriterId a{}, b{};
+  ASSERT_TRUE(wait_until([&] {
+    writer_a->publish(sample);
+    while (reader.take_next(taken, &meta)) a = meta.writer;
+    return a != exo::dds::WriterId{};
+  }, kDiscoveryTimeout));
+  ASSERT_TRUE(wait_until([&] {
+    writer_b.publish(sample);
+    while (reader.take_next(taken, &meta)) {
+      if (meta.writer != a) b = meta.writer;
+    }
+    return b != exo::dds::WriterId{};
+  }, kDiscoveryTimeout));
+  EXPECT_NE(a, b);
+  EXPECT_EQ(reader.writer_presence(a), exo::dds::WriterPresence::kPresent);
+  EXPECT_EQ(reader.writer_presence(b), exo::dds::WriterPresence::kPresent);
+  EXPECT_EQ(reader.writer_presence(exo::dds::WriterId{}), exo::dds::WriterPresence::kGone)
+      << "never matched";
+
+  writer_a.reset();
+  EXPECT_TRUE(wait_until([&] { return reader.writer_presence(a) == exo::dds::WriterPresence::kGone; },
+                         5000ms));
+  EXPECT_EQ(reader.writer_presence(b), exo::dds::WriterPresence::kPresent);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Separate processes: each creates its participant with participant id 0 in its own process,
 // so this exercises the port selection and the initial-peer range across processes, which the
