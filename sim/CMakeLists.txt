@@ -9,7 +9,7 @@ target_include_directories(exo_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The experiments (Table B1, learners as the core's embedded agents) and their figures.
 exo_library(exo_sim_experiments
-  SOURCES table_b1.cpp
+  SOURCES table_b1.cpp progress_reporter.cpp
   LIBS exo_sim_core exo_plot exo_learning)
 
 file(GLOB EXO_SIM_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)

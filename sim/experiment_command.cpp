@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli_error.hpp"
+#include "progress_reporter.hpp"
 #include "table_b1.hpp"
 #include "table_c1_command.hpp"
 
@@ -141,7 +143,16 @@ int table_b1_command(int argc, char** argv) {
       ->check(CLI::IsMember(column_names));
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
+  // Progress on stderr only: stdout is the table or the JSON.
+  std::unique_ptr<ProgressReporter> progress;
+  o.on_runs_planned = [&progress](std::size_t total) {
+    progress = std::make_unique<ProgressReporter>("table-b1", total);
+  };
+  o.on_run_finished = [&progress] {
+    if (progress) progress->advance();
+  };
   const auto result = run_table_b1(o);
+  if (progress) progress->finish();
   if (!out_dir.empty()) {
     for (const auto& path : write_table_b1_figures(result, out_dir)) {
       std::fprintf(stderr, "wrote %s\n", path.c_str());

@@ -82,8 +82,10 @@ int run_hualex_command(const HualexRunOptions& o) {
     throw UsageError("--learn adapts SAC + PD gains: use it with --controller multi");
   }
 
-  const auto wall_start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
+  // wall_seconds is the run's alone (not the URDF and the LWR fit): sim_seconds / wall_seconds is
+  // the speed `deploy/exo bench` reports.
+  const auto wall_start = std::chrono::steady_clock::now();
   std::unique_ptr<learning::DdpgAgent> agent;
   if (o.learn) agent = std::make_unique<learning::DdpgAgent>(hualex_ddpg_config(o.seed));
   const bool want_trace = !o.csv_path.empty() || !o.plot_path.empty();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -11,8 +12,10 @@
 
 #include "cli_error.hpp"
 #include "controller/default_gains.hpp"
+#include "controller/embedded_agents.hpp"
 #include "hualex_run_command.hpp"
 #include "io/csv_writer.hpp"
+#include "learning/presets.hpp"
 #include "one_dof_plots.hpp"
 #include "one_dof_simulation.hpp"
 
@@ -74,14 +77,15 @@ int run_command(int argc, char** argv) {
       app.add_option("--terrain", hualex.terrain, "hualex only: flat, slope or stairs")
           ->check(CLI::IsMember({"flat", "slope", "stairs"}))
           ->default_str("flat");
-  auto* learn_option = app.add_flag(
-      "--learn", hualex.learn,
-      "hualex only: one actor-critic agent learns (alpha, P, D) of all four joints online");
+  app.add_flag("--learn", hualex.learn,
+               "an actor-critic agent learns (alpha, P, D) online from random weights (hualex: one "
+               "agent for all four joints)");
   auto* updates_option =
       app.add_option("--updates-per-step", hualex.updates_per_step,
-                     "hualex --learn: actor-critic updates per 10 ms RL step")
+                     "--learn: actor-critic updates per 10 ms RL step")
           ->check(CLI::Range(0, 100))
-          ->default_str(std::to_string(kHualexUpdatesPerRlStep));
+          ->default_str(std::to_string(learning::kOneDofUpdatesPerRlStep) + " (1dof), " +
+                        std::to_string(kHualexUpdatesPerRlStep) + " (hualex)");
   app.add_option("--controller", o.controller, "none | sac | pd | multi (SAC + PD)")
       ->check(CLI::IsMember({"none", "sac", "pd", "multi"}))
       ->default_str("multi");
@@ -142,11 +146,17 @@ int run_command(int argc, char** argv) {
     hualex.plot_path = o.plot_path;
     return run_hualex_command(hualex);
   }
-  for (const auto* only_hualex : {terrain_option, learn_option, updates_option}) {
-    if (only_hualex->count() > 0) {
-      throw UsageError(only_hualex->get_name() + " applies to --plant hualex only");
-    }
+  if (terrain_option->count() > 0) {
+    throw UsageError(terrain_option->get_name() + " applies to --plant hualex only");
   }
+  if (hualex.learn && o.controller != "multi") {
+    throw UsageError("--learn adapts SAC + PD gains: use it with --controller multi");
+  }
+  if (updates_option->count() > 0 && !hualex.learn) {
+    throw UsageError("--updates-per-step applies to --learn runs only");
+  }
+  const int updates_per_step =
+      updates_option->count() > 0 ? hualex.updates_per_step : learning::kOneDofUpdatesPerRlStep;
   if (o.pilot != "sine" && o.pilot != "variable") {
     throw UsageError("--pilot " + o.pilot + " is a HUALEX pilot; --plant 1dof takes sine or variable");
   }
@@ -172,9 +182,16 @@ int run_command(int argc, char** argv) {
   sc.pilot.frequency_hz = o.frequency;
   sc.pilot.variability = o.variability;
 
+  // The learner is Table B1's continuous one: the shared 1-DOF preset, seeded like the pilot.
+  std::unique_ptr<learning::DdpgAgent> learner;
+  std::unique_ptr<controller::DdpgRlAgent> agent;
+  if (hualex.learn) {
+    learner = std::make_unique<learning::DdpgAgent>(learning::one_dof_ddpg_config(o.seed));
+    agent = std::make_unique<controller::DdpgRlAgent>(*learner, updates_per_step);
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   const bool want_trace = !o.csv_path.empty() || !o.plot_path.empty();
-  OneDofRunResult run = run_one_dof(sc, nullptr, want_trace);
+  OneDofRunResult run = run_one_dof(sc, agent.get(), want_trace);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
@@ -196,6 +213,8 @@ int run_command(int argc, char** argv) {
   j["d"] = sc.gains.d;
   j["model_error"] = o.model_error;
   j["seed"] = o.seed;
+  j["learn"] = hualex.learn;
+  if (learner) j["updates"] = learner->update_count();
   j["last_10s"] = summary_json(run.last_window);
   j["sim_seconds"] = run.sim_seconds;
   j["steps"] = run.steps;

@@ -131,6 +131,7 @@ control::MultiControllerGains tune(const TableB1Column& c, const TableB1Options&
     sc.gains = grid[i];
     const auto r = run_one_dof(sc);
     scores[i] = r.diverged ? INFINITY : r.last_window.nmse;
+    if (o.on_run_finished) o.on_run_finished();
   }
   size_t best = 0;
   for (size_t i = 1; i < grid.size(); ++i) {
@@ -220,24 +221,34 @@ TableB1Result run_table_b1(const TableB1Options& o) {
   auto slot = [&](size_t row, size_t c, size_t s) -> RunOutcome& {
     return outcomes[(row * n_cols + c) * n_seeds + s];
   };
+  auto run_finished = [&o] {
+    if (o.on_run_finished) o.on_run_finished();
+  };
   std::vector<std::function<void()>> learner_jobs, fixed_jobs;
   for (size_t c = 0; c < n_cols; ++c) {
     for (size_t s = 0; s < n_seeds; ++s) {
       const uint64_t seed = s + 1;
       learner_jobs.push_back([&, c, s, seed] {
         slot(0, c, s) = run_continuous(scenario_for(columns[c], o, seed), o, seed, s == 0);
+        run_finished();
       });
       learner_jobs.push_back([&, c, s, seed] {
         slot(1, c, s) = run_discrete(scenario_for(columns[c], o, seed), o, seed, s == 0);
+        run_finished();
       });
       fixed_jobs.push_back([&, c, s, seed] {
         for (size_t row : {2u, 3u}) {
           auto sc = scenario_for(columns[c], o, seed);
           sc.gains = row == 2 ? tuned_sac[c] : tuned_multi[c];
           slot(row, c, s).run = run_one_dof(sc);
+          run_finished();
         }
       });
     }
+  }
+  // Per column: two learners and two fixed-gain rows per seed, plus both grid searches.
+  if (o.on_runs_planned) {
+    o.on_runs_planned(n_cols * (4 * n_seeds + sac_grid.size() + multi_grid.size()));
   }
   // Learners first (the long jobs), tuning alongside, fixed-gain evaluations after tuning.
   std::vector<std::function<void()>> first = learner_jobs;

@@ -1,6 +1,8 @@
 #pragma once
 // The seed's Table B1, measured: continuous actor-critic vs the discrete tabular baseline vs tuned
 // fixed gains, on the 1-DOF rig, four scenarios, several seeds, every run learning from scratch.
+#include <cstddef>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -34,6 +36,11 @@ struct TableB1Options {
   uint64_t tuning_seed = 1000;  // grid searches run on this seed, not on the scored ones
   // Empty: all four columns; else only these (by name, for quick checks and tests).
   std::vector<std::string> only_columns;
+  // Progress (exo-sim prints it on stderr): on_runs_planned once with the number of simulation
+  // runs the table needs, then on_run_finished after each, from the worker threads (so both
+  // must be thread-safe). Unset: nothing is reported.
+  std::function<void(std::size_t total_runs)> on_runs_planned;
+  std::function<void()> on_run_finished;
 };
 
 struct Stat {

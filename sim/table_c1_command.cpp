@@ -17,6 +17,7 @@
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
 #include "parallel_jobs.hpp"
+#include "progress_reporter.hpp"
 
 namespace exo::sim {
 namespace {
@@ -138,6 +139,9 @@ int table_c1_command(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
   std::array<PilotOutcome, 3> outcomes;
+  // Progress on stderr only (stdout is the table or the JSON): per pilot and environment, the
+  // learning run and its fixed-gain reference.
+  ProgressReporter progress("table-c1", kPilots.size() * kSeedOrder.size() * 2);
   std::vector<std::function<void()>> pilot_jobs;
   for (size_t p = 0; p < kPilots.size(); ++p) {
     pilot_jobs.push_back([&, p] {
@@ -158,11 +162,13 @@ int table_c1_command(int argc, char** argv) {
         out.environment_starts_s.push_back(static_cast<double>(e) * duration_s);
         const bool record = kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
         out.runs[e] = run_hualex(assets, sc, &agent, record);
+        progress.advance();
         // The reference: the same pilot, seeds and terrain with the default fixed gains.
         for (int j = 0; j < 4; ++j) {
           sc.gains[static_cast<size_t>(j)] = hualex_default_gains(control::ControllerMode::kMulti, j);
         }
         out.fixed[e] = run_hualex(assets, sc);
+        progress.advance();
       }
       out.actor_loss = hualex_actor_loss(agent);
       out.critic_loss = hualex_critic_loss(agent);
@@ -173,6 +179,7 @@ int table_c1_command(int argc, char** argv) {
     });
   }
   run_parallel(pilot_jobs, jobs);
+  progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   if (!out_dir.empty()) {

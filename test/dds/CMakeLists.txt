@@ -6,3 +6,6 @@ exo_test(test_dds_network_hygiene SOURCES network_hygiene_test.cpp LIBS exo_dds 
 # child processes. Each case waits at most a few seconds; the whole binary runs in ~4-7 s.
 exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp
          LIBS exo_dds LABELS dds TIMEOUT 20)
+# Not a test: DDS round trip between two processes, SHM vs UDP (deploy/exo bench runs the pair).
+exo_benchmark(bench_dds_round_trip SOURCES dds_round_trip_benchmark.cpp
+  LIBS exo_service exo_dds exo_idl nlohmann_json::nlohmann_json)

@@ -5,3 +5,5 @@ exo_test(test_hualex_dynamics SOURCES leg_dynamics_test.cpp reference_leg.cpp
 # Its own binary: it replaces the global operator new with a counting one.
 exo_test(test_hualex_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER}
   LIBS exo_hualex LABELS unit)
+# Not a test: swing/stance leg dynamics and the plant's RK4 step (deploy/exo bench).
+exo_benchmark(bench_hualex SOURCES hualex_benchmark.cpp LIBS exo_hualex benchmark::benchmark)

@@ -8,3 +8,6 @@ exo_test(test_estimator_service
 add_dependencies(test_estimator_service exo-estimator)
 target_compile_definitions(test_estimator_service PRIVATE
   EXO_ESTIMATOR_EXE="$<TARGET_FILE:exo-estimator>")
+# Not a test: one estimator step (deploy/exo bench).
+exo_benchmark(bench_estimator SOURCES ${CMAKE_CURRENT_LIST_DIR}/estimator_benchmark.cpp
+  LIBS exo_estimator_core benchmark::benchmark)

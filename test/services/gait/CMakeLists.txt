@@ -8,3 +8,6 @@ exo_test(test_gait_service
 add_dependencies(test_gait_service exo-gait)
 target_include_directories(test_gait_service PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../estimator)
 target_compile_definitions(test_gait_service PRIVATE EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>")
+# Not a test: one gait-classifier step (deploy/exo bench).
+exo_benchmark(bench_gait SOURCES ${CMAKE_CURRENT_LIST_DIR}/gait_benchmark.cpp
+  LIBS exo_gait_core benchmark::benchmark)

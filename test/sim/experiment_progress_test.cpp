@@ -1,0 +1,152 @@
+// Long experiments report progress on stderr only: a bar redrawn in place on a terminal, plain
+// lines otherwise; stdout stays exactly the JSON or the markdown table.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "progress_reporter.hpp"
+
+namespace {
+
+using exo::sim::ProgressReporter;
+
+std::string read_all(std::FILE* f) {
+  std::rewind(f);
+  std::string s;
+  std::array<char, 4096> buf{};
+  while (size_t n = std::fread(buf.data(), 1, buf.size(), f)) s.append(buf.data(), n);
+  return s;
+}
+
+std::vector<std::string> split_lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string line; std::getline(ss, line);) out.push_back(line);
+  return out;
+}
+
+struct Result {
+  int exit_code;
+  std::string out, err;
+};
+
+// stdout through a pipe, stderr to a file: neither is a terminal, as in a script or CI.
+Result exo_sim(const std::string& args, const std::string& name) {
+  const std::string err_path = std::string(EXO_BINARY_DIR) + "/" + name + ".stderr";
+  const std::string cmd = std::string(EXO_SIM_BINARY) + " " + args + " 2>" + err_path;
+  Result r{};
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+// "<label>: D/T runs (P %)..." lines; returns them in order.
+std::vector<std::string> progress_lines(const std::string& err, const std::string& label) {
+  std::vector<std::string> out;
+  const std::regex line("^" + label + R"(: \d+/\d+ runs \(\d+ %\).*)");
+  for (const auto& l : split_lines(err)) {
+    if (std::regex_match(l, line)) out.push_back(l);
+  }
+  return out;
+}
+
+TEST(ProgressReporter, PlainLinesAtMostEveryFivePercent) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    ProgressReporter p("job", 200, "runs", f, ProgressReporter::Style::kLines);
+    std::vector<std::thread> workers;
+    for (int t = 0; t < 4; ++t) {
+      workers.emplace_back([&p] {
+        for (int i = 0; i < 50; ++i) p.advance();
+      });
+    }
+    for (auto& w : workers) w.join();
+    EXPECT_EQ(p.done(), 200u);
+  }
+  const auto text = read_all(f);
+  std::fclose(f);
+  EXPECT_EQ(text.find('\r'), std::string::npos);
+  const auto lines = split_lines(text);
+  ASSERT_EQ(lines.size(), 21u) << text;  // 0 %, 5 %, ..., 100 %
+  EXPECT_EQ(lines.front().rfind("job: 0/200 runs (0 %)", 0), 0u) << lines.front();
+  EXPECT_EQ(lines.back().rfind("job: 200/200 runs (100 %)", 0), 0u) << lines.back();
+}
+
+TEST(ProgressReporter, FewUnitsGiveALinePerUnitAndAStoppedRunSaysSo) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    ProgressReporter p("job", 3, "runs", f, ProgressReporter::Style::kLines);
+    p.advance();
+    p.advance();
+  }  // destroyed early, as when a run throws
+  const auto lines = split_lines(read_all(f));
+  std::fclose(f);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_NE(lines.back().find("2/3 runs"), std::string::npos) << lines.back();
+  EXPECT_NE(lines.back().find("stopped"), std::string::npos) << lines.back();
+}
+
+TEST(ProgressReporter, TheBarIsRedrawnInPlaceAndEndsWithOneNewline) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    ProgressReporter p("job", 10, "runs", f, ProgressReporter::Style::kBar);
+    for (int i = 0; i < 10; ++i) p.advance();
+  }
+  const auto text = read_all(f);
+  std::fclose(f);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\r'), 12);  // start, 10 units, final
+  EXPECT_NE(text.find("100 % 10/10 runs"), std::string::npos) << text;
+}
+
+TEST(ExperimentProgress, TableB1KeepsStdoutPureJsonAndReportsOnStderr) {
+  const auto r = exo_sim(
+      "experiment table-b1 --json --seeds 1 --duration 11 --column fixed_frequency --jobs 2",
+      "experiment_progress_b1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto out_lines = split_lines(r.out);
+  ASSERT_EQ(out_lines.size(), 1u) << "stdout must be exactly one JSON object:\n" << r.out;
+  const auto j = nlohmann::json::parse(r.out);  // throws (fails the test) if not pure JSON
+  EXPECT_TRUE(j.contains("rows"));
+  const auto lines = progress_lines(r.err, "table-b1");
+  // 1 column: 4 runs for the seed plus 13 + 100 grid runs.
+  ASSERT_GE(lines.size(), 3u) << r.err;
+  EXPECT_EQ(lines.back().rfind("table-b1: 117/117 runs (100 %)", 0), 0u) << lines.back();
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no bar when stderr is not a terminal";
+}
+
+TEST(ExperimentProgress, TableC1KeepsStdoutTheMarkdownTable) {
+  const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2", "experiment_progress_c1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("table-c1:"), std::string::npos) << "progress leaked into stdout";
+  EXPECT_NE(r.out.find("|---"), std::string::npos) << r.out;
+  const auto lines = progress_lines(r.err, "table-c1");
+  // 3 pilots x 3 environments x (learning run + fixed-gain reference): a line per run.
+  ASSERT_EQ(lines.size(), 19u) << r.err;
+  EXPECT_EQ(lines.back().rfind("table-c1: 18/18 runs (100 %)", 0), 0u) << lines.back();
+}
+
+}  // namespace
