@@ -9,3 +9,7 @@ exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp
 # Not a test: DDS round trip between two processes, SHM vs UDP (deploy/exo bench runs the pair).
 exo_benchmark(bench_dds_round_trip SOURCES dds_round_trip_benchmark.cpp
   LIBS exo_service exo_dds exo_idl nlohmann_json::nlohmann_json)
+if(TARGET bench_dds_round_trip)
+  target_compile_definitions(bench_dds_round_trip PRIVATE
+    EXO_ROUND_TRIP_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/round_trip_qos.xml")
+endif()

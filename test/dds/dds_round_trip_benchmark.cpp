@@ -1,18 +1,27 @@
 // DDS round trip between two processes (reported by `deploy/exo bench`, never asserted): the
 // controller's hop on the cluster's own types, topics and QoS. `ping` publishes a JointState
-// (stream_1khz: best-effort, keep-last 1) at a fixed period and waits for the JointCommand that
-// `pong` answers with the same sample_index; the round trip is from just before the write to the
-// reader callback that delivers the answer. The transport is the services' option
-// (--transport localhost: SHM + UDP on 127.0.0.1, as in the cluster; --transport udp
-// --interfaces 127.0.0.1 --peers 127.0.0.1: UDP only), on a private domain and topic prefix.
+// (best-effort, keep-last 1) at a fixed period and waits for the JointCommand that `pong` answers
+// with the same sample_index; the round trip is from just before the write to the reader
+// callback that delivers the answer. Private domain and topic prefix.
 //
-// To tell which transport carried the samples, ping reports the UDP datagrams its network
-// namespace sent while it measured (/proc/self/net/snmp, Udp OutDatagrams): run both processes
-// in a namespace of their own (`unshare --net`, as deploy/exo bench does) and that count is
-// theirs alone: ~2 per round trip over UDP, ~0 (discovery only) when SHM carries the data.
+// How the samples travel. Between processes on one host Fast DDS delivers plain (fixed-size)
+// types such as these by data-sharing (the reader reads the writer's shared-memory history)
+// whatever the participant's transports: that is the cluster's 1 kHz path today
+// (--delivery datasharing, the stream_1khz profile). With --delivery transport the endpoints use
+// round_trip_qos.xml (stream_1khz with data-sharing off) and the participant's transport carries
+// them, chosen with the services' options: --participant-profile round_trip_shm (shared memory
+// only, from round_trip_qos.xml; the cluster's exo_localhost has SHM and UDP, and Fast DDS then
+// sends each sample over UDP too) or --transport udp --interfaces 127.0.0.1 --peers 127.0.0.1.
 //
-//   bench_dds_round_trip --role pong --domain 231 --topic-prefix bench &
-//   bench_dds_round_trip --role ping --domain 231 --topic-prefix bench --duration-s 5 --json
+// What ping reports so that the run shows which one it was: the UDP datagrams its network
+// namespace sent while it measured (/proc/self/net/snmp, Udp OutDatagrams; run both processes in
+// a namespace of their own, `unshare --net` as deploy/exo bench does, and the count is theirs
+// alone: ~2 per round trip over UDP, ~0 otherwise), and the Fast DDS shared-memory files it has
+// mapped (/proc/self/maps): data-sharing segments (fast_datasharing_*) and SHM transport segments
+// (fastrtps_*).
+//
+//   bench_dds_round_trip --role pong --domain 230 --topic-prefix bench &
+//   bench_dds_round_trip --role ping --domain 230 --topic-prefix bench --duration-s 5 --json
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -25,11 +34,16 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <nlohmann/json.hpp>
 
 #include "dds/context.hpp"
@@ -45,8 +59,12 @@ using Clock = std::chrono::steady_clock;
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
+constexpr const char* kTransportProfile = "round_trip_transport";
+
 struct Settings {
   std::string role = "ping";
+  std::string delivery = "datasharing";  // datasharing | transport
+  std::string round_trip_qos_file = EXO_ROUND_TRIP_QOS_FILE;
   double duration_s = 5.0;
   int period_us = 1000;
   int warmup_round_trips = 200;
@@ -70,6 +88,58 @@ std::optional<std::uint64_t> udp_out_datagrams() {
   return std::nullopt;
 }
 
+// Fast DDS shared-memory files this process has mapped, by kind.
+struct SharedMemoryMaps {
+  std::size_t datasharing_segments = 0;    // /dev/shm/fast_datasharing_*
+  std::size_t shm_transport_segments = 0;  // /dev/shm/fastrtps_* (not the _el lock files)
+};
+
+SharedMemoryMaps shared_memory_maps() {
+  std::ifstream maps("/proc/self/maps");
+  std::set<std::string> datasharing, transport;
+  for (std::string line; std::getline(maps, line);) {
+    const auto at = line.find("/dev/shm/");
+    if (at == std::string::npos) continue;
+    const std::string name = line.substr(at + 9);
+    if (name.rfind("fast_datasharing_", 0) == 0) datasharing.insert(name);
+    if (name.rfind("fastrtps_", 0) == 0 && name.find("_el") == std::string::npos)
+      transport.insert(name);
+  }
+  return {datasharing.size(), transport.size()};
+}
+
+// The endpoint profile of a delivery mode. For `transport`, checks that round_trip_qos.xml's
+// profile is stream_1khz but for data-sharing (throws std::runtime_error otherwise).
+std::string endpoint_profile(exo::dds::DdsContext& context, const Settings& s) {
+  const std::string stream = exo::dds::qos::kStream1kHz;
+  if (s.delivery == "datasharing") return stream;
+  namespace fdds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::types::ReturnCode_t;
+  fdds::DataWriterQos stream_writer, bench_writer;
+  fdds::DataReaderQos stream_reader, bench_reader;
+  const auto ok = [](ReturnCode_t code) { return code == ReturnCode_t::RETCODE_OK; };
+  auto& publisher = context.publisher();
+  auto& subscriber = context.subscriber();
+  if (!ok(publisher.get_datawriter_qos_from_profile(stream, stream_writer)) ||
+      !ok(publisher.get_datawriter_qos_from_profile(kTransportProfile, bench_writer)) ||
+      !ok(subscriber.get_datareader_qos_from_profile(stream, stream_reader)) ||
+      !ok(subscriber.get_datareader_qos_from_profile(kTransportProfile, bench_reader))) {
+    throw std::runtime_error("profiles " + stream + " / " + kTransportProfile + " missing (" +
+                             s.round_trip_qos_file + ")");
+  }
+  if (bench_writer.data_sharing().kind() != fdds::OFF ||
+      bench_reader.data_sharing().kind() != fdds::OFF) {
+    throw std::runtime_error(std::string(kTransportProfile) + " must turn data-sharing off");
+  }
+  bench_writer.data_sharing(stream_writer.data_sharing());
+  bench_reader.data_sharing(stream_reader.data_sharing());
+  if (!(bench_writer == stream_writer) || !(bench_reader == stream_reader)) {
+    throw std::runtime_error(s.round_trip_qos_file + ": " + kTransportProfile +
+                             " differs from stream_1khz in more than data-sharing: update it");
+  }
+  return kTransportProfile;
+}
+
 double percentile_us(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return NAN;
   // Nearest rank: the smallest value with at least q of the samples at or below it.
@@ -87,12 +157,13 @@ bool wait_for_peer(const std::function<bool()>& matched, double timeout_s) {
 }
 
 int run_pong(exo::dds::DdsContext& context, const Settings& s) {
-  exo::dds::Writer answers(context, exo::dds::topics::kJointCommand);
+  const std::string profile = endpoint_profile(context, s);
+  exo::dds::Writer answers(context, exo::dds::topics::kJointCommand.with_profile(profile.c_str()));
   exo::msg::JointCommand answer{};
   // The answer is written on the listener thread that delivered the question: no hand-over in
   // the measured path.
   exo::dds::Reader questions(
-      context, exo::dds::topics::kJointState,
+      context, exo::dds::topics::kJointState.with_profile(profile.c_str()),
       [&](const exo::msg::JointState& question, const exo::dds::SampleMeta&) {
         answer.sample_index(question.sample_index());
         answers.publish(answer);
@@ -103,13 +174,14 @@ int run_pong(exo::dds::DdsContext& context, const Settings& s) {
 }
 
 int run_ping(exo::dds::DdsContext& context, const Settings& s, const std::string& transport) {
+  const std::string profile = endpoint_profile(context, s);
   std::mutex mutex;
   std::condition_variable answered;
   std::uint64_t waiting_for = UINT64_MAX;
   Clock::time_point answer_time{};
   bool got = false;
-  exo::dds::Writer questions(context, exo::dds::topics::kJointState);
-  exo::dds::Reader answers(context, exo::dds::topics::kJointCommand,
+  exo::dds::Writer questions(context, exo::dds::topics::kJointState.with_profile(profile.c_str()));
+  exo::dds::Reader answers(context, exo::dds::topics::kJointCommand.with_profile(profile.c_str()),
                            [&](const exo::msg::JointCommand& a, const exo::dds::SampleMeta&) {
                              const auto now = Clock::now();
                              std::lock_guard<std::mutex> lock(mutex);
@@ -173,6 +245,7 @@ int run_ping(exo::dds::DdsContext& context, const Settings& s, const std::string
     std::this_thread::sleep_until(next);
   }
   const auto udp_end = udp_out_datagrams();
+  const SharedMemoryMaps maps = shared_memory_maps();
   const double measured_s = std::chrono::duration<double>(Clock::now() - measure_start).count();
 
   std::sort(round_trips_us.begin(), round_trips_us.end());
@@ -181,6 +254,10 @@ int run_ping(exo::dds::DdsContext& context, const Settings& s, const std::string
   mean = round_trips_us.empty() ? NAN : mean / static_cast<double>(round_trips_us.size());
   nlohmann::json j;
   j["transport"] = transport;
+  j["delivery"] = s.delivery;
+  j["endpoint_profile"] = profile;
+  j["mapped_datasharing_segments"] = maps.datasharing_segments;
+  j["mapped_shm_transport_segments"] = maps.shm_transport_segments;
   j["period_us"] = s.period_us;
   j["measured_s"] = measured_s;
   j["round_trips"] = sent;
@@ -222,6 +299,13 @@ int main(int argc, char** argv) {
   options.add("role", s.role, "ping (measures) or pong (answers)")
       ->check(CLI::IsMember({"ping", "pong"}));
   options
+      .add("delivery", s.delivery,
+           "datasharing (stream_1khz as the cluster has it) or transport (data-sharing off: the "
+           "participant's transport carries the samples)")
+      ->check(CLI::IsMember({"datasharing", "transport"}));
+  options.add("round_trip_qos_file", s.round_trip_qos_file,
+              "the XML with the round_trip_* profiles (loaded before the QoS file)");
+  options
       .add("duration_s", s.duration_s,
            "ping: seconds measured (after the warm-up); pong: seconds it answers")
       ->check(CLI::Range(0.1, 3600.0));
@@ -240,6 +324,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     const auto& common = options.common();
+    // Before the context loads the QoS file, so that its participant profile can be chosen.
+    exo::dds::load_qos_file(s.round_trip_qos_file);
     exo::dds::DdsContext context(common.dds_config("bench-" + s.role));
     return s.role == "pong" ? run_pong(context, s) : run_ping(context, s, common.transport);
   } catch (const std::exception& e) {
