@@ -51,8 +51,9 @@ void ProgressReporter::finish() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (finished_) return;
   finished_ = true;
-  // A line for the end unless the last line already said it.
-  if (style_ == Style::kBar || (style_ == Style::kLines && printed_done_ != done_)) {
+  // A last line, unless the last one already said that all is done.
+  if (style_ == Style::kBar ||
+      (style_ == Style::kLines && (done_ < total_ || printed_done_ != done_))) {
     print_locked(true);
   }
 }

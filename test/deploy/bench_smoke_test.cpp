@@ -74,16 +74,31 @@ TEST_F(BenchSmoke, RunsCleanAndWritesWellFormedJson) {
       ASSERT_TRUE(f["value"].is_number()) << f.dump();
       EXPECT_GT(f["value"].get<double>(), 0.0) << f.dump();
     }
-    if (group == "demo")
+    if (group == "demo") {
       EXPECT_TRUE(f["value"].is_null()) << "skipped with --no-demo: " << f.dump();
+    }
   }
-  for (const char* id :
-       {"controller_step_hualex", "controller_step_one_dof", "hualex_swing_inverse_dynamics",
-        "hualex_stance_inverse_dynamics", "hualex_stance_rk4_step", "estimator_step",
-        "gait_classifier_step", "actor_forward_pass", "ddpg_update", "sim_speed_one_dof",
-        "sim_speed_one_dof_learning", "sim_speed_hualex_learning", "dds_round_trip_shm_median",
-        "dds_round_trip_shm_p99", "dds_round_trip_shm_p999", "dds_round_trip_udp_median",
-        "dds_round_trip_udp_p99", "dds_round_trip_udp_p999"}) {
+  for (const char* id : {"controller_step_hualex",
+                         "controller_step_one_dof",
+                         "hualex_swing_inverse_dynamics",
+                         "hualex_stance_inverse_dynamics",
+                         "hualex_stance_rk4_step",
+                         "estimator_step",
+                         "gait_classifier_step",
+                         "actor_forward_pass",
+                         "ddpg_update",
+                         "sim_speed_one_dof",
+                         "sim_speed_one_dof_learning",
+                         "sim_speed_hualex_learning",
+                         "dds_round_trip_datasharing_median",
+                         "dds_round_trip_datasharing_p99",
+                         "dds_round_trip_datasharing_p999",
+                         "dds_round_trip_shm_median",
+                         "dds_round_trip_shm_p99",
+                         "dds_round_trip_shm_p999",
+                         "dds_round_trip_udp_median",
+                         "dds_round_trip_udp_p99",
+                         "dds_round_trip_udp_p999"}) {
     EXPECT_EQ(variants.count(id), 1u) << id;
   }
   for (const char* id :
@@ -114,7 +129,8 @@ TEST_F(BenchSmoke, WritesTheMarkdownTables) {
   EXPECT_NE(md.find("| figure | value | unit |"), std::string::npos) << md;
   EXPECT_NE(md.find("| figure | with RT | without RT | with load | unit |"), std::string::npos)
       << md;
-  EXPECT_NE(md.find("DDS round trip, shared memory"), std::string::npos) << md;
+  EXPECT_NE(md.find("DDS round trip, shared memory transport"), std::string::npos) << md;
+  EXPECT_NE(md.find("DDS round trip, UDP loopback transport"), std::string::npos) << md;
 }
 
 }  // namespace
