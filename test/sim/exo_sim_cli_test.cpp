@@ -83,11 +83,26 @@ TEST(ExoSimCli, WritesCsvAndPlot) {
   EXPECT_GT(image.cols, 400);
 }
 
+TEST(ExoSimCli, OneDofLearnsOnlineWithTheTableB1Learner) {
+  const auto r = exo_sim("run --learn --duration 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["learn"].get<bool>());
+  // 300 RL steps x 4 updates, once the replay buffer holds a batch.
+  EXPECT_GT(j["updates"].get<int>(), 0);
+  EXPECT_LE(j["updates"].get<int>(), 1200);
+  EXPECT_FALSE(j["diverged"].get<bool>());
+  const auto fixed = nlohmann::json::parse(exo_sim("run --duration 3 --json").out);
+  EXPECT_FALSE(fixed["learn"].get<bool>());
+  EXPECT_FALSE(fixed.contains("updates"));
+}
+
 TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
   for (const std::string args :
        {"run --bogus", "run --alpha 0.5", "run --controller pid", "run --duration -1",
         "run --model-error 5", "run --seed abc", "run --csv /nonexistent-dir/x.csv",
-        "run --plot /nonexistent-dir/x.png", "frobnicate", ""}) {
+        "run --plot /nonexistent-dir/x.png", "run --learn --controller sac",
+        "run --updates-per-step 2", "run --terrain flat", "frobnicate", ""}) {
     const auto r = exo_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
