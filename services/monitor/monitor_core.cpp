@@ -182,7 +182,10 @@ void MonitorCore::add_controller_status(const ControllerStatusSample& status) {
   }
   if (last_controller_ && period_valid && status.stamp_ns > last_controller_->stamp_ns) {
     const double elapsed_s = 1e-9 * static_cast<double>(status.stamp_ns - last_controller_->stamp_ns);
-    elapsed_periods_ += elapsed_s * 1e6 / status.loop_period_mean_us;
+    // Misses are counted in nominal samples (a 3 ms gap misses 2), so they are a share of the
+    // nominal samples in the interval, not of the loop periods that did happen (that share
+    // exceeds 100 % when the loop runs slower than half its rate).
+    elapsed_periods_ += elapsed_s / config_.sample_period_s;
     const std::uint64_t before = last_controller_->deadline_misses;
     miss_increments_ += static_cast<double>(
         status.deadline_misses >= before ? status.deadline_misses - before : status.deadline_misses);

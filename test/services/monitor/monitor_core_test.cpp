@@ -130,6 +130,52 @@ TEST(MonitorCore, ControllerRateAndDeadlineMissPercent) {
   EXPECT_NEAR(core.deadline_miss_percent(), 100.0 * (45.0 + 2.0) / 10000.0, 1e-9);
 }
 
+TEST(MonitorCore, DeadlineMissesAreAShareOfTheNominalSamples) {
+  // A loop at 250 Hz (4 ms periods) misses 3 of every 4 nominal samples: 75 %, not 300 %.
+  MonitorCore core(MonitorConfig{});
+  for (int i = 0; i < 5; ++i) {
+    ControllerStatusSample s;
+    s.stamp_ns = 1'000'000'000ULL * static_cast<std::uint64_t>(i + 1);
+    s.loop_period_mean_us = 4000.0;
+    s.deadline_misses = 750 * static_cast<std::uint64_t>(i);
+    core.add_controller_status(s);
+  }
+  EXPECT_NEAR(core.deadline_miss_percent(), 75.0, 1e-9);
+}
+
+TEST(MonitorCore, EndToEndLatencyFromTheGatewayHistogram) {
+  MonitorCore core(MonitorConfig{});
+  EXPECT_TRUE(summary_json(core, 1.0)["e2e_latency_us"].is_null());
+  GatewayStatusSample g;
+  g.latency_histogram[30] = 900;   // 300..310 us
+  g.latency_histogram[80] = 95;    // 800..810 us
+  g.latency_histogram[150] = 5;    // 1.50..1.51 ms
+  g.latency_max_us = 1507.0;
+  g.cycles_since_first_command = 1000;
+  g.cycles_without_command = 3;
+  g.commands_foreign = 12;
+  g.foreign_writers = 1;
+  core.add_gateway_status(g);
+  const auto j = summary_json(core, 1.0);
+  EXPECT_DOUBLE_EQ(j["e2e_latency_us"]["median"].get<double>(), 305.0);
+  EXPECT_DOUBLE_EQ(j["e2e_latency_us"]["p99"].get<double>(), 805.0);
+  EXPECT_DOUBLE_EQ(j["e2e_latency_us"]["p999"].get<double>(), 1505.0);
+  EXPECT_DOUBLE_EQ(j["e2e_latency_us"]["max"].get<double>(), 1507.0);
+  EXPECT_EQ(j["e2e_latency_us"]["samples"].get<int>(), 1000);
+  EXPECT_DOUBLE_EQ(j["cycles_without_command_percent"].get<double>(), 0.3);
+  EXPECT_EQ(j["foreign_writers"]["joint_command"]["rejected"].get<int>(), 12);
+  // The status series holds the interval since the previous point.
+  const StatusPoint first = core.sample_status(1.0);
+  EXPECT_DOUBLE_EQ(first.e2e_latency_median_us, 305.0);
+  g.latency_histogram[80] += 2000;
+  g.cycles_since_first_command += 2000;
+  g.cycles_without_command += 20;
+  core.add_gateway_status(g);
+  const StatusPoint second = core.sample_status(2.0);
+  EXPECT_DOUBLE_EQ(second.e2e_latency_median_us, 805.0) << "only the new commands";
+  EXPECT_DOUBLE_EQ(second.cycles_without_command_percent, 1.0);
+}
+
 TEST(MonitorCore, BusLoadSnapshotsAndTopicGaps) {
   MonitorCore core(MonitorConfig{});
   for (double load : {50.0, 60.0, 70.0}) core.add_gateway_status({0.0, 0, 0, 3, load, 0xF});
