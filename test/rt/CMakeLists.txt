@@ -13,6 +13,16 @@ exo_test(test_rt_policy_exchange SOURCES policy_exchange_test.cpp LIBS exo_rt ex
 if(NOT EXO_SANITIZE)
   exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
            LABELS unit rt TIMEOUT 60)
+  # The services' counter (exo_allocation_counter), not the tests' support one.
+  exo_test(test_rt_allocation_counter SOURCES allocation_counter_test.cpp
+           LIBS exo_allocation_counter LABELS unit rt TIMEOUT 60)
 endif()
 exo_test(test_rt_sample_index_ring SOURCES sample_index_ring_test.cpp LIBS exo_rt LABELS unit rt
          TIMEOUT 120)
+# Real-time set-up (exo_realtime): what needs no privilege, and what needs one (SCHED_FIFO,
+# affinity, mlockall). The privileged tests GTEST_SKIP with the reason where the system refuses;
+# CTest then reports the test as skipped, not passed.
+exo_test(test_rt_realtime SOURCES realtime_test.cpp LIBS exo_realtime LABELS unit rt TIMEOUT 60)
+exo_test(test_rt_realtime_privileged SOURCES realtime_privileged_test.cpp LIBS exo_realtime
+         LABELS unit rt TIMEOUT 60)
+set_tests_properties(test_rt_realtime_privileged PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

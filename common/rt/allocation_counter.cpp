@@ -1,0 +1,215 @@
+// The counting global allocation functions (see allocation_counter.hpp). Defining malloc & co.
+// in the executable interposes them for every shared library of the process (glibc supports
+// this); they forward to glibc's own entry points (__libc_*), so the allocator is unchanged and
+// operator new is counted once, not again as the malloc it calls.
+#include "rt/allocation_counter.hpp"
+
+#include <execinfo.h>
+#include <stdio.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void* __libc_valloc(std::size_t size);
+void __libc_free(void* pointer);
+}
+
+namespace {
+
+// Plain data with constant initialisation: no TLS wrapper call, usable from the first malloc
+// of a thread on.
+__attribute__((tls_model("initial-exec"))) thread_local bool t_counted = false;
+
+std::atomic<std::uint64_t> g_allocations{0};
+std::atomic<std::uint64_t> g_deallocations{0};
+
+constexpr int kFrames = 32;
+struct Trace {
+  void* frames[kFrames];
+  int depth = 0;
+  std::atomic<bool> ready{false};
+};
+Trace g_traces[exo::rt::allocation_counter::kMaxBacktraces];
+std::atomic<std::size_t> g_next_trace{0};
+
+__attribute__((noinline)) void record_trace() noexcept {
+  const std::size_t slot = g_next_trace.fetch_add(1, std::memory_order_relaxed);
+  if (slot >= exo::rt::allocation_counter::kMaxBacktraces) return;
+  t_counted = false;  // backtrace() must not count (or record) itself
+  g_traces[slot].depth = backtrace(g_traces[slot].frames, kFrames);
+  g_traces[slot].ready.store(true, std::memory_order_release);
+  t_counted = true;
+}
+
+inline void on_allocation() noexcept {
+  if (!t_counted) return;
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_next_trace.load(std::memory_order_relaxed) < exo::rt::allocation_counter::kMaxBacktraces) {
+    record_trace();
+  }
+}
+
+inline void on_deallocation(void* pointer) noexcept {
+  if (t_counted && pointer != nullptr) g_deallocations.fetch_add(1, std::memory_order_relaxed);
+}
+
+void* allocate(std::size_t size) {
+  on_allocation();
+  if (size == 0) size = 1;
+  for (;;) {
+    if (void* pointer = __libc_malloc(size)) return pointer;
+    std::new_handler handler = std::get_new_handler();
+    if (handler == nullptr) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
+  on_allocation();
+  if (size == 0) size = 1;
+  for (;;) {
+    if (void* pointer = __libc_memalign(static_cast<std::size_t>(alignment), size)) return pointer;
+    std::new_handler handler = std::get_new_handler();
+    if (handler == nullptr) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void deallocate(void* pointer) noexcept {
+  on_deallocation(pointer);
+  __libc_free(pointer);
+}
+
+}  // namespace
+
+namespace exo::rt::allocation_counter {
+
+bool available() noexcept { return true; }
+
+void prepare() {
+  void* frames[2];
+  backtrace(frames, 2);
+}
+
+void count_this_thread(bool counted) noexcept { t_counted = counted; }
+bool this_thread_counted() noexcept { return t_counted; }
+std::uint64_t allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
+std::uint64_t deallocations() noexcept { return g_deallocations.load(std::memory_order_relaxed); }
+
+std::size_t backtraces_recorded() noexcept {
+  return std::min(g_next_trace.load(std::memory_order_relaxed), kMaxBacktraces);
+}
+
+void print_backtraces(int fd) {
+  const std::size_t n = backtraces_recorded();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!g_traces[i].ready.load(std::memory_order_acquire)) continue;
+    dprintf(fd, "allocation %zu on a counted thread:\n", i + 1);
+    backtrace_symbols_fd(g_traces[i].frames, g_traces[i].depth, fd);
+  }
+}
+
+}  // namespace exo::rt::allocation_counter
+
+// The C allocator.
+extern "C" void* malloc(std::size_t size) {
+  on_allocation();
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) {
+  on_allocation();
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* pointer, std::size_t size) {
+  on_allocation();
+  return __libc_realloc(pointer, size);
+}
+extern "C" void* memalign(std::size_t alignment, std::size_t size) {
+  on_allocation();
+  return __libc_memalign(alignment, size);
+}
+extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  on_allocation();
+  return __libc_memalign(alignment, size);
+}
+extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
+  on_allocation();
+  void* pointer = __libc_memalign(alignment, size);
+  if (pointer == nullptr) return ENOMEM;
+  *out = pointer;
+  return 0;
+}
+extern "C" void* valloc(std::size_t size) {
+  on_allocation();
+  return __libc_valloc(size);
+}
+extern "C" void free(void* pointer) { deallocate(pointer); }
+
+// The C++ allocator: every replaceable form.
+void* operator new(std::size_t size) { return allocate(size); }
+void* operator new[](std::size_t size) { return allocate(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return allocate(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return allocate(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t alignment) {
+  return allocate_aligned(size, alignment);
+}
+void* operator new[](std::size_t size, std::align_val_t alignment) {
+  return allocate_aligned(size, alignment);
+}
+void* operator new(std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
+  try {
+    return allocate_aligned(size, alignment);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, std::align_val_t alignment,
+                     const std::nothrow_t&) noexcept {
+  try {
+    return allocate_aligned(size, alignment);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+void operator delete(void* pointer) noexcept { deallocate(pointer); }
+void operator delete[](void* pointer) noexcept { deallocate(pointer); }
+void operator delete(void* pointer, std::size_t) noexcept { deallocate(pointer); }
+void operator delete[](void* pointer, std::size_t) noexcept { deallocate(pointer); }
+void operator delete(void* pointer, const std::nothrow_t&) noexcept { deallocate(pointer); }
+void operator delete[](void* pointer, const std::nothrow_t&) noexcept { deallocate(pointer); }
+void operator delete(void* pointer, std::align_val_t) noexcept { deallocate(pointer); }
+void operator delete[](void* pointer, std::align_val_t) noexcept { deallocate(pointer); }
+void operator delete(void* pointer, std::size_t, std::align_val_t) noexcept {
+  deallocate(pointer);
+}
+void operator delete[](void* pointer, std::size_t, std::align_val_t) noexcept {
+  deallocate(pointer);
+}
+void operator delete(void* pointer, std::align_val_t, const std::nothrow_t&) noexcept {
+  deallocate(pointer);
+}
+void operator delete[](void* pointer, std::align_val_t, const std::nothrow_t&) noexcept {
+  deallocate(pointer);
+}
