@@ -2,9 +2,11 @@
 
 namespace exo::service {
 
-Node::Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log)
+Node::Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log,
+           RealtimeState realtime)
     : name_(options.service_name()),
       common_(options.common()),
+      realtime_(std::move(realtime)),
       log_(std::move(log)),
       notifier_(options.common().notify_systemd) {}
 

@@ -5,14 +5,18 @@
 //                option, value or config key: one line on stderr, exit 2)
 //   2. logger    one structured line per event on stderr (make_logger), level from --log-level
 //   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
-//   4. systemd   sd_notify READY / STATUS / WATCHDOG / STOPPING (no-ops outside systemd)
-//   5. DDS       node.dds(): the process's one DdsContext, created on first use from the common
+//   4. real time --rt auto|on|off, --rt-priority, --cpu-affinity (service/realtime_setup.hpp):
+//                memory locked and SCHED_FIFO (and pinning) on the calling thread, before the DDS
+//                participant exists, so every thread created later inherits it; one log line
+//   5. systemd   sd_notify READY / STATUS / WATCHDOG / STOPPING (no-ops outside systemd)
+//   6. DDS       node.dds(): the process's one DdsContext, created on first use from the common
 //                options (a service that exits early, e.g. exo-gait --joints 1, never joins DDS)
-//   6. status    PeriodicSchedule: periodic status/log lines on the absolute monotonic grid
-//   7. exit code one map for every service:
+//   7. status    PeriodicSchedule: periodic status/log lines on the absolute monotonic grid
+//   8. exit code one map for every service:
 //        0  clean stop (signal, --duration reached, --help)
 //        1  runtime failure: any other exception escaping the body (a CAN bus that cannot be
-//           opened, an unusable checkpoint, a diverged plant, ...) or the body returning 1
+//           opened, an unusable checkpoint, a diverged plant, real time refused under
+//           --rt on, ...) or the body returning 1
 //        2  bad configuration or command line: a CLI/YAML error, ConfigError (validate_config()
 //           turns any exception of a validation step into one), and DdsError, i.e. an unusable
 //           QoS file or profile or a bad DDS domain id (those are configuration too)
@@ -40,6 +44,8 @@
 #include <spdlog/logger.h>
 
 #include "dds/context.hpp"
+#include "rt/realtime.hpp"
+#include "service/realtime_setup.hpp"
 #include "service/run_service.hpp"
 #include "service/service_options.hpp"
 #include "service/service_runtime.hpp"
@@ -48,7 +54,8 @@ namespace exo::service {
 
 class Node {
  public:
-  Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log);
+  Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log,
+       RealtimeState realtime = {});
   ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
@@ -56,6 +63,8 @@ class Node {
   const std::string& name() const { return name_; }
   spdlog::logger& log() { return *log_; }
   const CommonSettings& common() const { return common_; }
+  // What run_node() applied to the main thread (SCHED_FIFO, priority, memory lock, CPUs).
+  const RealtimeState& realtime() const { return realtime_; }
 
   // The process's DDS participant, created on the first call (throws DdsError: exit 2).
   dds::DdsContext& dds();
@@ -72,6 +81,7 @@ class Node {
  private:
   std::string name_;
   CommonSettings common_;
+  RealtimeState realtime_;
   std::shared_ptr<spdlog::logger> log_;
   SystemdNotifier notifier_;
   std::unique_ptr<dds::DdsContext> dds_;
@@ -90,25 +100,34 @@ auto validate_config(Step&& step) -> decltype(step()) {
   }
 }
 
-// Steps 1-7 above around `body(Node&) -> int`.
+// Steps 1-8 above around `body(Node&) -> int`.
 template <class Body>
 int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
   if (!options.parse(argc, argv)) return options.exit_code();
   auto log = make_logger(options.service_name(), options.common().log_level);
   install_shutdown_handlers();
   return run_service(*log, [&] {
-    Node node(options, log);
+    // Before the Node (and so before any DDS thread): a bad value is exit 2, refused under
+    // --rt on exit 1.
+    const RealtimePlan plan = validate_config([&] { return realtime_plan(options.common()); });
+    Node node(options, log, apply_realtime(plan, options.service_name(), *log));
     return body(node);
   });
 }
 
 // A service's helper thread (e.g. the controller's batch publisher) that loops while
-// node.running(). Destroying it requests the shutdown and joins, so an exception that unwinds the
+// node.running(). It is off the 1 kHz path by definition: it starts by returning to SCHED_OTHER
+// (and the affinity from before --cpu-affinity), whatever it inherited from the real-time thread
+// that created it. Destroying it requests the shutdown and joins, so an exception that unwinds the
 // body stops the thread instead of terminating the process (std::thread's destructor would).
 class BackgroundThread {
  public:
   template <class Loop>
-  explicit BackgroundThread(Loop&& loop) : thread_(std::forward<Loop>(loop)) {}
+  explicit BackgroundThread(Loop&& loop)
+      : thread_([loop = std::forward<Loop>(loop)]() mutable {
+          rt::make_thread_normal();
+          loop();
+        }) {}
   ~BackgroundThread() { join(); }
   BackgroundThread(const BackgroundThread&) = delete;
   BackgroundThread& operator=(const BackgroundThread&) = delete;

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <set>
 
+#include "service/realtime_setup.hpp"
+
 namespace exo::service {
 
 dds::DdsContextConfig CommonSettings::dds_config(const std::string& participant_name) const {
@@ -66,6 +68,17 @@ ServiceOptions::ServiceOptions(std::string service_name, std::string description
   add("log_level", common_.log_level, "trace | debug | info | warn | error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   add("notify_systemd", common_.notify_systemd, "send sd_notify READY/WATCHDOG under systemd");
+  common_.rt_priority = default_rt_priority(service_name_);
+  add("rt", common_.rt,
+      "real-time path: auto (lock memory and run SCHED_FIFO where permitted, else one warning) | "
+      "on (the same; refused is an error, exit 1) | off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  add("rt_priority", common_.rt_priority,
+      "SCHED_FIFO priority 1..99 of the real-time threads, 0: not real-time (chain order: "
+      "sim-nodes 80 > gateway 70 > estimator 60 > controller 50 > gait 40; learner, monitor 0)")
+      ->check(CLI::Range(0, 99));
+  add("cpu_affinity", common_.cpu_affinity,
+      "pin the real-time threads to these CPUs, e.g. 1 or 0,1 (empty: no pinning)");
 }
 
 CLI::Option* ServiceOptions::add_flag(const std::string& key, bool& value, const std::string& help) {

@@ -38,6 +38,11 @@ struct CommonSettings {
   std::vector<std::string> peers;             // udp: initial peers
   std::string log_level = "info";
   bool notify_systemd = true;                 // sd_notify READY/WATCHDOG when under systemd
+  // Real time (service/realtime_setup.hpp): auto | on | off; SCHED_FIFO priority (default: the
+  // service's own, default_rt_priority; 0: not real-time); CPUs to pin to ("" : none).
+  std::string rt = "auto";
+  int rt_priority = 0;
+  std::string cpu_affinity;
 
   dds::DdsContextConfig dds_config(const std::string& participant_name) const;
 };
