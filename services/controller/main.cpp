@@ -10,6 +10,20 @@
 //   DDS listener  sim_truth       -> rt::SampleIndexRing<TruthInput> -> control loop (reward)
 //   DDS listener  policy_snapshot -> PolicyHandover (decode there)  -> control loop (pointer)
 //   control loop  transitions     -> TransitionQueue (rt::SpscRing) -> publisher thread (batches)
+//   control loop  events          -> RtEventLog (rt::SpscRing)      -> publisher thread (logs)
+//   control loop  heartbeat       -> LoopHeartbeat (atomic)         -> publisher thread (watchdog)
+//
+// Real time (--rt, service/realtime_setup.hpp): the control loop is the main thread, SCHED_FIFO
+// at --rt-priority (default 50) when permitted, like the DDS threads created after it; the
+// publisher thread runs SCHED_OTHER. The loop neither logs nor calls into systemd: its events go
+// through the ring, its liveness through the heartbeat. --count-allocations counts the heap
+// allocations of the loop thread from its 1000th command on (1 s of the loop: every allocation
+// that warms up the normal cycle -- the first writes, takes and core steps -- is behind it) and
+// reports them in controller_status and the final summary line (the call stacks of the first
+// few, if any, follow that line).
+#include <sched.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -22,9 +36,13 @@
 #include "learning/presets.hpp"
 #include "loop_timing.hpp"
 #include "policy_handover.hpp"
+#include "rt/allocation_counter.hpp"
 #include "rt/mailbox.hpp"
+#include "rt/realtime.hpp"
 #include "rt/sample_index_ring.hpp"
+#include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/rt_event_log.hpp"
 #include "state_watchdog.hpp"
 #include "transition_queue.hpp"
 
@@ -49,7 +67,35 @@ struct Settings {
   std::string hualex_pilot = "B";
   std::string terrain = "flat";
   std::string deploy_dir;
+  bool count_allocations = false;
 };
+
+// Allocation counting starts after this many commands: 1 s of the 1 kHz loop.
+constexpr std::uint64_t kCountAllocationsAfterCommands = 1000;
+
+// What the control loop has to say, logged by the publisher thread (RtEventLog).
+struct ControlLoopEvent {
+  enum class Kind : std::uint8_t { kStateLost, kStateResumed, kGaitNotMatched };
+  Kind kind = Kind::kStateLost;
+  std::uint64_t sample_index = 0;
+  double timeout_ms = 0.0;
+};
+
+void log_control_loop_event(spdlog::logger& log, const ControlLoopEvent& e) {
+  switch (e.kind) {
+    case ControlLoopEvent::Kind::kStateLost:
+      log.warn("no joint state for {} ms after sample {}: actuators disabled", e.timeout_ms,
+               e.sample_index);
+      break;
+    case ControlLoopEvent::Kind::kStateResumed:
+      log.info("joint states back at sample {}: actuators enabled", e.sample_index);
+      break;
+    case ControlLoopEvent::Kind::kGaitNotMatched:
+      log.warn("lock-step: no gait phase for sample {}; using the newest (first of such samples)",
+               e.sample_index);
+      break;
+  }
+}
 
 namespace topics = dds::topics;
 
@@ -153,6 +199,9 @@ int main(int argc, char** argv) {
   options.add("terrain", s.terrain, "HUALEX terrain: flat | slope | stairs (selects the DMPs)")
       ->check(CLI::IsMember({"flat", "slope", "stairs"}));
   options.add("deploy_dir", s.deploy_dir, "folder with models/hualex.urdf and data/ (default: found)");
+  options.add("count_allocations", s.count_allocations,
+              "count heap allocations of the 1 kHz loop thread from its 1000th command on (in "
+              "controller_status and the final summary; must stay 0)");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
     controller::ControllerCoreConfig core_config;
@@ -231,6 +280,17 @@ int main(int argc, char** argv) {
     std::atomic<double> period_mean_us{0.0}, period_jitter_us{0.0};
     std::atomic<uint64_t> policy_version{0};
     std::atomic<int> policy_state{0};
+    std::atomic<bool> loop_fifo{false}, allocations_counted{false};
+    std::atomic<int> loop_priority{0};
+    service::RtEventLog<ControlLoopEvent> events(log, &log_control_loop_event);
+    service::LoopHeartbeat heartbeat;
+    if (s.count_allocations) {
+      if (rt::allocation_counter::available()) {
+        rt::allocation_counter::prepare();
+      } else {
+        log.warn("--count-allocations: not available in this build (sanitizers own the allocator)");
+      }
+    }
 
     service::BackgroundThread publisher([&] {
       msg::TransitionBatch batch;
@@ -240,6 +300,8 @@ int main(int argc, char** argv) {
       msg::Transition t;
       while (node.running()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(s.batch_period_ms));
+        events.drain();
+        if (heartbeat.advanced()) node.watchdog();
         batch.transitions().clear();
         while (transitions.pop(rec)) {
           to_message(rec, t);
@@ -260,6 +322,10 @@ int main(int argc, char** argv) {
           st.loop_jitter_us(period_jitter_us.load());
           st.reason(!s.learning ? "learning disabled: fixed default gains"
                     : ps == controller::PolicyState::kLearned ? "" : controller::to_string(ps));
+          st.realtime(loop_fifo.load());
+          st.rt_priority(loop_priority.load());
+          st.allocation_counting(allocations_counted.load());
+          st.rt_thread_allocations(rt::allocation_counter::allocations());
           status_writer.publish(st);
           node.status("commands " + std::to_string(commands.load()) + ", policy v" +
                       std::to_string(policy_version.load()));
@@ -267,9 +333,16 @@ int main(int argc, char** argv) {
       }
     });
 
-    log.info("running: plant {} ({} joint(s)), mode {}, learning {}, default gains alpha {} P {} D {}",
-             s.plant, joints, s.mode, s.learning ? "on" : "off", s.alpha, s.p, s.d);
+    log.info("running: plant {} ({} joint(s)), mode {}, learning {}, default gains alpha {} P {} D {}, "
+             "allocation counting {}",
+             s.plant, joints, s.mode, s.learning ? "on" : "off", s.alpha, s.p, s.d,
+             s.count_allocations ? "from command 1000" : "off");
     node.ready("waiting for joint states");
+
+    // The control loop runs on this thread: what the kernel says it runs with (status).
+    const rt::ThreadScheduling loop_scheduling = rt::current_thread_scheduling();
+    loop_fifo = loop_scheduling.policy == SCHED_FIFO;
+    loop_priority = loop_fifo ? loop_scheduling.priority : 0;
 
     // The control loop (this thread).
     StateSample state;
@@ -279,7 +352,7 @@ int main(int argc, char** argv) {
     controller::LoopTiming timing(s.mode == "realtime");
     while (node.running()) {
       const bool got = states.wait_take(state, watchdog.timeout());
-      node.watchdog();
+      heartbeat.beat();
       const uint64_t now_ns = service::monotonic_ns();
       if (!got) {
         // Lock-step before the first state: the nodes take any command as the answer to their
@@ -287,7 +360,7 @@ int main(int argc, char** argv) {
         if (s.mode == "lockstep" && timing.samples() == 0) continue;
         // No state: the estimator or the bus is gone. Command zero torque, disabled.
         if (watchdog.on_silence() == controller::StateWatchdog::Change::kLost) {
-          log.warn("no joint state for {} ms: actuators disabled", s.state_timeout_ms);
+          events.post({ControlLoopEvent::Kind::kStateLost, timing.last_sample(), s.state_timeout_ms});
         }
         command = {};
         command.enable(false);
@@ -298,7 +371,7 @@ int main(int argc, char** argv) {
         continue;
       }
       if (watchdog.on_state() == controller::StateWatchdog::Change::kResumed) {
-        log.info("joint states back: actuators enabled");
+        events.post({ControlLoopEvent::Kind::kStateResumed, state.input.sample_index, 0.0});
       }
 
       if (learning::Policy* p = policies.take_newest(); p != nullptr && agent) {
@@ -306,17 +379,19 @@ int main(int argc, char** argv) {
       }
       gaits.take(gait);  // keeps the last phase when none arrived
       if (match_gait_by_sample) {
-        // Not real time: poll briefly for this sample's phase (it is on its way).
+        // Not real time: poll every 20 us (on the absolute clock) for this sample's phase (it is
+        // on its way).
         const uint64_t deadline_ns = now_ns + static_cast<uint64_t>(watchdog.timeout().count()) * 1000;
         const controller::GaitInput* g = gaits_by_sample.find(state.input.sample_index);
-        while (g == nullptr && service::monotonic_ns() < deadline_ns && node.running()) {
-          std::this_thread::sleep_for(std::chrono::microseconds(20));
+        for (uint64_t poll_ns = now_ns + 20'000; g == nullptr && poll_ns < deadline_ns && node.running();
+             poll_ns += 20'000) {
+          rt::sleep_until_ns(poll_ns);
           g = gaits_by_sample.find(state.input.sample_index);
         }
         if (g != nullptr) {
           gait = *g;
         } else if (gait_mismatches++ == 0) {
-          log.warn("lock-step: no gait phase for sample {}; using the newest", state.input.sample_index);
+          events.post({ControlLoopEvent::Kind::kGaitNotMatched, state.input.sample_index, 0.0});
         }
       }
       const controller::TruthInput* t = truths.find(state.input.sample_index);
@@ -327,7 +402,11 @@ int main(int argc, char** argv) {
       to_message(out, joints, command);
       command.sample_index(state.input.sample_index);
       command_writer.publish(command, state.stamp_ns);
-      ++commands;
+      if (++commands == kCountAllocationsAfterCommands && s.count_allocations &&
+          rt::allocation_counter::available()) {
+        rt::allocation_counter::count_this_thread(true);
+        allocations_counted = true;
+      }
 
       if (timing.on_state(state.input.sample_index, now_ns)) {
         deadline_misses = timing.deadline_misses();
@@ -338,15 +417,24 @@ int main(int argc, char** argv) {
       policy_state = static_cast<int>(agent ? agent->policy_state() : controller::PolicyState::kMissing);
     }
 
+    rt::allocation_counter::count_this_thread(false);
     node.stopping();
     publisher.join();
+    events.drain();  // the publisher is gone: this thread is the ring's consumer now
     const auto& c = core->counters();
     log.info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
              "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
-             "{} invalid states, {} gait phases not matched by sample",
+             "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
+             "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}",
              commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
              c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-             policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches);
+             policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches,
+             loop_fifo.load(), loop_priority.load(), allocations_counted.load(),
+             rt::allocation_counter::allocations(), rt::allocation_counter::deallocations(), events.dropped());
+    if (rt::allocation_counter::backtraces_recorded() > 0) {
+      log.flush();
+      rt::allocation_counter::print_backtraces(STDERR_FILENO);
+    }
     return service::kExitOk;
   });
 }

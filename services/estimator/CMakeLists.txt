@@ -3,4 +3,4 @@
 exo_library(exo_estimator_core SOURCES estimator_core.cpp walking_speed_estimator.cpp
   LIBS exo_estimation)
 target_include_directories(exo_estimator_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-exo_executable(exo-estimator SOURCES main.cpp LIBS exo_estimator_core exo_service exo_rt exo_dds exo_idl)
+exo_executable(exo-estimator SOURCES main.cpp LIBS exo_estimator_core exo_service exo_rt exo_realtime exo_dds exo_idl)

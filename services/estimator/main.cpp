@@ -9,6 +9,7 @@
 #include "dds/topics.hpp"
 #include "estimator_core.hpp"
 #include "rt/mailbox.hpp"
+#include "rt/realtime.hpp"
 #include "service/node.hpp"
 
 namespace {
@@ -79,6 +80,9 @@ int main(int argc, char** argv) {
                               report.write({core->counters(), core->output().walking_speed_mps});
                             });
 
+    // The 1 kHz path is the reader's callback on Fast DDS's receive thread, which inherited the
+    // real-time policy run_node gave this thread; this one only reports: SCHED_OTHER from here.
+    exo::rt::make_thread_normal();
     auto& log = node.log();
     log.info("ready joints={} jerk_density={} domain={} topic_prefix={}", joints, jerk_density,
              node.common().domain_id, node.common().topic_prefix);

@@ -2,4 +2,4 @@
 # and the tests run exactly what the service runs.
 exo_library(exo_gait_core SOURCES gait_core.cpp LIBS exo_gait)
 target_include_directories(exo_gait_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-exo_executable(exo-gait SOURCES main.cpp LIBS exo_gait_core exo_service exo_rt exo_dds exo_idl)
+exo_executable(exo-gait SOURCES main.cpp LIBS exo_gait_core exo_service exo_rt exo_realtime exo_dds exo_idl)

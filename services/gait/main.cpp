@@ -11,6 +11,7 @@
 #include "dds/topics.hpp"
 #include "gait_core.hpp"
 #include "rt/mailbox.hpp"
+#include "rt/realtime.hpp"
 #include "service/node.hpp"
 
 namespace {
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
                         core->classifier().counters(exo::gait::Foot::right)});
         });
 
+    // The 1 kHz path is the reader's callback on Fast DDS's receive thread, which inherited the
+    // real-time policy run_node gave this thread; this one only reports: SCHED_OTHER from here.
+    exo::rt::make_thread_normal();
     log.info("ready joints={} domain={} topic_prefix={}", joints, node.common().domain_id,
              node.common().topic_prefix);
     node.ready("classifying");

@@ -2,6 +2,8 @@
 exo_library(exo_gateway_core SOURCES gateway_core.cpp LIBS exo_can)
 target_include_directories(exo_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# exo_allocation_counter replaces the process's allocation functions (--count-allocations).
 exo_executable(exo-gateway
   SOURCES main.cpp frame_recorder.cpp
-  LIBS exo_gateway_core exo_service exo_dds exo_idl exo_can Threads::Threads)
+  LIBS exo_gateway_core exo_service exo_realtime exo_allocation_counter exo_dds exo_idl exo_can
+       Threads::Threads)

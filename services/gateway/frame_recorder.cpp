@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "rt/realtime.hpp"
+
 namespace exo::gateway {
 
 FrameRecorder::FrameRecorder(const std::string& path, std::string interface,
@@ -53,6 +55,7 @@ std::size_t FrameRecorder::drain() {
 
 void FrameRecorder::run() {
   using namespace std::chrono_literals;
+  rt::make_thread_normal();  // file I/O: off the bus loop's real-time priority
   auto last_flush = std::chrono::steady_clock::now();
   try {
     while (!stop_.load()) {

@@ -1,6 +1,16 @@
 // exo-gateway: CAN <-> DDS for the node controllers. A thin shell around GatewayCore: it owns the
 // bus, the clock, the DDS endpoints and the optional candump recorder.
+//
+// Real time (--rt, service/realtime_setup.hpp): the bus loop is the main thread, SCHED_FIFO at
+// --rt-priority (default 70) when permitted. It neither logs nor calls into systemd: the core's
+// events go through an RtEventLog ring, the debug status line through a mailbox and its liveness
+// through a LoopHeartbeat to the logger thread (SCHED_OTHER), which logs and feeds the watchdog.
+// --count-allocations counts the bus thread's heap allocations once it has forwarded 1000
+// commands (1 s of the closed loop: the first reads, writes and takes are behind it), reported in
+// gateway_status and the summary line.
+#include <sched.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -13,7 +23,12 @@
 #include "dds/topics.hpp"
 #include "frame_recorder.hpp"
 #include "gateway_core.hpp"
+#include "rt/allocation_counter.hpp"
+#include "rt/mailbox.hpp"
+#include "rt/realtime.hpp"
+#include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/rt_event_log.hpp"
 
 namespace {
 
@@ -29,6 +44,17 @@ struct GatewaySettings {
   double cycle_timeout_ms = 1.5;
   std::string record;
   double status_period_ms = 1000.0;
+  bool count_allocations = false;
+};
+
+// Allocation counting starts once this many commands went out: 1 s of the closed loop.
+constexpr std::uint64_t kCountAllocationsAfterCommands = 1000;
+
+// The periodic debug line, handed from the bus loop to the logger thread.
+struct StatusLine {
+  std::uint64_t frames_received = 0, frames_sent = 0, frames_rejected = 0, cycles = 0;
+  double bus_load_percent = 0.0;
+  std::uint32_t node_ok_mask = 0;
 };
 
 std::int64_t realtime_minus_monotonic_ns() {
@@ -94,6 +120,9 @@ int main(int argc, char** argv) {
               "publish an incomplete sample cycle after this long");
   options.add("record", settings.record, "write every frame seen to this candump -l log file");
   options.add("status_period_ms", settings.status_period_ms, "GatewayStatus period");
+  options.add("count_allocations", settings.count_allocations,
+              "count heap allocations of the bus loop thread once it forwarded 1000 commands (in "
+              "gateway_status and the summary; must stay 0)");
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     auto& log = node.log();
     exo::gateway::GatewayConfig config;
@@ -132,12 +161,44 @@ int main(int argc, char** argv) {
       exo::dds::Reader command_reader(context, topics::kJointCommand);
 
       auto& notifier = node.notifier();
+      exo::service::RtEventLog<exo::gateway::GatewayEvent> events(log, &log_event);
+      exo::rt::Mailbox<StatusLine> status_lines;
+      exo::service::LoopHeartbeat heartbeat;
+      if (settings.count_allocations) {
+        if (exo::rt::allocation_counter::available()) {
+          exo::rt::allocation_counter::prepare();
+        } else {
+          log.warn("--count-allocations: not available in this build (sanitizers own the "
+                   "allocator)");
+        }
+      }
       log.info("started bus={} joints={} node_timeout_ms={} command_timeout_ms={} domain={} "
-                "prefix={}",
+                "prefix={} count_allocations={}",
                 bus->name(), config.joint_count, settings.node_timeout_ms,
                 settings.command_timeout_ms, node.common().domain_id,
-                node.common().topic_prefix);
+                node.common().topic_prefix, settings.count_allocations);
       notifier.ready("gateway running on " + bus->name());
+      // Logs for the bus loop and feeds the systemd watchdog while it beats.
+      exo::service::BackgroundThread logger([&] {
+        StatusLine line;
+        while (node.running()) {
+          exo::rt::sleep_until_ns(exo::rt::monotonic_ns() + 20'000'000);
+          events.drain();
+          if (status_lines.take(line)) {
+            log.debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
+                      "node_ok_mask={:#x} cycles={}",
+                      line.frames_received, line.frames_sent, line.frames_rejected,
+                      line.bus_load_percent, line.node_ok_mask, line.cycles);
+          }
+          if (heartbeat.advanced()) notifier.watchdog();
+        }
+      });
+      // The bus loop runs on this thread: what the kernel says it runs with (status).
+      const exo::rt::ThreadScheduling loop_scheduling = exo::rt::current_thread_scheduling();
+      const bool loop_fifo = loop_scheduling.policy == SCHED_FIFO;
+      const int loop_priority = loop_fifo ? loop_scheduling.priority : 0;
+      bool allocations_counted = false;
+      std::uint64_t samples_published = 0;
 
       exo::msg::SensorFrame sensor_message;
       exo::msg::GatewayStatus status_message;
@@ -153,6 +214,7 @@ int main(int argc, char** argv) {
       constexpr std::uint64_t kMaxWait_ns = 200'000;
 
       while (node.running()) {
+        heartbeat.beat();
         std::uint64_t now = monotonic_ns();
         std::uint64_t wait_ns = kMaxWait_ns;
         if (const std::uint64_t deadline = core.cycle_deadline_ns(); deadline != 0) {
@@ -191,8 +253,15 @@ int main(int argc, char** argv) {
         while (core.take_sample(sample)) {
           to_message(sample, sensor_message);
           sensor_writer.publish(sensor_message, sample.stamp_ns);
+          ++samples_published;
         }
-        while (core.take_event(event)) log_event(log, event);
+        while (core.take_event(event)) events.post(event);
+        if (settings.count_allocations && !allocations_counted && samples_published % 100 == 0 &&
+            exo::rt::allocation_counter::available() &&
+            core.statistics().commands_sent >= kCountAllocationsAfterCommands) {
+          exo::rt::allocation_counter::count_this_thread(true);
+          allocations_counted = true;
+        }
 
         if (now >= next_status_ns) {
           next_status_ns += status_period_ns;
@@ -203,15 +272,20 @@ int main(int argc, char** argv) {
           status_message.frames_rejected(stats.frames_rejected);
           status_message.bus_load_percent(stats.bus_load_percent);
           status_message.node_ok_mask(stats.node_ok_mask);
+          status_message.realtime(loop_fifo);
+          status_message.rt_priority(loop_priority);
+          status_message.allocation_counting(allocations_counted);
+          status_message.rt_thread_allocations(exo::rt::allocation_counter::allocations());
           status_writer.publish(status_message);
-          notifier.watchdog();
-          log.debug("status frames_received={} frames_sent={} rejected={} bus_load_percent={:.1f} "
-                     "node_ok_mask={:#x} cycles={}",
-                     stats.frames_received, stats.frames_sent, stats.frames_rejected,
-                     stats.bus_load_percent, stats.node_ok_mask, stats.cycles_published);
+          status_lines.write({stats.frames_received, stats.frames_sent, stats.frames_rejected,
+                              stats.cycles_published, stats.bus_load_percent,
+                              static_cast<std::uint32_t>(stats.node_ok_mask)});
         }
       }
 
+      exo::rt::allocation_counter::count_this_thread(false);
+      logger.join();
+      events.drain();  // the logger is gone: this thread is the ring's consumer now
       notifier.stopping();
       const exo::gateway::GatewayStatistics stats = core.statistics();
       std::string rejections;
@@ -225,14 +299,23 @@ int main(int argc, char** argv) {
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
                 "command_timeouts={} disable_frames={} send_failures={} recorded={} "
-                "record_dropped={} last_sample_index={}",
+                "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
+                "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
+                "events_dropped={}",
                 stats.frames_received, stats.frames_sent, stats.frames_rejected,
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
                 stats.cycles_incomplete, stats.node_timeouts, stats.commands_sent,
                 stats.joints_disabled_invalid_torque, stats.command_timeouts,
                 stats.disable_frames_sent, send_failures,
                 recorder ? recorder->frames_written() : 0,
-                recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index());
+                recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index(),
+                loop_fifo, loop_priority, allocations_counted,
+                exo::rt::allocation_counter::allocations(),
+                exo::rt::allocation_counter::deallocations(), events.dropped());
+      if (exo::rt::allocation_counter::backtraces_recorded() > 0) {
+        log.flush();
+        exo::rt::allocation_counter::print_backtraces(STDERR_FILENO);
+      }
     }  // endpoints destroyed before the context
     return exo::service::kExitOk;
   });

@@ -5,4 +5,4 @@ exo_library(exo_sim_nodes SOURCES ${EXO_SIM_NODES_SOURCES} LIBS exo_sim_core exo
 
 exo_executable(exo-sim-nodes
   SOURCES main.cpp
-  LIBS exo_sim_nodes exo_service exo_dds exo_idl exo_can)
+  LIBS exo_sim_nodes exo_service exo_realtime exo_dds exo_idl exo_can)

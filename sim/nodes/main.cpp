@@ -1,6 +1,12 @@
 // exo-sim-nodes: the plant and pilot behind the node controllers, speaking the node protocol on
 // the CAN bus (real time at 1 kHz or lock-step), publishing the simulator's truth (SimTruth) for
 // scoring; or, with --replay, a candump log put back on the bus with its original timing.
+//
+// Real time (--rt, service/realtime_setup.hpp): the node loop is the main thread, SCHED_FIFO at
+// --rt-priority (default 80, the top of the chain: it stands in for the nodes' hardware clocks)
+// when permitted. Each sample instant is reached by an absolute CLOCK_MONOTONIC sleep; the loop
+// neither logs nor calls into systemd (events go through an RtEventLog ring, liveness through a
+// LoopHeartbeat, to a SCHED_OTHER logger thread).
 #include <time.h>
 
 #include <chrono>
@@ -16,7 +22,10 @@
 #include "nodes/candump_replay.hpp"
 #include "nodes/node_emulator.hpp"
 #include "nodes/node_plant_factory.hpp"
+#include "rt/realtime.hpp"
+#include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/rt_event_log.hpp"
 
 namespace {
 
@@ -24,6 +33,25 @@ using exo::service::monotonic_ns;
 using exo::sim::NodeEmulator;
 
 constexpr std::uint64_t kControlPeriod_ns = 1'000'000;  // the nodes' 1 kHz sample clock
+// The loop listens for commands on the bus until this long before a sample instant, then sleeps
+// to the instant on the absolute clock and takes what arrived meanwhile: the tick lands on the
+// instant (a relative wait on the socket may wake tens of microseconds late, timer slack).
+constexpr std::uint64_t kListenGuard_ns = 100'000;
+
+// What the node loop has to say, logged by the logger thread (RtEventLog).
+struct NodeLoopEvent {
+  enum class Kind : std::uint8_t { kLockstepWaiting };
+  Kind kind = Kind::kLockstepWaiting;
+  std::uint64_t sample_index = 0;
+};
+
+void log_node_loop_event(spdlog::logger& log, const NodeLoopEvent& e) {
+  switch (e.kind) {
+    case NodeLoopEvent::Kind::kLockstepWaiting:
+      log.warn("lockstep: no command for sample {} for over 1 s; waiting", e.sample_index);
+      break;
+  }
+}
 
 struct Settings {
   std::string mode = "realtime";
@@ -169,6 +197,15 @@ int main(int argc, char** argv) {
           std::this_thread::sleep_for(std::chrono::milliseconds(200));
         }
       }
+      exo::service::RtEventLog<NodeLoopEvent> events(log, &log_node_loop_event);
+      exo::service::LoopHeartbeat heartbeat;
+      exo::service::BackgroundThread logger([&] {
+        while (node.running()) {
+          exo::rt::sleep_until_ns(exo::rt::monotonic_ns() + 50'000'000);
+          events.drain();
+          if (heartbeat.advanced()) notifier.watchdog();
+        }
+      });
       std::uint64_t send_failures = 0, deadline_misses = 0, ticks = 0, long_waits = 0;
       bool diverged = false;
       emulator.start();
@@ -182,12 +219,16 @@ int main(int argc, char** argv) {
       while (node.running()) {
         NodeEmulator::Outcome outcome = NodeEmulator::Outcome::kNothing;
         if (!lockstep) {
-          // Listen until the next sample instant, then tick (absolute schedule).
-          for (std::uint64_t now = monotonic_ns(); now < next_ns; now = monotonic_ns()) {
-            if (bus->receive(frame, std::chrono::nanoseconds(next_ns - now))) {
+          // Listen until just before the next sample instant, sleep to it (absolute), take what
+          // arrived meanwhile, then tick.
+          const std::uint64_t listen_until_ns = next_ns - kListenGuard_ns;
+          for (std::uint64_t now = monotonic_ns(); now < listen_until_ns; now = monotonic_ns()) {
+            if (bus->receive(frame, std::chrono::nanoseconds(listen_until_ns - now))) {
               emulator.on_frame(frame);
             }
           }
+          exo::rt::sleep_until_ns(next_ns);
+          while (bus->receive(frame, std::chrono::nanoseconds(0))) emulator.on_frame(frame);
           outcome = emulator.realtime_tick();
           ++ticks;
           next_ns += kControlPeriod_ns;
@@ -212,8 +253,7 @@ int main(int argc, char** argv) {
               monotonic_ns() - last_emission_ns > 1'000'000'000ULL) {
             warned_waiting = true;
             ++long_waits;
-            log.warn("lockstep: no command for sample {} for over 1 s; waiting",
-                      emulator.sample_index());
+            events.post({NodeLoopEvent::Kind::kLockstepWaiting, emulator.sample_index()});
           }
         }
         if (outcome == NodeEmulator::Outcome::kNothing) continue;
@@ -223,17 +263,21 @@ int main(int argc, char** argv) {
         if (outcome == NodeEmulator::Outcome::kStepped) {
           truth.publish(*plant, emulator.sample_index());
           if (plant->diverged()) {
-            diverged = true;
-            log.error("the plant diverged at sample {} (t = {:.3f} s); stopping",
-                       emulator.sample_index(), plant->time_s());
+            diverged = true;  // logged after the loop
             break;
           }
         }
-        notifier.watchdog();
+        heartbeat.beat();
         const std::uint64_t progress = lockstep ? emulator.sample_index() : ticks;
         if (step_limit > 0 && progress >= step_limit) break;
       }
 
+      logger.join();
+      events.drain();  // the logger is gone: this thread is the ring's consumer now
+      if (diverged) {
+        log.error("the plant diverged at sample {} (t = {:.3f} s); stopping", emulator.sample_index(),
+                  plant->time_s());
+      }
       notifier.stopping();
       const exo::sim::NodeEmulatorStatistics& stats = emulator.statistics();
       std::string rejections;
