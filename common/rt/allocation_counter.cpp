@@ -37,28 +37,52 @@ struct Trace {
   int depth = 0;
   std::atomic<bool> ready{false};
 };
-Trace g_traces[exo::rt::allocation_counter::kMaxBacktraces];
-std::atomic<std::size_t> g_next_trace{0};
+// The first counted allocations' and frees' call stacks.
+struct Traces {
+  Trace slots[exo::rt::allocation_counter::kMaxBacktraces];
+  std::atomic<std::size_t> next{0};
+};
+Traces g_allocation_traces, g_free_traces;
 
-__attribute__((noinline)) void record_trace() noexcept {
-  const std::size_t slot = g_next_trace.fetch_add(1, std::memory_order_relaxed);
+__attribute__((noinline)) void record_trace(Traces& traces) noexcept {
+  const std::size_t slot = traces.next.fetch_add(1, std::memory_order_relaxed);
   if (slot >= exo::rt::allocation_counter::kMaxBacktraces) return;
   t_counted = false;  // backtrace() must not count (or record) itself
-  g_traces[slot].depth = backtrace(g_traces[slot].frames, kFrames);
-  g_traces[slot].ready.store(true, std::memory_order_release);
+  traces.slots[slot].depth = backtrace(traces.slots[slot].frames, kFrames);
+  traces.slots[slot].ready.store(true, std::memory_order_release);
   t_counted = true;
 }
 
 inline void on_allocation() noexcept {
   if (!t_counted) return;
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (g_next_trace.load(std::memory_order_relaxed) < exo::rt::allocation_counter::kMaxBacktraces) {
-    record_trace();
+  if (g_allocation_traces.next.load(std::memory_order_relaxed) <
+      exo::rt::allocation_counter::kMaxBacktraces) {
+    record_trace(g_allocation_traces);
   }
 }
 
 inline void on_deallocation(void* pointer) noexcept {
-  if (t_counted && pointer != nullptr) g_deallocations.fetch_add(1, std::memory_order_relaxed);
+  if (!t_counted || pointer == nullptr) return;
+  g_deallocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_free_traces.next.load(std::memory_order_relaxed) <
+      exo::rt::allocation_counter::kMaxBacktraces) {
+    record_trace(g_free_traces);
+  }
+}
+
+std::size_t recorded(const Traces& traces) noexcept {
+  return std::min(traces.next.load(std::memory_order_relaxed),
+                  exo::rt::allocation_counter::kMaxBacktraces);
+}
+
+void print(const Traces& traces, const char* what, int fd) {
+  for (std::size_t i = 0; i < recorded(traces); ++i) {
+    const Trace& trace = traces.slots[i];
+    if (!trace.ready.load(std::memory_order_acquire)) continue;
+    dprintf(fd, "%s %zu on a counted thread:\n", what, i + 1);
+    backtrace_symbols_fd(trace.frames, trace.depth, fd);
+  }
 }
 
 void* allocate(std::size_t size) {
@@ -105,16 +129,12 @@ std::uint64_t allocations() noexcept { return g_allocations.load(std::memory_ord
 std::uint64_t deallocations() noexcept { return g_deallocations.load(std::memory_order_relaxed); }
 
 std::size_t backtraces_recorded() noexcept {
-  return std::min(g_next_trace.load(std::memory_order_relaxed), kMaxBacktraces);
+  return recorded(g_allocation_traces) + recorded(g_free_traces);
 }
 
 void print_backtraces(int fd) {
-  const std::size_t n = backtraces_recorded();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!g_traces[i].ready.load(std::memory_order_acquire)) continue;
-    dprintf(fd, "allocation %zu on a counted thread:\n", i + 1);
-    backtrace_symbols_fd(g_traces[i].frames, g_traces[i].depth, fd);
-  }
+  print(g_allocation_traces, "allocation", fd);
+  print(g_free_traces, "free", fd);
 }
 
 }  // namespace exo::rt::allocation_counter

@@ -7,9 +7,10 @@
 // posix_memalign, aligned_alloc, valloc and free (Eigen and C code allocate through malloc, not
 // operator new). A thread that called count_this_thread(true) adds each of its allocations to one
 // atomic total (and each free to another); every other thread pays one thread-local load per
-// allocation. The first kMaxBacktraces counted allocations also record their call stack
-// (backtrace(3); counting is off while it runs, so it cannot recurse), for print_backtraces():
-// an allocation on a real-time thread is a bug, and the stack says whose.
+// allocation. The first kMaxBacktraces counted allocations, and as many frees, also record their
+// call stacks (backtrace(3); counting is off while it runs, so it cannot recurse), for
+// print_backtraces(): an allocation or a free on a real-time thread is a bug (free takes the
+// allocator's locks too), and the stack says whose.
 //
 // Link it only into the executables that use it (exo-controller, exo-gateway): it changes every
 // allocation of the process. Sanitizer builds own the allocator, so there the library is a stub:
@@ -36,8 +37,8 @@ bool this_thread_counted() noexcept;
 std::uint64_t allocations() noexcept;
 std::uint64_t deallocations() noexcept;
 
-// Call stacks of the first counted allocations (at most kMaxBacktraces), written to `fd` as
-// "allocation N:" and one line per frame ("exo-controller(+0x1f2a3) [0x...]": resolve with
+// Call stacks of the first counted allocations and frees (at most kMaxBacktraces each), written
+// to `fd` as "allocation N on a counted thread:" / "free N ..." and one line per frame ("exo-controller(+0x1f2a3) [0x...]": resolve with
 // addr2line -f -C -e <executable> 0x1f2a3). Writes nothing when none was recorded. For shutdown
 // or a thread that may block.
 std::size_t backtraces_recorded() noexcept;

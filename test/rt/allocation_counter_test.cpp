@@ -140,7 +140,7 @@ TEST(AllocationCounter, OtherThreadsAreNotCounted) {
   EXPECT_EQ(frees, 3u);
 }
 
-TEST(AllocationCounter, TheFirstCountedAllocationsLeaveACallStack) {
+TEST(AllocationCounter, TheFirstCountedAllocationsAndFreesLeaveACallStack) {
   // Earlier tests counted allocations, so stacks are recorded; make sure of at least one.
   counted([] {
     int* p = new int(3);
@@ -148,7 +148,7 @@ TEST(AllocationCounter, TheFirstCountedAllocationsLeaveACallStack) {
     delete p;
   });
   ASSERT_GE(counter::backtraces_recorded(), 1u);
-  EXPECT_LE(counter::backtraces_recorded(), counter::kMaxBacktraces);
+  EXPECT_LE(counter::backtraces_recorded(), 2 * counter::kMaxBacktraces);  // allocations, frees
   char path[] = "/tmp/exo_allocation_backtraces_XXXXXX";
   const int fd = mkstemp(path);
   ASSERT_GE(fd, 0);
@@ -162,6 +162,7 @@ TEST(AllocationCounter, TheFirstCountedAllocationsLeaveACallStack) {
   std::fclose(f);
   std::remove(path);
   EXPECT_NE(text.find("allocation 1 on a counted thread:"), std::string::npos) << text;
+  EXPECT_NE(text.find("free 1 on a counted thread:"), std::string::npos) << text;
   EXPECT_NE(text.find("test_rt_allocation_counter"), std::string::npos) << text;
 }
 
