@@ -1,6 +1,8 @@
 // The simulated cluster, as `deploy/exo demo` runs it: all topics flow, the controller keeps its
-// rate, the learner's policy versions advance, a lock-step run equals the in-process run, the
-// learner works from another network namespace, and nothing announces a non-loopback locator.
+// rate, the learner's policy versions advance, the controller's and the gateway's 1 kHz threads
+// allocate nothing after start-up (and run SCHED_FIFO where permitted), a lock-step run equals the
+// in-process run, the learner works from another network namespace, and nothing announces a
+// non-loopback locator.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -21,6 +23,7 @@
 
 #include "dds/context.hpp"
 #include "dds/reader.hpp"
+#include "dds/topics.hpp"
 #include "exo_msgs/statusPubSubTypes.h"
 #include "hualex_simulation.hpp"
 #include "one_dof_simulation.hpp"
@@ -107,11 +110,30 @@ std::map<uint64_t, exo::msg::SimTruth> record_lockstep_truth(uint32_t domain, co
 
 }  // namespace
 
-// ~20 s of the 1-DOF cluster in real time with learning, watched by a UDP-only observer.
+// ~20 s of the 1-DOF cluster in real time with learning, watched by a UDP-only observer that also
+// keeps the last controller and gateway status.
 TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
   const uint32_t domain = domain_for(0);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/realtime";
   exo::dds::DdsContext observer(observer_config(domain, "cluster_test_observer"));
+  std::mutex status_mutex;
+  exo::msg::ControllerStatus controller_status;
+  exo::msg::GatewayStatus gateway_status;
+  int controller_statuses = 0, gateway_statuses = 0;
+  exo::dds::Reader controller_status_reader(
+      observer, exo::dds::topics::kControllerStatus,
+      [&](const exo::msg::ControllerStatus& st, const exo::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(status_mutex);
+        controller_status = st;
+        ++controller_statuses;
+      });
+  exo::dds::Reader gateway_status_reader(
+      observer, exo::dds::topics::kGatewayStatus,
+      [&](const exo::msg::GatewayStatus& st, const exo::dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(status_mutex);
+        gateway_status = st;
+        ++gateway_statuses;
+      });
   const int rc = run_demo("--plant 1dof --duration 20 --seed 3 --domain " + std::to_string(domain), out);
   ASSERT_EQ(rc, 0) << diagnostics(out);
   const json s = summary(out);
@@ -139,6 +161,31 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
   EXPECT_EQ(s["policy_source_last"].get<std::string>(), "learned");
   // The bus stayed within its budget.
   EXPECT_LT(s["bus_load_percent"].get<double>(), 70.0);
+
+  // The real-time path (the demo counts allocations in the controller and the gateway, and runs
+  // the chain SCHED_FIFO where `chrt -f 1 true` works): after start-up the controller's control
+  // thread and the gateway's bus thread allocated nothing, by their last status and summary line.
+  {
+    std::lock_guard<std::mutex> lock(status_mutex);
+    ASSERT_GT(controller_statuses, 5);
+    ASSERT_GT(gateway_statuses, 5);
+    EXPECT_TRUE(controller_status.allocation_counting());
+    EXPECT_EQ(controller_status.rt_thread_allocations(), 0u);
+    EXPECT_TRUE(gateway_status.allocation_counting());
+    EXPECT_EQ(gateway_status.rt_thread_allocations(), 0u);
+    const bool realtime = s["realtime"]["mode"].get<std::string>() == "on";
+    EXPECT_EQ(realtime, std::system("chrt -f 1 true 2>/dev/null") == 0);
+    EXPECT_EQ(controller_status.realtime(), realtime);
+    EXPECT_EQ(controller_status.rt_priority(), realtime ? 50 : 0);
+    EXPECT_EQ(gateway_status.realtime(), realtime);
+    EXPECT_EQ(gateway_status.rt_priority(), realtime ? 70 : 0);
+    std::printf("real time %s; 1 kHz thread allocations after start-up: controller %llu, gateway %llu\n",
+                realtime ? "on" : "off",
+                static_cast<unsigned long long>(controller_status.rt_thread_allocations()),
+                static_cast<unsigned long long>(gateway_status.rt_thread_allocations()));
+  }
+  EXPECT_EQ(s["realtime"]["controller"]["rt_thread_allocations"], 0) << s["realtime"].dump();
+  EXPECT_EQ(s["realtime"]["gateway"]["rt_thread_allocations"], 0) << s["realtime"].dump();
 
   // Second-half tracking is better than the controller's default gains on the same scenario.
   exo::sim::OneDofScenario reference;
