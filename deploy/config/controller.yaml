@@ -16,3 +16,9 @@ reward_k2: 2.0
 domain: 0
 topic_prefix: exo
 log_level: info
+# Real time (README, "Real-time path"): required on the exoskeleton -- a refused SCHED_FIFO or
+# memory lock is an error (exit 1), not a warning. Chain order: sim-nodes 80 > gateway 70 >
+# estimator 60 > controller 50 > gait 40. cpu_affinity: "" runs on every CPU.
+rt: "on"
+rt_priority: 50
+cpu_affinity: ""

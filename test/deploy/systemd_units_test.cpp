@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -74,4 +76,29 @@ TEST(SystemdUnits, ServicesNotifyReadinessAndRunTheirConfig) {
     EXPECT_NE(text.find("Restart=on-failure"), std::string::npos);
   }
   EXPECT_NE(read(kUnits / "exo-controller.service").find("WatchdogSec="), std::string::npos);
+}
+
+// The real-time chain: each service puts its own 1 kHz threads on SCHED_FIFO (its config says
+// rt "on" and its priority); the unit grants exactly that priority and unlimited locked memory,
+// and does not make the whole process real-time (CPUSchedulingPolicy= would, helpers included).
+// Learner and monitor are never real-time.
+TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
+  const std::vector<std::pair<std::string, int>> chain = {
+      {"sim-nodes", 80}, {"gateway", 70}, {"estimator", 60}, {"controller", 50}, {"gait", 40}};
+  for (const auto& [name, priority] : chain) {
+    SCOPED_TRACE(name);
+    const auto unit = read(kUnits / ("exo-" + name + ".service"));
+    EXPECT_NE(unit.find("LimitRTPRIO=" + std::to_string(priority) + "\n"), std::string::npos);
+    EXPECT_NE(unit.find("LimitMEMLOCK=infinity\n"), std::string::npos);
+    EXPECT_EQ(unit.find("\nCPUSchedulingPolicy="), std::string::npos);
+    const auto config = read(fs::path(EXO_SOURCE_DIR) / "deploy/config" / (name + ".yaml"));
+    EXPECT_NE(config.find("rt: \"on\"\n"), std::string::npos);
+    EXPECT_NE(config.find("rt_priority: " + std::to_string(priority) + "\n"), std::string::npos);
+  }
+  for (const char* name : {"learner", "monitor"}) {
+    SCOPED_TRACE(name);
+    const auto unit = read(kUnits / (std::string("exo-") + name + ".service"));
+    EXPECT_EQ(unit.find("\nCPUSchedulingPolicy="), std::string::npos);
+    EXPECT_EQ(unit.find("\nLimitRTPRIO="), std::string::npos);
+  }
 }

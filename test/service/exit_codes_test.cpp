@@ -73,4 +73,24 @@ TEST(ServiceExitCodes, BadOptionValueIsTwoAndHelpIsZero) {
   }
 }
 
+// The real-time options are checked before anything runs: a bad mode, priority or CPU list, and
+// --rt on for a service that has no real-time priority, are configuration errors.
+TEST(ServiceExitCodes, BadRealTimeOptionsAreConfigurationErrors) {
+  for (const auto& service : kServices) {
+    for (const std::vector<std::string>& bad :
+         {std::vector<std::string>{"--rt", "maybe"}, {"--rt-priority", "120"},
+          {"--cpu-affinity", "one"}, {"--cpu-affinity", "4095"}}) {
+      std::string err;
+      EXPECT_EQ(run_to_completion(binary(service), with_common(bad, service), &err), 2)
+          << service << " " << bad[0] << " " << bad[1] << ": " << err;
+    }
+  }
+  for (const char* service : {"exo-learner", "exo-monitor"}) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary(service), with_common({"--rt", "on"}, service), &err), 2)
+        << service << ": " << err;
+    EXPECT_NE(err.find("--rt-priority"), std::string::npos) << err;
+  }
+}
+
 }  // namespace

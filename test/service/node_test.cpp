@@ -119,4 +119,65 @@ TEST(PeriodicSchedule, DueOncePerPeriodAndResumesOnTheGridAfterAStall) {
   EXPECT_TRUE(p.due(185));
 }
 
+// Real time: each service's default priority (the chain order), checked options, and what
+// apply_realtime reports when it is off.
+TEST(Realtime, EachServiceHasItsDefaultPriorityInChainOrder) {
+  EXPECT_EQ(default_rt_priority("exo-sim-nodes"), 80);
+  EXPECT_EQ(default_rt_priority("exo-gateway"), 70);
+  EXPECT_EQ(default_rt_priority("exo-estimator"), 60);
+  EXPECT_EQ(default_rt_priority("exo-controller"), 50);
+  EXPECT_EQ(default_rt_priority("exo-gait"), 40);
+  EXPECT_EQ(default_rt_priority("exo-learner"), 0);
+  EXPECT_EQ(default_rt_priority("exo-monitor"), 0);
+  ServiceOptions gateway("exo-gateway", "test");
+  EXPECT_EQ(gateway.common().rt_priority, 70);
+  EXPECT_EQ(gateway.common().rt, "auto");
+}
+
+TEST(Realtime, OptionsAreCheckedIntoAPlan) {
+  CommonSettings c;
+  c.rt = "on";
+  c.rt_priority = 55;
+  c.cpu_affinity = "0";
+  const RealtimePlan plan = realtime_plan(c);
+  EXPECT_EQ(plan.mode, RtMode::kOn);
+  EXPECT_EQ(plan.priority, 55);
+  EXPECT_EQ(plan.cpus, std::vector<int>{0});
+  c.rt = "yes";
+  EXPECT_THROW(realtime_plan(c), ConfigError);
+  c.rt = "auto";
+  c.rt_priority = 100;
+  EXPECT_THROW(realtime_plan(c), ConfigError);
+  c.rt_priority = 10;
+  c.cpu_affinity = "0-";
+  EXPECT_THROW(realtime_plan(c), ConfigError);
+  c.cpu_affinity = "";
+  c.rt = "on";
+  c.rt_priority = 0;  // on, but no priority to run at
+  EXPECT_THROW(realtime_plan(c), ConfigError);
+}
+
+TEST(Realtime, OffAndNotRealTimeServicesApplyNothingAndSaySo) {
+  auto log = make_logger("exo-test", "warn");
+  RealtimePlan off;
+  off.mode = RtMode::kOff;
+  off.priority = 50;
+  RealtimeState state = apply_realtime(off, "exo-test", *log);
+  EXPECT_FALSE(state.fifo);
+  EXPECT_FALSE(state.memory_locked);
+  EXPECT_EQ(state.summary, "real-time: off (--rt off)");
+  RealtimePlan none;  // auto, priority 0
+  state = apply_realtime(none, "exo-learner", *log);
+  EXPECT_FALSE(state.fifo);
+  EXPECT_NE(state.summary.find("exo-learner is not on the 1 kHz path"), std::string::npos);
+  // The in-process node of these tests is "exo-test": priority 0, nothing applied.
+  EXPECT_EQ(run({"exo-test"},
+                [](Node& node) {
+                  EXPECT_FALSE(node.realtime().fifo);
+                  EXPECT_EQ(node.realtime().priority, 0);
+                  return 0;
+                }),
+            0);
+}
+
 }  // namespace
