@@ -165,7 +165,12 @@
          within 5 ms without flagging ordinary scheduler jitter. Liveliness AUTOMATIC with 1 s
          lease: a peer whose process is gone (not only quiet) is declared not alive. Synchronous
          publishing: the sample goes out in the write() call (a copy to SHM or one sendto on
-         loopback), no extra thread between the loop and the wire. -->
+         loopback), no extra thread between the loop and the wire. Data sharing AUTOMATIC (Fast
+         DDS's default, spelled out because the real-time path depends on it): between processes
+         on this host the bounded 1 kHz types are written straight into the writer's shared
+         history, and write() allocates nothing; with data sharing OFF every write goes through
+         the SHM transport, which allocates about 3 times per write (SharedMemTransport::
+         copy_to_shared_buffer; measured with exo-controller and exo-gateway with count_allocations). -->
     <data_writer profile_name="stream_1khz">
       <topic>
         <historyQos>
@@ -199,6 +204,9 @@
         <publishMode>
           <kind>SYNCHRONOUS</kind>
         </publishMode>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="stream_1khz">
@@ -227,6 +235,9 @@
             <sec>1</sec>
           </lease_duration>
         </liveliness>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
       </qos>
     </data_reader>
 
