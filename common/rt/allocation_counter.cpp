@@ -204,8 +204,7 @@ void* operator new(std::size_t size, std::align_val_t alignment, const std::noth
     return nullptr;
   }
 }
-void* operator new[](std::size_t size, std::align_val_t alignment,
-                     const std::nothrow_t&) noexcept {
+void* operator new[](std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
   try {
     return allocate_aligned(size, alignment);
   } catch (...) {
@@ -221,9 +220,7 @@ void operator delete(void* pointer, const std::nothrow_t&) noexcept { deallocate
 void operator delete[](void* pointer, const std::nothrow_t&) noexcept { deallocate(pointer); }
 void operator delete(void* pointer, std::align_val_t) noexcept { deallocate(pointer); }
 void operator delete[](void* pointer, std::align_val_t) noexcept { deallocate(pointer); }
-void operator delete(void* pointer, std::size_t, std::align_val_t) noexcept {
-  deallocate(pointer);
-}
+void operator delete(void* pointer, std::size_t, std::align_val_t) noexcept { deallocate(pointer); }
 void operator delete[](void* pointer, std::size_t, std::align_val_t) noexcept {
   deallocate(pointer);
 }

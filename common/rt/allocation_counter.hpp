@@ -38,9 +38,9 @@ std::uint64_t allocations() noexcept;
 std::uint64_t deallocations() noexcept;
 
 // Call stacks of the first counted allocations and frees (at most kMaxBacktraces each), written
-// to `fd` as "allocation N on a counted thread:" / "free N ..." and one line per frame ("exo-controller(+0x1f2a3) [0x...]": resolve with
-// addr2line -f -C -e <executable> 0x1f2a3). Writes nothing when none was recorded. For shutdown
-// or a thread that may block.
+// to `fd` as "allocation N on a counted thread:" / "free N ..." and one line per frame
+// ("exo-controller(+0x1f2a3) [0x...]": resolve with addr2line -f -C -e <executable> 0x1f2a3).
+// Writes nothing when none was recorded. For shutdown or a thread that may block.
 std::size_t backtraces_recorded() noexcept;
 void print_backtraces(int fd);
 

@@ -157,10 +157,11 @@ RtResult make_thread_normal() {
   const int error = pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
   if (error != 0) return failed("SCHED_OTHER", error, std::strerror(error));
   if (g_pinned.load(std::memory_order_acquire)) {
-    const int affinity_error = pthread_setaffinity_np(pthread_self(), sizeof g_affinity_before_pinning,
-                                                      &g_affinity_before_pinning);
+    const int affinity_error = pthread_setaffinity_np(
+        pthread_self(), sizeof g_affinity_before_pinning, &g_affinity_before_pinning);
     if (affinity_error != 0) {
-      return failed("SCHED_OTHER, affinity restored", affinity_error, std::strerror(affinity_error));
+      return failed("SCHED_OTHER, affinity restored", affinity_error,
+                    std::strerror(affinity_error));
     }
     return applied("SCHED_OTHER, affinity restored");
   }
@@ -170,7 +171,8 @@ RtResult make_thread_normal() {
 ThreadScheduling current_thread_scheduling() {
   ThreadScheduling s;
   sched_param param{};
-  if (pthread_getschedparam(pthread_self(), &s.policy, &param) == 0) s.priority = param.sched_priority;
+  if (pthread_getschedparam(pthread_self(), &s.policy, &param) == 0)
+    s.priority = param.sched_priority;
   cpu_set_t set;
   CPU_ZERO(&set);
   if (pthread_getaffinity_np(pthread_self(), sizeof set, &set) == 0) s.cpus = cpus_of(set);
@@ -179,12 +181,18 @@ ThreadScheduling current_thread_scheduling() {
 
 const char* policy_name(int policy) {
   switch (policy) {
-    case SCHED_OTHER: return "SCHED_OTHER";
-    case SCHED_FIFO: return "SCHED_FIFO";
-    case SCHED_RR: return "SCHED_RR";
-    case SCHED_BATCH: return "SCHED_BATCH";
-    case SCHED_IDLE: return "SCHED_IDLE";
-    default: return "unknown";
+    case SCHED_OTHER:
+      return "SCHED_OTHER";
+    case SCHED_FIFO:
+      return "SCHED_FIFO";
+    case SCHED_RR:
+      return "SCHED_RR";
+    case SCHED_BATCH:
+      return "SCHED_BATCH";
+    case SCHED_IDLE:
+      return "SCHED_IDLE";
+    default:
+      return "unknown";
   }
 }
 

@@ -44,8 +44,9 @@ RealtimePlan realtime_plan(const CommonSettings& settings) {
   }
   plan.priority = settings.rt_priority;
   if (plan.mode == RtMode::kOn && plan.priority == 0) {
-    throw ConfigError("--rt on needs a SCHED_FIFO priority: this service is not real-time by "
-                      "default, give --rt-priority 1..99");
+    throw ConfigError(
+        "--rt on needs a SCHED_FIFO priority: this service is not real-time by "
+        "default, give --rt-priority 1..99");
   }
   try {
     plan.cpus = rt::parse_cpu_list(settings.cpu_affinity);

@@ -49,10 +49,10 @@ RealtimePlan realtime_plan(const CommonSettings& settings);
 // What run_node() applied to the main thread and the process.
 struct RealtimeState {
   bool memory_locked = false;
-  bool fifo = false;       // the main thread runs SCHED_FIFO
-  int priority = 0;        // its priority (0: not real-time)
-  std::vector<int> cpus;   // pinned to these CPUs (empty: not pinned)
-  std::string summary;     // the one start-up line
+  bool fifo = false;      // the main thread runs SCHED_FIFO
+  int priority = 0;       // its priority (0: not real-time)
+  std::vector<int> cpus;  // pinned to these CPUs (empty: not pinned)
+  std::string summary;    // the one start-up line
 };
 
 // Applies `plan` to the calling thread (and the process's memory) and logs one line: info with
