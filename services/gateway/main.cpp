@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
       const bool loop_fifo = loop_scheduling.policy == SCHED_FIFO;
       const int loop_priority = loop_fifo ? loop_scheduling.priority : 0;
       bool allocations_counted = false;
-      std::uint64_t samples_published = 0;
+      std::uint64_t samples_published = 0, next_counting_check = 0;
 
       exo::msg::SensorFrame sensor_message;
       exo::msg::GatewayStatus status_message;
@@ -256,11 +256,14 @@ int main(int argc, char** argv) {
           ++samples_published;
         }
         while (core.take_event(event)) events.post(event);
-        if (settings.count_allocations && !allocations_counted && samples_published % 100 == 0 &&
-            exo::rt::allocation_counter::available() &&
-            core.statistics().commands_sent >= kCountAllocationsAfterCommands) {
-          exo::rt::allocation_counter::count_this_thread(true);
-          allocations_counted = true;
+        if (settings.count_allocations && !allocations_counted &&
+            samples_published >= next_counting_check) {
+          next_counting_check = samples_published + 100;  // statistics() copies: not every pass
+          if (exo::rt::allocation_counter::available() &&
+              core.statistics().commands_sent >= kCountAllocationsAfterCommands) {
+            exo::rt::allocation_counter::count_this_thread(true);
+            allocations_counted = true;
+          }
         }
 
         if (now >= next_status_ns) {
