@@ -91,11 +91,16 @@ struct GatewayEvent {
     kCommandResumed,      // controller commands again
     kForeignCommand,      // another sender put torque commands on the bus (first one only)
     kNodeStatusChanged,   // a node's reported status changed
+    // Posted by the shell (dds::WriterBinding on joint_command), with the writer's GUID:
+    kCommandWriterBound,    // the first controller writer heard
+    kCommandWriterForeign,  // the first command of another writer (rejected)
+    kCommandWriterRebound,  // the bound writer was gone: this one is bound now
   };
   Kind kind = Kind::kNodeOnline;
   std::uint8_t node = 0;   // node / joint index where it applies
   double value = 0.0;      // rejected torque, silence in ms, or the new status
   std::uint64_t time_ns = 0;
+  std::array<std::uint8_t, 16> writer{};  // the kCommandWriter* events
 };
 
 struct GatewayStatistics {
