@@ -400,7 +400,11 @@ int main(int argc, char** argv) {
       if (match_gait_by_sample) {
         // Not real time: poll every 20 us (on the absolute clock) for this sample's phase (it is
         // on its way).
-        const uint64_t deadline_ns = now_ns + static_cast<uint64_t>(watchdog.timeout().count()) * 1000;
+        // Bounded by a fixed 5 s, not by the state watchdog: lock-step is not paced, and a busy
+        // machine can delay the classifier by more than 20 ms (the newest phase would then make
+        // the run depend on timing).
+        constexpr uint64_t kLockstepGaitWait_ns = 5'000'000'000ULL;
+        const uint64_t deadline_ns = now_ns + kLockstepGaitWait_ns;
         const controller::GaitInput* g = gaits_by_sample.find(state.input.sample_index);
         for (uint64_t poll_ns = now_ns + 20'000; g == nullptr && poll_ns < deadline_ns && node.running();
              poll_ns += 20'000) {

@@ -398,34 +398,45 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
     exo::dds::Reader sensors(intruder, exo::dds::topics::kSensorFrame);
     exo::dds::Writer commands(intruder, exo::dds::topics::kJointCommand);
     exo::dds::Writer snapshots(intruder, exo::dds::topics::kPolicySnapshot);
+    exo::dds::Reader learner_snapshots(intruder, exo::dds::topics::kPolicySnapshot);
     exo::msg::SensorFrame frame;
+    exo::msg::PolicySnapshot learner_snapshot;
     // Wait for the plant to run, then a little more so that the controller is bound first.
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     bool running = false;
-    while (!running && std::chrono::steady_clock::now() < give_up) {
+    bool learner_published = false;
+    while (!(running && learner_published) && std::chrono::steady_clock::now() < give_up) {
       while (sensors.take_next(frame)) running = running || frame.sample_index() > 500;
+      while (learner_snapshots.take_next(learner_snapshot)) learner_published = true;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    ASSERT_TRUE(running) << diagnostics(out);
+    ASSERT_TRUE(running && learner_published) << diagnostics(out);
 
     exo::learning::DeterministicRng rng(7);
     exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
     actor.initialise(rng, 0.1);
     exo::msg::PolicySnapshot snapshot;
     snapshot.version(999'999);
-    snapshot.blob(exo::learning::PolicySnapshot::encode(
-        actor, Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, -1.0),
-        Eigen::VectorXd::Constant(3, 1.0), 999'999));
+    // A snapshot the controller would accept from its learner: valid action box (alpha >= 1).
+    Eigen::VectorXd low(3), high(3);
+    low << 1.0, 0.0, 0.0;
+    high << 4.0, 60.0, 3.0;
+    snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
+                                                        999'999));
 
     exo::msg::JointCommand command;
     command.joint_count(4);
     command.enable(true);
     for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
     const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+    auto next_snapshot = std::chrono::steady_clock::now();
     while (std::chrono::steady_clock::now() < stop) {
       while (sensors.take_next(frame)) command.sample_index(frame.sample_index());
       if (commands.publish(command)) ++published;
-      if (published % 500 == 0 && snapshots.publish(snapshot)) ++policies;
+      if (std::chrono::steady_clock::now() >= next_snapshot) {
+        next_snapshot += std::chrono::milliseconds(250);
+        if (snapshots.publish(snapshot)) ++policies;
+      }
       std::this_thread::sleep_for(std::chrono::microseconds(900));
     }
   }
@@ -447,13 +458,17 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
 
   const json s = summary(out);
   ASSERT_TRUE(s.contains("foreign_writers")) << s.dump();
-  // Counted as seen: the 1 kHz stream is best effort with a short keep-last history, so some of
-  // the intruder's samples never reach the gateway's loop at all (none of them reach the bus).
-  EXPECT_GT(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.5 * published)
-      << s.dump();
+  // Seen and counted: the 1 kHz stream is best effort with a short keep-last history shared by
+  // all writers, so many of the intruder's samples are overwritten before the gateway takes them
+  // (the count is of those it took; none of them reach the bus).
+  EXPECT_GT(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.0) << s.dump();
   EXPECT_EQ(s["foreign_writers"]["joint_command"]["writers"].get<int>(), 1);
   EXPECT_GE(s["foreign_writers"]["policy_snapshot"]["rejected"].get<double>(), 1.0) << s.dump();
   EXPECT_NE(s["policy_version_last"].get<double>(), 999'999.0);
+  EXPECT_EQ(s["policy_source_last"].get<std::string>(), "learned") << "the real learner's policy";
+  const std::string controller_log = slurp(out / "logs/exo-controller.log");
+  EXPECT_EQ(controller_log.find("policy snapshot rejected, keeping"), std::string::npos)
+      << "the intruder's (valid) snapshot must not even reach the decoder";
   const std::string gateway_log = slurp(out / "logs/exo-gateway.log");
   EXPECT_NE(gateway_log.find("from a second writer"), std::string::npos) << "logged once";
 }
