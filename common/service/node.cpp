@@ -4,6 +4,7 @@ namespace exo::service {
 
 Node::Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log)
     : name_(options.service_name()),
+      component_(current_component()),
       common_(options.common()),
       log_(std::move(log)),
       notifier_(options.common().notify_systemd) {}

@@ -40,6 +40,7 @@
 #include <spdlog/logger.h>
 
 #include "dds/context.hpp"
+#include "service/composition.hpp"
 #include "service/run_service.hpp"
 #include "service/service_options.hpp"
 #include "service/service_runtime.hpp"
@@ -60,8 +61,11 @@ class Node {
   // The process's DDS participant, created on the first call (throws DdsError: exit 2).
   dds::DdsContext& dds();
 
-  // False once SIGINT/SIGTERM arrived (or request_shutdown()).
-  bool running() const { return !shutdown_requested(); }
+  // False once SIGINT/SIGTERM arrived (or request_shutdown()); in a container also once this
+  // node's component was asked to stop, on whichever thread asks (composition.hpp).
+  bool running() const {
+    return !shutdown_requested() && !(component_ != nullptr && component_->stop_requested());
+  }
 
   SystemdNotifier& notifier() { return notifier_; }
   void ready(const std::string& status) { notifier_.ready(status); }
@@ -71,6 +75,7 @@ class Node {
 
  private:
   std::string name_;
+  Component* component_;  // the container's component this node runs as (nullptr: a process)
   CommonSettings common_;
   std::shared_ptr<spdlog::logger> log_;
   SystemdNotifier notifier_;

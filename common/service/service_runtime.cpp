@@ -10,6 +10,8 @@
 
 #include <spdlog/sinks/stdout_sinks.h>
 
+#include "service/composition.hpp"
+
 namespace exo::service {
 namespace {
 
@@ -33,7 +35,8 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const st
   logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e level=%l service=%n msg=\"%v\"");
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::warn);
-  spdlog::set_default_logger(logger);
+  // A component of a container leaves the process's default logger to the container.
+  if (current_component() == nullptr) spdlog::set_default_logger(logger);
   return logger;
 }
 
@@ -46,22 +49,33 @@ void install_shutdown_handlers() {
   signal(SIGPIPE, SIG_IGN);
 }
 
-bool shutdown_requested() { return g_shutdown.load(std::memory_order_relaxed); }
-void request_shutdown() { g_shutdown.store(true); }
+bool shutdown_requested() {
+  if (g_shutdown.load(std::memory_order_relaxed)) return true;
+  const Component* component = current_component();
+  return component != nullptr && component->stop_requested();
+}
+void request_shutdown() {
+  if (Component* component = current_component()) return component->request_stop();
+  g_shutdown.store(true);
+}
 
 SystemdNotifier::SystemdNotifier(bool enabled)
-    : enabled_(enabled && std::getenv("NOTIFY_SOCKET") != nullptr) {
+    : enabled_(enabled && std::getenv("NOTIFY_SOCKET") != nullptr), component_(current_component()) {
   uint64_t usec = 0;
   if (enabled_ && sd_watchdog_enabled(0, &usec) > 0) watchdog_interval_ns_ = usec * 1000ULL;
 }
 
+// A component's notifications go to its container's Composition, which speaks for the process.
 void SystemdNotifier::ready(const std::string& s) {
+  if (component_ != nullptr) return component_->composition().ready(*component_, s);
   if (enabled_) sd_notifyf(0, "READY=1\nSTATUS=%s", s.c_str());
 }
 void SystemdNotifier::status(const std::string& s) {
+  if (component_ != nullptr) return component_->composition().status(*component_, s);
   if (enabled_) sd_notifyf(0, "STATUS=%s", s.c_str());
 }
 void SystemdNotifier::watchdog() {
+  if (component_ != nullptr) return component_->composition().watchdog(*component_);
   if (!enabled_ || watchdog_interval_ns_ == 0) return;
   const uint64_t now = monotonic_ns();
   if (now - last_watchdog_ns_ < watchdog_interval_ns_ / 2) return;
@@ -69,6 +83,7 @@ void SystemdNotifier::watchdog() {
   sd_notify(0, "WATCHDOG=1");
 }
 void SystemdNotifier::stopping() {
+  if (component_ != nullptr) return component_->composition().stopping(*component_);
   if (enabled_) sd_notify(0, "STOPPING=1");
 }
 

@@ -10,6 +10,8 @@
 
 namespace exo::service {
 
+class Component;  // composition.hpp: a node that shares its process with others
+
 // A logger writing one line per event to stderr:
 //   2026-12-13T03:25:01.123 level=info service=exo-controller msg="..."
 // Flushes on warn and above, and on shutdown.
@@ -20,6 +22,7 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const st
 void install_shutdown_handlers();
 bool shutdown_requested();
 void request_shutdown();  // the same from code (tests, fatal errors)
+// (On a component's thread both also mean that component's own stop request: composition.hpp.)
 
 // sd_notify wrappers; no-ops outside systemd (NOTIFY_SOCKET unset) or when disabled.
 class SystemdNotifier {
@@ -32,6 +35,7 @@ class SystemdNotifier {
 
  private:
   bool enabled_;
+  Component* component_;  // non-null: forward to the component's Composition instead
   uint64_t watchdog_interval_ns_ = 0;
   uint64_t last_watchdog_ns_ = 0;
 };

@@ -9,3 +9,6 @@ exo_test(test_service_exit_codes
          LIBS exo_dds exo_idl LABELS dds TIMEOUT 120)
 add_dependencies(test_service_exit_codes ${EXO_SERVICE_EXECUTABLES})
 target_compile_definitions(test_service_exit_codes PRIVATE EXO_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# Several nodes in one process (common/service/composition.hpp): stop requests per component,
+# one READY=1 / WATCHDOG=1 for all (a fake NOTIFY_SOCKET), the default logger left alone.
+exo_test(test_service_composition SOURCES composition_test.cpp LIBS exo_service LABELS unit TIMEOUT 30)
