@@ -18,6 +18,7 @@
 #include "controller/controller_core.hpp"
 #include "controller/law_factory.hpp"
 #include "controller/snapshot_policy_agent.hpp"
+#include "controller_main.hpp"
 #include "dds/topics.hpp"
 #include "learning/presets.hpp"
 #include "loop_timing.hpp"
@@ -127,7 +128,7 @@ void to_message(const controller::TransitionRecord& rec, msg::Transition& t) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int exo::services::controller_main(int argc, char** argv) {
   service::ServiceOptions options("exo-controller",
                                   "1 kHz multi-controller (SAC + PD) with learned coefficients");
   Settings s;

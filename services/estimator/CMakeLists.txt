@@ -3,4 +3,8 @@
 exo_library(exo_estimator_core SOURCES estimator_core.cpp walking_speed_estimator.cpp
   LIBS exo_estimation)
 target_include_directories(exo_estimator_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-exo_executable(exo-estimator SOURCES main.cpp LIBS exo_estimator_core exo_service exo_rt exo_dds exo_idl)
+# The shell (main.cpp, entry point estimator_main) is a library for exo-estimator and exo-chain.
+exo_library(exo_estimator_component SOURCES main.cpp
+  LIBS exo_estimator_core exo_service exo_rt exo_dds exo_idl)
+target_include_directories(exo_estimator_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+exo_executable(exo-estimator SOURCES process_main.cpp LIBS exo_estimator_component)

@@ -8,6 +8,7 @@
 
 #include "dds/topics.hpp"
 #include "estimator_core.hpp"
+#include "estimator_main.hpp"
 #include "rt/mailbox.hpp"
 #include "service/node.hpp"
 
@@ -49,7 +50,7 @@ void to_message(const exo::estimator::JointStateSample& s, exo::msg::JointState&
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int exo::services::estimator_main(int argc, char** argv) {
   exo::service::ServiceOptions options(
       "exo-estimator",
       "Joint state estimator: encoder ticks -> (theta, theta_dot, theta_ddot) per joint, IMU -> "

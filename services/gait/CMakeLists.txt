@@ -2,4 +2,7 @@
 # and the tests run exactly what the service runs.
 exo_library(exo_gait_core SOURCES gait_core.cpp LIBS exo_gait)
 target_include_directories(exo_gait_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-exo_executable(exo-gait SOURCES main.cpp LIBS exo_gait_core exo_service exo_rt exo_dds exo_idl)
+# The shell (main.cpp, entry point gait_main) is a library for exo-gait and exo-chain.
+exo_library(exo_gait_component SOURCES main.cpp LIBS exo_gait_core exo_service exo_rt exo_dds exo_idl)
+target_include_directories(exo_gait_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+exo_executable(exo-gait SOURCES process_main.cpp LIBS exo_gait_component)

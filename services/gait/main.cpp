@@ -10,6 +10,7 @@
 
 #include "dds/topics.hpp"
 #include "gait_core.hpp"
+#include "gait_main.hpp"
 #include "rt/mailbox.hpp"
 #include "service/node.hpp"
 
@@ -35,7 +36,7 @@ exo::msg::LegPhase to_message(exo::gait::LegPhase phase) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int exo::services::gait_main(int argc, char** argv) {
   exo::service::ServiceOptions options(
       "exo-gait",
       "Gait phase classifier: plantar pressures -> per-leg stance/swing and gait-cycle progress. "

@@ -2,6 +2,10 @@
 exo_library(exo_gateway_core SOURCES gateway_core.cpp LIBS exo_can exo_metrics)
 target_include_directories(exo_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-exo_executable(exo-gateway
+# The shell (main.cpp, entry point gateway_main, and its recorder) is a library for exo-gateway and
+# exo-chain.
+exo_library(exo_gateway_component
   SOURCES main.cpp frame_recorder.cpp
   LIBS exo_gateway_core exo_service exo_dds exo_idl exo_can Threads::Threads)
+target_include_directories(exo_gateway_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+exo_executable(exo-gateway SOURCES process_main.cpp LIBS exo_gateway_component)

@@ -13,6 +13,7 @@
 #include "dds/topics.hpp"
 #include "frame_recorder.hpp"
 #include "gateway_core.hpp"
+#include "gateway_main.hpp"
 #include "service/node.hpp"
 
 namespace {
@@ -97,7 +98,7 @@ void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int exo::services::gateway_main(int argc, char** argv) {
   exo::service::ServiceOptions options(
       "exo-gateway", "CAN <-> DDS gateway of the node controllers: SensorFrame out, JointCommand in");
   GatewaySettings settings;

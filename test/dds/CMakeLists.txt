@@ -6,3 +6,7 @@ exo_test(test_dds_network_hygiene SOURCES network_hygiene_test.cpp LIBS exo_dds 
 # child processes. Each case waits at most a few seconds; the whole binary runs in ~4-7 s.
 exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp
          LIBS exo_dds LABELS dds TIMEOUT 20)
+# Two participants of one process: intra-process delivery (the reader's callback runs in the
+# writer's call), and a transport on another thread when it is turned off (exo-chain relies on it).
+exo_test(test_dds_intraprocess SOURCES dds_test_support.cpp intraprocess_test.cpp
+         LIBS exo_dds exo_idl LABELS dds TIMEOUT 30)

@@ -1,0 +1,52 @@
+// exo-chain: the sensing-to-command chain (gateway, estimator, gait classifier, controller) as
+// components of one process, like a ROS 2 component container; each service also runs as a
+// process of its own (exo-gateway, ...), the design's default deployment. `exo-chain --help`.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "chain_arguments.hpp"
+#include "component_runner.hpp"
+#include "controller_main.hpp"
+#include "estimator_main.hpp"
+#include "gait_main.hpp"
+#include "gateway_main.hpp"
+#include "service/composition.hpp"
+#include "service/service_options.hpp"
+#include "service/service_runtime.hpp"
+
+int main(int argc, char** argv) {
+  const std::vector<exo::chain::ComponentType> known = {
+      {"gateway", "exo-gateway", "CAN <-> DDS: sensor_frame out, joint_command in",
+       &exo::services::gateway_main},
+      {"estimator", "exo-estimator", "sensor_frame -> joint_state", &exo::services::estimator_main},
+      {"gait", "exo-gait", "sensor_frame -> gait_phase", &exo::services::gait_main},
+      {"controller", "exo-controller", "joint_state + gait_phase -> joint_command (1 kHz)",
+       &exo::services::controller_main},
+  };
+  exo::chain::ChainArguments arguments;
+  try {
+    arguments = exo::chain::parse_chain_arguments({argv + 1, argv + argc}, known);
+  } catch (const exo::chain::UsageError& e) {
+    std::fprintf(stderr, "exo-chain: %s (try exo-chain --help)\n", e.what());
+    return exo::service::kExitConfig;
+  }
+  if (arguments.help) {
+    std::fputs(exo::chain::chain_usage(known).c_str(), stdout);
+    return exo::service::kExitOk;
+  }
+  if (arguments.list) {
+    for (const auto& type : known) std::printf("%s\t%s\n", type.name.c_str(), type.executable.c_str());
+    return exo::service::kExitOk;
+  }
+
+  auto log = exo::service::make_logger("exo-chain", arguments.log_level);
+  std::string names;
+  for (const auto& c : arguments.components) names += (names.empty() ? "" : " ") + c.label;
+  log->info("starting {} components: {}", arguments.components.size(), names);
+  exo::service::Composition composition;
+  const int code = exo::chain::run_components(arguments.components, composition, *log);
+  log->info("stopped, exit code {}", code);
+  log->flush();
+  return code;
+}
