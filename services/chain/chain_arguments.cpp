@@ -67,8 +67,10 @@ ChainArguments parse_chain_arguments(const std::vector<std::string>& args,
     parsed.components.push_back(std::move(spec));
   }
   if (parsed.components.empty()) {
-    throw UsageError("no component given: exo-chain [OPTIONS] -- COMPONENT [ITS OPTIONS] "
-                     "[-- COMPONENT ...] (components: " + known_names(known) + ")");
+    throw UsageError(
+        "no component given: exo-chain [OPTIONS] -- COMPONENT [ITS OPTIONS] "
+        "[-- COMPONENT ...] (components: " +
+        known_names(known) + ")");
   }
   return parsed;
 }

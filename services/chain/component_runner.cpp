@@ -17,9 +17,12 @@ namespace {
 
 const char* meaning(int code) {
   switch (code) {
-    case service::kExitFailure: return "runtime failure";
-    case service::kExitConfig: return "bad configuration or command line";
-    default: return "unexpected exit code";
+    case service::kExitFailure:
+      return "runtime failure";
+    case service::kExitConfig:
+      return "bad configuration or command line";
+    default:
+      return "unexpected exit code";
   }
 }
 
@@ -96,7 +99,13 @@ int run_components(const std::vector<ComponentSpec>& components, service::Compos
       finished.wait_for(lock, std::chrono::milliseconds(100));
       if (!ready_logged && composition.all_ready()) {
         ready_logged = true;
-        log.info("all {} components ready", slots.size());
+        std::size_t done = 0;
+        for (const auto& slot : slots) done += slot.done ? 1 : 0;
+        if (done == 0) {
+          log.info("all {} components ready", slots.size());
+        } else {
+          log.info("all {} running components ready ({} finished)", slots.size() - done, done);
+        }
       }
       if (!stop_logged && service::shutdown_requested()) {
         stop_logged = true;

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
     return exo::service::kExitOk;
   }
   if (arguments.list) {
-    for (const auto& type : known) std::printf("%s\t%s\n", type.name.c_str(), type.executable.c_str());
+    for (const auto& type : known)
+      std::printf("%s\t%s\n", type.name.c_str(), type.executable.c_str());
     return exo::service::kExitOk;
   }
 

@@ -8,6 +8,7 @@
 // tells the two apart.
 #include <gtest/gtest.h>
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <atomic>
@@ -46,8 +47,8 @@ struct CallbackThreads {
 
 // Publishes `count` joint states from this thread; returns how many the reader had seen when
 // each write() returned (summed), so a synchronous delivery shows as count * (count + 1) / 2.
-int publish_and_count(Writer<msg::JointState, msg::JointStatePubSubType>& writer, CallbackThreads& seen,
-                      int count) {
+int publish_and_count(Writer<msg::JointState, msg::JointStatePubSubType>& writer,
+                      CallbackThreads& seen, int count) {
   int seen_at_return = 0;
   msg::JointState state;
   state.joint_count(4);
@@ -63,7 +64,8 @@ int publish_and_count(Writer<msg::JointState, msg::JointStatePubSubType>& writer
 TEST(DdsIntraProcess, TwoParticipantsOfOneProcessDeliverInTheWritersCall) {
   DdsContext writer_side(test::test_context_config(suite_name(), "intraprocess_writer"));
   DdsContext reader_side(test::test_context_config(suite_name(), "intraprocess_reader"));
-  ASSERT_NE(writer_side.participant().guid().guidPrefix, reader_side.participant().guid().guidPrefix);
+  ASSERT_NE(writer_side.participant().guid().guidPrefix,
+            reader_side.participant().guid().guidPrefix);
   CallbackThreads seen;
   Reader reader(reader_side, topics::kJointState,
                 [&](const msg::JointState&, const SampleMeta&) { seen.record(); });

@@ -49,7 +49,8 @@ class FakeSystemd {
     std::vector<std::string> all;
     char buffer[4096];
     ssize_t n = 0;
-    while ((n = recv(fd_, buffer, sizeof(buffer), 0)) > 0) all.emplace_back(buffer, static_cast<std::size_t>(n));
+    while ((n = recv(fd_, buffer, sizeof(buffer), 0)) > 0)
+      all.emplace_back(buffer, static_cast<std::size_t>(n));
     return all;
   }
 

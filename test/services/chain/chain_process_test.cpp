@@ -105,8 +105,10 @@ class Chain {
 };
 
 std::vector<std::string> dds_arguments(std::uint32_t domain) {
-  return {"--domain", std::to_string(domain), "--topic-prefix", "chaintest",
-          "--qos-file", kRoot + "/deploy/qos/exo_qos.xml", "--notify-systemd", "false"};
+  return {"--domain",         std::to_string(domain),
+          "--topic-prefix",   "chaintest",
+          "--qos-file",       kRoot + "/deploy/qos/exo_qos.xml",
+          "--notify-systemd", "false"};
 }
 
 // -- NAME <dds arguments> extra...
@@ -129,13 +131,15 @@ TEST(ChainProcess, BadArgumentsExitTwoWithOneClearLine) {
   {
     Chain chain("no_component", {});
     EXPECT_EQ(chain.wait(10s), 2);
-    EXPECT_NE(chain.stderr_text().find("no component given"), std::string::npos) << chain.stderr_text();
+    EXPECT_NE(chain.stderr_text().find("no component given"), std::string::npos)
+        << chain.stderr_text();
   }
   {
     Chain chain("help", {"--help"});
     EXPECT_EQ(chain.wait(10s), 0);
     EXPECT_NE(chain.stdout_text().find("usage: exo-chain"), std::string::npos);
-    EXPECT_NE(chain.stdout_text().find("controller  exo-controller"), std::string::npos) << chain.stdout_text();
+    EXPECT_NE(chain.stdout_text().find("controller  exo-controller"), std::string::npos)
+        << chain.stdout_text();
   }
 }
 
@@ -147,9 +151,10 @@ TEST(ChainProcess, AFailingComponentStopsTheContainerWithItsExitCode) {
   Chain chain("failing_component", args);
   EXPECT_EQ(chain.wait(20s), 2) << chain.stderr_text();
   const std::string log = chain.stderr_text();
-  EXPECT_NE(log.find("component gait (exo-gait) failed with exit code 2 (bad configuration or command "
-                     "line): stopping the others"),
-            std::string::npos)
+  EXPECT_NE(
+      log.find("component gait (exo-gait) failed with exit code 2 (bad configuration or command "
+               "line): stopping the others"),
+      std::string::npos)
       << log;
   EXPECT_NE(log.find("joints must be 1 or 4"), std::string::npos) << log;
   EXPECT_NE(log.find("component estimator stopped (exit 0)"), std::string::npos) << log;
@@ -158,8 +163,9 @@ TEST(ChainProcess, AFailingComponentStopsTheContainerWithItsExitCode) {
 TEST(ChainProcess, SigtermStopsEveryComponentWithExitZero) {
   const std::uint32_t domain = domain_for(1);
   std::vector<std::string> args{"--log-level", "info"};
-  add_component(args, "gateway", domain,
-                {"--joints", "4", "--can-bus", "udp://239.0.0.1:" + std::to_string(47000 + domain)});
+  add_component(
+      args, "gateway", domain,
+      {"--joints", "4", "--can-bus", "udp://239.0.0.1:" + std::to_string(47000 + domain)});
   add_component(args, "estimator", domain, {"--joints", "4"});
   add_component(args, "gait", domain, {"--joints", "4"});
   add_component(args, "controller", domain, {"--plant", "hualex"});
@@ -171,10 +177,12 @@ TEST(ChainProcess, SigtermStopsEveryComponentWithExitZero) {
   EXPECT_NE(log.find("stop requested: stopping 4 components"), std::string::npos) << log;
   for (const char* name : {"gateway", "estimator", "gait", "controller"}) {
     EXPECT_NE(log.find(std::string("component ") + name + " stopped (exit 0)"), std::string::npos)
-        << name << "\n" << log;
+        << name << "\n"
+        << log;
   }
   // Each component logged under its own service name, and ended its own way.
-  EXPECT_NE(log.find("service=exo-gateway msg=\"summary frames_received="), std::string::npos) << log;
+  EXPECT_NE(log.find("service=exo-gateway msg=\"summary frames_received="), std::string::npos)
+      << log;
   EXPECT_NE(log.find("service=exo-controller msg=\"stopped:"), std::string::npos) << log;
   EXPECT_NE(log.find("service=exo-estimator msg=\"stopped"), std::string::npos) << log;
   EXPECT_NE(log.find("service=exo-gait msg=\"stopped"), std::string::npos) << log;
@@ -186,12 +194,14 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
   const fs::path out = fs::path(kBuild) / "test-output/chain/demo";
   fs::remove_all(out);
   fs::create_directories(out);
-  const std::string cmd = kRoot + "/deploy/exo-demo --build-dir " + kBuild + " --out " + out.string() +
-                          " --composed --plant 1dof --duration 3 --domain " + std::to_string(domain) +
-                          " > " + (out / "demo.stdout").string() + " 2> " + (out / "demo.stderr").string();
+  const std::string cmd = kRoot + "/deploy/exo-demo --build-dir " + kBuild + " --out " +
+                          out.string() + " --composed --plant 1dof --duration 3 --domain " +
+                          std::to_string(domain) + " > " + (out / "demo.stdout").string() + " 2> " +
+                          (out / "demo.stderr").string();
   const int status = std::system(cmd.c_str());
   const std::string chain_log = slurp(out / "logs/exo-chain.log");
-  const std::string diagnostics = "demo stderr:\n" + slurp(out / "demo.stderr") + "\nexo-chain.log:\n" + chain_log;
+  const std::string diagnostics =
+      "demo stderr:\n" + slurp(out / "demo.stderr") + "\nexo-chain.log:\n" + chain_log;
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << diagnostics;
 
   std::ifstream in(out / "summary.json");
@@ -203,11 +213,13 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
     names.push_back(name);
     EXPECT_EQ(code.get<int>(), 0) << name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"exo-chain", "exo-learner", "exo-monitor", "exo-sim-nodes"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"exo-chain", "exo-learner", "exo-monitor", "exo-sim-nodes"}));
   EXPECT_FALSE(fs::exists(out / "logs/exo-gateway.log"));
 
   // Commands answered the nodes' samples and the gateway measured them, as in a separate run.
-  for (const char* topic : {"sensor_frame", "joint_state", "joint_command", "sim_truth", "gateway_status"}) {
+  for (const char* topic :
+       {"sensor_frame", "joint_state", "joint_command", "sim_truth", "gateway_status"}) {
     ASSERT_TRUE(s["messages_received"].contains(topic)) << topic;
   }
   EXPECT_GT(s["messages_received"]["joint_command"].get<double>(), 1000.0);
@@ -216,16 +228,20 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
   EXPECT_GT(s["e2e_latency_us"]["median"].get<double>(), 0.0);
   ASSERT_TRUE(s.contains("cycles_without_command_percent"));
   EXPECT_LT(s["cycles_without_command_percent"].get<double>(), 50.0);
-  std::printf("composed 1-DOF demo: e2e median %.0f us, p99 %.0f us, cycles without command %.2f %%\n",
-              s["e2e_latency_us"]["median"].get<double>(), s["e2e_latency_us"]["p99"].get<double>(),
-              s["cycles_without_command_percent"].get<double>());
+  std::printf(
+      "composed 1-DOF demo: e2e median %.0f us, p99 %.0f us, cycles without command %.2f %%\n",
+      s["e2e_latency_us"]["median"].get<double>(), s["e2e_latency_us"]["p99"].get<double>(),
+      s["cycles_without_command_percent"].get<double>());
 
   // The container's log: gait has nothing to classify on the 1-DOF rig and said so; the rest
   // stopped on the demo's SIGTERM.
-  EXPECT_NE(chain_log.find("component gait finished by itself (exit 0)"), std::string::npos) << chain_log;
+  EXPECT_NE(chain_log.find("component gait finished by itself (exit 0)"), std::string::npos)
+      << chain_log;
   for (const char* name : {"gateway", "estimator", "controller"}) {
-    EXPECT_NE(chain_log.find(std::string("component ") + name + " stopped (exit 0)"), std::string::npos)
-        << name << "\n" << chain_log;
+    EXPECT_NE(chain_log.find(std::string("component ") + name + " stopped (exit 0)"),
+              std::string::npos)
+        << name << "\n"
+        << chain_log;
   }
 }
 

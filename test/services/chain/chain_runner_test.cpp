@@ -48,7 +48,9 @@ const std::vector<ComponentType>& known() {
   return types;
 }
 
-ChainArguments parse(const std::vector<std::string>& args) { return parse_chain_arguments(args, known()); }
+ChainArguments parse(const std::vector<std::string>& args) {
+  return parse_chain_arguments(args, known());
+}
 
 std::string usage_error(const std::vector<std::string>& args) {
   try {
@@ -65,8 +67,8 @@ std::shared_ptr<spdlog::logger> test_logger() {
 }
 
 TEST(ChainArguments, GroupsFollowDoubleDashesWithTheirOwnArguments) {
-  const auto parsed = parse({"--log-level", "debug", "--", "waiter", "--domain", "7", "--", "exo-exiter",
-                             "2", "--", "waiter"});
+  const auto parsed = parse({"--log-level", "debug", "--", "waiter", "--domain", "7", "--",
+                             "exo-exiter", "2", "--", "waiter"});
   EXPECT_EQ(parsed.log_level, "debug");
   ASSERT_EQ(parsed.components.size(), 3u);
   EXPECT_EQ(parsed.components[0].type->name, "waiter");
@@ -79,14 +81,20 @@ TEST(ChainArguments, GroupsFollowDoubleDashesWithTheirOwnArguments) {
 }
 
 TEST(ChainArguments, BadCommandLinesNameTheProblem) {
-  EXPECT_NE(usage_error({"--", "nosuch"}).find("unknown component 'nosuch' (known: waiter, exiter, thrower)"),
+  EXPECT_NE(usage_error({"--", "nosuch"})
+                .find("unknown component 'nosuch' (known: waiter, exiter, thrower)"),
             std::string::npos);
   EXPECT_NE(usage_error({}).find("no component given"), std::string::npos);
-  EXPECT_NE(usage_error({"--"}).find("'--' must be followed by a component name"), std::string::npos);
-  EXPECT_NE(usage_error({"--", "waiter", "--", "--", "exiter"}).find("must be followed"), std::string::npos);
-  EXPECT_NE(usage_error({"waiter"}).find("put '--' before the component 'waiter'"), std::string::npos);
-  EXPECT_NE(usage_error({"--verbose", "--", "waiter"}).find("unknown option '--verbose'"), std::string::npos);
-  EXPECT_NE(usage_error({"--log-level", "loud", "--", "waiter"}).find("--log-level must be"), std::string::npos);
+  EXPECT_NE(usage_error({"--"}).find("'--' must be followed by a component name"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"--", "waiter", "--", "--", "exiter"}).find("must be followed"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"waiter"}).find("put '--' before the component 'waiter'"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"--verbose", "--", "waiter"}).find("unknown option '--verbose'"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"--log-level", "loud", "--", "waiter"}).find("--log-level must be"),
+            std::string::npos);
   EXPECT_TRUE(parse({"--help"}).help);
   EXPECT_TRUE(parse({"--list"}).list);
   const std::string usage = chain_usage(known());
@@ -123,7 +131,8 @@ TEST(ChainRunner, AComponentFinishingWithZeroLeavesTheOthersRunning) {
   const auto parsed = parse({"--", "exiter", "0", "--", "waiter"});
   exo::service::Composition composition;
   int code = -1;
-  std::thread runner([&] { code = run_components(parsed.components, composition, *test_logger()); });
+  std::thread runner(
+      [&] { code = run_components(parsed.components, composition, *test_logger()); });
   std::this_thread::sleep_for(300ms);  // the exiter returned 0 long ago
   EXPECT_EQ(g_waiters_started.load(), 1);
   EXPECT_EQ(g_waiters_stopped.load(), 0);  // still running
