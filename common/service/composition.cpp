@@ -20,7 +20,8 @@ ComponentScope::ComponentScope(Component& component) : previous_(t_component) {
 }
 ComponentScope::~ComponentScope() { t_component = previous_; }
 
-Composition::Composition(bool notify) : enabled_(notify && std::getenv("NOTIFY_SOCKET") != nullptr) {
+Composition::Composition(bool notify)
+    : enabled_(notify && std::getenv("NOTIFY_SOCKET") != nullptr) {
   std::uint64_t usec = 0;
   if (enabled_ && sd_watchdog_enabled(0, &usec) > 0) watchdog_interval_ns_ = usec * 1000ULL;
 }

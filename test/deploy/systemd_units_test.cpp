@@ -51,7 +51,7 @@ TEST(SystemdUnits, EveryServiceAndTargetPassesSystemdAnalyzeVerify) {
     EXPECT_EQ(r.output, "") << r.output;
     ++units;
   }
-  EXPECT_EQ(units, 9);  // seven services and two targets
+  EXPECT_EQ(units, 10);  // seven services, the composed chain (exo-chain) and two targets
 }
 
 TEST(SystemdUnits, VerifyRejectsABrokenUnit) {

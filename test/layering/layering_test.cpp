@@ -1,6 +1,7 @@
 // The layering the build enforces, checked from the outside: no source under common/ or
 // services/ names a sim/ header (however it spells the path), common/ names no service header,
-// and the five production executables link no OpenCV and contain no simulator symbol.
+// and the production executables (five services and exo-chain) link no OpenCV and contain no
+// simulator symbol.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -143,7 +144,7 @@ TEST(Layering, TheCheckCatchesAnInclusionOfTheSimulator) {
 
 TEST(Layering, ProductionExecutablesLinkNoSimulatorAndNoOpenCv) {
   for (const char* program :
-       {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller", "exo-learner"}) {
+       {"exo-gateway", "exo-estimator", "exo-gait", "exo-controller", "exo-learner", "exo-chain"}) {
     const fs::path path = kBin / program;
     ASSERT_TRUE(fs::exists(path)) << path;
     const std::string libraries = run("ldd '" + path.string() + "' 2>&1");
