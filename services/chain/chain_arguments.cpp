@@ -40,6 +40,18 @@ ChainArguments parse_chain_arguments(const std::vector<std::string>& args,
         throw UsageError("--log-level must be trace, debug, info, warn or error, not '" +
                          parsed.log_level + "'");
       }
+    } else if (arg == "--intraprocess") {
+      if (i + 1 == args.size()) throw UsageError("--intraprocess needs a value");
+      const std::string& kind = args[++i];
+      if (kind == "user-data") {
+        parsed.intraprocess = IntraProcess::user_data;
+      } else if (kind == "full") {
+        parsed.intraprocess = IntraProcess::full;
+      } else if (kind == "off") {
+        parsed.intraprocess = IntraProcess::off;
+      } else {
+        throw UsageError("--intraprocess must be user-data, full or off, not '" + kind + "'");
+      }
     } else if (find_type(arg, known) != nullptr) {
       throw UsageError("put '--' before the component '" + arg + "': exo-chain [OPTIONS] -- " +
                        arg + " [ITS OPTIONS] [-- COMPONENT ...]");
@@ -82,11 +94,20 @@ std::string chain_usage(const std::vector<ComponentType>& known) {
       "process intra-process: no shared memory or UDP, the reader's callback runs in the writer's\n"
       "call on the writer's thread.\n"
       "\n"
-      "usage: exo-chain [--log-level LEVEL] -- COMPONENT [ITS OPTIONS...] [-- COMPONENT [...]]...\n"
+      "usage: exo-chain [--log-level LEVEL] [--intraprocess KIND] -- COMPONENT [ITS OPTIONS...]\n"
+      "                 [-- COMPONENT [ITS OPTIONS...]]...\n"
       "       exo-chain --help | --list\n"
       "\n"
-      "  --log-level LEVEL  exo-chain's own lines: trace | debug | info | warn | error (info)\n"
-      "  --list             the components, one per line\n"
+      "  --log-level LEVEL    exo-chain's own lines: trace | debug | info | warn | error (info)\n"
+      "  --intraprocess KIND  Fast DDS intra-process delivery between the components:\n"
+      "                       user-data (default): the topics intra-process, discovery and\n"
+      "                         liveliness through the transport as between processes;\n"
+      "                       full: also discovery and liveliness (Fast DDS's default; 2.9.1\n"
+      "                         deadlocks in its liveliness protocol between participants of one\n"
+      "                         process within seconds: eProsima/Fast-DDS#3115, not in 2.9.x);\n"
+      "                       off: no intra-process delivery (data-sharing and shared memory as\n"
+      "                         between processes; for comparison)\n"
+      "  --list               the components, one per line\n"
       "\n"
       "components (each takes exactly the options of its executable, e.g. exo-gateway --help,\n"
       "--config FILE included; COMPONENT may also be the executable's name):\n";

@@ -27,10 +27,14 @@ struct ComponentSpec {
   std::string label;  // the name in logs and thread names: "estimator", "estimator-2" for a second
 };
 
+// Fast DDS's library setting intraprocess_delivery for the whole process.
+enum class IntraProcess { user_data, full, off };
+
 struct ChainArguments {
   bool help = false;
   bool list = false;
   std::string log_level = "info";
+  IntraProcess intraprocess = IntraProcess::user_data;
   std::vector<ComponentSpec> components;
 };
 

@@ -1,6 +1,8 @@
 // exo-chain: the sensing-to-command chain (gateway, estimator, gait classifier, controller) as
 // components of one process, like a ROS 2 component container; each service also runs as a
 // process of its own (exo-gateway, ...), the design's default deployment. `exo-chain --help`.
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -41,10 +43,29 @@ int main(int argc, char** argv) {
     return exo::service::kExitOk;
   }
 
+  // Read by Fast DDS whenever two endpoints match, so set before any component has a participant.
+  // user-data, not Fast DDS's default full: Fast DDS 2.9.1 (Debian 12) deadlocks when the
+  // participants of one process deliver their builtin liveliness (WLP) messages to each other
+  // intra-process — two participants' event threads each hold their own PDP mutex and wait for the
+  // other's (eProsima/Fast-DDS#1950; fixed by #3115 in 2.10.0 and 2.8.2, never in 2.9.x). With
+  // exo-chain's four participants that happened within seconds of a HUALEX demo: the monitor's
+  // streams stopped and the container hung on exit. Discovery and liveliness then go through the
+  // transport, as between processes; the topics stay intra-process.
+  namespace xml = eprosima::fastrtps::xmlparser;
+  auto settings = xml::XMLProfileManager::library_settings();
+  settings.intraprocess_delivery = arguments.intraprocess == exo::chain::IntraProcess::full
+                                       ? eprosima::fastrtps::INTRAPROCESS_FULL
+                                   : arguments.intraprocess == exo::chain::IntraProcess::off
+                                       ? eprosima::fastrtps::INTRAPROCESS_OFF
+                                       : eprosima::fastrtps::INTRAPROCESS_USER_DATA_ONLY;
+  xml::XMLProfileManager::library_settings(settings);
+
   auto log = exo::service::make_logger("exo-chain", arguments.log_level);
   std::string names;
   for (const auto& c : arguments.components) names += (names.empty() ? "" : " ") + c.label;
-  log->info("starting {} components: {}", arguments.components.size(), names);
+  static const char* const kIntraProcess[] = {"user-data", "full", "off"};
+  log->info("starting {} components: {} (intra-process delivery: {})", arguments.components.size(),
+            names, kIntraProcess[static_cast<int>(arguments.intraprocess)]);
   exo::service::Composition composition;
   const int code = exo::chain::run_components(arguments.components, composition, *log);
   log->info("stopped, exit code {}", code);

@@ -3,13 +3,13 @@
 // runs on the writer's thread before write() returns — no shared memory, no UDP, no receive
 // thread. (Fast DDS: RTPSDomainImpl::should_intraprocess_between compares the first 8 bytes of
 // the GUID prefixes, vendor + host + process, identical for every participant of a process; the
-// library setting intraprocess_delivery defaults to FULL.) With intra-process delivery turned off
-// the same endpoints go through a transport and the callback runs on a Fast DDS thread: the check
-// tells the two apart.
+// library setting intraprocess_delivery defaults to FULL; USER_DATA_ONLY, exo-chain's, keeps it for
+// the topics.) With intra-process delivery turned off the same endpoints go through data-sharing or
+// a transport and the callback runs on a Fast DDS thread: the check tells the two apart.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -79,6 +79,31 @@ TEST(DdsIntraProcess, TwoParticipantsOfOneProcessDeliverInTheWritersCall) {
   EXPECT_EQ(seen_at_return, kSamples * (kSamples + 1) / 2);  // each one before write() returned
   std::lock_guard<std::mutex> lock(seen.mutex);
   EXPECT_EQ(seen.ids, std::set<std::thread::id>{std::this_thread::get_id()});
+}
+
+// exo-chain's setting (services/chain/main.cpp: discovery and liveliness through the transport,
+// since 2.9.1 deadlocks on intra-process liveliness between participants): the topics still go
+// intra-process.
+TEST(DdsIntraProcessUserDataOnly, TopicsStillDeliverInTheWritersCall) {
+  const auto saved = xml::XMLProfileManager::library_settings();
+  auto user_data_only = saved;
+  user_data_only.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_USER_DATA_ONLY;
+  xml::XMLProfileManager::library_settings(user_data_only);
+  {
+    DdsContext writer_side(test::test_context_config(suite_name(), "user_data_writer"));
+    DdsContext reader_side(test::test_context_config(suite_name(), "user_data_reader"));
+    CallbackThreads seen;
+    Reader reader(reader_side, topics::kJointState,
+                  [&](const msg::JointState&, const SampleMeta&) { seen.record(); });
+    Writer writer(writer_side, topics::kJointState);
+    ASSERT_TRUE(wait_for_matched(writer, 1, 5000ms));
+    ASSERT_TRUE(wait_for_matched(reader, 1, 5000ms));
+    constexpr int kSamples = 50;
+    EXPECT_EQ(publish_and_count(writer, seen, kSamples), kSamples * (kSamples + 1) / 2);
+    std::lock_guard<std::mutex> lock(seen.mutex);
+    EXPECT_EQ(seen.ids, std::set<std::thread::id>{std::this_thread::get_id()});
+  }
+  xml::XMLProfileManager::library_settings(saved);
 }
 
 TEST(DdsIntraProcessOff, TheSameEndpointsGoThroughATransportOnAnotherThread) {

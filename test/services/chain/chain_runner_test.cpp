@@ -95,6 +95,11 @@ TEST(ChainArguments, BadCommandLinesNameTheProblem) {
             std::string::npos);
   EXPECT_NE(usage_error({"--log-level", "loud", "--", "waiter"}).find("--log-level must be"),
             std::string::npos);
+  EXPECT_NE(usage_error({"--intraprocess", "some", "--", "waiter"}).find("--intraprocess must be"),
+            std::string::npos);
+  EXPECT_EQ(parse({"--", "waiter"}).intraprocess, IntraProcess::user_data);
+  EXPECT_EQ(parse({"--intraprocess", "full", "--", "waiter"}).intraprocess, IntraProcess::full);
+  EXPECT_EQ(parse({"--intraprocess", "off", "--", "waiter"}).intraprocess, IntraProcess::off);
   EXPECT_TRUE(parse({"--help"}).help);
   EXPECT_TRUE(parse({"--list"}).list);
   const std::string usage = chain_usage(known());
