@@ -38,13 +38,16 @@
            without a port is expanded to the well-known metatraffic unicast ports of participant
            ids 0..(range-1) of the domain, port = 7400 + 250 * domain + 10 + 2 * participant_id
            (RTPS 2.2 9.6.1.1, Fast DDS defaults PB=7400 DG=250 PG=2 d1=10). Every process creates
-           one participant and takes the next free id, so 16 covers the 7 cluster processes plus
-           tools (monitor CLI, tests) with margin; the default of 4 would leave later processes
-           undiscovered until they announce themselves. -->
+           one participant and takes the next free id; within one process Fast DDS 2.9 hands out
+           ids from a counter that never goes back (a test binary that creates and deletes
+           participants one after the other, or a container of several components, uses up ids),
+           and two participants whose ids are both beyond the range never meet. 32 covers the 7
+           cluster processes, a composed chain of 4 and tools or test binaries with margin; the
+           default of 4 would leave later processes undiscovered until they announce themselves. -->
       <transport_descriptor>
         <transport_id>exo_udp_loopback</transport_id>
         <type>UDPv4</type>
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -54,7 +57,7 @@
       <transport_descriptor>
         <transport_id>exo_udp_any</transport_id>
         <type>UDPv4</type>
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -165,7 +168,12 @@
          within 5 ms without flagging ordinary scheduler jitter. Liveliness AUTOMATIC with 1 s
          lease: a peer whose process is gone (not only quiet) is declared not alive. Synchronous
          publishing: the sample goes out in the write() call (a copy to SHM or one sendto on
-         loopback), no extra thread between the loop and the wire. -->
+         loopback), no extra thread between the loop and the wire. Data sharing AUTOMATIC (Fast
+         DDS's default, spelled out because the real-time path depends on it): between processes
+         on this host the bounded 1 kHz types are written straight into the writer's shared
+         history, and write() allocates nothing; with data sharing OFF every write goes through
+         the SHM transport, which allocates about 3 times per write (SharedMemTransport::
+         copy_to_shared_buffer; measured with exo-controller and exo-gateway with count_allocations). -->
     <data_writer profile_name="stream_1khz">
       <topic>
         <historyQos>
@@ -199,6 +207,9 @@
         <publishMode>
           <kind>SYNCHRONOUS</kind>
         </publishMode>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="stream_1khz">
@@ -227,6 +238,9 @@
             <sec>1</sec>
           </lease_duration>
         </liveliness>
+        <data_sharing>
+          <kind>AUTOMATIC</kind>
+        </data_sharing>
       </qos>
     </data_reader>
 

@@ -5,6 +5,6 @@ exo_library(exo_estimator_core SOURCES estimator_core.cpp walking_speed_estimato
 target_include_directories(exo_estimator_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The shell (main.cpp, entry point estimator_main) is a library for exo-estimator and exo-chain.
 exo_library(exo_estimator_component SOURCES main.cpp
-  LIBS exo_estimator_core exo_service exo_rt exo_dds exo_idl)
+  LIBS exo_estimator_core exo_service exo_rt exo_realtime exo_dds exo_idl)
 target_include_directories(exo_estimator_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 exo_executable(exo-estimator SOURCES process_main.cpp LIBS exo_estimator_component)

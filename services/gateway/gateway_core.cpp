@@ -417,6 +417,13 @@ const char* to_string(GatewayEvent::Kind kind) noexcept {
       return "torque commands from another sender on the bus";
     case GatewayEvent::Kind::kNodeStatusChanged:
       return "node status changed";
+    case GatewayEvent::Kind::kCommandWriterBound:
+      return "joint_command bound to controller writer";
+    case GatewayEvent::Kind::kCommandWriterForeign:
+      return "joint_command from a second writer rejected: commands are taken from the bound "
+             "controller writer only, until it is gone";
+    case GatewayEvent::Kind::kCommandWriterRebound:
+      return "the bound controller writer is gone: joint_command now bound to writer";
   }
   return "unknown event";
 }
