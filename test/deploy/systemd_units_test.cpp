@@ -53,7 +53,7 @@ TEST(SystemdUnits, EveryServiceAndTargetPassesSystemdAnalyzeVerify) {
     EXPECT_EQ(r.output, "") << r.output;
     ++units;
   }
-  EXPECT_EQ(units, 9);  // seven services and two targets
+  EXPECT_EQ(units, 10);  // seven services, the composed chain (exo-chain) and two targets
 }
 
 TEST(SystemdUnits, VerifyRejectsABrokenUnit) {
@@ -94,6 +94,17 @@ TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
     const auto config = read(fs::path(EXO_SOURCE_DIR) / "deploy/config" / (name + ".yaml"));
     EXPECT_NE(config.find("rt: \"on\"\n"), std::string::npos);
     EXPECT_NE(config.find("rt_priority: " + std::to_string(priority) + "\n"), std::string::npos);
+  }
+  // The composed chain: each component applies its own config; the unit grants the highest.
+  const auto composed = read(kUnits / "exo-chain.service");
+  EXPECT_NE(composed.find("LimitRTPRIO=70\n"), std::string::npos);
+  EXPECT_NE(composed.find("LimitMEMLOCK=infinity\n"), std::string::npos);
+  EXPECT_EQ(composed.find("\nCPUSchedulingPolicy="), std::string::npos);
+  EXPECT_NE(composed.find("Type=notify"), std::string::npos);
+  for (const char* name : {"gateway", "estimator", "gait", "controller"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(composed.find(std::string("-- ") + name + " --config "), std::string::npos);
+    EXPECT_NE(composed.find(std::string(name) + ".yaml"), std::string::npos);
   }
   for (const char* name : {"learner", "monitor"}) {
     SCOPED_TRACE(name);
