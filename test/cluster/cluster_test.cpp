@@ -27,6 +27,7 @@
 #include "dds/context.hpp"
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
+#include "dds/wait.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/statusPubSubTypes.h"
 #include "learning/mlp.hpp"
@@ -411,6 +412,17 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     ASSERT_TRUE(running && learner_published) << diagnostics(out);
+    // Fast DDS 2.9.1 (Debian 12) can abort a volatile data-sharing reader that matches a writer
+    // while that writer is writing (assertion `next_payload_ == end()` in ReaderPool::
+    // init_shared_segment, fixed upstream by eProsima/Fast-DDS#4321; README, "Defence in depth").
+    // That is a denial of service this test does not measure: it measures what the gateway does
+    // with commands it receives. So the intruder writes only once both joint_command readers (the
+    // gateway's and the monitor's) have matched its command writer, and the controller's, the
+    // monitor's and its own policy readers its snapshot writer, with a margin for the readers'
+    // side of the match.
+    ASSERT_TRUE(exo::dds::wait_for_matched(commands, 2, std::chrono::seconds(10))) << diagnostics(out);
+    ASSERT_TRUE(exo::dds::wait_for_matched(snapshots, 3, std::chrono::seconds(10))) << diagnostics(out);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
     exo::learning::DeterministicRng rng(7);
     exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
