@@ -165,9 +165,24 @@ endforeach()
 file(COPY ${PROJECT_SOURCE_DIR}/deploy/config/ DESTINATION ${PROJECT_BINARY_DIR}/etc)
 file(COPY ${PROJECT_SOURCE_DIR}/deploy/qos/exo_qos.xml DESTINATION ${PROJECT_BINARY_DIR}/etc/qos)
 
+# DDS-Security credentials of the build tree (a local test CA and one identity per role of
+# deploy/security/roles): the services, the demo and the tests are secure by default and find
+# them in <build>/security. Made anew when the roles or the governance change. Never installed:
+# a real system makes its own (README, "Security").
+find_program(EXO_OPENSSL openssl REQUIRED)
+add_custom_command(
+  OUTPUT ${PROJECT_BINARY_DIR}/security/ca.pem
+  COMMAND ${PROJECT_SOURCE_DIR}/deploy/exo-security init --force --dir ${PROJECT_BINARY_DIR}/security
+  DEPENDS ${PROJECT_SOURCE_DIR}/deploy/exo-security ${PROJECT_SOURCE_DIR}/deploy/security/roles
+          ${PROJECT_SOURCE_DIR}/deploy/security/governance.xml
+  COMMENT "DDS-Security: test CA and identities in ${PROJECT_BINARY_DIR}/security"
+  VERBATIM)
+add_custom_target(exo_security_credentials ALL DEPENDS ${PROJECT_BINARY_DIR}/security/ca.pem)
+
 install(DIRECTORY ${PROJECT_BINARY_DIR}/systemd-install/ DESTINATION lib/systemd/system)
 install(DIRECTORY deploy/config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex)
 install(FILES deploy/qos/exo_qos.xml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex/qos)
 install(DIRECTORY deploy/models deploy/data deploy/can deploy/qos DESTINATION share/hualex)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/hualex)
-install(PROGRAMS deploy/exo deploy/exo-demo deploy/exo-bench DESTINATION share/hualex)
+install(PROGRAMS deploy/exo deploy/exo-demo deploy/exo-bench deploy/exo-security DESTINATION share/hualex)
+install(DIRECTORY deploy/security DESTINATION share/hualex)

@@ -1,6 +1,7 @@
 #include "dds/context.hpp"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -54,6 +55,47 @@ std::string qos_file_from_env(const std::string& fallback) {
   return (path != nullptr && *path != '\0') ? std::string(path) : fallback;
 }
 
+std::vector<std::pair<std::string, std::string>> security_properties(const SecurityConfig& config) {
+  if (!config.enabled) return {};
+  namespace fs = std::filesystem;
+  if (config.dir.empty()) {
+    throw DdsError("DDS-Security is on but no credentials directory is given (create one with "
+                   "deploy/exo-security init --dir DIR)");
+  }
+  if (config.role.empty()) throw DdsError("DDS-Security is on but no role is given");
+  const fs::path dir(config.dir);
+  const fs::path role_dir = dir / config.role;
+  const std::pair<const char*, fs::path> files[] = {
+      {"CA certificate", dir / "ca.pem"},
+      {"signed governance", dir / "governance.p7s"},
+      {"certificate", role_dir / "cert.pem"},
+      {"private key", role_dir / "key.pem"},
+      {"signed permissions", role_dir / "permissions.p7s"},
+  };
+  for (const auto& [what, path] : files) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      throw DdsError("DDS-Security: " + std::string(what) + " of role '" + config.role + "' not found: " +
+                     path.string() + " (create the credentials with deploy/exo-security init --dir " +
+                     config.dir + ", or run with --insecure)");
+    }
+  }
+  const auto file = [](const fs::path& p) { return "file://" + fs::absolute(p).string(); };
+  const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {pki + "identity_ca", file(dir / "ca.pem")},
+      {pki + "identity_certificate", file(role_dir / "cert.pem")},
+      {pki + "private_key", file(role_dir / "key.pem")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", file(dir / "ca.pem")},
+      {access + "governance", file(dir / "governance.p7s")},
+      {access + "permissions", file(role_dir / "permissions.p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
+
 DdsContext::DdsContext(const DdsContextConfig& config)
     : config_(config),
       discovery_(std::make_unique<DiscoveryRecorder>()),
@@ -81,7 +123,11 @@ DdsContext::DdsContext(const DdsContextConfig& config)
     throw DdsError(error.what());
   }
   if (!config_.participant_name.empty()) qos.name(config_.participant_name);
+  for (auto& [name, value] : security_properties(config_.security)) {
+    qos.properties().properties().emplace_back(name, value);
+  }
 
+  discovery_->set_secure(config_.security.enabled);
   // Mask none: the recorder only needs on_participant_discovery, which Fast DDS delivers
   // regardless of the mask; a participant-level data_on_readers status would otherwise
   // intercept the readers' on_data_available.
@@ -92,7 +138,12 @@ DdsContext::DdsContext(const DdsContextConfig& config)
                    std::to_string(config_.domain_id) + ", profile '" +
                    config_.participant_profile + "', transport " +
                    to_string(config_.transport.kind) +
-                   "): check that the whitelisted addresses exist on this host");
+                   (config_.security.enabled
+                        ? ", DDS-Security role '" + config_.security.role + "' from " +
+                              config_.security.dir +
+                              "): check the credentials (deploy/exo-security check --dir " +
+                              config_.security.dir + ") and that the whitelisted addresses exist"
+                        : "): check that the whitelisted addresses exist on this host"));
   }
   auto* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   auto* subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

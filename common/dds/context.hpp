@@ -9,6 +9,8 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -30,6 +32,21 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// DDS-Security of a participant (README, "Security"): PKI-DH authentication, access control by
+// signed governance and permissions, AES-GCM-GMAC crypto. The credentials are those made by
+// deploy/exo-security: <dir>/ca.pem (identity and permissions CA), <dir>/governance.p7s, and per
+// role <dir>/<role>/cert.pem, key.pem, permissions.p7s. Off in this struct's default (test
+// participants choose); the services turn it on unless run with --insecure.
+struct SecurityConfig {
+  bool enabled = false;
+  std::string dir;   // credentials directory (required when enabled)
+  std::string role;  // gateway, estimator, gait, controller, learner, monitor, sim-nodes, recorder, ...
+};
+
+// The files of `config` (ca, governance, cert, key, permissions), checked to exist: throws
+// DdsError naming the first missing one and how to create it. Empty when not enabled.
+std::vector<std::pair<std::string, std::string>> security_properties(const SecurityConfig& config);
+
 struct DdsContextConfig {
   std::uint32_t domain_id = 0;  // 0..232 (UDP port range); several clusters need distinct ids
   // Every topic is "<topic_prefix>/<name>", so clusters that share a domain stay apart too.
@@ -38,6 +55,7 @@ struct DdsContextConfig {
   std::string participant_profile = "exo_localhost";
   std::string participant_name;  // announced in discovery (e.g. "exo-controller"); optional
   TransportConfig transport;     // kind profile: the XML profile as is
+  SecurityConfig security;       // DDS-Security; off unless enabled
 };
 
 // Shared by a context and its endpoints, so an endpoint outliving its context does not touch

@@ -1,6 +1,7 @@
 #include "dds/network_hygiene.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <sstream>
 
 #include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
@@ -9,6 +10,10 @@
 
 namespace exo::dds {
 namespace {
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
@@ -125,6 +130,24 @@ void DiscoveryRecorder::on_participant_discovery(
       participant_guids_.end()) {
     participant_guids_.push_back(guid);
   }
+  // A participant without an identity token runs without DDS-Security: a secure participant
+  // never authenticates it, so it cannot match any of our endpoints. Counted, so it is seen.
+  if (secure_ && !proxy.identity_token_.class_id().empty() &&
+      std::none_of(credentialed_.begin(), credentialed_.end(),
+                   [&](const auto& c) { return c.first == guid; })) {
+    credentialed_.emplace_back(guid, steady_seconds());
+  }
+  if (secure_ && proxy.identity_token_.class_id().empty() &&
+      std::find(unauthenticated_guids_.begin(), unauthenticated_guids_.end(), guid) ==
+          unauthenticated_guids_.end()) {
+    unauthenticated_guids_.push_back(guid);
+    ++security_.unauthenticated;
+    if (security_.first_unauthenticated.empty()) {
+      security_.first_unauthenticated = name + " " + guid;
+      report("DDS-Security: participant '" + name + "' (" + guid +
+             ") has no credentials: refused, none of its samples will be taken (further ones counted)");
+    }
+  }
   // A QoS change re-announces the locators: keep each (participant, role, locator) once.
   for (auto& entry : found) {
     const bool known = std::any_of(locators_.begin(), locators_.end(), [&](const auto& seen) {
@@ -132,6 +155,79 @@ void DiscoveryRecorder::on_participant_discovery(
              seen.kind == entry.kind && seen.address == entry.address && seen.port == entry.port;
     });
     if (!known) locators_.push_back(std::move(entry));
+  }
+}
+
+
+void DiscoveryRecorder::set_secure(bool secure) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  secure_ = secure;
+}
+
+DiscoveryRecorder::SecurityCounters DiscoveryRecorder::security_counters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double now = steady_seconds();
+  const auto known = [](const std::vector<std::string>& list, const std::string& guid) {
+    return std::find(list.begin(), list.end(), guid) != list.end();
+  };
+  for (const auto& [guid, since] : credentialed_) {
+    if (now - since < kAuthenticationGraceS || known(authenticated_guids_, guid) ||
+        known(rejected_guids_, guid) || known(stuck_guids_, guid)) {
+      continue;
+    }
+    stuck_guids_.push_back(guid);
+    if (security_.first_rejected.empty() && stuck_.first_rejected.empty()) {
+      stuck_.first_rejected = guid;
+      report("DDS-Security: participant " + guid + " has credentials but is not authenticated " +
+             std::to_string(static_cast<int>(kAuthenticationGraceS)) +
+             " s after its discovery (a certificate not of our CA?): refused");
+    }
+  }
+  SecurityCounters counters = security_;
+  counters.rejected += stuck_guids_.size();
+  if (counters.first_rejected.empty()) counters.first_rejected = stuck_.first_rejected;
+  return counters;
+}
+
+void DiscoveryRecorder::onParticipantAuthentication(
+    eprosima::fastdds::dds::DomainParticipant* /*participant*/,
+    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  using eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+  std::ostringstream guid_text;
+  guid_text << info.guid.guidPrefix;
+  const std::string guid = guid_text.str();
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto& seen = info.status == ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT
+                   ? authenticated_guids_
+                   : rejected_guids_;
+  if (std::find(seen.begin(), seen.end(), guid) != seen.end()) return;
+  seen.push_back(guid);
+  if (info.status == ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+    ++security_.authenticated;
+  } else {
+    ++security_.rejected;
+    if (security_.first_rejected.empty()) {
+      security_.first_rejected = guid;
+      report("DDS-Security: participant " + guid +
+             " failed authentication or access control (a certificate not of our CA, or "
+             "permissions not signed by it): refused (further ones counted)");
+    }
+  }
+}
+
+void DiscoveryRecorder::set_security_event_sink(std::function<void(const std::string&)> sink) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  sink_ = std::move(sink);
+  if (!sink_) return;
+  for (const auto& event : pending_events_) sink_(event);
+  pending_events_.clear();
+}
+
+void DiscoveryRecorder::report(std::string event) const {
+  if (sink_) {
+    sink_(event);
+  } else if (pending_events_.size() < 8) {
+    pending_events_.push_back(std::move(event));
   }
 }
 

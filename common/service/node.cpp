@@ -14,7 +14,11 @@ Node::Node(const ServiceOptions& options, std::shared_ptr<spdlog::logger> log,
 Node::~Node() = default;
 
 dds::DdsContext& Node::dds() {
-  if (!dds_) dds_ = std::make_unique<dds::DdsContext>(common_.dds_config(name_));
+  if (!dds_) {
+    dds_ = std::make_unique<dds::DdsContext>(common_.dds_config(name_));
+    dds_->discovery().set_security_event_sink(
+        [log = log_](const std::string& event) { log->warn("{}", event); });
+  }
   return *dds_;
 }
 

@@ -109,11 +109,17 @@ auto validate_config(Step&& step) -> decltype(step()) {
 template <class Body>
 int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
   if (!options.parse(argc, argv)) return options.exit_code();
-  auto log = make_logger(options.service_name(), options.common().log_level);
+  auto log = make_logger(options.service_name(), options.common().log_level,
+                         options.common().insecure);
   install_shutdown_handlers();
   return run_service(*log, [&] {
     // Before the Node (and so before any DDS thread): a bad value is exit 2, refused under
-    // --rt on exit 1.
+    // --rt on exit 1; missing DDS-Security credentials exit 2.
+    validate_config([&] { check_security(options.common(), options.service_name()); });
+    if (options.common().insecure) {
+      log->warn("DDS-Security OFF (--insecure): any process on this host can join this domain, "
+                "command the actuators and read every topic");
+    }
     const RealtimePlan plan = validate_config([&] { return realtime_plan(options.common()); });
     Node node(options, log, apply_realtime(plan, options.service_name(), *log));
     return body(node);

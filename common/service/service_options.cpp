@@ -22,7 +22,50 @@ dds::DdsContextConfig CommonSettings::dds_config(const std::string& participant_
   c.transport.interface_whitelist = interfaces;
   c.transport.initial_peers = peers;
   c.transport = dds::transport_config_from_env(c.transport);
+  c.security.enabled = !insecure;
+  if (c.security.enabled) {
+    c.security.dir = security_dir.empty() ? default_security_dir() : security_dir;
+    c.security.role = security_role(participant_name);
+  }
   return c;
+}
+
+std::string security_role(const std::string& service_name) {
+  const std::string prefix = "exo-";
+  return service_name.rfind(prefix, 0) == 0 ? service_name.substr(prefix.size()) : service_name;
+}
+
+std::string default_security_dir() {
+  if (const char* env = std::getenv("EXO_SECURITY_DIR"); env != nullptr && *env != '\0') return env;
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // Build tree: <build>/bin/exo-x -> <build>/security (made by the build).
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "security");
+  candidates.push_back("/etc/hualex/security");
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c / "ca.pem", ec)) return c.string();
+  }
+  std::string looked;
+  for (const auto& c : candidates) looked += (looked.empty() ? "" : ", ") + c.string();
+  throw ConfigError("no DDS-Security credentials (looked in " + looked +
+                    "): create them with deploy/exo-security init --dir DIR and pass "
+                    "--security-dir DIR, or run with --insecure (then any process on this host "
+                    "can command the actuators)");
+}
+
+void check_security(const CommonSettings& common, const std::string& service_name) {
+  if (common.insecure) return;
+  dds::SecurityConfig security;
+  security.enabled = true;
+  security.dir = common.security_dir.empty() ? default_security_dir() : common.security_dir;
+  security.role = security_role(service_name);
+  try {
+    (void)dds::security_properties(security);
+  } catch (const dds::DdsError& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 std::string default_qos_file() {
@@ -79,6 +122,13 @@ ServiceOptions::ServiceOptions(std::string service_name, std::string description
       ->check(CLI::Range(0, 99));
   add("cpu_affinity", common_.cpu_affinity,
       "pin the real-time threads to these CPUs, e.g. 1 or 0,1 (empty: no pinning)");
+  add("security_dir", common_.security_dir,
+      "DDS-Security credentials made by deploy/exo-security (default: $EXO_SECURITY_DIR, else "
+      "<build>/security, else /etc/hualex/security); this service uses role " +
+          security_role(service_name_));
+  add_flag("insecure", common_.insecure,
+           "run WITHOUT DDS-Security (debugging only): any process on this host can then join, "
+           "command the actuators and read every topic; every log line says security=OFF");
 }
 
 CLI::Option* ServiceOptions::add_flag(const std::string& key, bool& value, const std::string& help) {

@@ -43,6 +43,10 @@ struct CommonSettings {
   std::string rt = "auto";
   int rt_priority = 0;
   std::string cpu_affinity;
+  // DDS-Security (README, "Security"): on unless `insecure`; credentials from `security_dir`
+  // (default: default_security_dir()), the role from the service's name (exo-<role>).
+  std::string security_dir;
+  bool insecure = false;
 
   dds::DdsContextConfig dds_config(const std::string& participant_name) const;
 };
@@ -93,5 +97,18 @@ class ServiceOptions {
 // The QoS file to use when none is configured: $EXO_QOS_FILE, else the installed one, else the
 // source tree's (next to the executable's build tree). Throws ConfigError if none exists.
 std::string default_qos_file();
+
+// The DDS-Security credentials directory when none is configured: $EXO_SECURITY_DIR, else the
+// build tree's (<build>/security, made by the build with deploy/exo-security), else the
+// installed /etc/hualex/security. Throws ConfigError, saying how to create them or that
+// --insecure exists, if none exists.
+std::string default_security_dir();
+
+// "exo-controller" -> "controller": a service's DDS-Security role.
+std::string security_role(const std::string& service_name);
+
+// Checks before any DDS thread that the service's credentials exist (no-op when insecure);
+// throws ConfigError naming the missing file.
+void check_security(const CommonSettings& common, const std::string& service_name);
 
 }  // namespace exo::service

@@ -29,10 +29,13 @@ uint64_t monotonic_ns() {
   return static_cast<uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<uint64_t>(ts.tv_nsec);
 }
 
-std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const std::string& level) {
+std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const std::string& level,
+                                            bool insecure) {
   auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>(service, sink);
-  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e level=%l service=%n msg=\"%v\"");
+  // --insecure: every line of the run says so, not only the first.
+  logger->set_pattern(insecure ? "%Y-%m-%dT%H:%M:%S.%e level=%l service=%n msg=\"%v\" security=OFF"
+                               : "%Y-%m-%dT%H:%M:%S.%e level=%l service=%n msg=\"%v\"");
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::warn);
   // A component of a container leaves the process's default logger to the container.

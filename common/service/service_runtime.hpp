@@ -15,7 +15,9 @@ class Component;  // composition.hpp: a node that shares its process with others
 // A logger writing one line per event to stderr:
 //   2026-12-13T03:25:01.123 level=info service=exo-controller msg="..."
 // Flushes on warn and above, and on shutdown.
-std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const std::string& level);
+// `insecure`: DDS-Security is off; every line then ends with security=OFF.
+std::shared_ptr<spdlog::logger> make_logger(const std::string& service, const std::string& level,
+                                            bool insecure = false);
 
 // Installs SIGINT/SIGTERM handlers that set the flag (async-signal-safe); a second signal while
 // shutting down exits immediately.

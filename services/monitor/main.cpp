@@ -202,6 +202,9 @@ int main(int argc, char** argv) {
       core->set_topic_counters("learner_status", counters_of(learner_reader.counters(), 0));
       core->set_topic_counters("gateway_status", counters_of(gateway_reader.counters(), 0));
       core->set_topic_counters("policy_snapshot", counters_of(policy_reader.counters(), 0));
+      const auto security = context.discovery().security_counters();
+      core->set_security({context.config().security.enabled, security.authenticated,
+                          security.unauthenticated, security.rejected});
     };
     const auto plots = [&] {
       try {

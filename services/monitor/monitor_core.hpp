@@ -191,6 +191,15 @@ class MonitorCore {
   void add_gateway_status(const GatewayStatusSample& status);
   void add_policy_snapshot(const PolicySnapshotSample& snapshot);
   void set_topic_counters(const std::string& topic, const TopicCounters& counters);
+  // DDS-Security as the monitor's participant saw it (dds::DiscoveryRecorder).
+  struct SecurityObservation {
+    bool enabled = false;
+    std::uint64_t participants_authenticated = 0;
+    std::uint64_t participants_unauthenticated = 0;  // announced without credentials: refused
+    std::uint64_t participants_rejected = 0;         // failed authentication / access control
+  };
+  void set_security(const SecurityObservation& security) { security_ = security; }
+  const SecurityObservation& security() const { return security_; }
 
   // Appends a point to the 1 Hz status series (the shell calls it once per second).
   const StatusPoint& sample_status(double time_s);
@@ -251,6 +260,7 @@ class MonitorCore {
 
   MonitorConfig config_;
   std::vector<std::string> joint_names_;
+  SecurityObservation security_;
   // Tracking.
   bool truth_started_ = false;
   std::uint64_t first_index_ = 0;

@@ -105,6 +105,10 @@ json summary_json(const MonitorCore& core, double duration_s) {
                                          {"cycles_since_first_command",
                                           gateway->cycles_since_first_command}}
                                   : json(nullptr);
+  s["security"] = {{"dds_security", core.security().enabled},
+                   {"participants_authenticated", core.security().participants_authenticated},
+                   {"participants_unauthenticated", core.security().participants_unauthenticated},
+                   {"participants_rejected", core.security().participants_rejected}};
   // Samples of writers other than the bound one, rejected (dds/writer_binding.hpp).
   s["foreign_writers"] = {
       {"joint_command", gateway ? json{{"rejected", gateway->commands_foreign},

@@ -22,6 +22,8 @@
 //   counting)} | null},
 //   foreign_writers: {joint_command (gateway), policy_snapshot (controller): {rejected, writers}
 //   | null}: samples of writers other than the bound one, never used,
+//   security: {dds_security, participants_authenticated, participants_unauthenticated,
+//   participants_rejected}: DDS-Security as the monitor's participant saw it (the demo adds mode),
 //   messages_received / messages_lost / messages_reordered / monitor_dropped: {topic: count},
 //   sim_truth_samples, sim_truth_repeated, joint_commands,
 //   learner: {updates, transitions_received, policy_version, actor_loss, critic_loss} | null.

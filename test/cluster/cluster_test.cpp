@@ -86,6 +86,10 @@ exo::dds::DdsContextConfig observer_config(uint32_t domain, const std::string& n
   c.topic_prefix = "exo";
   c.qos_file = kRoot + "/deploy/qos/exo_qos.xml";
   c.participant_name = name;
+  // The demo runs with DDS-Security (its default): observe with the read-only "recorder" role.
+  c.security.enabled = true;
+  c.security.dir = kBuild + "/security";
+  c.security.role = "recorder";
   // UDP only: Fast DDS hides a same-host peer's UDP locators from a participant that shares SHM
   // with it, so only a UDP observer sees what each participant really announces.
   c.transport.kind = exo::dds::TransportKind::udp;
@@ -374,8 +378,8 @@ std::vector<exo::can::JointTorqueCommand> command_frames(const fs::path& log) {
 
 }  // namespace
 
-// Defence in depth without credentials: a participant of ours that is not the controller joins the
-// running HUALEX demo and commands +37.55 N m on all four joints, enable set, answering the newest
+// Defence in depth, DDS-Security off (demo --insecure): a participant of ours that is not the
+// controller joins the running HUALEX demo and commands +37.55 N m on all four joints, enable set, answering the newest
 // sensor sample (the worst case: it copies the controller's sample index), and publishes a valid
 // policy snapshot with an absurd version. The gateway takes commands from the bound controller
 // writer only and the controller policies from the bound learner only: not one of its torques is
@@ -385,7 +389,9 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
   const fs::path out = fs::path(kBuild) / "test-output/cluster/hostile_writer";
   int rc = -1;
   std::thread demo([&] {
-    rc = run_demo("--plant hualex --duration 10 --domain " + std::to_string(domain), out);
+    // Without DDS-Security, to test the gateway's own check: with security the intruder would
+    // not even be matched (Cluster.WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNothing).
+    rc = run_demo("--plant hualex --duration 10 --insecure --domain " + std::to_string(domain), out);
   });
 
   exo::dds::DdsContextConfig config;
@@ -483,4 +489,121 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
       << "the intruder's (valid) snapshot must not even reach the decoder";
   const std::string gateway_log = slurp(out / "logs/exo-gateway.log");
   EXPECT_NE(gateway_log.find("from a second writer"), std::string::npos) << "logged once";
+}
+
+// Secure by default: the default demo (DDS-Security on) beside two hostile participants that
+// start while it runs: one without credentials and one with a complete identity of another CA
+// (a "controller" of a rogue CA made by deploy/exo-security). Both command +37.55 N m on all
+// joints and publish a valid policy snapshot; the first also tries to read the command, sensor
+// and policy streams. Not one of their torques is on the bus, they read nothing, their policy is
+// never in force, and the monitor's summary shows both were seen and refused. (A participant
+// with another role's genuine credentials cannot even create such a writer: test_dds_security.)
+TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNothing) {
+  const uint32_t domain = domain_for(9);
+  const fs::path out = fs::path(kBuild) / "test-output/cluster/secure_hostile";
+  const fs::path rogue = fs::path(kBuild) / "test-output/cluster/rogue_ca";
+  fs::remove_all(rogue);
+  const std::string make_rogue = kRoot + "/deploy/exo-security init --dir " + rogue.string() +
+                                 " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(make_rogue.c_str()), 0) << make_rogue;
+  int rc = -1;
+  std::thread demo([&] {
+    rc = run_demo("--plant hualex --duration 10 --domain " + std::to_string(domain), out);
+  });
+  // The intruders cannot see the cluster's topics, so they wait for the bus to carry frames.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() < give_up &&
+         !(fs::exists(out / "can.log", ec) && fs::file_size(out / "can.log", ec) > 200'000)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+
+  exo::dds::DdsContextConfig plain;
+  plain.domain_id = domain;
+  plain.topic_prefix = "exo";
+  plain.qos_file = kRoot + "/deploy/qos/exo_qos.xml";
+  plain.participant_name = "intruder-without-credentials";
+  exo::dds::DdsContextConfig forged = plain;
+  forged.participant_name = "intruder-rogue-ca";
+  forged.security.enabled = true;
+  forged.security.dir = rogue.string();
+  forged.security.role = "controller";
+
+  std::uint64_t published = 0, spied = 0;
+  {
+    exo::dds::DdsContext intruder(plain);
+    exo::dds::DdsContext impostor(forged);
+    exo::dds::Writer commands(intruder, exo::dds::topics::kJointCommand);
+    exo::dds::Writer snapshots(intruder, exo::dds::topics::kPolicySnapshot);
+    exo::dds::Writer impostor_commands(impostor, exo::dds::topics::kJointCommand);
+    exo::dds::DdsContextConfig spy_config = plain;
+    spy_config.participant_name = "intruder-spy";
+    exo::dds::DdsContext spy(spy_config);
+    exo::dds::Reader spy_commands(spy, exo::dds::topics::kJointCommand);
+    exo::dds::Reader spy_sensors(spy, exo::dds::topics::kSensorFrame);
+    exo::dds::Reader spy_policies(spy, exo::dds::topics::kPolicySnapshot);
+
+    exo::learning::DeterministicRng rng(7);
+    exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
+    actor.initialise(rng, 0.1);
+    exo::msg::PolicySnapshot snapshot;
+    snapshot.version(999'999);
+    Eigen::VectorXd low(3), high(3);
+    low << 1.0, 0.0, 0.0;
+    high << 4.0, 60.0, 3.0;
+    snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
+                                                        999'999));
+    exo::msg::JointCommand command;
+    command.joint_count(4);
+    command.enable(true);
+    for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
+    exo::msg::JointCommand spied_command;
+    exo::msg::SensorFrame spied_frame;
+    exo::msg::PolicySnapshot spied_snapshot;
+    const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    auto next_snapshot = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < stop) {
+      // The spy sees its own participant's peers only: the intruder's commands (both insecure)
+      // are not the cluster's; count the controller's (any torque other than the intruder's).
+      while (spy_commands.take_next(spied_command)) spied += spied_command.torque()[0] != 37.55;
+      while (spy_sensors.take_next(spied_frame)) ++spied;
+      while (spy_policies.take_next(spied_snapshot)) spied += spied_snapshot.version() != 999'999;
+      command.sample_index(command.sample_index() + 1);
+      published += commands.publish(command) ? 1 : 0;
+      impostor_commands.publish(command);
+      if (std::chrono::steady_clock::now() >= next_snapshot) {
+        next_snapshot += std::chrono::milliseconds(250);
+        snapshots.publish(snapshot);
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(900));
+    }
+  }
+  demo.join();
+  ASSERT_EQ(rc, 0) << diagnostics(out);
+  ASSERT_GT(published, 200U);
+  EXPECT_EQ(spied, 0U) << "samples of the secure cluster read without credentials";
+
+  const auto frames = command_frames(out / "can.log");
+  ASSERT_GT(frames.size(), 5000U) << "the demo's can.log";
+  std::size_t intruder_frames = 0;
+  for (const auto& c : frames) {
+    bool all = true;
+    for (std::size_t j = 0; j < 4; ++j) all = all && c.enable[j] && std::abs(c.torque_Nm[j] - 37.55) < 0.03;
+    if (all) ++intruder_frames;
+  }
+  EXPECT_EQ(intruder_frames, 0U) << "of " << frames.size() << " command frames";
+
+  const json s = summary(out);
+  ASSERT_TRUE(s.contains("security")) << s.dump();
+  EXPECT_EQ(s["security"]["mode"], "on");
+  EXPECT_TRUE(s["security"]["dds_security"].get<bool>());
+  // The intruder and its spy (no credentials), and the impostor (another CA's identity).
+  EXPECT_GE(s["security"]["participants_unauthenticated"].get<int>(), 2) << s["security"].dump();
+  EXPECT_GE(s["security"]["participants_rejected"].get<int>(), 1) << s["security"].dump();
+  // They never got as far as the gateway's writer binding.
+  EXPECT_EQ(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.0) << s.dump();
+  EXPECT_NE(s["policy_version_last"].get<double>(), 999'999.0);
+  EXPECT_EQ(s["policy_source_last"].get<std::string>(), "learned") << "the real learner's policy";
+  const std::string gateway_log = slurp(out / "logs/exo-gateway.log");
+  EXPECT_NE(gateway_log.find("has no credentials: refused"), std::string::npos) << "logged once";
 }

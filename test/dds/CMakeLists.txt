@@ -11,6 +11,11 @@ exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp
 # writer's call), and a transport on another thread when it is turned off (exo-chain relies on it).
 exo_test(test_dds_intraprocess SOURCES dds_test_support.cpp intraprocess_test.cpp
          LIBS exo_dds exo_idl LABELS dds TIMEOUT 30)
+# DDS-Security between real participants (the build tree's credentials, a rogue CA made by the
+# test, a participant without credentials): who can command, who is refused and counted.
+exo_test(test_dds_security SOURCES dds_test_support.cpp security_test.cpp
+         LIBS exo_dds exo_idl LABELS dds TIMEOUT 90)
+add_dependencies(test_dds_security exo_security_credentials)
 # Not a test: DDS round trip between two processes, SHM vs UDP (deploy/exo bench runs the pair).
 exo_benchmark(bench_dds_round_trip SOURCES dds_round_trip_benchmark.cpp
   LIBS exo_service exo_dds exo_idl nlohmann_json::nlohmann_json)

@@ -326,7 +326,9 @@ int main(int argc, char** argv) {
     const auto& common = options.common();
     // Before the context loads the QoS file, so that its participant profile can be chosen.
     exo::dds::load_qos_file(s.round_trip_qos_file);
-    exo::dds::DdsContext context(common.dds_config("bench-" + s.role));
+    exo::dds::DdsContextConfig config = common.dds_config("bench-" + s.role);
+    config.security.role = "bench";  // both ends: deploy/security/roles (unless --insecure)
+    exo::dds::DdsContext context(config);
     return s.role == "pong" ? run_pong(context, s) : run_ping(context, s, common.transport);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_dds_round_trip: %s\n", e.what());

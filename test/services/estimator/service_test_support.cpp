@@ -76,6 +76,11 @@ dds::DdsContextConfig context_config(const std::string& suite, const std::string
   c.topic_prefix = private_topic_prefix(suite);
   c.qos_file = qos_file();
   c.participant_name = name;
+  // The services under test run with DDS-Security (their default): play their peers with the
+  // build tree's "test" identity.
+  c.security.enabled = true;
+  c.security.dir = std::string(EXO_BINARY_DIR) + "/security";
+  c.security.role = "test";
   return c;
 }
 

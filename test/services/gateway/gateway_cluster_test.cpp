@@ -116,6 +116,10 @@ void run_cluster(bool lockstep) {
   config.topic_prefix = prefix;
   config.qos_file = qos_file();
   config.participant_name = "gateway-cluster-test";
+  // The processes run with DDS-Security (their default); this test plays their peers.
+  config.security.enabled = true;
+  config.security.dir = dir + "/security";
+  config.security.role = "test";
   exo::dds::DdsContext context(config);
   exo::dds::Reader<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType> sensors(
       context, "sensor_frame", "stream_1khz");
