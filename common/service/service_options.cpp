@@ -41,8 +41,14 @@ std::string default_security_dir() {
   std::vector<fs::path> candidates;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  // Build tree: <build>/bin/exo-x -> <build>/security (made by the build).
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "security");
+  // Build tree: <build>/bin/exo-x (or a test binary deeper in <build>) -> <build>/security,
+  // made by the build; up to four levels above the executable's directory.
+  if (!ec) {
+    fs::path p = exe.parent_path().parent_path();
+    for (int level = 0; level < 4 && !p.empty() && p != p.root_path(); ++level, p = p.parent_path()) {
+      candidates.push_back(p / "security");
+    }
+  }
   candidates.push_back("/etc/hualex/security");
   for (const auto& c : candidates) {
     if (fs::is_regular_file(c / "ca.pem", ec)) return c.string();

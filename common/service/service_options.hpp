@@ -99,8 +99,8 @@ class ServiceOptions {
 std::string default_qos_file();
 
 // The DDS-Security credentials directory when none is configured: $EXO_SECURITY_DIR, else the
-// build tree's (<build>/security, made by the build with deploy/exo-security), else the
-// installed /etc/hualex/security. Throws ConfigError, saying how to create them or that
+// build tree's (<build>/security, made by the build with deploy/exo-security; looked for in the
+// four directories above the executable's), else the installed /etc/hualex/security. Throws ConfigError, saying how to create them or that
 // --insecure exists, if none exists.
 std::string default_security_dir();
 
