@@ -197,6 +197,12 @@ void DiscoveryRecorder::onParticipantAuthentication(
   guid_text << info.guid.guidPrefix;
   const std::string guid = guid_text.str();
   std::lock_guard<std::mutex> lock(mutex_);
+  // A participant without credentials is reported here as unauthorized too: counted once, as
+  // unauthenticated (on_participant_discovery).
+  if (std::find(unauthenticated_guids_.begin(), unauthenticated_guids_.end(), guid) !=
+      unauthenticated_guids_.end()) {
+    return;
+  }
   auto& seen = info.status == ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT
                    ? authenticated_guids_
                    : rejected_guids_;
