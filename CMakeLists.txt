@@ -25,6 +25,19 @@ if(EXO_SANITIZE)
   add_link_options(-fsanitize=${EXO_SANITIZE})
 endif()
 
+# Fuzz trees (test/fuzz, run by the fuzz smoke test): -DEXO_BUILD_FUZZERS=ON with clang
+# instruments every target for libFuzzer with ASan+UBSan and adds the fuzz_* targets; build only
+# those (test/fuzz/run_fuzzers builds such a tree in <build>/fuzz).
+option(EXO_BUILD_FUZZERS "libFuzzer targets with ASan+UBSan (clang only)" OFF)
+if(EXO_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EXO_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings apply to our own code only (generated IDL code gets its own, quieter flags).
 set(EXO_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 

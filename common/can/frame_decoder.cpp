@@ -139,6 +139,10 @@ Rejection decode(const can_frame& frame, DecodedFrame& out) noexcept {
   if ((frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) {
     return Rejection::kUnsupportedFormat;
   }
+  // A standard frame's id has 11 bits: bits above them set (without CAN_EFF_FLAG) make it no id
+  // of this protocol, not the id of its low bits (found by fuzz_can_frame: 0x1822 was taken as
+  // node 2's feedback 0x022).
+  if ((frame.can_id & CAN_EFF_MASK & ~CAN_SFF_MASK) != 0) return Rejection::kUnknownId;
   const int index = frame_index(frame.can_id & CAN_SFF_MASK);
   if (index < 0) {
     return Rejection::kUnknownId;

@@ -58,8 +58,11 @@ Policy::Policy(Mlp actor, const Eigen::Vector3d& state_scale, const Eigen::Vecto
                                 std::to_string(actor_.input_size()) + " -> " + std::to_string(actor_.output_size()));
   }
   for (Eigen::Index i = 0; i < kStateDim; ++i) {
-    if (!std::isfinite(state_scale_[i]) || !(state_scale_[i] > 0.0)) {
-      throw std::invalid_argument("Policy: state scale " + std::to_string(i) + " must be finite and positive");
+    // A scale near 0 divides the state into ~1e300 and the actor's output into inf - inf = NaN
+    // (found by fuzz_policy_snapshot): the joint states are rad, rad/s, rad/s^2 of order 1-100.
+    if (!(state_scale_[i] >= kMinStateScale && state_scale_[i] <= kMaxStateScale)) {
+      throw std::invalid_argument("Policy: state scale " + std::to_string(i) + " is " +
+                                  std::to_string(state_scale_[i]) + ", not in [1e-3, 1e6]");
     }
   }
   // Action 0 is the sensitivity factor alpha; SAC needs alpha >= 1 (alpha < 1 would make the
@@ -206,6 +209,10 @@ Policy PolicySnapshot::decode(const std::uint8_t* data, std::size_t size) {
       parameters[i] = weight_bytes == 8 ? reader.f64() : static_cast<double>(reader.f32());
       if (!std::isfinite(parameters[i])) {
         reject(SnapshotErrorReason::kNonFiniteWeights, "weight " + std::to_string(i) + " is " + std::to_string(parameters[i]));
+      }
+      if (std::abs(parameters[i]) > kMaxWeight) {
+        reject(SnapshotErrorReason::kInvalidField,
+               "weight " + std::to_string(i) + " is " + std::to_string(parameters[i]) + ", beyond +-1e6");
       }
     }
     actor.set_parameters(parameters);

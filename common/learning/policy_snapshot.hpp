@@ -26,7 +26,7 @@ enum class SnapshotErrorReason {
   kSizeMismatch,        // blob length or parameter count disagrees with the header / layer sizes
   kChecksumMismatch,    // CRC-32 over the blob does not match: corrupted in transit or storage
   kWrongDimensions,     // the network is not state (3) -> action (3)
-  kInvalidField,        // unknown activation/encoding, non-positive scale, bad bounds (e.g. alpha < 1)
+  kInvalidField,        // unknown activation/encoding, scale outside [1e-3, 1e6], |weight| > 1e6, bad bounds (e.g. alpha < 1)
   kNonFiniteWeights,    // a NaN or infinite weight
 };
 
@@ -49,6 +49,9 @@ class Policy {
  public:
   static constexpr int kStateDim = 3;
   static constexpr int kActionDim = 3;
+  // Accepted state scales: the state is divided by them before the actor.
+  static constexpr double kMinStateScale = 1e-3;
+  static constexpr double kMaxStateScale = 1e6;
 
   // Throws std::invalid_argument if the actor is not 3 -> 3 or the scales/bounds are invalid.
   Policy(Mlp actor, const Eigen::Vector3d& state_scale, const Eigen::Vector3d& action_low,
@@ -93,6 +96,8 @@ class PolicySnapshot {
   static constexpr std::uint16_t kFormatVersion = 1;
   // Upper bound on any layer width, so a corrupt header cannot request gigabytes.
   static constexpr std::uint32_t kMaxLayerSize = 4096;
+  // Largest accepted |weight|: a trained actor's weights are O(1); 1e6 is absurd already.
+  static constexpr double kMaxWeight = 1e6;
 
   // Any dimensions may be encoded (decode() enforces the exoskeleton's 3 -> 3).
   static std::vector<std::uint8_t> encode(const Mlp& actor, const Eigen::VectorXd& state_scale,

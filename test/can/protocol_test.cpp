@@ -273,6 +273,11 @@ TEST(Protocol, MalformedFramesAreRejectedWithTheirReason) {
   can_frame frame = good;
   frame.can_id = 0x7FF;
   EXPECT_EQ(decode(frame, out), Rejection::kUnknownId);
+  // Bits above the 11-bit id without CAN_EFF_FLAG (found by fuzz_can_frame: 0x1822 decoded as
+  // node 2's feedback 0x022).
+  frame = good;
+  frame.can_id |= 0x1800;
+  EXPECT_EQ(decode(frame, out), Rejection::kUnknownId);
   frame = good;
   frame.can_id |= CAN_EFF_FLAG;
   EXPECT_EQ(decode(frame, out), Rejection::kUnsupportedFormat);

@@ -446,9 +446,11 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
     command.joint_count(4);
     command.enable(true);
     for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
-    const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+    // Until 1000 commands are out or 6 s passed: SCHED_OTHER beside the FIFO chain on a loaded
+    // machine, a fixed 4 s window sometimes got fewer than 200 out.
+    const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(6);
     auto next_snapshot = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < stop) {
+    while (std::chrono::steady_clock::now() < stop && published < 1000) {
       while (sensors.take_next(frame)) command.sample_index(frame.sample_index());
       if (commands.publish(command)) ++published;
       if (std::chrono::steady_clock::now() >= next_snapshot) {

@@ -176,5 +176,26 @@ TEST(PolicySnapshot, AlphaBelowOneAndBadScalesAreInvalidFields) {
             SnapshotErrorReason::kInvalidField);
 }
 
+// Found by fuzz_policy_snapshot: a tiny positive scale (7.7e-305) passed the old "finite and
+// positive" check and made the actor's output inf - inf = NaN; a finite but absurd weight can do
+// the same. Both are invalid fields now.
+TEST(PolicySnapshot, DegenerateScalesAndAbsurdWeightsAreInvalidFields) {
+  DdpgAgent agent = trained_agent();
+  Eigen::VectorXd scale = agent.config().state_scale;
+  scale[0] = 7.7e-305;
+  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
+                                                    agent.config().action_high, 1)),
+            SnapshotErrorReason::kInvalidField);
+  scale[0] = 1e7;
+  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
+                                                    agent.config().action_high, 1)),
+            SnapshotErrorReason::kInvalidField);
+  Mlp actor = agent.actor();
+  actor.mutable_parameters()[3] = 1e300;
+  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(actor, agent.config().state_scale, agent.config().action_low,
+                                                    agent.config().action_high, 1)),
+            SnapshotErrorReason::kInvalidField);
+}
+
 }  // namespace
 }  // namespace exo::learning

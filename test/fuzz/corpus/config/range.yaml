@@ -1,0 +1,2 @@
+rt_priority: 250
+insecure: maybe
