@@ -146,8 +146,8 @@ if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
   exo_add_children(test)
 endif()
 
-# systemd units: one set generated for the build tree (tests, `exo` in a user manager), one for
-# the installed tree. Templates: deploy/systemd/*.in.
+# systemd units: one set generated for the build tree (tests, a user manager), one for the
+# installed tree. Templates: deploy/systemd/*.in.
 include(GNUInstallDirs)
 file(GLOB EXO_UNIT_TEMPLATES ${PROJECT_SOURCE_DIR}/deploy/systemd/*.in)
 foreach(template ${EXO_UNIT_TEMPLATES})
@@ -156,18 +156,29 @@ foreach(template ${EXO_UNIT_TEMPLATES})
   set(EXO_CONFDIR ${PROJECT_BINARY_DIR}/etc)
   set(EXO_DOCDIR ${PROJECT_SOURCE_DIR})
   configure_file(${template} ${PROJECT_BINARY_DIR}/systemd/${unit} @ONLY)
-  set(EXO_BINDIR ${CMAKE_INSTALL_FULL_BINDIR})
-  set(EXO_CONFDIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/hualex)
-  set(EXO_DOCDIR ${CMAKE_INSTALL_FULL_DATADIR}/doc/hualex)
-  configure_file(${template} ${PROJECT_BINARY_DIR}/systemd-install/${unit} @ONLY)
 endforeach()
 # The build tree's etc/: the default configs and the QoS file, as installed.
 file(COPY ${PROJECT_SOURCE_DIR}/deploy/config/ DESTINATION ${PROJECT_BINARY_DIR}/etc)
 file(COPY ${PROJECT_SOURCE_DIR}/deploy/qos/exo_qos.xml DESTINATION ${PROJECT_BINARY_DIR}/etc/qos)
 
-install(DIRECTORY ${PROJECT_BINARY_DIR}/systemd-install/ DESTINATION lib/systemd/system)
+# Everything lands below the prefix: <prefix>/bin, <prefix>/etc/hualex (configs, QoS, hualex.env),
+# <prefix>/share/hualex (URDF, gait data, DBC, QoS, scripts), <prefix>/lib/systemd/system (units;
+# systemd reads /usr/local/lib/systemd/system and /usr/lib/systemd/system). The installed units
+# are generated at install time, so they name the prefix `cmake --install --prefix P` was given,
+# not the configured one.
 install(DIRECTORY deploy/config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex)
 install(FILES deploy/qos/exo_qos.xml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex/qos)
 install(DIRECTORY deploy/models deploy/data deploy/can deploy/qos DESTINATION share/hualex)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/hualex)
-install(PROGRAMS deploy/exo deploy/exo-demo deploy/exo-bench DESTINATION share/hualex)
+install(PROGRAMS deploy/exo deploy/exo-demo deploy/exo-bench deploy/exo-netns DESTINATION share/hualex)
+install(CODE "
+  set(EXO_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+  set(EXO_CONFDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_SYSCONFDIR}/hualex\")
+  set(EXO_DOCDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/doc/hualex\")
+  foreach(template ${EXO_UNIT_TEMPLATES})
+    get_filename_component(unit \"\${template}\" NAME_WLE)
+    set(target \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/\${unit}\")
+    message(STATUS \"Installing: \${target}\")
+    configure_file(\"\${template}\" \"\${target}\" @ONLY)
+  endforeach()
+")

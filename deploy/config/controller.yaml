@@ -1,4 +1,4 @@
-# exo-controller on the exoskeleton (installed as /etc/hualex/controller.yaml).
+# exo-controller on the exoskeleton (installed as <prefix>/etc/hualex/controller.yaml).
 # Every key is also a command-line flag (--key, '_' -> '-'); the command line wins.
 plant: hualex
 mode: realtime
@@ -16,9 +16,10 @@ reward_k2: 2.0
 domain: 0
 topic_prefix: exo
 log_level: info
-# Real time (README, "Real-time path"): required on the exoskeleton -- a refused SCHED_FIFO or
-# memory lock is an error (exit 1), not a warning. Chain order: sim-nodes 80 > gateway 70 >
+# Real time (README, "Real-time path"): "auto" locks memory and runs SCHED_FIFO where permitted
+# (the systemd unit grants LimitRTPRIO= this priority), else logs one warning with the reason and
+# runs on; "on" makes a refusal an error (exit 1). Chain order: sim-nodes 80 > gateway 70 >
 # estimator 60 > controller 50 > gait 40. cpu_affinity: "" runs on every CPU.
-rt: "on"
+rt: "auto"
 rt_priority: 50
 cpu_affinity: ""

@@ -1,4 +1,4 @@
-# exo-gateway (installed as /etc/hualex/gateway.yaml): CAN <-> DDS for the four node controllers.
+# exo-gateway (installed as <prefix>/etc/hualex/gateway.yaml): CAN <-> DDS for the four node controllers.
 # On the exoskeleton: socketcan://can0 (the kernel must have CAN support); the simulated cluster
 # uses the loopback multicast bus udp://239.0.0.1:47000.
 can_bus: socketcan://can0
@@ -10,9 +10,10 @@ status_period_ms: 1000
 domain: 0
 topic_prefix: exo
 log_level: info
-# Real time (README, "Real-time path"): required on the exoskeleton -- a refused SCHED_FIFO or
-# memory lock is an error (exit 1), not a warning. Chain order: sim-nodes 80 > gateway 70 >
+# Real time (README, "Real-time path"): "auto" locks memory and runs SCHED_FIFO where permitted
+# (the systemd unit grants LimitRTPRIO= this priority), else logs one warning with the reason and
+# runs on; "on" makes a refusal an error (exit 1). Chain order: sim-nodes 80 > gateway 70 >
 # estimator 60 > controller 50 > gait 40. cpu_affinity: "" runs on every CPU.
-rt: "on"
+rt: "auto"
 rt_priority: 70
 cpu_affinity: ""

@@ -1,4 +1,4 @@
-# exo-learner (installed as /etc/hualex/learner.yaml). It may run on another machine: then use
+# exo-learner (installed as <prefix>/etc/hualex/learner.yaml). It may run on another machine: then use
 # transport: udp with interfaces/peers of that network, or participant_profile: exo_network.
 plant: hualex
 joints: 4

@@ -1,6 +1,7 @@
-# exo-monitor (installed as /etc/hualex/monitor.yaml); StateDirectory=hualex in its unit.
+# exo-monitor (installed as <prefix>/etc/hualex/monitor.yaml). Under systemd its unit passes
+# --out ${LOGS_DIRECTORY}/monitor (LogsDirectory=hualex): the same path on the real system.
 joints: 4
-out: /var/lib/hualex/monitor
+out: /var/log/hualex/monitor
 plot_period_s: 10
 tracking_decimation: 10
 live: false

@@ -20,3 +20,14 @@ if(EXO_BUILD_BENCHMARKS)
     endif()
   endforeach()
 endif()
+# The simulated cluster under a real systemd user manager in a private PID + mount namespace
+# (systemd_cluster_test.sh says what it asserts and why a user manager). Label `systemd`; skipped
+# (exit 77) where namespaces or systemd are not available; DDS domain 181; one cluster at a time
+# on the machine (the lock other cluster runs take too).
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_systemd_cluster
+           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/systemd_cluster_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_systemd_cluster PROPERTIES
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -79,9 +79,10 @@ TEST(SystemdUnits, ServicesNotifyReadinessAndRunTheirConfig) {
 }
 
 // The real-time chain: each service puts its own 1 kHz threads on SCHED_FIFO (its config says
-// rt "on" and its priority); the unit grants exactly that priority and unlimited locked memory,
-// and does not make the whole process real-time (CPUSchedulingPolicy= would, helpers included).
-// Learner and monitor are never real-time.
+// rt "auto" -- real time where permitted, else one warning -- and its priority); the unit grants
+// exactly that priority and unlimited locked memory to its unprivileged user, and does not make
+// the whole process real-time (CPUSchedulingPolicy= would, helpers included). Learner and monitor
+// are never real-time (RestrictRealtime=yes).
 TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
   const std::vector<std::pair<std::string, int>> chain = {
       {"sim-nodes", 80}, {"gateway", 70}, {"estimator", 60}, {"controller", 50}, {"gait", 40}};
@@ -92,7 +93,7 @@ TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
     EXPECT_NE(unit.find("LimitMEMLOCK=infinity\n"), std::string::npos);
     EXPECT_EQ(unit.find("\nCPUSchedulingPolicy="), std::string::npos);
     const auto config = read(fs::path(EXO_SOURCE_DIR) / "deploy/config" / (name + ".yaml"));
-    EXPECT_NE(config.find("rt: \"on\"\n"), std::string::npos);
+    EXPECT_NE(config.find("rt: \"auto\"\n"), std::string::npos);
     EXPECT_NE(config.find("rt_priority: " + std::to_string(priority) + "\n"), std::string::npos);
   }
   // The composed chain: each component applies its own config; the unit grants the highest.
@@ -111,5 +112,47 @@ TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
     const auto unit = read(kUnits / (std::string("exo-") + name + ".service"));
     EXPECT_EQ(unit.find("\nCPUSchedulingPolicy="), std::string::npos);
     EXPECT_EQ(unit.find("\nLimitRTPRIO="), std::string::npos);
+    EXPECT_NE(unit.find("\nRestrictRealtime=yes\n"), std::string::npos);
   }
+}
+
+// Every service runs sandboxed as the one dynamic user of the stack, and no unit's
+// `systemd-analyze security` exposure gets worse than the README's table says (all 1.5-1.9 when
+// written; 2.5 leaves room for a justified addition, not for dropping the sandbox: without it a
+// unit scores 9.6).
+TEST(SystemdUnits, EveryServiceIsSandboxedAsTheDynamicUserHualex) {
+  for (const auto& entry : fs::directory_iterator(kUnits)) {
+    if (entry.path().extension() != ".service") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto text = read(entry.path());
+    for (const char* line : {"DynamicUser=yes", "User=hualex", "ProtectSystem=strict", "ProtectHome=yes",
+                             "NoNewPrivileges=yes", "CapabilityBoundingSet=\n", "PrivateTmp=yes",
+                             "RestartPreventExitStatus=2", "StartLimitBurst="}) {
+      EXPECT_NE(text.find(std::string("\n") + line), std::string::npos) << line;
+    }
+  }
+  EXPECT_NE(read(kUnits / "exo-learner.service").find("\nStateDirectory=hualex\n"), std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-learner.service").find("--checkpoint ${STATE_DIRECTORY}/learner.ckpt"), std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-monitor.service").find("\nLogsDirectory=hualex\n"), std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-monitor.service").find("--out ${LOGS_DIRECTORY}/monitor"), std::string::npos);
+}
+
+TEST(SystemdUnits, ExposureScoresStayLow) {
+  if (run("systemd-analyze security --help | grep -q -- --offline").code != 0) {
+    GTEST_SKIP() << "this systemd-analyze has no security --offline (systemd >= 250 needed)";
+  }
+  int units = 0;
+  for (const auto& entry : fs::directory_iterator(kUnits)) {
+    if (entry.path().extension() != ".service") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto r = run("systemd-analyze security --offline=yes --no-pager " + entry.path().string());
+    const auto at = r.output.find("Overall exposure level for ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const auto colon = r.output.find(": ", at);
+    const double score = std::stod(r.output.substr(colon + 2));
+    std::printf("%s: exposure %.1f\n", entry.path().filename().c_str(), score);
+    EXPECT_LE(score, 2.5) << r.output;
+    ++units;
+  }
+  EXPECT_EQ(units, 8);
 }

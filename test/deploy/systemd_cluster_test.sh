@@ -1,0 +1,349 @@
+#!/usr/bin/env bash
+# The simulated cluster under a real systemd (CTest label `systemd`).
+#
+#   systemd_cluster_test.sh BUILD_DIR SOURCE_DIR
+#
+# systemd is not PID 1 on these machines, so the test boots a systemd *user manager* of root for
+# itself: a private PID + mount namespace (unshare --pid --fork --mount --mount-proc) whose first
+# process is this script again (--inside); it mounts its own /run and /dev/shm, starts
+# `/lib/systemd/systemd --user` with HOME in the build tree, links the build tree's units
+# (BUILD_DIR/systemd) into it, and drives it with `systemctl --user`. When the script ends, the
+# namespace's PID 1 ends, and the kernel kills everything in it: no process, mount or shared-memory
+# segment survives the test, whatever happened. (A system instance as PID 1 of the namespace would
+# boot every unit of the host's /etc and /lib; the user manager runs only what it is told.)
+#
+# What differs from the real system, and why (the test-only drop-in, <unit>.d/test.conf):
+#   - EnvironmentFile= a test env file: DDS domain 181, the CAN bus udp://239.0.0.1:47181 (no
+#     AF_CAN here), short learner checkpoint and monitor plot periods. The units' own ExecStart=
+#     is unchanged: it appends $EXO_ARGS $EXO_<NAME>_ARGS, the shipped way to override options.
+#   - StandardOutput=/StandardError= files in the test's logs/ (no journald in the namespace).
+#   - ProtectHome=no: in a user manager, ProtectHome= makes the service fail at namespace set-up
+#     (status 226/NAMESPACE, seen with systemd 252), since $XDG_RUNTIME_DIR is below /run/user.
+#   The dynamic user (DynamicUser=yes, User=hualex) works in root's user manager; its state and
+#   logs directories are below ~/.config (user mode) instead of /var/lib and /var/log.
+#
+# Asserted (timings are margins for a shared 2-core machine, not goals):
+#   1. readiness: every service is Type=notify and becomes active only once it sent READY=1: with
+#      --notify-systemd false the same unit stays "activating" and fails with Result=timeout;
+#      with it, each service gets active with the STATUS= text it sent along with READY=1.
+#   2. the cluster runs: the controller commands and receives learned policies, as the dynamic
+#      user (not root), SCHED_FIFO 50 where `chrt -f 1 true` works (else it warned).
+#   3. watchdog: SIGSTOP the controller: systemd reports a watchdog timeout, kills it and starts a
+#      new one; the kill comes within WatchdogSec (2 s) + TimeoutAbortSec (2 s) + 6 s margin and
+#      not before 1.5 s; the others keep running (same PIDs) and the new controller commands.
+#   4. Restart=on-failure: kill -9 the estimator: a new one is active within 20 s.
+#   5. stop: `systemctl stop hualex-sim.target` stops all seven cleanly (exit 0, Result=success),
+#      nodes and gateway first, monitor last; the learner's checkpoint resumes (the learner logs
+#      "resumed from checkpoint"), the monitor's summary.json, CSV and PNG files are complete.
+#   6. start limit: a gateway that fails at once (CAN interface missing, exit 1) is restarted
+#      at most StartLimitBurst times, then stays failed (start-limit-hit); a bad option (exit 2)
+#      is not restarted at all (RestartPreventExitStatus=2).
+# Skipped (exit 77, CTest SKIP_RETURN_CODE) with the reason where the namespace or systemd cannot
+# be had. Runs under `flock /tmp/exo-cluster.lock` (CMake), DDS domain 181, CAN port 47181.
+set -uo pipefail
+
+readonly DOMAIN=181
+readonly CAN_BUS="udp://239.0.0.1:$((47000 + DOMAIN))"
+readonly SERVICES=(exo-monitor exo-learner exo-controller exo-estimator exo-gait exo-gateway exo-sim-nodes)
+
+skip() {
+  echo "SKIPPED: $*"
+  exit 77
+}
+fail() {
+  echo "FAILED: $*" >&2
+  exit 1
+}
+log() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
+
+# ---------------------------------------------------------------------------------------------
+# Outside: preconditions, then the namespace.
+if [[ "${1:-}" != --inside ]]; then
+  BUILD=${1:?usage: systemd_cluster_test.sh BUILD_DIR SOURCE_DIR}
+  SRC=${2:?usage: systemd_cluster_test.sh BUILD_DIR SOURCE_DIR}
+  BUILD=$(cd "$BUILD" && pwd)
+  [[ $(id -u) -eq 0 ]] || skip "needs root: a private PID + mount namespace and a systemd user manager of root"
+  [[ -x /lib/systemd/systemd ]] || skip "/lib/systemd/systemd not installed (Debian package systemd)"
+  command -v unshare >/dev/null || skip "unshare (util-linux) not installed"
+  command -v jq >/dev/null || skip "jq not installed (deploy/exo setup installs it)"
+  unshare --pid --fork --mount --mount-proc true 2>/dev/null \
+    || skip "private PID + mount namespaces are not permitted here (unshare --pid --fork --mount --mount-proc failed)"
+  for exe in "${SERVICES[@]}"; do
+    [[ -x "$BUILD/bin/$exe" ]] || fail "$BUILD/bin/$exe not built"
+  done
+  [[ -f "$BUILD/systemd/hualex-sim.target" ]] || fail "$BUILD/systemd has no units (configure the build)"
+  # The user manager creates cgroups (init.scope, app.slice...) in the host's hierarchies, which
+  # are not namespaced here; those it leaves behind empty are removed afterwards.
+  cgroup_roots=()
+  for root in /sys/fs/cgroup/systemd /sys/fs/cgroup/unified /sys/fs/cgroup; do
+    [[ -d "$root" && -w "$root" ]] && cgroup_roots+=("$root")
+  done
+  before=$(find "${cgroup_roots[@]}" -mindepth 1 -maxdepth 3 -type d 2>/dev/null | sort)
+  unshare --pid --fork --mount --mount-proc --propagation private "$0" --inside "$BUILD" "$SRC"
+  rc=$?
+  after=$(find "${cgroup_roots[@]}" -mindepth 1 -maxdepth 3 -type d 2>/dev/null | sort)
+  comm -13 <(echo "$before") <(echo "$after") | sort -r | while read -r dir; do
+    [[ -n "$dir" ]] && rmdir "$dir" 2>/dev/null
+  done
+  exit $rc
+fi
+
+# ---------------------------------------------------------------------------------------------
+# Inside: PID 1 of a private PID namespace with a private mount namespace.
+BUILD=$2
+SRC=$3
+W="$BUILD/test-output/systemd"
+rm -rf "$W"
+mkdir -p "$W/logs" "$W/home/.config/systemd/user" || fail "cannot create $W"
+U="$W/home/.config/systemd/user"
+MANAGER_LOG="$W/logs/systemd-user-manager.log"
+
+mount -t tmpfs -o mode=755 tmpfs /run || fail "cannot mount a private /run"
+mount -t tmpfs -o mode=1777 tmpfs /dev/shm || fail "cannot mount a private /dev/shm"
+mkdir -p /run/systemd/system /run/user/0
+chmod 755 /run/user/0
+export HOME="$W/home" XDG_RUNTIME_DIR=/run/user/0 XDG_CONFIG_HOME="$W/home/.config"
+unset DBUS_SESSION_BUS_ADDRESS NOTIFY_SOCKET
+
+on_exit() {
+  local rc=$?
+  if [[ $rc -ne 0 && $rc -ne 77 ]]; then
+    echo "---- units"
+    systemctl --user list-units --all --no-pager 'exo-*' 'hualex*' 2>&1 | head -20
+    for f in "$W"/logs/*.log; do
+      echo "---- $(basename "$f") (last lines)"
+      tail -n 15 "$f"
+    done
+  fi
+  systemctl --user exit >/dev/null 2>&1
+  for _ in $(seq 50); do kill -0 "${MANAGER:-0}" 2>/dev/null || break; sleep 0.1; done
+  # Leaving: as PID 1 of the namespace, everything still in it is killed with this script.
+  exit $rc
+}
+trap on_exit EXIT
+
+SYSTEMD_LOG_TARGET=console SYSTEMD_LOG_LEVEL=info /lib/systemd/systemd --user >"$MANAGER_LOG" 2>&1 &
+MANAGER=$!
+manager_state=""
+for _ in $(seq 100); do
+  manager_state=$(systemctl --user is-system-running 2>/dev/null)
+  [[ "$manager_state" == running || "$manager_state" == degraded ]] && break
+  kill -0 $MANAGER 2>/dev/null || break
+  sleep 0.1
+done
+[[ "$manager_state" == running || "$manager_state" == degraded ]] \
+  || skip "the systemd user manager does not run here (state '$manager_state'): $(tail -n 3 "$MANAGER_LOG")"
+# The dynamic user's processes notify through this socket.
+chmod 0777 /run/user/0/systemd/notify || fail "no notify socket"
+log "systemd user manager $MANAGER running ($(systemctl --user --version | head -n 1))"
+
+# Units: the build tree's, linked; the test's drop-in per service.
+cat >"$W/test.env" <<EOF
+EXO_ARGS=--domain $DOMAIN
+EXO_GATEWAY_ARGS=--can-bus $CAN_BUS
+EXO_SIM_NODES_ARGS=--can-bus $CAN_BUS
+EXO_LEARNER_ARGS=--checkpoint-period-s 2
+EXO_MONITOR_ARGS=--plot-period-s 5
+EOF
+for unit in "$BUILD"/systemd/*.service "$BUILD"/systemd/*.target; do
+  systemctl --user link "$unit" >/dev/null 2>&1 || fail "systemctl --user link $unit failed"
+done
+for svc in "${SERVICES[@]}"; do
+  mkdir -p "$U/$svc.service.d"
+  cat >"$U/$svc.service.d/test.conf" <<EOF
+[Service]
+EnvironmentFile=$W/test.env
+StandardOutput=append:$W/logs/$svc.log
+StandardError=inherit
+ProtectHome=no
+EOF
+done
+systemctl --user daemon-reload || fail "daemon-reload failed"
+
+prop() { systemctl --user show -P "$2" "$1.service"; }
+wait_for() {  # SECONDS DESCRIPTION 'CONDITION': evaluates CONDITION every 0.2 s
+  local limit=$1 what=$2 condition=$3
+  local end=$((SECONDS + limit))
+  while ! eval "$condition"; do
+    [[ $SECONDS -ge $end ]] && fail "$what: not within $limit s"
+    sleep 0.2
+  done
+}
+is_active() { [[ $(prop "$1" ActiveState) == active ]]; }
+status_number() {  # UNIT WORD: the number after WORD in the unit's StatusText (0 if none)
+  local text
+  text=$(prop "$1" StatusText)
+  [[ "$text" =~ $2\ v?([0-9]+) ]] && echo "${BASH_REMATCH[1]}" || echo 0
+}
+
+# --- 1. readiness ------------------------------------------------------------------------------
+log "1. readiness: exo-gait with --notify-systemd false must never become active"
+echo "EXO_GAIT_ARGS=--notify-systemd false" >"$W/silent.env"
+cat >"$U/exo-gait.service.d/zz-silent.conf" <<EOF
+[Service]
+EnvironmentFile=$W/silent.env
+TimeoutStartSec=4
+Restart=no
+EOF
+systemctl --user daemon-reload
+silent_exec=$(prop exo-gait ExecStart)
+[[ "$silent_exec" == *"--notify-systemd false"* ]] || fail "the silent drop-in did not apply: $silent_exec"
+systemctl --user start --no-block exo-gait.service
+sleep 2
+state=$(prop exo-gait ActiveState)/$(prop exo-gait SubState)
+pid=$(prop exo-gait MainPID)
+[[ "$state" == activating/start && "$pid" -gt 0 ]] && kill -0 "$pid" \
+  || fail "a service that does not send READY=1 should be activating with a live process (got $state, pid $pid)"
+wait_for 10 "exo-gait without READY=1 fails its start" 'test "$(prop exo-gait ActiveState)" = failed'
+[[ $(prop exo-gait Result) == timeout ]] || fail "expected Result=timeout, got $(prop exo-gait Result)"
+log "   without READY=1: activating for 4 s (TimeoutStartSec), then failed with Result=timeout"
+rm "$U/exo-gait.service.d/zz-silent.conf"
+systemctl --user daemon-reload
+systemctl --user reset-failed exo-gait.service
+
+log "   starting hualex-sim.target"
+t_start=$SECONDS
+systemctl --user start hualex-sim.target || fail "systemctl start hualex-sim.target failed"
+for svc in "${SERVICES[@]}"; do
+  wait_for 60 "$svc active" 'is_active "$svc"'
+done
+log "   all seven active after $((SECONDS - t_start)) s"
+for svc in "${SERVICES[@]}"; do
+  [[ $(prop "$svc" Type) == notify ]] || fail "$svc is not Type=notify"
+  exec_us=$(prop "$svc" ExecMainStartTimestampMonotonic)
+  active_us=$(prop "$svc" ActiveEnterTimestampMonotonic)
+  status=$(prop "$svc" StatusText)
+  [[ -n "$status" ]] || fail "$svc: active without a STATUS= from the service (no READY=1 message?)"
+  [[ $active_us -gt $exec_us ]] || fail "$svc: active at $active_us us, not after its start at $exec_us us"
+  [[ $(prop "$svc" NRestarts) -eq 0 ]] || fail "$svc restarted while starting: $(tail -n 5 "$W/logs/$svc.log")"
+  uid=$(stat -c %u "/proc/$(prop "$svc" MainPID)")
+  [[ $uid -ne 0 ]] || fail "$svc runs as root, not as the dynamic user"
+  printf '   %-15s READY=1 %5d ms after exec, uid %s, status "%s"\n' "$svc" $(((active_us - exec_us) / 1000)) "$uid" "$status"
+done
+uids=$(for svc in "${SERVICES[@]}"; do stat -c %u "/proc/$(prop "$svc" MainPID)"; done | sort -u | wc -l)
+[[ $uids -eq 1 ]] || fail "the services should share one dynamic user (User=hualex), got $uids UIDs"
+
+# --- 2. the cluster runs --------------------------------------------------------------------
+log "2. the cluster runs"
+wait_for 30 "the controller commands (joint states reach it)" 'test "$(status_number exo-controller commands)" -gt 0'
+wait_for 60 "the controller runs a learned policy" 'test "$(status_number exo-controller policy)" -gt 0'
+wait_for 30 "the learner updates" 'test "$(status_number exo-learner updates)" -gt 0'
+log "   controller: $(prop exo-controller StatusText); learner: $(prop exo-learner StatusText)"
+controller_pid=$(prop exo-controller MainPID)
+policy=$(chrt -p "$controller_pid" | sed -n 's/.*current scheduling policy: //p')
+priority=$(chrt -p "$controller_pid" | sed -n 's/.*current scheduling priority: //p')
+if chrt -f 1 true 2>/dev/null; then
+  [[ "$policy" == SCHED_FIFO && "$priority" == 50 ]] \
+    || fail "the controller's loop should run SCHED_FIFO 50 (LimitRTPRIO=50 for its user), got $policy $priority"
+  log "   controller loop: $policy $priority as uid $(stat -c %u /proc/$controller_pid)"
+else
+  grep -q 'level=warning.*real-time' "$W/logs/exo-controller.log" \
+    || fail "SCHED_FIFO is refused here, but the controller did not warn"
+  log "   SCHED_FIFO refused here; the controller warned and runs $policy"
+fi
+
+# --- 3. watchdog ---------------------------------------------------------------------------------
+log "3. watchdog: SIGSTOP the controller ($controller_pid)"
+others_before=$(for svc in "${SERVICES[@]}"; do [[ $svc != exo-controller ]] && echo "$svc=$(prop "$svc" MainPID)"; done)
+watchdog_us=$(prop exo-controller WatchdogUSec)
+[[ $watchdog_us -gt 0 ]] || fail "the controller has no WatchdogSec="
+t0=$(date +%s%N)
+kill -STOP "$controller_pid"
+gone() { ! kill -0 "$1" 2>/dev/null || [[ $(ps -o stat= -p "$1") == Z* ]]; }
+wait_for 20 "systemd kills the stopped controller" 'gone "$controller_pid"'
+t_killed=$(date +%s%N)
+killed_ms=$(((t_killed - t0) / 1000000))
+[[ $killed_ms -ge 1500 ]] || fail "the controller died ${killed_ms} ms after SIGSTOP: before its 2 s watchdog could fire"
+[[ $killed_ms -le 10000 ]] || fail "the controller died ${killed_ms} ms after SIGSTOP: later than WatchdogSec 2 s + TimeoutAbortSec 2 s + 6 s margin"
+grep -q 'exo-controller.service: Watchdog timeout' "$MANAGER_LOG" || fail "systemd logged no watchdog timeout for exo-controller"
+new_controller() { is_active exo-controller && [[ $(prop exo-controller MainPID) != "$controller_pid" ]]; }
+wait_for 20 "a new controller is active" 'new_controller'
+t_back=$(date +%s%N)
+log "   watchdog timeout: killed after ${killed_ms} ms, new controller $(prop exo-controller MainPID) active after $(((t_back - t0) / 1000000)) ms (NRestarts=$(prop exo-controller NRestarts))"
+wait_for 30 "the new controller commands" 'test "$(status_number exo-controller commands)" -gt 0'
+others_after=$(for svc in "${SERVICES[@]}"; do [[ $svc != exo-controller ]] && echo "$svc=$(prop "$svc" MainPID)"; done)
+[[ "$others_before" == "$others_after" ]] || fail "other services restarted with the controller: $others_before -> $others_after"
+log "   the others kept running; new controller: $(prop exo-controller StatusText)"
+
+# --- 4. Restart=on-failure -----------------------------------------------------------------------
+estimator_pid=$(prop exo-estimator MainPID)
+log "4. kill -9 the estimator ($estimator_pid)"
+t0=$(date +%s%N)
+kill -KILL "$estimator_pid"
+new_estimator() { is_active exo-estimator && [[ $(prop exo-estimator MainPID) != "$estimator_pid" ]]; }
+wait_for 20 "a new estimator is active" 'new_estimator'
+log "   back after $((($(date +%s%N) - t0) / 1000000)) ms (RestartSec=1), NRestarts=$(prop exo-estimator NRestarts)"
+commands=$(status_number exo-controller commands)
+wait_for 30 "the controller commands again after the estimator's restart" 'test "$(status_number exo-controller commands)" -gt "$commands"'
+
+# --- 5. stop ---------------------------------------------------------------------------------------
+wait_for 30 "the learner wrote a checkpoint" 'test -s "$HOME/.config/hualex/learner.ckpt"'
+sleep 3  # a few more seconds of recording and learning
+log "5. systemctl stop hualex-sim.target"
+t0=$(date +%s%N)
+systemctl --user stop hualex-sim.target || fail "systemctl stop hualex-sim.target failed"
+log "   stopped in $((($(date +%s%N) - t0) / 1000000)) ms"
+for svc in "${SERVICES[@]}"; do
+  [[ $(prop "$svc" ActiveState) == inactive ]] || fail "$svc is $(prop "$svc" ActiveState) after the stop"
+  [[ $(prop "$svc" Result) == success ]] || fail "$svc stopped with Result=$(prop "$svc" Result)"
+  [[ $(prop "$svc" ExecMainStatus) == 0 ]] || fail "$svc exited with status $(prop "$svc" ExecMainStatus) on SIGTERM"
+done
+order=$(for svc in "${SERVICES[@]}"; do echo "$(prop "$svc" InactiveEnterTimestampMonotonic) $svc"; done | sort -n | awk '{ print $2 }' | tr '\n' ' ')
+log "   stop order: $order"
+stopped_at() { prop "$1" InactiveEnterTimestampMonotonic; }
+before() { [[ $(stopped_at "$1") -le $(stopped_at "$2") ]] || fail "$1 stopped after $2 (order: $order)"; }
+before exo-sim-nodes exo-gateway
+before exo-gateway exo-estimator
+before exo-gateway exo-gait
+before exo-estimator exo-controller
+before exo-gait exo-controller
+before exo-controller exo-learner
+before exo-learner exo-monitor
+
+monitor_out="$HOME/.config/log/hualex/monitor"
+summary="$monitor_out/summary.json"
+[[ -s "$summary" ]] || fail "the monitor wrote no $summary"
+jq -e '.duration_s > 10 and (.nmse | length) == 4' "$summary" >/dev/null \
+  || fail "summary.json is incomplete: $(head -c 300 "$summary")"
+for f in tracking.csv status.csv tracking.png; do
+  [[ -s "$monitor_out/$f" ]] || fail "the monitor wrote no $f"
+done
+rows=$(wc -l <"$monitor_out/tracking.csv")
+[[ $rows -gt 100 ]] || fail "tracking.csv has only $rows lines"
+log "   monitor: summary.json duration $(jq .duration_s "$summary") s, tracking.csv $rows lines"
+
+systemctl --user start exo-learner.service || fail "the learner did not start again"
+grep -q 'resumed from checkpoint' <(tail -n 20 "$W/logs/exo-learner.log") \
+  || fail "the learner did not resume from its checkpoint: $(tail -n 3 "$W/logs/exo-learner.log")"
+log "   learner: $(grep 'resumed from checkpoint' "$W/logs/exo-learner.log" | tail -n 1 | sed 's/.*msg="//; s/"$//')"
+systemctl --user stop exo-learner.service
+
+# --- 6. start limit -------------------------------------------------------------------------------
+log "6. a gateway that fails at once (CAN interface missing)"
+cat >"$W/fail.env" <<EOF
+EXO_GATEWAY_ARGS=--can-bus socketcan://exomissing0
+EXO_GAIT_ARGS=--log-level nonsense
+EOF
+for svc in exo-gateway exo-gait; do
+  printf '[Service]\nEnvironmentFile=%s\n' "$W/fail.env" >"$U/$svc.service.d/zz-fail.conf"
+done
+systemctl --user daemon-reload
+systemctl --user reset-failed exo-gateway.service exo-gait.service 2>/dev/null
+systemctl --user start --no-block exo-gateway.service
+wait_for 40 "the failing gateway hits its start limit" 'test "$(prop exo-gateway Result)" = start-limit-hit'
+restarts=$(prop exo-gateway NRestarts)
+sleep 3
+[[ $(prop exo-gateway ActiveState) == failed && $(prop exo-gateway NRestarts) == "$restarts" ]] \
+  || fail "the gateway is restarted beyond its start limit"
+[[ $restarts -ge 1 && $restarts -le 5 ]] || fail "expected 1..5 restarts (StartLimitBurst=5), got $restarts"
+[[ $(prop exo-gateway ExecMainStatus) == 1 ]] || fail "the gateway should fail with exit 1, got $(prop exo-gateway ExecMainStatus)"
+log "   exit 1, restarted $restarts times, then left failed (Result=start-limit-hit)"
+systemctl --user start --no-block exo-gait.service
+wait_for 10 "the misconfigured gait classifier fails" 'test "$(prop exo-gait ActiveState)" = failed'
+sleep 2
+[[ $(prop exo-gait ExecMainStatus) == 2 && $(prop exo-gait NRestarts) == 0 && $(prop exo-gait ActiveState) == failed ]] \
+  || fail "exit 2 (bad option) must not be restarted: status $(prop exo-gait ExecMainStatus), NRestarts $(prop exo-gait NRestarts)"
+log "   exit 2 (bad option): not restarted (RestartPreventExitStatus=2)"
+
+log "PASSED"
+exit 0
