@@ -166,8 +166,25 @@ file(COPY ${PROJECT_SOURCE_DIR}/deploy/qos/exo_qos.xml DESTINATION ${PROJECT_BIN
 # systemd reads /usr/local/lib/systemd/system and /usr/lib/systemd/system). The installed units
 # are generated at install time, so they name the prefix `cmake --install --prefix P` was given,
 # not the configured one.
-install(DIRECTORY deploy/config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex)
-install(FILES deploy/qos/exo_qos.xml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/hualex/qos)
+# The configuration in <prefix>/etc/hualex is the operator's: installed where absent, never
+# overwritten by a later install (the shipped defaults are always in <prefix>/share/hualex/config).
+install(DIRECTORY deploy/config/ DESTINATION share/hualex/config)
+file(GLOB EXO_CONFIG_FILES ${PROJECT_SOURCE_DIR}/deploy/config/*)
+install(CODE "
+  set(confdir \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_SYSCONFDIR}/hualex\")
+  foreach(file ${EXO_CONFIG_FILES} ${PROJECT_SOURCE_DIR}/deploy/qos/exo_qos.xml)
+    get_filename_component(name \"\${file}\" NAME)
+    set(dir \"\${confdir}\")
+    if(name STREQUAL exo_qos.xml)
+      set(dir \"\${confdir}/qos\")
+    endif()
+    if(EXISTS \"\${dir}/\${name}\")
+      message(STATUS \"Kept (the operator's): \${dir}/\${name}\")
+    else()
+      file(INSTALL \"\${file}\" DESTINATION \"\${dir}\")
+    endif()
+  endforeach()
+")
 install(DIRECTORY deploy/models deploy/data deploy/can deploy/qos DESTINATION share/hualex)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/hualex)
 install(PROGRAMS deploy/exo deploy/exo-demo deploy/exo-bench deploy/exo-netns DESTINATION share/hualex)

@@ -31,3 +31,10 @@ if(EXO_BUILD_TESTS)
   set_tests_properties(test_systemd_cluster PROPERTIES
     LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+# cmake --install into a temporary prefix: what is installed, and that the installed units name
+# the installed paths only (install_test.sh). Label `systemd`.
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_install
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300)
+endif()
