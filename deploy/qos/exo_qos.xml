@@ -13,6 +13,14 @@
                    rest (lease, announcements, name) in one place.
     exo_network    real multi-machine deployments: builtin transports (all interfaces, multicast
                    discovery). NEVER the default; select it explicitly.
+    exo_discovery_server, exo_discovery_client
+                   multi-machine deployments WITHOUT multicast: Fast DDS Discovery Server. The
+                   robot runs the server (exo-discovery.service: fast-discovery-server -x
+                   exo_discovery_server@<this file>), every service is its client and discovers
+                   the others through it only. The server's address is 127.0.0.1:11811 here (one
+                   machine); for two machines replace it, in both profiles, by the robot's address
+                   (README, "The learner on another machine"). Select the client with
+                   participant_profile = exo_discovery_client.
 
   Endpoint profiles (each a data_writer and a data_reader of the same name, kept compatible:
   offered deadline <= requested deadline, reliable writer >= reader, same durability or stronger
@@ -54,6 +62,14 @@
       </transport_descriptor>
       <!-- UDPv4 without whitelist for exo_udp_only: DdsContext replaces this descriptor by one
            whose whitelist is the namespace's addresses (TransportKind::udp). -->
+      <!-- The Discovery Server's UDPv4: its own address only (exo_discovery_server). -->
+      <transport_descriptor>
+        <transport_id>exo_udp_discovery_server</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address><!-- discovery server address -->
+        </interfaceWhiteList>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>exo_udp_any</transport_id>
         <type>UDPv4</type>
@@ -157,6 +173,74 @@
               <sec>1</sec>
             </leaseAnnouncement>
           </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- Discovery Server (no multicast anywhere): the server answers the clients' discovery
+         over unicast UDP and tells each of the others; the clients never announce to anyone
+         else (no initial peers, no multicast). Server id 0: the GUID prefix fast-discovery-server
+         gives id 0, so `-i 0` and this profile are the same server. The three lines marked
+         "discovery server address" must name the same address (the README's sed edits them).
+         The clients' UDP has no whitelist (a real network; the services' transport option "udp"
+         with their interface addresses narrows it, as the test does) and they keep shared
+         memory for the services on the robot itself. -->
+    <participant profile_name="exo_discovery_server">
+      <rtps>
+        <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
+        <name>exo_discovery_server</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>exo_udp_discovery_server</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SERVER</discoveryProtocol>
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>1</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4><address>127.0.0.1</address><port>11811</port></udpv4><!-- discovery server address -->
+            </locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="exo_discovery_client">
+      <rtps>
+        <name>exo</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>exo_shm</transport_id>
+          <transport_id>exo_udp_any</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4><address>127.0.0.1</address><port>11811</port></udpv4><!-- discovery server address -->
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>1</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
         </builtin>
       </rtps>
     </participant>

@@ -38,3 +38,12 @@ if(EXO_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300)
 endif()
+# The learner in its own network namespace through a Fast DDS Discovery Server
+# (discovery_server_test.sh). Label `systemd`; DDS domain 182; one cluster at a time.
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_discovery_server
+           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_discovery_server PROPERTIES
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -47,8 +47,8 @@ done
 for f in "$PREFIX"/bin/exo-*; do
   [[ -x "$f" ]] || fail "not executable: $f"
 done
-[[ $(find "$PREFIX/lib/systemd/system" -type f | wc -l) -eq 10 ]] \
-  || fail "expected 10 units, got: $(ls "$PREFIX/lib/systemd/system")"
+[[ $(find "$PREFIX/lib/systemd/system" -type f | wc -l) -eq 11 ]] \
+  || fail "expected 11 units, got: $(ls "$PREFIX/lib/systemd/system")"
 
 # The installed units name the installed tree only.
 for unit in "$PREFIX"/lib/systemd/system/*; do
@@ -60,10 +60,16 @@ for unit in "$PREFIX"/lib/systemd/system/*; do
   paths=$(grep -E '^(ExecStart|EnvironmentFile|Environment|Documentation)=' "$unit" \
     | grep -oE '(file://)?/[^ ]+' | sed 's|^file://||; s|^-||')
   for p in $paths; do
+    # The Discovery Server is Debian's (fastdds-tools); its configuration is ours.
+    [[ $name == exo-discovery.service && $p == /usr/bin/fast-discovery-server ]] && continue
     [[ "$p" == "$PREFIX"/* ]] || fail "$name: $p is not below the prefix $PREFIX"
     [[ -e "$p" ]] || fail "$name: $p does not exist"
   done
   case "$name" in
+    exo-discovery.service)
+      grep -q "^ExecStart=/usr/bin/fast-discovery-server -x exo_discovery_server@$PREFIX/etc/hualex/qos/exo_qos.xml$" "$unit" \
+        || fail "$name: ExecStart= does not use the installed QoS file"
+      ;;
     *.service)
       grep -q "^ExecStart=$PREFIX/bin/exo-" "$unit" || fail "$name: ExecStart= is not $PREFIX/bin/exo-*"
       grep -q "^Environment=EXO_QOS_FILE=$PREFIX/etc/hualex/qos/exo_qos.xml$" "$unit" \

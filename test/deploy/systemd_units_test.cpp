@@ -53,7 +53,7 @@ TEST(SystemdUnits, EveryServiceAndTargetPassesSystemdAnalyzeVerify) {
     EXPECT_EQ(r.output, "") << r.output;
     ++units;
   }
-  EXPECT_EQ(units, 10);  // seven services, the composed chain (exo-chain) and two targets
+  EXPECT_EQ(units, 11);  // seven services, the composed chain (exo-chain), the Discovery Server, two targets
 }
 
 TEST(SystemdUnits, VerifyRejectsABrokenUnit) {
@@ -127,8 +127,13 @@ TEST(SystemdUnits, EveryServiceIsSandboxedAsTheDynamicUserHualex) {
     const auto text = read(entry.path());
     for (const char* line : {"DynamicUser=yes", "User=hualex", "ProtectSystem=strict", "ProtectHome=yes",
                              "NoNewPrivileges=yes", "CapabilityBoundingSet=\n", "PrivateTmp=yes",
-                             "RestartPreventExitStatus=2", "StartLimitBurst="}) {
+                             "StartLimitBurst="}) {
       EXPECT_NE(text.find(std::string("\n") + line), std::string::npos) << line;
+    }
+    // Our services exit 2 for a bad configuration (not worth a restart); the Discovery Server is
+    // Debian's fast-discovery-server.
+    if (entry.path().filename() != "exo-discovery.service") {
+      EXPECT_NE(text.find("\nRestartPreventExitStatus=2\n"), std::string::npos);
     }
   }
   EXPECT_NE(read(kUnits / "exo-learner.service").find("\nStateDirectory=hualex\n"), std::string::npos);
@@ -154,5 +159,5 @@ TEST(SystemdUnits, ExposureScoresStayLow) {
     EXPECT_LE(score, 2.5) << r.output;
     ++units;
   }
-  EXPECT_EQ(units, 8);
+  EXPECT_EQ(units, 9);
 }
