@@ -19,6 +19,10 @@
 #   - StandardOutput=/StandardError= files in the test's logs/ (no journald in the namespace).
 #   - ProtectHome=no: in a user manager, ProtectHome= makes the service fail at namespace set-up
 #     (status 226/NAMESPACE, seen with systemd 252), since $XDG_RUNTIME_DIR is below /run/user.
+#   - ProtectKernelTunables=no, ProtectKernelLogs=no: either line alone makes even a bare
+#     `ExecStart=/bin/sleep 30` unit fail with 226/NAMESPACE under this user manager on these VMs
+#     (kernel 6.18 without /proc/kcore, systemd 252); the cause was not found. So the test does
+#     not show that these two work; the README says so.
 #   The dynamic user (DynamicUser=yes, User=hualex) works in root's user manager; its state and
 #   logs directories are below ~/.config (user mode) instead of /var/lib and /var/log.
 #
@@ -29,10 +33,12 @@
 #   2. the cluster runs: the controller commands and receives learned policies, as the dynamic
 #      user (not root), SCHED_FIFO 50 where `chrt -f 1 true` works (else it warned).
 #   3. watchdog: SIGSTOP the controller: systemd reports a watchdog timeout, kills it and starts a
-#      new one; the kill comes within WatchdogSec (2 s) + TimeoutAbortSec (2 s) + 6 s margin and
-#      not before 1.5 s; the others keep running (same PIDs) and the new controller commands.
+#      new one (Result=watchdog); the kill comes within WatchdogSec (2 s) + TimeoutAbortSec (2 s)
+#      + 6 s margin and not before 0.8 s (the last ping may precede SIGSTOP by up to 1.1 s); the
+#      others keep running (same PIDs) and the new controller commands.
 #   4. Restart=on-failure: kill -9 the estimator: a new one is active within 20 s.
-#   5. stop: `systemctl stop hualex-sim.target` stops all seven cleanly (exit 0, Result=success),
+#   5. stop: `systemctl stop hualex-sim.target` stops all seven cleanly (inactive, not failed, each
+#      logged its own clean stop),
 #      nodes and gateway first, monitor last; the learner's checkpoint resumes (the learner logs
 #      "resumed from checkpoint"), the monitor's summary.json, CSV and PNG files are complete.
 #   6. start limit: a gateway that fails at once (CAN interface missing, exit 1) is restarted
@@ -110,6 +116,7 @@ on_exit() {
   if [[ $rc -ne 0 && $rc -ne 77 ]]; then
     echo "---- units"
     systemctl --user list-units --all --no-pager 'exo-*' 'hualex*' 2>&1 | head -20
+    systemctl --user status --no-pager -n 0 'exo-*' 2>&1 | grep -E '^[●×○] |Process:|Main PID:|Active:'
     for f in "$W"/logs/*.log; do
       echo "---- $(basename "$f") (last lines)"
       tail -n 15 "$f"
@@ -156,6 +163,8 @@ EnvironmentFile=$W/test.env
 StandardOutput=append:$W/logs/$svc.log
 StandardError=inherit
 ProtectHome=no
+ProtectKernelTunables=no
+ProtectKernelLogs=no
 EOF
 done
 systemctl --user daemon-reload || fail "daemon-reload failed"
@@ -186,14 +195,14 @@ TimeoutStartSec=4
 Restart=no
 EOF
 systemctl --user daemon-reload
-silent_exec=$(prop exo-gait ExecStart)
-[[ "$silent_exec" == *"--notify-systemd false"* ]] || fail "the silent drop-in did not apply: $silent_exec"
 systemctl --user start --no-block exo-gait.service
 sleep 2
 state=$(prop exo-gait ActiveState)/$(prop exo-gait SubState)
 pid=$(prop exo-gait MainPID)
 [[ "$state" == activating/start && "$pid" -gt 0 ]] && kill -0 "$pid" \
   || fail "a service that does not send READY=1 should be activating with a live process (got $state, pid $pid)"
+tr '\0' ' ' <"/proc/$pid/cmdline" | grep -q -- "--notify-systemd false" \
+  || fail "exo-gait does not run with --notify-systemd false: $(tr '\0' ' ' <"/proc/$pid/cmdline")"
 wait_for 10 "exo-gait without READY=1 fails its start" 'test "$(prop exo-gait ActiveState)" = failed'
 [[ $(prop exo-gait Result) == timeout ]] || fail "expected Result=timeout, got $(prop exo-gait Result)"
 log "   without READY=1: activating for 4 s (TimeoutStartSec), then failed with Result=timeout"
@@ -232,34 +241,44 @@ log "   controller: $(prop exo-controller StatusText); learner: $(prop exo-learn
 controller_pid=$(prop exo-controller MainPID)
 policy=$(chrt -p "$controller_pid" | sed -n 's/.*current scheduling policy: //p')
 priority=$(chrt -p "$controller_pid" | sed -n 's/.*current scheduling priority: //p')
-if chrt -f 1 true 2>/dev/null; then
+# LimitRTPRIO=50 is granted where the manager may raise a hard limit (CAP_SYS_RESOURCE; a real
+# PID 1 can); then the loop runs SCHED_FIFO 50 as the unprivileged user. Where the manager cannot
+# (this sandbox's root lacks CAP_SYS_RESOURCE), the service must say so and run on (rt auto).
+rtprio_limit=$(awk '/^Max realtime priority/ { print $4 }' "/proc/$controller_pid/limits")
+if [[ "$rtprio_limit" -ge 50 ]]; then
   [[ "$policy" == SCHED_FIFO && "$priority" == 50 ]] \
-    || fail "the controller's loop should run SCHED_FIFO 50 (LimitRTPRIO=50 for its user), got $policy $priority"
-  log "   controller loop: $policy $priority as uid $(stat -c %u /proc/$controller_pid)"
+    || fail "the controller's loop should run SCHED_FIFO 50 (RLIMIT_RTPRIO $rtprio_limit), got $policy $priority"
+  log "   controller loop: $policy $priority as uid $(stat -c %u /proc/$controller_pid) (LimitRTPRIO=$rtprio_limit)"
 else
-  grep -q 'level=warning.*real-time' "$W/logs/exo-controller.log" \
-    || fail "SCHED_FIFO is refused here, but the controller did not warn"
-  log "   SCHED_FIFO refused here; the controller warned and runs $policy"
+  grep -q 'level=warning.*real-time: not applied' "$W/logs/exo-controller.log" \
+    || fail "RLIMIT_RTPRIO is $rtprio_limit, but the controller did not warn that real time was refused"
+  [[ "$policy" == SCHED_OTHER ]] || fail "expected SCHED_OTHER without the limit, got $policy"
+  log "   LimitRTPRIO=50 not granted here (RLIMIT_RTPRIO $rtprio_limit: the manager cannot raise hard limits,"
+  log "   CapBnd $(awk '/^CapBnd/ { print $2 }' /proc/self/status)); the controller warned and runs $policy"
 fi
 
 # --- 3. watchdog ---------------------------------------------------------------------------------
 log "3. watchdog: SIGSTOP the controller ($controller_pid)"
 others_before=$(for svc in "${SERVICES[@]}"; do [[ $svc != exo-controller ]] && echo "$svc=$(prop "$svc" MainPID)"; done)
-watchdog_us=$(prop exo-controller WatchdogUSec)
-[[ $watchdog_us -gt 0 ]] || fail "the controller has no WatchdogSec="
+watchdog=$(prop exo-controller WatchdogUSec)
+[[ "$watchdog" == 2s ]] || fail "the controller's WatchdogSec= should be 2 s, is '$watchdog'"
 t0=$(date +%s%N)
 kill -STOP "$controller_pid"
 gone() { ! kill -0 "$1" 2>/dev/null || [[ $(ps -o stat= -p "$1") == Z* ]]; }
-wait_for 20 "systemd kills the stopped controller" 'gone "$controller_pid"'
+# Result=watchdog while the unit waits RestartSec=1 to restart it: systemd's own reason.
+wait_for 20 "systemd reports a watchdog timeout of the controller" 'test "$(prop exo-controller Result)" = watchdog'
 t_killed=$(date +%s%N)
+gone "$controller_pid" || fail "the controller's unit failed on its watchdog but process $controller_pid lives"
 killed_ms=$(((t_killed - t0) / 1000000))
-[[ $killed_ms -ge 1500 ]] || fail "the controller died ${killed_ms} ms after SIGSTOP: before its 2 s watchdog could fire"
-[[ $killed_ms -le 10000 ]] || fail "the controller died ${killed_ms} ms after SIGSTOP: later than WatchdogSec 2 s + TimeoutAbortSec 2 s + 6 s margin"
-grep -q 'exo-controller.service: Watchdog timeout' "$MANAGER_LOG" || fail "systemd logged no watchdog timeout for exo-controller"
+# The last ping may precede SIGSTOP by up to WatchdogSec/2 (the ping rate) + 100 ms (the helper's
+# period): the earliest legitimate kill is ~0.9 s after it.
+[[ $killed_ms -ge 800 ]] || fail "the controller was killed ${killed_ms} ms after SIGSTOP: before its 2 s watchdog could fire"
+[[ $killed_ms -le 10000 ]] || fail "the controller was killed ${killed_ms} ms after SIGSTOP: later than WatchdogSec 2 s + TimeoutAbortSec 2 s + 6 s margin"
+log "   Result=watchdog, the stopped controller killed (signal $(prop exo-controller ExecMainStatus)) ${killed_ms} ms after SIGSTOP"
 new_controller() { is_active exo-controller && [[ $(prop exo-controller MainPID) != "$controller_pid" ]]; }
 wait_for 20 "a new controller is active" 'new_controller'
 t_back=$(date +%s%N)
-log "   watchdog timeout: killed after ${killed_ms} ms, new controller $(prop exo-controller MainPID) active after $(((t_back - t0) / 1000000)) ms (NRestarts=$(prop exo-controller NRestarts))"
+log "   new controller $(prop exo-controller MainPID) active after $(((t_back - t0) / 1000000)) ms (NRestarts=$(prop exo-controller NRestarts))"
 wait_for 30 "the new controller commands" 'test "$(status_number exo-controller commands)" -gt 0'
 others_after=$(for svc in "${SERVICES[@]}"; do [[ $svc != exo-controller ]] && echo "$svc=$(prop "$svc" MainPID)"; done)
 [[ "$others_before" == "$others_after" ]] || fail "other services restarted with the controller: $others_before -> $others_after"
@@ -273,6 +292,18 @@ kill -KILL "$estimator_pid"
 new_estimator() { is_active exo-estimator && [[ $(prop exo-estimator MainPID) != "$estimator_pid" ]]; }
 wait_for 20 "a new estimator is active" 'new_estimator'
 log "   back after $((($(date +%s%N) - t0) / 1000000)) ms (RestartSec=1), NRestarts=$(prop exo-estimator NRestarts)"
+# Reported, not asserted (README, "systemd"): a process killed while it holds the lock of a Fast DDS
+# 2.9.1 shared-memory port can make a peer throw "Interprocess mutex timeout" and abort; systemd
+# then restarts that peer too.
+sleep 3
+for svc in "${SERVICES[@]}"; do
+  [[ $svc == exo-estimator ]] && continue
+  before_pid=$(echo "$others_after" | sed -n "s/^$svc=//p")
+  [[ $svc == exo-controller ]] && before_pid=$(prop exo-controller MainPID)
+  if [[ -n "$before_pid" && $(prop "$svc" MainPID) != "$before_pid" ]]; then
+    log "   NOTE: $svc restarted too after the estimator's kill -9: $(grep -m1 -A1 'terminate called' "$W/logs/$svc.log" | tail -n 1)"
+  fi
+done
 commands=$(status_number exo-controller commands)
 wait_for 30 "the controller commands again after the estimator's restart" 'test "$(status_number exo-controller commands)" -gt "$commands"'
 
@@ -281,17 +312,39 @@ wait_for 30 "the learner wrote a checkpoint" 'test -s "$HOME/.config/hualex/lear
 sleep 3  # a few more seconds of recording and learning
 log "5. systemctl stop hualex-sim.target"
 t0=$(date +%s%N)
-systemctl --user stop hualex-sim.target || fail "systemctl stop hualex-sim.target failed"
-log "   stopped in $((($(date +%s%N) - t0) / 1000000)) ms"
+systemctl --user stop --no-block hualex-sim.target || fail "systemctl stop hualex-sim.target failed"
+# The order: when each service is first seen inactive (one systemctl call per poll, ~0.1 s apart;
+# a stopped unit is unloaded at once, so its timestamps cannot be read afterwards).
+declare -A stopped_ms=()
+units=("${SERVICES[@]/%/.service}")
+end=$((SECONDS + 80))  # TimeoutStopSec=10 each, one after the other
+while [[ ${#stopped_ms[@]} -lt ${#SERVICES[@]} ]]; do
+  [[ $SECONDS -ge $end ]] && fail "not every service stopped within 80 s: ${!stopped_ms[*]}"
+  now_ms=$((($(date +%s%N) - t0) / 1000000))
+  while IFS=$'\t' read -r id state; do
+    id=${id#Id=}
+    state=${state#ActiveState=}
+    if [[ ( $state == inactive || $state == failed ) && -z "${stopped_ms[${id%.service}]:-}" ]]; then
+      stopped_ms[${id%.service}]=$now_ms
+    fi
+  done < <(systemctl --user show -p Id -p ActiveState "${units[@]}" | paste - - - | cut -f1,2)
+  sleep 0.05
+done
+log "   all seven stopped $((($(date +%s%N) - t0) / 1000000)) ms after systemctl stop"
 for svc in "${SERVICES[@]}"; do
   [[ $(prop "$svc" ActiveState) == inactive ]] || fail "$svc is $(prop "$svc" ActiveState) after the stop"
-  [[ $(prop "$svc" Result) == success ]] || fail "$svc stopped with Result=$(prop "$svc" Result)"
-  [[ $(prop "$svc" ExecMainStatus) == 0 ]] || fail "$svc exited with status $(prop "$svc" ExecMainStatus) on SIGTERM"
 done
-order=$(for svc in "${SERVICES[@]}"; do echo "$(prop "$svc" InactiveEnterTimestampMonotonic) $svc"; done | sort -n | awk '{ print $2 }' | tr '\n' ' ')
+# A unit that failed would still be loaded (Result, status); a clean one is gone. Its exit status is
+# in its log: each service logs its last line on SIGTERM and exits 0.
+for svc in exo-controller exo-estimator exo-monitor exo-learner exo-gait exo-gateway; do
+  tail -n 3 "$W/logs/$svc.log" | grep -Eq 'msg="(stopped|summary)' || fail "$svc did not log a clean stop: $(tail -n 2 "$W/logs/$svc.log")"
+done
+tail -n 1 "$W/logs/exo-sim-nodes.log" | grep -q 'steps, .* commands applied' || fail "exo-sim-nodes did not stop cleanly"
+order=$(for svc in "${SERVICES[@]}"; do echo "${stopped_ms[$svc]} $svc"; done | sort -n | awk '{ printf "%s (%s ms) ", $2, $1 }')
 log "   stop order: $order"
-stopped_at() { prop "$1" InactiveEnterTimestampMonotonic; }
-before() { [[ $(stopped_at "$1") -le $(stopped_at "$2") ]] || fail "$1 stopped after $2 (order: $order)"; }
+before() {
+  [[ ${stopped_ms[$1]} -le ${stopped_ms[$2]} ]] || fail "$1 stopped after $2 (order: $order)"
+}
 before exo-sim-nodes exo-gateway
 before exo-gateway exo-estimator
 before exo-gateway exo-gait
@@ -330,14 +383,17 @@ done
 systemctl --user daemon-reload
 systemctl --user reset-failed exo-gateway.service exo-gait.service 2>/dev/null
 systemctl --user start --no-block exo-gateway.service
-wait_for 40 "the failing gateway hits its start limit" 'test "$(prop exo-gateway Result)" = start-limit-hit'
+# systemd 252 leaves Result=exit-code (not start-limit-hit) when the limit stops an automatic
+# restart: what counts is that it stops restarting, after StartLimitBurst=5 starts at most.
+settled() { [[ $(prop exo-gateway ActiveState) == failed ]] && sleep 3 && [[ $(prop exo-gateway ActiveState) == failed ]]; }
+wait_for 60 "the failing gateway stops being restarted" settled
 restarts=$(prop exo-gateway NRestarts)
 sleep 3
 [[ $(prop exo-gateway ActiveState) == failed && $(prop exo-gateway NRestarts) == "$restarts" ]] \
   || fail "the gateway is restarted beyond its start limit"
 [[ $restarts -ge 1 && $restarts -le 5 ]] || fail "expected 1..5 restarts (StartLimitBurst=5), got $restarts"
 [[ $(prop exo-gateway ExecMainStatus) == 1 ]] || fail "the gateway should fail with exit 1, got $(prop exo-gateway ExecMainStatus)"
-log "   exit 1, restarted $restarts times, then left failed (Result=start-limit-hit)"
+log "   exit 1, restarted $restarts times, then left failed ($(prop exo-gateway Result))"
 systemctl --user start --no-block exo-gait.service
 wait_for 10 "the misconfigured gait classifier fails" 'test "$(prop exo-gait ActiveState)" = failed'
 sleep 2
