@@ -57,8 +57,10 @@ for unit in "$PREFIX"/lib/systemd/system/*; do
     fail "$name names the build or source tree: $(grep -e "$BUILD" -e "$SRC" "$unit" | head -n 2)"
   fi
   # Every absolute path on ExecStart=, EnvironmentFile=, Environment= and Documentation=.
-  paths=$(grep -E '^(ExecStart|EnvironmentFile|Environment|Documentation)=' "$unit" \
-    | grep -oE '(file://)?/[^ ]+' | sed 's|^file://||; s|^-||')
+  # (each word, without a leading "-", "file://", "NAME=" or "profile@"; ${STATE_DIRECTORY}/...
+  # and the like are systemd's, not paths of the tree).
+  paths=$(grep -E '^(ExecStart|EnvironmentFile|Environment|Documentation)=' "$unit" | cut -d= -f2- | tr ' ' '\n' \
+    | sed -E 's|^-||; s|^file://||; s|^[A-Z_]+=||; s|^[A-Za-z_]+@/|/|' | grep '^/')
   for p in $paths; do
     # The Discovery Server is Debian's (fastdds-tools); its configuration is ours.
     [[ $name == exo-discovery.service && $p == /usr/bin/fast-discovery-server ]] && continue
