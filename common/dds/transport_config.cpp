@@ -101,6 +101,13 @@ void set_udp_transport(const std::vector<std::string>& whitelist,
   qos.wire_protocol().default_multicast_locator_list.clear();
 }
 
+bool uses_discovery_server(const eprosima::fastdds::dds::DomainParticipantQos& qos) {
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  const auto protocol = qos.wire_protocol().builtin.discovery_config.discoveryProtocol;
+  return protocol == DiscoveryProtocol_t::CLIENT || protocol == DiscoveryProtocol_t::SUPER_CLIENT ||
+         protocol == DiscoveryProtocol_t::SERVER || protocol == DiscoveryProtocol_t::BACKUP;
+}
+
 }  // namespace
 
 TransportKind parse_transport_kind(const std::string& text) {
@@ -148,10 +155,13 @@ void apply_transport(const TransportConfig& config,
             "DDS transport 'udp' needs at least one interface address (interface_whitelist or "
             "EXO_DDS_INTERFACES); refusing to listen on every interface");
       }
-      if (config.initial_peers.empty()) {
+      // A Discovery Server client (participant profile exo_discovery_client) meets the others
+      // through the servers of its profile; anything else needs peers, multicast being off.
+      if (config.initial_peers.empty() && !uses_discovery_server(qos)) {
         throw std::invalid_argument(
             "DDS transport 'udp' needs at least one initial peer (initial_peers or "
-            "EXO_DDS_PEERS): multicast discovery is off");
+            "EXO_DDS_PEERS) or a Discovery Server profile (exo_discovery_client): multicast "
+            "discovery is off");
       }
       set_udp_transport(config.interface_whitelist, config.initial_peers,
                         config.max_initial_peers_range, /*shared_memory=*/false, qos);

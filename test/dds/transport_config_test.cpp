@@ -90,6 +90,31 @@ TEST(TransportConfig, UdpWithoutAddressesIsRefused) {
   EXPECT_THROW(apply_transport(config, qos), std::invalid_argument);
 }
 
+// A Discovery Server client needs no initial peers: its profile names the server; the
+// transport still narrows it to the given interfaces and keeps the server list.
+TEST(TransportConfig, UdpDiscoveryServerClientNeedsNoPeers) {
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  TransportConfig config;
+  config.kind = TransportKind::udp;
+  config.interface_whitelist = {"10.77.0.2"};
+  DomainParticipantQos simple;
+  EXPECT_THROW(apply_transport(config, simple), std::invalid_argument);
+  DomainParticipantQos client;
+  client.wire_protocol().builtin.discovery_config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
+  eprosima::fastrtps::rtps::RemoteServerAttributes server;
+  server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+  Locator_t locator;
+  IPLocator::setIPv4(locator, "10.77.0.1");
+  locator.port = 21182;
+  server.metatrafficUnicastLocatorList.push_back(locator);
+  client.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  ASSERT_NO_THROW(apply_transport(config, client));
+  EXPECT_TRUE(client.wire_protocol().builtin.initialPeersList.empty());
+  EXPECT_EQ(client.wire_protocol().builtin.discovery_config.m_DiscoveryServers.size(), 1U);
+  EXPECT_EQ(client.wire_protocol().builtin.metatrafficUnicastLocatorList.size(), 1U);
+  EXPECT_TRUE(client.wire_protocol().builtin.metatrafficMulticastLocatorList.empty());
+}
+
 TEST(TransportConfig, EnvironmentOverridesFields) {
   setenv("EXO_DDS_TRANSPORT", "udp", 1);
   setenv("EXO_DDS_INTERFACES", "10.77.0.2,127.0.0.1", 1);
