@@ -186,6 +186,8 @@
          with their interface addresses narrows it, as the test does) and they keep shared
          memory for the services on the robot itself. -->
     <participant profile_name="exo_discovery_server">
+      <!-- The server serves one DDS domain: the services' (their "domain" setting). -->
+      <domainId>0</domainId><!-- discovery server domain -->
       <rtps>
         <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
         <name>exo_discovery_server</name>
