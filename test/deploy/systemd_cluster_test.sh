@@ -41,9 +41,9 @@
 #      logged its own clean stop),
 #      nodes and gateway first, monitor last; the learner's checkpoint resumes (the learner logs
 #      "resumed from checkpoint"), the monitor's summary.json, CSV and PNG files are complete.
-#   6. start limit: a gateway that fails at once (CAN interface missing, exit 1) is restarted
-#      at most StartLimitBurst times, then stays failed (start-limit-hit); a bad option (exit 2)
-#      is not restarted at all (RestartPreventExitStatus=2).
+#   6. start limit: a gateway that fails at once (CAN interface missing, exit 1) is restarted at
+#      most StartLimitBurst times and then stays failed (systemd 252 keeps Result=exit-code); a
+#      bad option (exit 2) is not restarted at all (RestartPreventExitStatus=2).
 # Skipped (exit 77, CTest SKIP_RETURN_CODE) with the reason where the namespace or systemd cannot
 # be had. Runs under `flock /tmp/exo-cluster.lock` (CMake), DDS domain 181, CAN port 47181.
 set -uo pipefail

@@ -53,7 +53,7 @@ TEST(SystemdUnits, EveryServiceAndTargetPassesSystemdAnalyzeVerify) {
     EXPECT_EQ(r.output, "") << r.output;
     ++units;
   }
-  EXPECT_EQ(units, 11);  // seven services, the composed chain (exo-chain), the Discovery Server, two targets
+  EXPECT_EQ(units, 11);  // seven services, exo-chain, the Discovery Server and two targets
 }
 
 TEST(SystemdUnits, VerifyRejectsABrokenUnit) {
