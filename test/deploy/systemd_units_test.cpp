@@ -117,7 +117,7 @@ TEST(SystemdUnits, RealTimeUnitsGrantWhatTheirConfigsAskFor) {
 }
 
 // Every service runs sandboxed as the one dynamic user of the stack, and no unit's
-// `systemd-analyze security` exposure gets worse than the README's table says (all 1.5-1.9 when
+// `systemd-analyze security` exposure gets worse than the README's table says (all 1.3-1.7 when
 // written; 2.5 leaves room for a justified addition, not for dropping the sandbox: without it a
 // unit scores 9.6).
 TEST(SystemdUnits, EveryServiceIsSandboxedAsTheDynamicUserHualex) {
@@ -125,9 +125,9 @@ TEST(SystemdUnits, EveryServiceIsSandboxedAsTheDynamicUserHualex) {
     if (entry.path().extension() != ".service") continue;
     SCOPED_TRACE(entry.path().string());
     const auto text = read(entry.path());
-    for (const char* line : {"DynamicUser=yes", "User=hualex", "ProtectSystem=strict", "ProtectHome=yes",
-                             "NoNewPrivileges=yes", "CapabilityBoundingSet=\n", "PrivateTmp=yes",
-                             "StartLimitBurst="}) {
+    for (const char* line : {"DynamicUser=yes", "User=hualex", "ProtectSystem=strict",
+                             "ProtectHome=yes", "NoNewPrivileges=yes", "CapabilityBoundingSet=\n",
+                             "PrivateTmp=yes", "StartLimitBurst="}) {
       EXPECT_NE(text.find(std::string("\n") + line), std::string::npos) << line;
     }
     // Our services exit 2 for a bad configuration (not worth a restart); the Discovery Server is
@@ -136,10 +136,15 @@ TEST(SystemdUnits, EveryServiceIsSandboxedAsTheDynamicUserHualex) {
       EXPECT_NE(text.find("\nRestartPreventExitStatus=2\n"), std::string::npos);
     }
   }
-  EXPECT_NE(read(kUnits / "exo-learner.service").find("\nStateDirectory=hualex\n"), std::string::npos);
-  EXPECT_NE(read(kUnits / "exo-learner.service").find("--checkpoint ${STATE_DIRECTORY}/learner.ckpt"), std::string::npos);
-  EXPECT_NE(read(kUnits / "exo-monitor.service").find("\nLogsDirectory=hualex\n"), std::string::npos);
-  EXPECT_NE(read(kUnits / "exo-monitor.service").find("--out ${LOGS_DIRECTORY}/monitor"), std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-learner.service").find("\nStateDirectory=hualex\n"),
+            std::string::npos);
+  EXPECT_NE(
+      read(kUnits / "exo-learner.service").find("--checkpoint ${STATE_DIRECTORY}/learner.ckpt"),
+      std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-monitor.service").find("\nLogsDirectory=hualex\n"),
+            std::string::npos);
+  EXPECT_NE(read(kUnits / "exo-monitor.service").find("--out ${LOGS_DIRECTORY}/monitor"),
+            std::string::npos);
 }
 
 TEST(SystemdUnits, ExposureScoresStayLow) {
@@ -150,7 +155,8 @@ TEST(SystemdUnits, ExposureScoresStayLow) {
   for (const auto& entry : fs::directory_iterator(kUnits)) {
     if (entry.path().extension() != ".service") continue;
     SCOPED_TRACE(entry.path().string());
-    const auto r = run("systemd-analyze security --offline=yes --no-pager " + entry.path().string());
+    const auto r =
+        run("systemd-analyze security --offline=yes --no-pager " + entry.path().string());
     const auto at = r.output.find("Overall exposure level for ");
     ASSERT_NE(at, std::string::npos) << r.output;
     const auto colon = r.output.find(": ", at);
