@@ -44,6 +44,8 @@
 #   6. start limit: a gateway that fails at once (CAN interface missing, exit 1) is restarted at
 #      most StartLimitBurst times and then stays failed (systemd 252 keeps Result=exit-code); a
 #      bad option (exit 2) is not restarted at all (RestartPreventExitStatus=2).
+#   7. exo-discovery.service runs fast-discovery-server sandboxed (not as root), listening on
+#      the shipped profile's 127.0.0.1:11811, and stops cleanly.
 # Skipped (exit 77, CTest SKIP_RETURN_CODE) with the reason where the namespace or systemd cannot
 # be had. Runs under `flock /tmp/exo-cluster.lock` (CMake), DDS domain 181, CAN port 47181.
 set -uo pipefail
@@ -155,7 +157,7 @@ EOF
 for unit in "$BUILD"/systemd/*.service "$BUILD"/systemd/*.target; do
   systemctl --user link "$unit" >/dev/null 2>&1 || fail "systemctl --user link $unit failed"
 done
-for svc in "${SERVICES[@]}"; do
+for svc in "${SERVICES[@]}" exo-discovery; do
   mkdir -p "$U/$svc.service.d"
   cat >"$U/$svc.service.d/test.conf" <<EOF
 [Service]
@@ -400,6 +402,21 @@ sleep 2
 [[ $(prop exo-gait ExecMainStatus) == 2 && $(prop exo-gait NRestarts) == 0 && $(prop exo-gait ActiveState) == failed ]] \
   || fail "exit 2 (bad option) must not be restarted: status $(prop exo-gait ExecMainStatus), NRestarts $(prop exo-gait NRestarts)"
 log "   exit 2 (bad option): not restarted (RestartPreventExitStatus=2)"
+
+# --- 7. the Discovery Server's unit -----------------------------------------------------------
+if command -v fast-discovery-server >/dev/null; then
+  log "7. exo-discovery.service (fast-discovery-server, the shipped profile: 127.0.0.1:11811)"
+  systemctl --user start exo-discovery.service || fail "exo-discovery.service did not start"
+  listening() { ss -ulpn 2>/dev/null | grep -q "127.0.0.1:11811 .*pid=$(prop exo-discovery MainPID),"; }
+  wait_for 10 "the Discovery Server listens on 127.0.0.1:11811" listening
+  uid=$(stat -c %u "/proc/$(prop exo-discovery MainPID)")
+  [[ $uid -ne 0 ]] || fail "the Discovery Server runs as root"
+  systemctl --user stop exo-discovery.service
+  [[ $(prop exo-discovery ActiveState) == inactive ]] || fail "exo-discovery.service did not stop cleanly: $(prop exo-discovery ActiveState)"
+  log "   active as uid $uid, listening on 127.0.0.1:11811 only, stopped cleanly"
+else
+  log "7. skipped: fast-discovery-server not installed (fastdds-tools)"
+fi
 
 log "PASSED"
 exit 0
