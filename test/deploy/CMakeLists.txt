@@ -20,3 +20,30 @@ if(EXO_BUILD_BENCHMARKS)
     endif()
   endforeach()
 endif()
+# The simulated cluster under a real systemd user manager in a private PID + mount namespace
+# (systemd_cluster_test.sh says what it asserts and why a user manager). Label `systemd`; skipped
+# (exit 77) where namespaces or systemd are not available; DDS domain 181; one cluster at a time
+# on the machine (the lock other cluster runs take too).
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_systemd_cluster
+           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/systemd_cluster_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_systemd_cluster PROPERTIES
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+# cmake --install into a temporary prefix: what is installed, and that the installed units name
+# the installed paths only (install_test.sh). Label `systemd`.
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_install
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300)
+endif()
+# The learner in its own network namespace through a Fast DDS Discovery Server
+# (discovery_server_test.sh). Label `systemd`; DDS domain 182; one cluster at a time.
+if(EXO_BUILD_TESTS)
+  add_test(NAME test_discovery_server
+           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_discovery_server PROPERTIES
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
