@@ -1,5 +1,7 @@
 #include "dds/context.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -64,16 +66,27 @@ std::vector<std::pair<std::string, std::string>> security_properties(const Secur
   }
   if (config.role.empty()) throw DdsError("DDS-Security is on but no role is given");
   const fs::path dir(config.dir);
-  const fs::path role_dir = dir / config.role;
+  // Two layouts: deploy/exo-security's (<dir>/<role>/cert.pem, ...) and a flat one
+  // (<dir>/<role>-cert.pem, ...), which is what systemd's LoadCredential= gives a unit.
+  std::error_code nested_ec;
+  const bool nested = fs::is_directory(dir / config.role, nested_ec);
+  const auto role_file = [&](const std::string& name) {
+    return nested ? dir / config.role / name : dir / (config.role + "-" + name);
+  };
   const std::pair<const char*, fs::path> files[] = {
       {"CA certificate", dir / "ca.pem"},
       {"signed governance", dir / "governance.p7s"},
-      {"certificate", role_dir / "cert.pem"},
-      {"private key", role_dir / "key.pem"},
-      {"signed permissions", role_dir / "permissions.p7s"},
+      {"certificate", role_file("cert.pem")},
+      {"private key", role_file("key.pem")},
+      {"signed permissions", role_file("permissions.p7s")},
   };
   for (const auto& [what, path] : files) {
     std::error_code ec;
+    if (fs::is_regular_file(path, ec) && ::access(path.c_str(), R_OK) != 0) {
+      throw DdsError("DDS-Security: " + std::string(what) + " of role '" + config.role + "' " +
+                     path.string() + " exists but this process (uid " + std::to_string(::getuid()) +
+                     ") cannot read it");
+    }
     if (!fs::is_regular_file(path, ec)) {
       throw DdsError("DDS-Security: " + std::string(what) + " of role '" + config.role + "' not found: " +
                      path.string() + " (create the credentials with deploy/exo-security init --dir " +
@@ -86,12 +99,12 @@ std::vector<std::pair<std::string, std::string>> security_properties(const Secur
   return {
       {"dds.sec.auth.plugin", "builtin.PKI-DH"},
       {pki + "identity_ca", file(dir / "ca.pem")},
-      {pki + "identity_certificate", file(role_dir / "cert.pem")},
-      {pki + "private_key", file(role_dir / "key.pem")},
+      {pki + "identity_certificate", file(role_file("cert.pem"))},
+      {pki + "private_key", file(role_file("key.pem"))},
       {"dds.sec.access.plugin", "builtin.Access-Permissions"},
       {access + "permissions_ca", file(dir / "ca.pem")},
       {access + "governance", file(dir / "governance.p7s")},
-      {access + "permissions", file(role_dir / "permissions.p7s")},
+      {access + "permissions", file(role_file("permissions.p7s"))},
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
 }

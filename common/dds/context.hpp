@@ -35,7 +35,8 @@ class DdsError : public std::runtime_error {
 // DDS-Security of a participant (README, "Security"): PKI-DH authentication, access control by
 // signed governance and permissions, AES-GCM-GMAC crypto. The credentials are those made by
 // deploy/exo-security: <dir>/ca.pem (identity and permissions CA), <dir>/governance.p7s, and per
-// role <dir>/<role>/cert.pem, key.pem, permissions.p7s. Off in this struct's default (test
+// role <dir>/<role>/cert.pem, key.pem, permissions.p7s (or flat: <dir>/<role>-cert.pem, ...,
+// as systemd's LoadCredential= provides them). Off in this struct's default (test
 // participants choose); the services turn it on unless run with --insecure.
 struct SecurityConfig {
   bool enabled = false;

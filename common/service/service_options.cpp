@@ -39,8 +39,14 @@ std::string default_security_dir() {
   if (const char* env = std::getenv("EXO_SECURITY_DIR"); env != nullptr && *env != '\0') return env;
   namespace fs = std::filesystem;
   std::vector<fs::path> candidates;
+  // Under systemd: the unit's LoadCredential= files (flat layout, readable by the service alone).
+  if (const char* env = std::getenv("CREDENTIALS_DIRECTORY"); env != nullptr && *env != '\0') {
+    candidates.emplace_back(env);
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // Installed: <prefix>/bin/exo-x -> <prefix>/etc/hualex/security.
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "etc/hualex/security");
   // Build tree: <build>/bin/exo-x (or a test binary deeper in <build>) -> <build>/security,
   // made by the build; up to four levels above the executable's directory.
   if (!ec) {
@@ -50,6 +56,13 @@ std::string default_security_dir() {
     }
   }
   candidates.push_back("/etc/hualex/security");
+  // systemd's credentials directory is the answer when set, readable or not (an unreadable one
+  // is then a clear error naming it, not a silent fall-back to other credentials).
+  if (const char* env = std::getenv("CREDENTIALS_DIRECTORY"); env != nullptr && *env != '\0' &&
+      std::getenv("EXO_SECURITY_DIR") == nullptr) {
+    std::error_code exists_ec;
+    if (fs::exists(fs::path(env) / "ca.pem", exists_ec) || exists_ec) return env;
+  }
   for (const auto& c : candidates) {
     if (fs::is_regular_file(c / "ca.pem", ec)) return c.string();
   }

@@ -32,7 +32,7 @@ command -v jq >/dev/null || skip "jq missing"
 
 OUT="$BUILD/test-output/discovery-server"
 rm -rf "$OUT"
-"$SRC/deploy/exo-demo" --build-dir "$BUILD" --plant 1dof --duration 15 --learner-netns --discovery-server \
+"$SRC/deploy/exo-demo" --build-dir "$BUILD" --plant 1dof --duration 15 --learner-netns --discovery-server --insecure \
   --domain $DOMAIN --out "$OUT" >"$OUT.stdout" 2>&1
 rc=$?
 cat "$OUT.stdout"
@@ -54,7 +54,7 @@ echo "learned through the Discovery Server: policy version $(jq .policy_version_
 OUT2="$BUILD/test-output/discovery-server-absent"
 rm -rf "$OUT2"
 EXO_DEMO_DISCOVERY_CLIENT_PORT=1 "$SRC/deploy/exo-demo" --build-dir "$BUILD" --plant 1dof --duration 8 \
-  --learner-netns --discovery-server --keep-going --domain $DOMAIN --out "$OUT2" >"$OUT2.stdout" 2>&1
+  --learner-netns --discovery-server --insecure --keep-going --domain $DOMAIN --out "$OUT2" >"$OUT2.stdout" 2>&1
 version=$(jq -r '.policy_version_last // 0' "$OUT2/summary.json" 2>/dev/null || echo missing)
 [[ "$version" == 0 || "$version" == null ]] \
   || fail "without a reachable Discovery Server the controller still got policy version $version: discovery went another way"

@@ -23,6 +23,11 @@
 #     `ExecStart=/bin/sleep 30` unit fail with 226/NAMESPACE under this user manager on these VMs
 #     (kernel 6.18 without /proc/kcore, systemd 252); the cause was not found. So the test does
 #     not show that these two work; the README says so.
+#   - Environment=EXO_SECURITY_DIR= a copy of the build tree's DDS-Security credentials with the
+#     keys readable by all: the units hand each service its role's files with LoadCredential=,
+#     and the user manager sets $CREDENTIALS_DIRECTORY, but that directory belongs to the manager
+#     (root) and the dynamic user cannot open it (seen with systemd 252; the system manager gives
+#     it to the service's user). So this test does not show LoadCredential= at work.
 #   The dynamic user (DynamicUser=yes, User=hualex) works in root's user manager; its state and
 #   logs directories are below ~/.config (user mode) instead of /var/lib and /var/log.
 #
@@ -147,6 +152,10 @@ chmod 0777 /run/user/0/systemd/notify || fail "no notify socket"
 log "systemd user manager $MANAGER running ($(systemctl --user --version | head -n 1))"
 
 # Units: the build tree's, linked; the test's drop-in per service.
+# DDS-Security: a copy of the build tree's credentials the dynamic user can read (see the header).
+rm -rf "$W/security"
+cp -r "$BUILD/security" "$W/security" || fail "no DDS-Security credentials in $BUILD/security"
+chmod -R a+rX "$W/security"
 cat >"$W/test.env" <<EOF
 EXO_ARGS=--domain $DOMAIN
 EXO_GATEWAY_ARGS=--can-bus $CAN_BUS
@@ -167,6 +176,7 @@ StandardError=inherit
 ProtectHome=no
 ProtectKernelTunables=no
 ProtectKernelLogs=no
+Environment=EXO_SECURITY_DIR=$W/security
 EOF
 done
 systemctl --user daemon-reload || fail "daemon-reload failed"
