@@ -105,25 +105,39 @@ exo_add_children(services)
 if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
   enable_testing()
   find_package(GTest REQUIRED)
-  # exo_test(NAME SOURCES... [LIBS ...] [LABELS ...]): one GoogleTest binary registered with CTest.
+  include(${PROJECT_SOURCE_DIR}/test/support/exo_ctest.cmake)
+  # The main() of every test binary: GoogleTest's, plus exit EXO_TEST_SKIP_CODE when a case
+  # skipped and none failed, so CTest reports skips as skipped (test/support/gtest_main.cpp).
+  add_library(exo_gtest_main STATIC ${PROJECT_SOURCE_DIR}/test/support/gtest_main.cpp)
+  target_compile_options(exo_gtest_main PRIVATE ${EXO_WARNING_FLAGS})
+  target_compile_definitions(exo_gtest_main PRIVATE EXO_TEST_SKIP_CODE=${EXO_TEST_SKIP_CODE})
+  target_link_libraries(exo_gtest_main PUBLIC GTest::gtest)
+  # exo_test(NAME SOURCES... [LIBS ...] [LABELS ...] [TIMEOUT S] [RUN_SERIAL] [SKIPPABLE CASE...]):
+  # one GoogleTest binary registered with CTest (exo_register_gtest: a skipped case shows as
+  # skipped; SKIPPABLE cases, those that skip where a tool or privilege is missing, are CTest
+  # tests of their own). Properties set later go through exo_test_properties(NAME ...).
   function(exo_test name)
-    cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+    cmake_parse_arguments(ARG "RUN_SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS;SKIPPABLE" ${ARGN})
     add_executable(${name} ${ARG_SOURCES})
     target_compile_options(${name} PRIVATE ${EXO_WARNING_FLAGS})
-    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} exo_gtest_main GTest::gtest)
     # Shared test helpers: #include "support/allocation_counter.hpp" (its .cpp replaces the global
     # allocation functions, so it is compiled into the test binaries that list it).
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test)
     target_compile_definitions(${name} PRIVATE
       EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    add_test(NAME ${name} COMMAND ${name})
+    exo_register_gtest(${name} COMMAND ${name} SKIPPABLE ${ARG_SKIPPABLE})
     if(NOT ARG_LABELS)
       set(ARG_LABELS unit)
     endif()
     if(NOT ARG_TIMEOUT)
       set(ARG_TIMEOUT 300)
     endif()
-    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    get_property(ctest_names GLOBAL PROPERTY EXO_CTEST_NAMES_${name})
+    set_tests_properties(${ctest_names} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    if(ARG_RUN_SERIAL)
+      set_tests_properties(${ctest_names} PROPERTIES RUN_SERIAL TRUE)
+    endif()
   endfunction()
   set(EXO_ALLOCATION_COUNTER ${PROJECT_SOURCE_DIR}/test/support/allocation_counter.cpp)
   # exo_benchmark(NAME SOURCES... [LIBS ...]): a benchmark program (Google Benchmark ones list

@@ -379,9 +379,11 @@ constexpr const char* kChildEnv = "EXO_DDS_TEST_CHILD";  // "<domain>:<prefix>:<
 // Optional: the child uses this transport kind ("udp": UDP only on 127.0.0.1, no SHM).
 constexpr const char* kChildTransportEnv = "EXO_DDS_TEST_CHILD_TRANSPORT";
 
-TEST(DdsCrossProcess, ChildWriter) {
+// The child processes' side, not a test of its own: DISABLED_ keeps it out of normal runs (a
+// GTEST_SKIP would report the whole binary as skipped); spawn_child() runs it explicitly.
+TEST(DdsCrossProcess, DISABLED_ChildWriter) {
   const char* spec = std::getenv(kChildEnv);
-  if (spec == nullptr) GTEST_SKIP() << "helper for DdsCrossProcess.TwoChildProcessesReachTheParent";
+  ASSERT_NE(spec, nullptr) << "helper for DdsCrossProcess.TwoChildProcessesReachTheParent";
   const std::string text(spec);
   const auto first = text.find(':');
   const auto last = text.rfind(':');
@@ -414,15 +416,15 @@ pid_t spawn_child(const std::string& spec, const std::string& transport = "") {
   for (auto& variable : variables) envp.push_back(variable.data());
   envp.push_back(nullptr);
   std::string program = "/proc/self/exe";
-  std::string filter = "--gtest_filter=DdsCrossProcess.ChildWriter";
-  char* argv[] = {program.data(), filter.data(), nullptr};
+  std::string filter = "--gtest_filter=DdsCrossProcess.DISABLED_ChildWriter";
+  std::string also_disabled = "--gtest_also_run_disabled_tests";
+  char* argv[] = {program.data(), filter.data(), also_disabled.data(), nullptr};
   pid_t pid = -1;
   if (posix_spawn(&pid, program.c_str(), nullptr, nullptr, argv, envp.data()) != 0) return -1;
   return pid;
 }
 
 TEST(DdsCrossProcess, TwoChildProcessesReachTheParent) {
-  if (std::getenv(kChildEnv) != nullptr) GTEST_SKIP();
   DdsContext context(config_for("parent"));
   std::mutex mutex;
   std::set<double> tags;
@@ -461,7 +463,6 @@ TEST(DdsCrossProcess, TwoChildProcessesReachTheParent) {
 // participant on the exo_localhost profile, i.e. that one must announce a UDP data locator on
 // 127.0.0.1 and not only its SHM one. Here the namespace is simulated by loopback.
 TEST(DdsCrossProcess, UdpOnlyPeerReachesALocalhostPeer) {
-  if (std::getenv(kChildEnv) != nullptr) GTEST_SKIP();
   DdsContext context(config_for("parent"));
   std::atomic<int> received{0};
   JointStateReader reader(context, "cross", "stream_1khz",

@@ -1,4 +1,5 @@
-exo_test(test_hualex_urdf SOURCES urdf_model_test.cpp LIBS exo_hualex LABELS unit)
+exo_test(test_hualex_urdf SOURCES urdf_model_test.cpp LIBS exo_hualex LABELS unit
+         SKIPPABLE HualexUrdf.CheckUrdfAcceptsTheModel HualexUrdf.CheckUrdfRejectsABrokenCopy)
 exo_test(test_hualex_pilot SOURCES pilot_test.cpp LIBS exo_hualex LABELS unit)
 exo_test(test_hualex_dynamics SOURCES leg_dynamics_test.cpp reference_leg.cpp
   LIBS exo_hualex urdfdom::urdfdom_model LABELS unit)

@@ -21,8 +21,7 @@ exo_test(test_rt_sample_index_ring SOURCES sample_index_ring_test.cpp LIBS exo_r
          TIMEOUT 120)
 # Real-time set-up (exo_realtime): what needs no privilege, and what needs one (SCHED_FIFO,
 # affinity, mlockall). The privileged tests GTEST_SKIP with the reason where the system refuses;
-# CTest then reports the test as skipped, not passed.
+# CTest then reports the test as skipped, not passed (exit 77, test/support/gtest_main.cpp).
 exo_test(test_rt_realtime SOURCES realtime_test.cpp LIBS exo_realtime LABELS unit rt TIMEOUT 60)
 exo_test(test_rt_realtime_privileged SOURCES realtime_privileged_test.cpp LIBS exo_realtime
          LABELS unit rt TIMEOUT 60)
-set_tests_properties(test_rt_realtime_privileged PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

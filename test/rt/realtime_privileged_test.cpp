@@ -1,7 +1,7 @@
 // exo::rt real-time set-up where the system permits it (root, CAP_SYS_NICE or an RLIMIT_RTPRIO;
 // CAP_IPC_LOCK or an RLIMIT_MEMLOCK): applied, read back from the kernel, inherited by threads
 // created afterwards, and undone by make_thread_normal(). Where not permitted every test skips
-// with the reason (CTest reports the binary as skipped: SKIP_REGULAR_EXPRESSION).
+// with the reason (CTest reports the binary as skipped: exit 77, SKIP_RETURN_CODE).
 #include <gtest/gtest.h>
 #include <pthread.h>
 #include <sched.h>

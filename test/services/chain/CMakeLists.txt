@@ -6,4 +6,4 @@ exo_test(test_chain_process SOURCES ${CMAKE_CURRENT_LIST_DIR}/chain_process_test
          LIBS nlohmann_json::nlohmann_json LABELS dds TIMEOUT 180)
 target_compile_definitions(test_chain_process PRIVATE EXO_CHAIN_EXE="$<TARGET_FILE:exo-chain>")
 add_dependencies(test_chain_process exo-chain exo-sim-nodes exo-learner exo-monitor)
-set_tests_properties(test_chain_process PROPERTIES RUN_SERIAL TRUE)
+exo_test_properties(test_chain_process RUN_SERIAL TRUE)

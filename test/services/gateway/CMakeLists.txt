@@ -6,8 +6,11 @@ if(TARGET exo_sim_nodes)
            LIBS exo_gateway_core exo_sim_nodes LABELS unit TIMEOUT 30)
 endif()
 if(TARGET exo-gateway AND TARGET exo-sim-nodes)
+  # The two runs skip their last check where can-utils' log2asc is missing: tests of their own.
   exo_test(test_gateway_cluster SOURCES gateway_cluster_test.cpp
-           LIBS exo_dds exo_idl exo_can LABELS dds TIMEOUT 60)
+           LIBS exo_dds exo_idl exo_can LABELS dds TIMEOUT 60
+           SKIPPABLE GatewayCluster.LockstepSampleFlowAndRecording GatewayCluster.RealtimeSampleFlow)
+  exo_test_properties(test_gateway_cluster RESOURCE_LOCK gateway_cluster)
   target_compile_definitions(test_gateway_cluster PRIVATE
     EXO_GATEWAY_BINARY="$<TARGET_FILE:exo-gateway>"
     EXO_SIM_NODES_BINARY="$<TARGET_FILE:exo-sim-nodes>")

@@ -237,7 +237,8 @@ void run_cluster(bool lockstep) {
   EXPECT_GE(command_frames, static_cast<std::size_t>(lockstep ? kSteps : kSteps / 2));
   EXPECT_GT(total, feedback + command_frames) << "plantar, IMU and heartbeat frames too";
 
-  if (access("/usr/bin/log2asc", X_OK) == 0) {
+  const bool have_log2asc = access("/usr/bin/log2asc", X_OK) == 0;
+  if (have_log2asc) {
     const std::string asc = record + ".asc";
     const int code = run_and_wait({"/usr/bin/log2asc", "-I", record, "-O", asc, "can0"},
                                   dir + "/gateway_cluster_log2asc.stderr");
@@ -247,10 +248,10 @@ void run_cluster(bool lockstep) {
     for (std::string text; std::getline(in, text);) asc_lines += text.find(" 20 ") != std::string::npos;
     EXPECT_GE(asc_lines, static_cast<std::size_t>(kSteps)) << "log2asc did not convert the frames";
     std::remove(asc.c_str());
-  } else {
-    std::printf("log2asc not installed: skipped the can-utils check\n");
   }
   std::remove(record.c_str());
+  // Everything else was checked above; what is missing shows as a skip, not as a pass.
+  if (!have_log2asc) GTEST_SKIP() << "log2asc (can-utils) not installed: the recording's conversion was not checked";
 }
 
 TEST(GatewayCluster, LockstepSampleFlowAndRecording) { run_cluster(true); }

@@ -1,0 +1,13 @@
+# How skipped GoogleTest cases reach CTest (gtest_main.cpp, exo_ctest.cmake): a probe binary with
+# one passing, one skipping and one failing case, run directly and through a small CTest project
+# that registers it exactly as exo_test does; and every test of this build tree registered with
+# the skip code.
+add_executable(exo_skip_probe skip_probe.cpp)
+target_link_libraries(exo_skip_probe PRIVATE exo_gtest_main GTest::gtest)
+exo_test(test_skip_reporting SOURCES skip_reporting_test.cpp LIBS nlohmann_json::nlohmann_json
+         LABELS unit TIMEOUT 120)
+add_dependencies(test_skip_reporting exo_skip_probe)
+target_compile_definitions(test_skip_reporting PRIVATE
+  EXO_SKIP_PROBE="$<TARGET_FILE:exo_skip_probe>"
+  EXO_CMAKE_COMMAND="${CMAKE_COMMAND}" EXO_CTEST_COMMAND="${CMAKE_CTEST_COMMAND}"
+  EXO_TEST_SKIP_CODE=${EXO_TEST_SKIP_CODE})
