@@ -111,12 +111,19 @@ int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
   if (!options.parse(argc, argv)) return options.exit_code();
   auto log = make_logger(options.service_name(), options.common().log_level);
   install_shutdown_handlers();
-  return run_service(*log, [&] {
-    // Before the Node (and so before any DDS thread): a bad value is exit 2, refused under
-    // --rt on exit 1.
-    const RealtimePlan plan = validate_config([&] { return realtime_plan(options.common()); });
-    Node node(options, log, apply_realtime(plan, options.service_name(), *log));
-    return body(node);
+  return run_service(*log, [&]() -> int {
+    try {
+      // Before the Node (and so before any DDS thread): a bad value is exit 2, refused under
+      // --rt on exit 1.
+      const RealtimePlan plan = validate_config([&] { return realtime_plan(options.common()); });
+      Node node(options, log, apply_realtime(plan, options.service_name(), *log));
+      return body(node);
+    } catch (const ConfigError& e) {
+      // A check across keys (the options' own ranges are checked while parsing): say where the
+      // values came from.
+      if (options.common().config_file.empty()) throw;
+      throw ConfigError(options.common().config_file + " (or the command line): " + e.what());
+    }
   });
 }
 

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <array>
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -57,6 +59,9 @@ ServiceOptions::ServiceOptions(std::string service_name, std::string description
     : service_name_(std::move(service_name)), app_(std::move(description), service_name_) {
   app_.add_option("--config", common_.config_file, "YAML configuration file (command line wins)")
       ->check(CLI::ExistingFile);
+  app_.add_flag("--print-config", print_config_,
+                "print the effective configuration (command line over --config file over defaults) "
+                "as YAML in the --config schema, then exit 0");
   add("domain", common_.domain_id, "DDS domain id (0..232); clusters sharing a host need distinct ids");
   add("topic_prefix", common_.topic_prefix, "prefix of every topic name");
   add("qos_file", common_.qos_file, "Fast DDS QoS XML (default: deploy/qos/exo_qos.xml)");
@@ -83,14 +88,60 @@ ServiceOptions::ServiceOptions(std::string service_name, std::string description
 
 CLI::Option* ServiceOptions::add_flag(const std::string& key, bool& value, const std::string& help) {
   CLI::Option* opt = app_.add_flag("--" + dashed(key), value, help);
-  bindings_.push_back({key, opt, [&value, key](const YAML::Node& node) {
-                         try {
-                           value = node.as<bool>();
-                         } catch (const YAML::Exception& e) {
-                           throw ConfigError("config key '" + key + "': " + e.msg);
-                         }
-                       }});
+  bindings_.push_back({key, opt, [&value] { return yaml_value(value); }, [&value] { value = false; }});
   return opt;
+}
+
+std::string ServiceOptions::yaml_value(const std::string& value) {
+  YAML::Emitter out;
+  out << YAML::DoubleQuoted << value;
+  return out.c_str();
+}
+
+std::string ServiceOptions::yaml_value(double value) {
+  // Shortest text that reads back to the same double ("0.1", not "0.10000000000000001").
+  std::array<char, 64> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text(buffer.data(), result.ptr);
+  if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // 10 -> 10.0 (nan, inf: as is)
+  return text;
+}
+
+void ServiceOptions::apply_yaml(const Binding& binding, const YAML::Node& node) {
+  const std::string where = "config key '" + binding.key + "': ";
+  std::vector<std::string> values;
+  if (node.IsScalar()) {
+    values.push_back(node.Scalar());
+  } else if (node.IsSequence()) {
+    if (binding.option->get_items_expected_max() <= 1) {
+      throw ConfigError(where + "expected one value, got a list");
+    }
+    for (const auto& item : node) {
+      if (!item.IsScalar()) throw ConfigError(where + "expected a list of plain values");
+      values.push_back(item.Scalar());
+    }
+    if (values.empty()) {
+      binding.clear();
+      return;
+    }
+  } else if (node.IsNull()) {
+    throw ConfigError(where + "no value (write \"\" for an empty string)");
+  } else {
+    throw ConfigError(where + "expected a value, got a mapping");
+  }
+  try {
+    binding.option->add_result(values);
+    binding.option->run_callback();
+  } catch (const CLI::ParseError& e) {
+    throw ConfigError(where + e.what());
+  }
+}
+
+std::string ServiceOptions::effective_config_yaml() const {
+  std::string text = "# " + service_name_ + ": effective configuration (--print-config); " +
+                     service_name_ + " --config FILE reads it back\n";
+  for (const auto& b : bindings_) text += b.key + ": " + b.to_yaml() + "\n";
+  return text;
 }
 
 bool ServiceOptions::parse(int argc, char** argv) {
@@ -105,26 +156,35 @@ bool ServiceOptions::parse(int argc, char** argv) {
     exit_code_ = kExitConfig;
     return false;
   }
-  if (common_.config_file.empty()) return true;
-  try {
-    const YAML::Node root = YAML::LoadFile(common_.config_file);
-    if (!root.IsMap() && !root.IsNull()) throw ConfigError("top level must be a mapping of key: value");
-    std::set<std::string> known;
-    for (const auto& b : bindings_) known.insert(b.key);
-    for (const auto& item : root) {
-      const auto key = item.first.as<std::string>();
-      if (!known.count(key)) throw ConfigError("unknown config key '" + key + "'");
+  if (!common_.config_file.empty()) {
+    try {
+      const YAML::Node root = YAML::LoadFile(common_.config_file);
+      if (!root.IsMap() && !root.IsNull()) throw ConfigError("top level must be a mapping of key: value");
+      std::set<std::string> known;
+      for (const auto& b : bindings_) known.insert(b.key);
+      for (const auto& item : root) {
+        const auto key = item.first.as<std::string>();
+        if (!known.count(key)) {
+          throw ConfigError("unknown config key '" + key + "' (" + service_name_ + " --print-config lists the keys)");
+        }
+      }
+      for (const auto& b : bindings_) {
+        if (b.option->count() == 0 && root[b.key]) apply_yaml(b, root[b.key]);
+      }
+    } catch (const YAML::Exception& e) {
+      std::fprintf(stderr, "%s: %s: %s\n", service_name_.c_str(), common_.config_file.c_str(), e.what());
+      exit_code_ = kExitConfig;
+      return false;
+    } catch (const ConfigError& e) {
+      std::fprintf(stderr, "%s: %s: %s\n", service_name_.c_str(), common_.config_file.c_str(), e.what());
+      exit_code_ = kExitConfig;
+      return false;
     }
-    for (const auto& b : bindings_) {
-      if (b.option->count() == 0 && root[b.key]) b.from_yaml(root[b.key]);
-    }
-  } catch (const YAML::Exception& e) {
-    std::fprintf(stderr, "%s: %s: %s\n", service_name_.c_str(), common_.config_file.c_str(), e.what());
-    exit_code_ = kExitConfig;
-    return false;
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "%s: %s: %s\n", service_name_.c_str(), common_.config_file.c_str(), e.what());
-    exit_code_ = kExitConfig;
+  }
+  if (print_config_) {
+    std::fputs(effective_config_yaml().c_str(), stdout);
+    std::fflush(stdout);
+    exit_code_ = kExitOk;
     return false;
   }
   return true;

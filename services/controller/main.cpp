@@ -43,6 +43,7 @@
 #include "rt/sample_index_ring.hpp"
 #include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 #include "service/rt_event_log.hpp"
 #include "state_watchdog.hpp"
 #include "transition_queue.hpp"
@@ -179,21 +180,26 @@ int exo::services::controller_main(int argc, char** argv) {
                                   "1 kHz multi-controller (SAC + PD) with learned coefficients");
   Settings s;
   options.add("plant", s.plant, "1dof | hualex")->check(CLI::IsMember({"1dof", "hualex"}));
-  options.add("pilot", s.pilot, "1dof reference motion: sine | variable");
-  options.add("amplitude", s.amplitude, "1dof reference amplitude, rad");
-  options.add("frequency", s.frequency, "1dof reference frequency, Hz");
-  options.add("alpha", s.alpha, "default alpha (used without a valid policy)");
-  options.add("p", s.p, "default P, N m/rad");
-  options.add("d", s.d, "default D, N m s/rad");
+  options.add("pilot", s.pilot, "1dof reference motion: sine | variable")
+      ->check(CLI::IsMember({"sine", "variable"}));
+  options.add("amplitude", s.amplitude, "1dof reference amplitude, rad")->check(service::non_negative());
+  options.add("frequency", s.frequency, "1dof reference frequency, Hz")->check(service::positive());
+  options.add("alpha", s.alpha, "default alpha (used without a valid policy), >= 1")
+      ->check(service::at_least(1.0));
+  options.add("p", s.p, "default P, N m/rad")->check(service::non_negative());
+  options.add("d", s.d, "default D, N m s/rad")->check(service::non_negative());
   options.add("learning", s.learning, "evaluate policies, explore and publish transitions");
-  options.add("policy_timeout_s", s.policy_timeout_s, "a policy not refreshed for this long is stale");
-  options.add("state_timeout_ms", s.state_timeout_ms, "no joint state for this long: disable the actuators");
-  options.add("batch_period_ms", s.batch_period_ms, "transition batch period");
-  options.add("status_period_ms", s.status_period_ms, "status period");
+  options.add("policy_timeout_s", s.policy_timeout_s, "a policy not refreshed for this long is stale")
+      ->check(service::positive());
+  options.add("state_timeout_ms", s.state_timeout_ms, "no joint state for this long: disable the actuators")
+      ->check(service::positive());
+  options.add("batch_period_ms", s.batch_period_ms, "transition batch period")->check(CLI::Range(1, 60000));
+  options.add("status_period_ms", s.status_period_ms, "status period")->check(CLI::Range(10, 3600000));
   options.add("mode", s.mode, "realtime | lockstep")->check(CLI::IsMember({"realtime", "lockstep"}));
-  options.add("reward_k1", s.reward_k1, "reward weight of e^2");
-  options.add("reward_k2", s.reward_k2, "reward weight of e'^2");
-  options.add("exploration_std", s.exploration_std, "initial exploration noise (unit action box)");
+  options.add("reward_k1", s.reward_k1, "reward weight of e^2")->check(service::non_negative());
+  options.add("reward_k2", s.reward_k2, "reward weight of e'^2")->check(service::non_negative());
+  options.add("exploration_std", s.exploration_std, "initial exploration noise (unit action box)")
+      ->check(service::non_negative());
   options.add("seed", s.seed, "exploration seed");
   options.add("hualex_pilot", s.hualex_pilot, "HUALEX pilot A | B | C (sets the adjustable links)")
       ->check(CLI::IsMember({"A", "B", "C"}));

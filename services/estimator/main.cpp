@@ -12,6 +12,7 @@
 #include "rt/mailbox.hpp"
 #include "rt/realtime.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 
 namespace {
 
@@ -59,10 +60,13 @@ int exo::services::estimator_main(int argc, char** argv) {
   std::size_t joints = 4;
   double jerk_density = exo::estimation::JointStateEstimatorConfig{}.jerk_density;
   double leg_length_m = exo::estimator::WalkingSpeedConfig{}.leg_length_m;
-  options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig; walking speed 0)");
+  options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig; walking speed 0)")
+      ->check(CLI::IsMember({1, 4}));
   options.add("jerk_density", jerk_density,
-              "white-jerk spectral density of the joint filters, rad^2/s^5 (bandwidth vs noise)");
-  options.add("leg_length_m", leg_length_m, "hip-to-floor leg length for the cadence speed, m");
+              "white-jerk spectral density of the joint filters, rad^2/s^5 (bandwidth vs noise)")
+      ->check(exo::service::positive());
+  options.add("leg_length_m", leg_length_m, "hip-to-floor leg length for the cadence speed, m")
+      ->check(exo::service::positive());
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     exo::estimator::EstimatorConfig config;
     config.joint_count = joints;

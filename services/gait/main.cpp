@@ -46,11 +46,14 @@ int exo::services::gait_main(int argc, char** argv) {
   double load_on_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_on_fraction;
   double load_off_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_off_fraction;
   options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig: nothing to classify, "
-                                "exits 0)");
+                                "exits 0)")
+      ->check(CLI::IsMember({1, 4}));
   options.add("load_on_fraction", load_on_fraction,
-              "foot load fraction (of its adapted range) that starts a stance");
+              "foot load fraction (of its adapted range) that starts a stance")
+      ->check(CLI::Range(0.0, 1.0));
   options.add("load_off_fraction", load_off_fraction,
-              "foot load fraction that ends a stance (hysteresis: < load_on_fraction)");
+              "foot load fraction that ends a stance (hysteresis: < load_on_fraction)")
+      ->check(CLI::Range(0.0, 1.0));
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     auto& log = node.log();
     if (joints != 1 && joints != 4) {

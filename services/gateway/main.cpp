@@ -29,6 +29,7 @@
 #include "rt/realtime.hpp"
 #include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 #include "service/rt_event_log.hpp"
 
 namespace {
@@ -148,15 +149,20 @@ int exo::services::gateway_main(int argc, char** argv) {
       "exo-gateway", "CAN <-> DDS gateway of the node controllers: SensorFrame out, JointCommand in");
   GatewaySettings settings;
   options.add("can_bus", settings.can_bus, "CAN bus URI: udp://GROUP[:PORT] or socketcan://IFACE");
-  options.add("joints", settings.joints, "node controllers on the bus: 1 (1-DOF rig) or 4 (HUALEX)");
+  options.add("joints", settings.joints, "node controllers on the bus: 1 (1-DOF rig) or 4 (HUALEX)")
+      ->check(CLI::IsMember({1, 4}));
   options.add("node_timeout_ms", settings.node_timeout_ms,
-              "a node silent this long is marked not ok");
+              "a node silent this long is marked not ok")
+      ->check(exo::service::positive());
   options.add("command_timeout_ms", settings.command_timeout_ms,
-              "controller silent this long (after its first command): send enable=false");
+              "controller silent this long (after its first command): send enable=false")
+      ->check(exo::service::positive());
   options.add("cycle_timeout_ms", settings.cycle_timeout_ms,
-              "publish an incomplete sample cycle after this long");
+              "publish an incomplete sample cycle after this long")
+      ->check(exo::service::positive());
   options.add("record", settings.record, "write every frame seen to this candump -l log file");
-  options.add("status_period_ms", settings.status_period_ms, "GatewayStatus period");
+  options.add("status_period_ms", settings.status_period_ms, "GatewayStatus period")
+      ->check(CLI::Range(10.0, 3600000.0));
   options.add("count_allocations", settings.count_allocations,
               "count heap allocations of the bus loop thread once it forwarded 1000 commands (in "
               "gateway_status and the summary; must stay 0)");

@@ -19,6 +19,7 @@
 #include "monitor_report.hpp"
 #include "rt/bounded_queue.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 
 namespace {
 
@@ -81,12 +82,16 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   bool live = true;
   options.add("joints", joints, "4 (HUALEX: left_hip left_knee right_hip right_knee) or 1 "
-                                "(1-DOF rig: rig_joint)");
+                                "(1-DOF rig: rig_joint)")
+      ->check(CLI::IsMember({1, 4}));
   options.add("out", out_dir, "output directory (created): CSV, PNG, summary.json");
-  options.add("plot_period_s", plot_period_s, "rewrite the PNG plots every this many seconds");
+  options.add("plot_period_s", plot_period_s, "rewrite the PNG plots every this many seconds")
+      ->check(service::positive());
   options.add("tracking_decimation", tracking_decimation,
-              "one tracking.csv row / plot point per this many samples (10: 100 Hz)");
-  options.add("duration_s", duration_s, "stop by itself after this many seconds (0: on signal)");
+              "one tracking.csv row / plot point per this many samples (10: 100 Hz)")
+      ->check(CLI::Range(1, 1000000));
+  options.add("duration_s", duration_s, "stop by itself after this many seconds (0: on signal)")
+      ->check(service::non_negative());
   options.add("live", live, "print the live summary line every second on stdout");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();

@@ -25,6 +25,7 @@
 #include "rt/realtime.hpp"
 #include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 #include "service/rt_event_log.hpp"
 
 namespace {
@@ -124,23 +125,28 @@ int main(int argc, char** argv) {
   options.add("pilot", s.plant.pilot, "1dof pilot motion: sine (0.5 rad, 1 Hz) | variable")
       ->check(CLI::IsMember({"sine", "variable"}));
   options.add("model_error", s.plant.model_error,
-              "true J, B, m (HUALEX: link masses, inertias) are (1 + E) x the identified ones");
+              "true J, B, m (HUALEX: link masses, inertias) are (1 + E) x the identified ones, 0..1")
+      ->check(CLI::Range(0.0, 1.0));
   options.add("seed", s.plant.seed, "seed of the pilot's variability (and HUALEX sensor noise)");
-  options.add("amplitude", s.plant.amplitude, "1dof pilot amplitude, rad");
-  options.add("frequency", s.plant.frequency, "1dof sine frequency, Hz");
+  options.add("amplitude", s.plant.amplitude, "1dof pilot amplitude, rad")->check(exo::service::non_negative());
+  options.add("frequency", s.plant.frequency, "1dof sine frequency, Hz")->check(exo::service::positive());
   options.add("variability", s.plant.variability,
-              "1dof pilot's deviation from the prediction (relative amplitude/phase)");
-  options.add("hualex_pilot", s.plant.hualex_pilot, "hualex pilot: A | B | C");
-  options.add("terrain", s.plant.terrain, "hualex terrain: flat | slope | stairs");
+              "1dof pilot's deviation from the prediction (relative amplitude/phase)")
+      ->check(exo::service::non_negative());
+  options.add("hualex_pilot", s.plant.hualex_pilot, "hualex pilot: A | B | C")->check(CLI::IsMember({"A", "B", "C"}));
+  options.add("terrain", s.plant.terrain, "hualex terrain: flat | slope | stairs")
+      ->check(CLI::IsMember({"flat", "slope", "stairs"}));
   options.add("duration", s.duration,
               "seconds to run, 0 = until SIGINT/SIGTERM (realtime: wall time; lockstep: "
-              "simulated time; replay: log time)");
+              "simulated time; replay: log time)")
+      ->check(exo::service::non_negative());
   options.add("can_bus", s.can_bus, "CAN bus URI: udp://GROUP[:PORT] or socketcan://IFACE");
   options.add("replay", s.replay, "replay this candump log onto the bus instead of simulating");
   options.add("truth_readers", s.truth_readers,
               "wait (up to 10 s) for this many sim_truth readers before the first step (0: no wait)");
   options.add("node_command_timeout_ms", s.node_command_timeout_ms,
-              "realtime node watchdog: no valid command this long -> zero torque");
+              "realtime node watchdog: no valid command this long -> zero torque")
+      ->check(CLI::Range(1U, 60000U));
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     auto& log = node.log();
     exo::can::CanBusUri bus_uri;

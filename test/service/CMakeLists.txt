@@ -12,3 +12,9 @@ target_compile_definitions(test_service_exit_codes PRIVATE EXO_BIN_DIR="${PROJEC
 # Several nodes in one process (common/service/composition.hpp): stop requests per component,
 # one READY=1 / WATCHDOG=1 for all (a fake NOTIFY_SOCKET), the default logger left alone.
 exo_test(test_service_composition SOURCES composition_test.cpp LIBS exo_service LABELS unit TIMEOUT 30)
+# Configuration through the seven service processes (label fault; no DDS: --print-config and a
+# rejected configuration exit before any participant): every shipped config loads and round-trips,
+# the command line wins over the file, every bad-configuration case is exit 2 with one line.
+exo_test(test_service_config SOURCES config_test.cpp LIBS yaml-cpp LABELS fault TIMEOUT 180)
+add_dependencies(test_service_config ${EXO_SERVICE_EXECUTABLES})
+target_compile_definitions(test_service_config PRIVATE EXO_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

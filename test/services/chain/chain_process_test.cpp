@@ -156,7 +156,7 @@ TEST(ChainProcess, AFailingComponentStopsTheContainerWithItsExitCode) {
                "line): stopping the others"),
       std::string::npos)
       << log;
-  EXPECT_NE(log.find("joints must be 1 or 4"), std::string::npos) << log;
+  EXPECT_NE(log.find("exo-gait: --joints: 7 not in {1,4}"), std::string::npos) << log;
   EXPECT_NE(log.find("component estimator stopped (exit 0)"), std::string::npos) << log;
 }
 

@@ -33,7 +33,7 @@ TEST(EstimatorService, BadJointCountExitsTwoWithAMessage) {
   std::string err;
   EXPECT_EQ(run_to_completion(EXO_ESTIMATOR_EXE, {"--joints", "3", "--qos-file", qos_file()}, &err),
             2);
-  EXPECT_NE(err.find("joints must be 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("--joints: 3 not in {1,4}"), std::string::npos) << err;
 }
 
 TEST(EstimatorService, PublishesOneJointStatePerSensorFrameWithItsIndexAndStamp) {
