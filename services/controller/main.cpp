@@ -345,6 +345,8 @@ int exo::services::controller_main(int argc, char** argv) {
           st.loop_jitter_us(period_jitter_us.load());
           st.policy_snapshots_foreign(policy_foreign.load());
           st.policy_foreign_writers(policy_foreign_writers.load());
+          st.policy_snapshots_accepted(policies.received());
+          st.policy_snapshots_rejected(policies.rejected());
           st.reason(!s.learning ? "learning disabled: fixed default gains"
                     : ps == controller::PolicyState::kLearned ? "" : controller::to_string(ps));
           st.realtime(loop_fifo.load());

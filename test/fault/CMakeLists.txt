@@ -1,0 +1,15 @@
+# Fault tests (label fault): the services as real processes on private DDS domains 170-179 (the
+# fault tests' own range), the test playing the missing peers over DDS. Run them alone on a shared
+# machine (RUN_SERIAL; wrap the ctest call in `flock /tmp/exo-cluster.lock` there).
+add_library(exo_fault_test_support STATIC fault_process.cpp)
+target_link_libraries(exo_fault_test_support PUBLIC exo_dds exo_idl)
+target_compile_options(exo_fault_test_support PRIVATE ${EXO_WARNING_FLAGS})
+target_compile_definitions(exo_fault_test_support PRIVATE
+  EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# exo-controller: watchdog (zero torque + disable), rejected snapshots, restart + transient-local,
+# exit code 2. Domains 170-173.
+exo_test(test_controller_process SOURCES controller_process_test.cpp
+         LIBS exo_fault_test_support exo_learning LABELS fault TIMEOUT 180 RUN_SERIAL)
+add_dependencies(test_controller_process exo-controller)
+target_compile_definitions(test_controller_process PRIVATE EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>")

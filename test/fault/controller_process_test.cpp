@@ -1,0 +1,406 @@
+// exo-controller as a real process on a private DDS domain (170-173), the test playing its peers
+// over DDS: the estimator (joint_state), the learner (policy_snapshot) and the gateway (it reads
+// joint_command and controller_status). Asserted on what the controller publishes:
+//   - no joint state for state_timeout_ms (20 ms): zero torque, disabled, for the last sample;
+//     enabled again when states return;
+//   - a snapshot with a bad checksum or the wrong network shape is counted in controller_status
+//     (policy_snapshots_rejected) and not used: the policy in force stays;
+//   - a restarted controller gets the newest policy at once (transient-local), never an older one;
+//   - bad arguments: exit 2 with one line.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "dds/reader.hpp"
+#include "dds/topics.hpp"
+#include "dds/wait.hpp"
+#include "dds/writer.hpp"
+#include "fault_process.hpp"
+#include "learning/ddpg_agent.hpp"
+#include "learning/policy_snapshot.hpp"
+#include "learning/presets.hpp"
+
+namespace exo::fault_test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace topics = dds::topics;
+using Clock = std::chrono::steady_clock;
+
+// One domain per test case: a controller left over from one case never meets the next.
+constexpr std::uint32_t kWatchdogDomain = 170;
+constexpr std::uint32_t kSnapshotDomain = 171;
+constexpr std::uint32_t kRestartDomain = 172;
+constexpr std::uint32_t kArgumentsDomain = 173;
+
+struct CommandRecord {
+  std::uint64_t sample_index = 0;
+  bool enable = false;
+  double max_abs_torque = 0.0;  // over torque, sac_torque and pd_torque of every joint
+  Clock::time_point received;
+};
+
+// The learner's side: a trained agent's snapshots (valid, versions > 0) and broken ones.
+class SnapshotSource {
+ public:
+  SnapshotSource() : agent_(learning::ddpg_preset("1dof", 5)) { train(200); }
+  // A valid blob of the current actor; its version is the agent's update count.
+  std::vector<std::uint8_t> valid() { return agent_.snapshot(); }
+  std::uint64_t version() const { return static_cast<std::uint64_t>(agent_.update_count()); }
+  void train(int steps) {
+    for (int i = 0; i < steps; ++i) {
+      const double x = 0.01 * static_cast<double>(++step_);
+      const Eigen::Vector3d state(0.3 * std::sin(x), 0.3 * std::cos(x), -0.3 * std::sin(x));
+      const Eigen::VectorXd action = agent_.act(state, true);
+      agent_.observe(state, action, -state[0] * state[0], state * 0.9);
+      agent_.train(1);
+    }
+  }
+  // The current actor with one weight byte flipped: the CRC-32 no longer matches.
+  std::vector<std::uint8_t> bad_checksum() {
+    std::vector<std::uint8_t> blob = valid();
+    blob[blob.size() / 2] ^= 0x5A;
+    return blob;
+  }
+  // A well-formed, correctly sealed snapshot of a network with 4 inputs (the controller's state
+  // has 3): the wrong shape.
+  std::vector<std::uint8_t> wrong_shape() {
+    learning::Mlp actor({4, 8, 3}, learning::Activation::kTanh);
+    learning::DeterministicRng rng(3);
+    actor.initialise(rng, 0.01);
+    const auto& config = agent_.config();
+    return learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(4), config.action_low, config.action_high,
+                                            version() + 1000);
+  }
+
+ private:
+  learning::DdpgAgent agent_;
+  std::uint64_t step_ = 0;
+};
+
+// The estimator's side: joint states at ~1 kHz from a thread, while `streaming` is set.
+class StateStream {
+ public:
+  explicit StateStream(dds::DdsContext& context) : writer_(context, topics::kJointState) {}
+  ~StateStream() { stop(); }
+  bool matched() { return dds::wait_for_matched(writer_, 1, 10s); }
+  void start() {
+    running_ = true;
+    thread_ = std::thread([this] {
+      msg::JointState st;
+      st.joint_count(1);
+      auto next = Clock::now();
+      while (running_) {
+        const std::uint64_t k = ++index_;
+        st.sample_index(k);
+        st.position()[0] = 0.2 * std::sin(0.00628 * static_cast<double>(k));
+        st.velocity()[0] = 1.2 * std::cos(0.00628 * static_cast<double>(k));
+        writer_.publish(st);
+        next += 1ms;
+        std::this_thread::sleep_until(next);
+      }
+    });
+  }
+  void stop() {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+  std::uint64_t last_index() const { return index_; }
+
+ private:
+  dds::Writer<msg::JointState, msg::JointStatePubSubType> writer_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> index_{0};
+  std::thread thread_;
+};
+
+// The newest controller_status, with the time it arrived.
+class StatusWatch {
+ public:
+  explicit StatusWatch(dds::DdsContext& context)
+      : reader_(context, topics::kControllerStatus, [this](const msg::ControllerStatus& st, const dds::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          latest_ = st;
+          ++count_;
+        }) {}
+  std::optional<msg::ControllerStatus> latest() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_;
+  }
+  void forget() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_.reset();
+  }
+  // Waits for a status satisfying `condition`; returns it (nullopt on timeout).
+  template <class Condition>
+  std::optional<msg::ControllerStatus> wait_for(Condition&& condition, std::chrono::milliseconds timeout) {
+    std::optional<msg::ControllerStatus> found;
+    wait_until(
+        [&] {
+          const auto st = latest();
+          if (st && condition(*st)) found = st;
+          return found.has_value();
+        },
+        timeout);
+    return found;
+  }
+
+ private:
+  dds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> reader_;
+  std::mutex mutex_;
+  std::optional<msg::ControllerStatus> latest_;
+  std::uint64_t count_ = 0;
+};
+
+void publish_snapshot(dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType>& writer,
+                      const std::vector<std::uint8_t>& blob, std::uint64_t version) {
+  msg::PolicySnapshot snapshot;
+  snapshot.version(version);
+  snapshot.blob(blob);
+  writer.publish(snapshot);
+}
+
+std::vector<std::string> controller_arguments(bool learning) {
+  return {"--plant", "1dof", "--learning", learning ? "true" : "false", "--status-period-ms", "50",
+          "--policy-timeout-s", "600", "--log-level", "debug"};
+}
+
+TEST(ControllerProcess, NoJointStateFor20MsCommandsZeroTorqueDisabledAndRecovers) {
+  const std::string out = output_directory("controller_watchdog");
+  ServiceProcess controller(EXO_CONTROLLER_EXE, controller_arguments(false), kWatchdogDomain, "watchdog",
+                            out + "/controller");
+  dds::DdsContext context(context_config(kWatchdogDomain, "watchdog", "controller-peers"));
+  StateStream states(context);
+  std::mutex mutex;
+  std::vector<CommandRecord> commands;
+  dds::Reader command_reader(
+      context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
+      [&](const msg::JointCommand& c, const dds::SampleMeta&) {
+        CommandRecord r;
+        r.sample_index = c.sample_index();
+        r.enable = c.enable();
+        for (std::size_t j = 0; j < 4; ++j) {
+          r.max_abs_torque = std::max({r.max_abs_torque, std::abs(c.torque()[j]), std::abs(c.sac_torque()[j]),
+                                       std::abs(c.pd_torque()[j])});
+        }
+        r.received = Clock::now();
+        std::lock_guard<std::mutex> lock(mutex);
+        commands.push_back(r);
+      });
+  ASSERT_TRUE(states.matched()) << controller.stderr_text();
+  ASSERT_TRUE(dds::wait_for_matched(command_reader, 1, 10s)) << controller.stderr_text();
+
+  // States until the controller answers one (discovery is per direction), then 1 s more.
+  states.start();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& c : commands) {
+          if (c.enable && c.sample_index > 0) return true;
+        }
+        return false;
+      },
+      10s))
+      << controller.stderr_text();
+  std::this_thread::sleep_for(1s);
+  states.stop();
+  const Clock::time_point last_state = Clock::now();
+  const std::uint64_t last_index = states.last_index();
+  std::this_thread::sleep_for(400ms);  // silence: 20 watchdog periods
+  states.start();  // the estimator is back
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return !commands.empty() && commands.back().enable && commands.back().sample_index > last_index;
+      },
+      5s))
+      << controller.stderr_text();
+  states.stop();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  // The silence begins after the controller's answer to the last state it got (best effort: the
+  // very last ones we sent may be lost) and ends with the first answer to a new state.
+  const auto resumed = std::find_if(commands.begin(), commands.end(),
+                                    [&](const CommandRecord& c) { return c.sample_index > last_index; });
+  const auto last_answer = std::find_if(std::make_reverse_iterator(resumed), commands.rend(),
+                                        [](const CommandRecord& c) { return c.enable; });
+  ASSERT_NE(last_answer, commands.rend()) << "no enabled command before the silence";
+  const std::uint64_t last_answered = last_answer->sample_index;
+  EXPECT_LE(last_answered, last_index);
+  EXPECT_GE(last_answered + 50, last_index) << "the controller fell far behind the states";
+  ASSERT_NE(last_answer.base(), resumed) << "no command during the silence";
+  // The disables name the last sample the controller had: the one it answered last (or, if that
+  // answer was lost on its way to us, a later one we sent), never a newer one.
+  const std::uint64_t disabled_for = last_answer.base()->sample_index;
+  EXPECT_GE(disabled_for, last_answered);
+  EXPECT_LE(disabled_for, last_index);
+  std::size_t disabled = 0;
+  for (auto it = last_answer.base(); it != resumed; ++it) {
+    SCOPED_TRACE("command for sample " + std::to_string(it->sample_index));
+    EXPECT_FALSE(it->enable) << "an enabled command during the silence";
+    EXPECT_EQ(it->max_abs_torque, 0.0) << "torque while no joint state arrives";
+    EXPECT_EQ(it->sample_index, disabled_for) << "every disable answers the same last sample";
+    ++disabled;
+  }
+  // Reported, not asserted (a timing figure; a lost last sample starts the 20 ms earlier).
+  std::printf("first disabled command %.1f ms after our last joint state (sample %llu; the controller's last %llu); "
+              "%zu disabled commands in 400 ms of silence\n",
+              std::chrono::duration<double, std::milli>(last_answer.base()->received - last_state).count(),
+              static_cast<unsigned long long>(last_index), static_cast<unsigned long long>(last_answered), disabled);
+  // It keeps commanding disabled while the silence lasts (one per 20 ms: ~19 of them in 400 ms).
+  EXPECT_GE(disabled, 5U);
+  // Then the loop recovers: enabled commands for the new states.
+  ASSERT_NE(resumed, commands.end());
+  EXPECT_TRUE(commands.back().enable);
+
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  const std::string log = controller.stderr_text();
+  // The configured timeout (20 ms) is what fired, after the last sample it had.
+  EXPECT_NE(log.find("no joint state for 20 ms after sample " + std::to_string(disabled_for) + ": actuators disabled"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("actuators enabled"), std::string::npos) << log;
+}
+
+TEST(ControllerProcess, RejectedSnapshotsAreCountedInItsStatusAndNotUsed) {
+  const std::string out = output_directory("controller_snapshots");
+  ServiceProcess controller(EXO_CONTROLLER_EXE, controller_arguments(true), kSnapshotDomain, "snapshots",
+                            out + "/controller");
+  dds::DdsContext context(context_config(kSnapshotDomain, "snapshots", "controller-peers"));
+  StateStream states(context);
+  StatusWatch status(context);
+  dds::Writer policy_writer(context, topics::kPolicySnapshot);
+  ASSERT_TRUE(states.matched()) << controller.stderr_text();
+  ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
+  states.start();
+
+  SnapshotSource learner;
+  const std::uint64_t v_good = learner.version();
+  ASSERT_GT(v_good, 0U);
+  publish_snapshot(policy_writer, learner.valid(), v_good);
+  auto st = status.wait_for(
+      [&](const msg::ControllerStatus& s) { return s.policy_version() == v_good && s.policy_snapshots_accepted() == 1; },
+      10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->policy_source(), msg::POLICY_LEARNED);
+  EXPECT_EQ(st->policy_snapshots_rejected(), 0U);
+
+  // A newer snapshot whose checksum fails.
+  learner.train(50);
+  publish_snapshot(policy_writer, learner.bad_checksum(), learner.version());
+  st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_snapshots_rejected() == 1; }, 10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->policy_version(), v_good) << "the corrupt snapshot must not be used";
+  EXPECT_EQ(st->policy_snapshots_accepted(), 1U);
+  EXPECT_EQ(st->policy_source(), msg::POLICY_LEARNED);
+
+  // A sealed snapshot of the wrong shape (4 inputs).
+  publish_snapshot(policy_writer, learner.wrong_shape(), learner.version() + 1000);
+  st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_snapshots_rejected() == 2; }, 10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->policy_version(), v_good) << "the wrong-shape snapshot must not be used";
+  EXPECT_EQ(st->policy_snapshots_accepted(), 1U);
+
+  // And the next valid one is taken: the counters are live, the reader is not stuck.
+  learner.train(50);
+  const std::uint64_t v_next = learner.version();
+  publish_snapshot(policy_writer, learner.valid(), v_next);
+  st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_version() == v_next; }, 10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->policy_snapshots_accepted(), 2U);
+  EXPECT_EQ(st->policy_snapshots_rejected(), 2U);
+  states.stop();
+
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  const std::string log = controller.stderr_text();
+  EXPECT_NE(log.find("policy snapshot rejected"), std::string::npos) << log;
+  EXPECT_NE(log.find("2 rejected"), std::string::npos) << log;
+}
+
+TEST(ControllerProcess, ARestartedControllerGetsTheNewestPolicyAtOnce) {
+  const std::string out = output_directory("controller_restart");
+  dds::DdsContext context(context_config(kRestartDomain, "restart", "controller-peers"));
+  StateStream states(context);
+  StatusWatch status(context);
+  dds::Writer policy_writer(context, topics::kPolicySnapshot);
+  SnapshotSource learner;
+
+  // Two policies before any controller exists: only the newest may arrive.
+  const std::uint64_t v1 = learner.version();
+  publish_snapshot(policy_writer, learner.valid(), v1);
+  learner.train(50);
+  const std::uint64_t v2 = learner.version();
+  publish_snapshot(policy_writer, learner.valid(), v2);
+  ASSERT_GT(v2, v1);
+  states.start();
+  {
+    ServiceProcess first(EXO_CONTROLLER_EXE, controller_arguments(true), kRestartDomain, "restart", out + "/first");
+    const auto st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_source() == msg::POLICY_LEARNED; },
+                                    15s);
+    ASSERT_TRUE(st) << first.stderr_text();
+    EXPECT_EQ(st->policy_version(), v2);
+    EXPECT_EQ(st->policy_snapshots_accepted(), 1U) << "the older policy was delivered too";
+    EXPECT_EQ(first.signal_and_wait(SIGKILL, 10s), -SIGKILL);
+  }
+  // While it is down the learner moves on.
+  learner.train(50);
+  const std::uint64_t v3 = learner.version();
+  publish_snapshot(policy_writer, learner.valid(), v3);
+  std::this_thread::sleep_for(200ms);  // anything the killed one sent is in by now
+  status.forget();
+
+  const auto restarted_at = Clock::now();
+  ServiceProcess second(EXO_CONTROLLER_EXE, controller_arguments(true), kRestartDomain, "restart", out + "/second");
+  // The first status that runs a learned policy runs the newest one.
+  const auto st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_source() == msg::POLICY_LEARNED; },
+                                  15s);
+  ASSERT_TRUE(st) << second.stderr_text();
+  EXPECT_EQ(st->policy_version(), v3);
+  EXPECT_EQ(st->policy_snapshots_accepted(), 1U);
+  std::printf("restarted controller ran policy v%llu %.0f ms after its start\n",
+              static_cast<unsigned long long>(st->policy_version()),
+              std::chrono::duration<double, std::milli>(Clock::now() - restarted_at).count());
+  states.stop();
+  EXPECT_EQ(second.signal_and_wait(SIGTERM, 10s), 0) << second.stderr_text();
+}
+
+TEST(ControllerProcess, BadArgumentsExitTwoWithOneLine) {
+  const std::vector<std::string> base = {"--domain", std::to_string(kArgumentsDomain), "--qos-file", qos_file(),
+                                         "--notify-systemd", "false", "--rt", "off"};
+  // Rejected by the parser: nothing else on stderr.
+  const std::vector<std::vector<std::string>> cases = {
+      {"--plant", "3dof"},           {"--state-timeout-ms", "-1"}, {"--alpha", "0.5"},
+      {"--status-period-ms", "abc"}, {"--no-such-option"},         {"--config", "/nonexistent/controller.yaml"},
+  };
+  for (const auto& bad : cases) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), bad.begin(), bad.end());
+    std::string err;
+    SCOPED_TRACE(bad[0] + (bad.size() > 1 ? " " + bad[1] : ""));
+    EXPECT_EQ(run_to_completion(EXO_CONTROLLER_EXE, args, &err), 2) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find(bad[0]), std::string::npos) << err;
+  }
+  // Passes the parser, refused while the control law is built (before any DDS participant): the
+  // start-up line of the node runtime, then one error line with the reason.
+  std::vector<std::string> args = base;
+  args.insert(args.end(), {"--plant", "hualex", "--deploy-dir", "/nonexistent"});
+  std::string err;
+  EXPECT_EQ(run_to_completion(EXO_CONTROLLER_EXE, args, &err), 2) << err;
+  std::size_t errors = 0;
+  for (std::size_t at = err.find("level=error"); at != std::string::npos; at = err.find("level=error", at + 1)) ++errors;
+  EXPECT_EQ(errors, 1U) << err;
+  EXPECT_NE(err.find("/nonexistent"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace exo::fault_test
