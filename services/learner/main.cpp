@@ -4,14 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "dds/topics.hpp"
+#include "checkpoint_file.hpp"
 #include "learner_core.hpp"
 #include "rt/bounded_queue.hpp"
 #include "learning/presets.hpp"
 #include "service/node.hpp"
+#include "service/option_checks.hpp"
 
 namespace {
 
@@ -38,25 +39,6 @@ struct Settings {
   int batch_size = 0;                             // 0: the preset's
 };
 
-std::vector<uint8_t> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read checkpoint " + path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// Writes atomically (temporary file, then rename) so a crash never leaves half a checkpoint.
-void write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write checkpoint " + tmp);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("write failed for checkpoint " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,10 +48,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"1dof", "hualex"}));
   options.add("joints", s.joints, "joints whose transitions are learned (1 rig, 4 HUALEX)")->check(CLI::Range(1, 4));
   options.add("updates_per_second", s.updates_per_second, "training updates per second (< 0: preset)");
-  options.add("policy_period_ms", s.policy_period_ms, "policy snapshot period");
-  options.add("status_period_ms", s.status_period_ms, "status period");
+  options.add("policy_period_ms", s.policy_period_ms, "policy snapshot period")->check(CLI::Range(10, 3600000));
+  options.add("status_period_ms", s.status_period_ms, "status period")->check(CLI::Range(10, 3600000));
   options.add("checkpoint", s.checkpoint, "checkpoint file (resumed from when it exists)");
-  options.add("checkpoint_period_s", s.checkpoint_period_s, "checkpoint period");
+  options.add("checkpoint_period_s", s.checkpoint_period_s, "checkpoint period")->check(service::positive());
   options.add_flag("fresh", s.fresh, "start from random weights even if a checkpoint exists");
   options.add("seed", s.seed, "initialisation seed");
   options.add("actor_learning_rate", s.actor_learning_rate, "actor Adam step (< 0: default)");
@@ -79,7 +61,7 @@ int main(int argc, char** argv) {
   options.add("alpha_max", s.alpha_max, "upper bound of alpha (< 0: preset)");
   options.add("p_max", s.p_max, "upper bound of P, N m/rad (< 0: preset)");
   options.add("d_max", s.d_max, "upper bound of D, N m s/rad (< 0: preset)");
-  options.add("batch_size", s.batch_size, "minibatch size (0: preset)");
+  options.add("batch_size", s.batch_size, "minibatch size (0: preset)")->check(service::non_negative());
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
     learning::DdpgConfig config;
@@ -103,7 +85,7 @@ int main(int argc, char** argv) {
     });
     if (!s.checkpoint.empty() && std::filesystem::exists(s.checkpoint) && !s.fresh) {
       try {
-        core->resume(read_file(s.checkpoint));
+        core->resume(learner::read_checkpoint(s.checkpoint));
         log.info("resumed from checkpoint {}: {} updates, {} transitions", s.checkpoint, core->agent().update_count(),
                  core->agent().transitions_observed());
       } catch (const std::exception& e) {
@@ -148,7 +130,7 @@ int main(int argc, char** argv) {
     auto save_checkpoint = [&] {
       if (s.checkpoint.empty()) return;
       try {
-        write_file_atomic(s.checkpoint, core->checkpoint());
+        learner::write_checkpoint_atomic(s.checkpoint, core->checkpoint());
       } catch (const std::exception& e) {
         log.warn("checkpoint not written: {}", e.what());
       }

@@ -7,9 +7,20 @@ target_compile_options(exo_fault_test_support PRIVATE ${EXO_WARNING_FLAGS})
 target_compile_definitions(exo_fault_test_support PRIVATE
   EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# The learner's atomic checkpoint write, directly (a forked writer SIGKILLed mid-write).
+exo_test(test_learner_checkpoint_file SOURCES checkpoint_file_test.cpp LIBS exo_learner_core
+         LABELS unit fault TIMEOUT 60)
+
 # exo-controller: watchdog (zero torque + disable), rejected snapshots, restart + transient-local,
 # exit code 2. Domains 170-173.
 exo_test(test_controller_process SOURCES controller_process_test.cpp
          LIBS exo_fault_test_support exo_learning LABELS fault TIMEOUT 180 RUN_SERIAL)
 add_dependencies(test_controller_process exo-controller)
 target_compile_definitions(test_controller_process PRIVATE EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>")
+
+# exo-learner: --checkpoint resume, --fresh, a crash mid-write, SIGKILL while checkpointing, exit
+# code 2. Domains 174-176.
+exo_test(test_learner_process SOURCES learner_process_test.cpp
+         LIBS exo_fault_test_support exo_learner_core LABELS fault TIMEOUT 240 RUN_SERIAL)
+add_dependencies(test_learner_process exo-learner)
+target_compile_definitions(test_learner_process PRIVATE EXO_LEARNER_EXE="$<TARGET_FILE:exo-learner>")
