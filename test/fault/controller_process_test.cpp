@@ -105,6 +105,7 @@ class StateStream {
         st.position()[0] = 0.2 * std::sin(0.00628 * static_cast<double>(k));
         st.velocity()[0] = 1.2 * std::cos(0.00628 * static_cast<double>(k));
         writer_.publish(st);
+        last_write_ns_ = Clock::now().time_since_epoch().count();
         next += 1ms;
         std::this_thread::sleep_until(next);
       }
@@ -115,11 +116,13 @@ class StateStream {
     if (thread_.joinable()) thread_.join();
   }
   std::uint64_t last_index() const { return index_; }
+  Clock::time_point last_write() const { return Clock::time_point(Clock::duration(last_write_ns_.load())); }
 
  private:
   dds::Writer<msg::JointState, msg::JointStatePubSubType> writer_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> index_{0};
+  std::atomic<Clock::duration::rep> last_write_ns_{0};
   std::thread thread_;
 };
 
@@ -213,7 +216,7 @@ TEST(ControllerProcess, NoJointStateFor20MsCommandsZeroTorqueDisabledAndRecovers
       << controller.stderr_text();
   std::this_thread::sleep_for(1s);
   states.stop();
-  const Clock::time_point last_state = Clock::now();
+  const Clock::time_point last_state = states.last_write();
   const std::uint64_t last_index = states.last_index();
   std::this_thread::sleep_for(400ms);  // silence: 20 watchdog periods
   states.start();  // the estimator is back
@@ -251,10 +254,19 @@ TEST(ControllerProcess, NoJointStateFor20MsCommandsZeroTorqueDisabledAndRecovers
     EXPECT_EQ(it->sample_index, disabled_for) << "every disable answers the same last sample";
     ++disabled;
   }
-  // Reported, not asserted (a timing figure; a lost last sample starts the 20 ms earlier).
+  // Not before the timeout: when the controller had our last state, its first disable comes 20 ms
+  // or more after our write of it, less at most the moment between the state reaching it (inside
+  // our write call: data-sharing) and our clock reading after the call. (When the last states
+  // were lost its 20 ms started earlier; only reported then. Load only makes it later: no upper
+  // bound is asserted.)
+  const double first_disable_ms =
+      std::chrono::duration<double, std::milli>(last_answer.base()->received - last_state).count();
+  if (disabled_for == last_index) {
+    EXPECT_GE(first_disable_ms, 19.5);
+  }
   std::printf("first disabled command %.1f ms after our last joint state (sample %llu; the controller's last %llu); "
               "%zu disabled commands in 400 ms of silence\n",
-              std::chrono::duration<double, std::milli>(last_answer.base()->received - last_state).count(),
+              first_disable_ms,
               static_cast<unsigned long long>(last_index), static_cast<unsigned long long>(last_answered), disabled);
   // It keeps commanding disabled while the silence lasts (one per 20 ms: ~19 of them in 400 ms).
   EXPECT_GE(disabled, 5U);
