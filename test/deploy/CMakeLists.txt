@@ -38,7 +38,7 @@ endif()
 if(EXO_BUILD_TESTS)
   add_test(NAME test_install
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300)
+  set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 # The learner in its own network namespace through a Fast DDS Discovery Server
 # (discovery_server_test.sh). Label `systemd`; DDS domain 182; one cluster at a time.

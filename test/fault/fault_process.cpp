@@ -70,6 +70,11 @@ dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& su
   c.qos_file = qos_file();
   c.participant_profile = "exo_localhost";
   c.participant_name = name;
+  // The services under test run with DDS-Security (their default): their peers here use the
+  // build tree's "test" identity.
+  c.security.enabled = true;
+  c.security.dir = std::string(EXO_BINARY_DIR) + "/security";
+  c.security.role = "test";
   return c;
 }
 

@@ -32,7 +32,7 @@ TEST(MonitorService, HelpExitsZero) {
 TEST(MonitorService, BadConfigExitsTwo) {
   std::string err;
   EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--joints", "3"}, &err), 2);
-  EXPECT_NE(err.find("joints must be 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("--joints: 3 not in {1,4}"), std::string::npos) << err;
   EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--out", "/proc/no_such_dir/out"}, &err), 2);
   EXPECT_NE(err.find("/proc/no_such_dir/out"), std::string::npos) << err;
   const std::string config = std::string(EXO_BINARY_DIR) + "/monitor_bad_key.yaml";
