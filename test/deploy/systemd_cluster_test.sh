@@ -77,6 +77,11 @@ if [[ "${1:-}" != --inside ]]; then
   BUILD=${1:?usage: systemd_cluster_test.sh BUILD_DIR SOURCE_DIR}
   SRC=${2:?usage: systemd_cluster_test.sh BUILD_DIR SOURCE_DIR}
   BUILD=$(cd "$BUILD" && pwd)
+  # DynamicUser= implies a private /tmp that no drop-in can turn off: the units cannot start
+  # executables of a build tree below /tmp or /var/tmp (203/EXEC).
+  case "$BUILD/" in
+    /tmp/* | /var/tmp/*) skip "the build tree $BUILD is below /tmp, which the units' DynamicUser= hides (implied PrivateTmp=yes): build elsewhere to run this test" ;;
+  esac
   [[ $(id -u) -eq 0 ]] || skip "needs root: a private PID + mount namespace and a systemd user manager of root"
   [[ -x /lib/systemd/systemd ]] || skip "/lib/systemd/systemd not installed (Debian package systemd)"
   command -v unshare >/dev/null || skip "unshare (util-linux) not installed"
