@@ -130,13 +130,15 @@ void DiscoveryRecorder::on_participant_discovery(
       participant_guids_.end()) {
     participant_guids_.push_back(guid);
   }
-  // A participant without an identity token runs without DDS-Security: a secure participant
-  // never authenticates it, so it cannot match any of our endpoints. Counted, so it is seen.
+  // A participant with credentials: authenticated or refused later (onParticipantAuthentication,
+  // or security_counters() once the grace period is over).
   if (secure_ && !proxy.identity_token_.class_id().empty() &&
       std::none_of(credentialed_.begin(), credentialed_.end(),
                    [&](const auto& c) { return c.first == guid; })) {
     credentialed_.emplace_back(guid, steady_seconds());
   }
+  // A participant without an identity token runs without DDS-Security: a secure participant
+  // never authenticates it, so it cannot match any of our endpoints. Counted, so it is seen.
   if (secure_ && proxy.identity_token_.class_id().empty() &&
       std::find(unauthenticated_guids_.begin(), unauthenticated_guids_.end(), guid) ==
           unauthenticated_guids_.end()) {
@@ -184,7 +186,8 @@ DiscoveryRecorder::SecurityCounters DiscoveryRecorder::security_counters() const
     }
   }
   SecurityCounters counters = security_;
-  counters.rejected += stuck_guids_.size();
+  // One that authenticated after all (a slow handshake) is not refused.
+  for (const auto& guid : stuck_guids_) counters.rejected += known(authenticated_guids_, guid) ? 0 : 1;
   if (counters.first_rejected.empty()) counters.first_rejected = stuck_.first_rejected;
   return counters;
 }
