@@ -224,8 +224,12 @@ TEST(ServiceConfig, BadConfigurationIsOneLineNamingFileKeyAndReasonAndExitTwo) {
       EXPECT_EQ(r.code, 2) << r.out << r.err;
       EXPECT_EQ(r.out, "");
       EXPECT_EQ(lines(r.err), 1) << r.err;
-      if (!file.empty()) EXPECT_NE(r.err.find(file), std::string::npos) << "names the file: " << r.err;
-      for (const auto& word : c.named) EXPECT_NE(r.err.find(word), std::string::npos) << "names " << word << ": " << r.err;
+      if (!file.empty()) {
+        EXPECT_NE(r.err.find(file), std::string::npos) << "names the file: " << r.err;
+      }
+      for (const auto& word : c.named) {
+        EXPECT_NE(r.err.find(word), std::string::npos) << "names " << word << ": " << r.err;
+      }
     }
   }
 }
