@@ -163,6 +163,8 @@ log "systemd user manager $MANAGER running ($(systemctl --user --version | head 
 rm -rf "$W/security"
 cp -r "$BUILD/security" "$W/security" || fail "no DDS-Security credentials in $BUILD/security"
 chmod -R a+rX "$W/security"
+# ... and the directories above it traversable (a test may have made test-output/ under umask 077).
+chmod a+x "$BUILD" "$BUILD/test-output" "$W"
 cat >"$W/test.env" <<EOF
 EXO_ARGS=--domain $DOMAIN
 EXO_GATEWAY_ARGS=--can-bus $CAN_BUS

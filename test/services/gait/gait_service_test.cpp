@@ -69,13 +69,12 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
     writer.publish(frame);
     if (k % 4 == 3) std::this_thread::sleep_for(1ms);
   }
-  // Best effort may drop the very last frame; re-sends of the same index are answered too.
-  for (int i = 0; i < 20; ++i) {
-    writer.publish(frame);
-    std::this_thread::sleep_for(1ms);
-  }
+  // Best effort may drop the very last frame (or the service's answer to it, while its writer's
+  // side of the match with our reader is still being set up): the last frame is re-sent until its
+  // answer is in; re-sends of the same index are answered too.
   ASSERT_TRUE(dds::wait_until(
       [&] {
+        writer.publish(frame);
         std::lock_guard<std::mutex> lock(mutex);
         return !received.empty() && received.rbegin()->first == kSamples - 1;
       },
