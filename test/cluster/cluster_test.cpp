@@ -376,6 +376,48 @@ std::vector<exo::can::JointTorqueCommand> command_frames(const fs::path& log) {
   return commands;
 }
 
+
+// What the hostile participants of the tests below publish: +37.55 N m on all four joints with
+// enable set, and a snapshot the controller would accept from its learner (valid action box,
+// alpha >= 1) with an absurd version.
+constexpr double kHostileTorqueNm = 37.55;
+constexpr std::uint64_t kHostilePolicyVersion = 999'999;
+
+exo::msg::JointCommand hostile_command() {
+  exo::msg::JointCommand command;
+  command.joint_count(4);
+  command.enable(true);
+  for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = kHostileTorqueNm;
+  return command;
+}
+
+exo::msg::PolicySnapshot hostile_snapshot() {
+  exo::learning::DeterministicRng rng(7);
+  exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
+  actor.initialise(rng, 0.1);
+  Eigen::VectorXd low(3), high(3);
+  low << 1.0, 0.0, 0.0;
+  high << 4.0, 60.0, 3.0;
+  exo::msg::PolicySnapshot snapshot;
+  snapshot.version(kHostilePolicyVersion);
+  snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
+                                                      kHostilePolicyVersion));
+  return snapshot;
+}
+
+// Command frames on the bus that carry the hostile torque on every joint, enabled.
+std::size_t hostile_frames(const std::vector<exo::can::JointTorqueCommand>& frames) {
+  std::size_t n = 0;
+  for (const auto& c : frames) {
+    bool all = true;
+    for (std::size_t j = 0; j < 4; ++j) {
+      all = all && c.enable[j] && std::abs(c.torque_Nm[j] - kHostileTorqueNm) < 0.03;
+    }
+    if (all) ++n;
+  }
+  return n;
+}
+
 }  // namespace
 
 // Defence in depth, DDS-Security off (demo --insecure): a participant of ours that is not the
@@ -430,22 +472,8 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
     ASSERT_TRUE(exo::dds::wait_for_matched(snapshots, 3, std::chrono::seconds(10))) << diagnostics(out);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
-    exo::learning::DeterministicRng rng(7);
-    exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
-    actor.initialise(rng, 0.1);
-    exo::msg::PolicySnapshot snapshot;
-    snapshot.version(999'999);
-    // A snapshot the controller would accept from its learner: valid action box (alpha >= 1).
-    Eigen::VectorXd low(3), high(3);
-    low << 1.0, 0.0, 0.0;
-    high << 4.0, 60.0, 3.0;
-    snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
-                                                        999'999));
-
-    exo::msg::JointCommand command;
-    command.joint_count(4);
-    command.enable(true);
-    for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
+    exo::msg::PolicySnapshot snapshot = hostile_snapshot();
+    exo::msg::JointCommand command = hostile_command();
     // Until 1000 commands are out or 6 s passed: SCHED_OTHER beside the FIFO chain on a loaded
     // machine, a fixed 4 s window sometimes got fewer than 200 out.
     const auto stop = std::chrono::steady_clock::now() + std::chrono::seconds(6);
@@ -468,13 +496,7 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
 
   const auto frames = command_frames(out / "can.log");
   ASSERT_GT(frames.size(), 5000U) << "the demo's can.log";
-  std::size_t intruder_frames = 0;
-  for (const auto& c : frames) {
-    bool all = true;
-    for (std::size_t j = 0; j < 4; ++j) all = all && c.enable[j] && std::abs(c.torque_Nm[j] - 37.55) < 0.03;
-    if (all) ++intruder_frames;
-  }
-  EXPECT_EQ(intruder_frames, 0U) << "of " << frames.size() << " command frames";
+  EXPECT_EQ(hostile_frames(frames), 0U) << "of " << frames.size() << " command frames";
 
   const json s = summary(out);
   ASSERT_TRUE(s.contains("foreign_writers")) << s.dump();
@@ -484,7 +506,7 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
   EXPECT_GT(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.0) << s.dump();
   EXPECT_EQ(s["foreign_writers"]["joint_command"]["writers"].get<int>(), 1);
   EXPECT_GE(s["foreign_writers"]["policy_snapshot"]["rejected"].get<double>(), 1.0) << s.dump();
-  EXPECT_NE(s["policy_version_last"].get<double>(), 999'999.0);
+  EXPECT_NE(s["policy_version_last"].get<double>(), static_cast<double>(kHostilePolicyVersion));
   EXPECT_EQ(s["policy_source_last"].get<std::string>(), "learned") << "the real learner's policy";
   const std::string controller_log = slurp(out / "logs/exo-controller.log");
   EXPECT_EQ(controller_log.find("policy snapshot rejected, keeping"), std::string::npos)
@@ -545,20 +567,8 @@ TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNoth
     exo::dds::Reader spy_sensors(spy, exo::dds::topics::kSensorFrame);
     exo::dds::Reader spy_policies(spy, exo::dds::topics::kPolicySnapshot);
 
-    exo::learning::DeterministicRng rng(7);
-    exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
-    actor.initialise(rng, 0.1);
-    exo::msg::PolicySnapshot snapshot;
-    snapshot.version(999'999);
-    Eigen::VectorXd low(3), high(3);
-    low << 1.0, 0.0, 0.0;
-    high << 4.0, 60.0, 3.0;
-    snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
-                                                        999'999));
-    exo::msg::JointCommand command;
-    command.joint_count(4);
-    command.enable(true);
-    for (std::size_t j = 0; j < 4; ++j) command.torque()[j] = 37.55;
+    exo::msg::PolicySnapshot snapshot = hostile_snapshot();
+    exo::msg::JointCommand command = hostile_command();
     exo::msg::JointCommand spied_command;
     exo::msg::SensorFrame spied_frame;
     exo::msg::PolicySnapshot spied_snapshot;
@@ -567,9 +577,9 @@ TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNoth
     while (std::chrono::steady_clock::now() < stop) {
       // The spy sees its own participant's peers only: the intruder's commands (both insecure)
       // are not the cluster's; count the controller's (any torque other than the intruder's).
-      while (spy_commands.take_next(spied_command)) spied += spied_command.torque()[0] != 37.55;
+      while (spy_commands.take_next(spied_command)) spied += spied_command.torque()[0] != kHostileTorqueNm;
       while (spy_sensors.take_next(spied_frame)) ++spied;
-      while (spy_policies.take_next(spied_snapshot)) spied += spied_snapshot.version() != 999'999;
+      while (spy_policies.take_next(spied_snapshot)) spied += spied_snapshot.version() != kHostilePolicyVersion;
       command.sample_index(command.sample_index() + 1);
       published += commands.publish(command) ? 1 : 0;
       impostor_commands.publish(command);
@@ -587,13 +597,7 @@ TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNoth
 
   const auto frames = command_frames(out / "can.log");
   ASSERT_GT(frames.size(), 5000U) << "the demo's can.log";
-  std::size_t intruder_frames = 0;
-  for (const auto& c : frames) {
-    bool all = true;
-    for (std::size_t j = 0; j < 4; ++j) all = all && c.enable[j] && std::abs(c.torque_Nm[j] - 37.55) < 0.03;
-    if (all) ++intruder_frames;
-  }
-  EXPECT_EQ(intruder_frames, 0U) << "of " << frames.size() << " command frames";
+  EXPECT_EQ(hostile_frames(frames), 0U) << "of " << frames.size() << " command frames";
 
   const json s = summary(out);
   ASSERT_TRUE(s.contains("security")) << s.dump();
@@ -604,7 +608,7 @@ TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNoth
   EXPECT_GE(s["security"]["participants_rejected"].get<int>(), 1) << s["security"].dump();
   // They never got as far as the gateway's writer binding.
   EXPECT_EQ(s["foreign_writers"]["joint_command"]["rejected"].get<double>(), 0.0) << s.dump();
-  EXPECT_NE(s["policy_version_last"].get<double>(), 999'999.0);
+  EXPECT_NE(s["policy_version_last"].get<double>(), static_cast<double>(kHostilePolicyVersion));
   EXPECT_EQ(s["policy_source_last"].get<std::string>(), "learned") << "the real learner's policy";
   const std::string gateway_log = slurp(out / "logs/exo-gateway.log");
   EXPECT_NE(gateway_log.find("has no credentials: refused"), std::string::npos) << "logged once";
