@@ -6,8 +6,9 @@
 //   2. logger    one structured line per event on stderr (make_logger), level from --log-level
 //   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
 //   4. real time --rt auto|on|off, --rt-priority, --cpu-affinity (service/realtime_setup.hpp):
-//                memory locked and SCHED_FIFO (and pinning) on the calling thread, before the DDS
-//                participant exists, so every thread created later inherits it; one log line
+//                memory locked and SCHED_FIFO (and pinning) on the calling thread, so every
+//                thread created later inherits it -- but the DDS participant's own threads, which
+//                node.dds() creates at SCHED_OTHER (see Node::dds()); one log line
 //   5. systemd   sd_notify READY / STATUS / WATCHDOG / STOPPING (no-ops outside systemd)
 //   6. DDS       node.dds(): the process's one DdsContext, created on first use from the common
 //                options (a service that exits early, e.g. exo-gait --joints 1, never joins DDS)
@@ -87,6 +88,7 @@ class Node {
   Component* component_;  // the container's component this node runs as (nullptr: a process)
   CommonSettings common_;
   RealtimeState realtime_;
+  void restore_realtime();  // the calling thread back to realtime_ (throws if refused)
   std::shared_ptr<spdlog::logger> log_;
   SystemdNotifier notifier_;
   std::unique_ptr<dds::DdsContext> dds_;

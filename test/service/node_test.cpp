@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
+#include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -87,6 +91,45 @@ TEST(RunNode, NodeCarriesTheCommonSettingsAndCreatesNoParticipantUnlessAsked) {
                   return 0;  // dds() never called: the bad domain does not matter
                 }),
             0);
+}
+
+std::vector<pid_t> thread_ids() {
+  std::vector<pid_t> ids;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    ids.push_back(static_cast<pid_t>(std::stoi(entry.path().filename().string())));
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+// Node::dds() creates the participant's threads (receive, event: the security handshakes' OpenSSL
+// locks) at SCHED_OTHER, then the caller runs SCHED_FIFO again for the loop and its readers.
+TEST(Realtime, TheParticipantsThreadsRunNormalAndTheCallerStaysRealTime) {
+  const std::string qos = std::string(EXO_SOURCE_DIR) + "/deploy/qos/exo_qos.xml";
+  bool fifo = false;
+  int caller_policy_after = -1;
+  std::vector<int> participant_policies;
+  std::thread([&] {
+    run({"exo-test", "--qos-file", qos, "--domain", "184", "--insecure", "--rt", "auto",
+         "--rt-priority", "20", "--log-level", "error"},
+        [&](Node& node) {
+          fifo = node.realtime().fifo;
+          if (!fifo) return 0;
+          const std::vector<pid_t> before = thread_ids();
+          node.dds();
+          caller_policy_after = sched_getscheduler(0);
+          for (pid_t id : thread_ids()) {
+            if (!std::binary_search(before.begin(), before.end(), id)) {
+              participant_policies.push_back(sched_getscheduler(id));
+            }
+          }
+          return 0;
+        });
+  }).join();
+  if (!fifo) GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  EXPECT_EQ(caller_policy_after, SCHED_FIFO);
+  ASSERT_FALSE(participant_policies.empty());
+  for (int policy : participant_policies) EXPECT_EQ(policy, SCHED_OTHER);
 }
 
 // Sets the process-wide shutdown flag: keep it after every test that needs node.running().

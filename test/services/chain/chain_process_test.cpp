@@ -201,7 +201,11 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
   const int status = std::system(cmd.c_str());
   const std::string chain_log = slurp(out / "logs/exo-chain.log");
   const std::string diagnostics =
-      "demo stderr:\n" + slurp(out / "demo.stderr") + "\nexo-chain.log:\n" + chain_log;
+      "demo stderr:\n" + slurp(out / "demo.stderr") + "\nexo-chain.log:\n" + chain_log +
+      "\nexo-sim-nodes.log:\n" + slurp(out / "logs/exo-sim-nodes.log") +
+      (fs::exists(out / "logs/exo-chain.stacks")
+           ? "\nexo-chain's threads before the kill:\n" + slurp(out / "logs/exo-chain.stacks")
+           : std::string());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << diagnostics;
 
   std::ifstream in(out / "summary.json");
