@@ -17,6 +17,9 @@
                                        the real-time thread and adds latency. Authentication and
                                        access control still keep every unauthenticated participant
                                        (and every role without the grant) off these topics.
+                                       `exo-security init --encrypt-commands` adds ENCRYPT for
+                                       joint_command (measured in the README: ~230 us median,
+                                       ~7 allocations per command on the control thread).
   rtps_protection_kind NONE for the same reason (it would protect every submessage).
 -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -53,6 +56,7 @@
           <metadata_protection_kind>NONE</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
+        <!-- exo-security init --encrypt-commands puts the joint_command rule here -->
         <topic_rule>
           <topic_expression>*</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>

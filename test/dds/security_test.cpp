@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -80,6 +82,37 @@ TEST_F(Security, TheControllerIdentityReachesTheGateway) {
   ASSERT_TRUE(exo::dds::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
   EXPECT_GT(commands_seen(writer, reader, 12.5, 500ms), 50U);
   EXPECT_GE(gateway.discovery().security_counters().authenticated, 1U);
+}
+
+// exo-security init --encrypt-commands: the governance asks for joint_command's payload to be
+// encrypted (README, "Security": measured, not the default); commands still reach the gateway.
+TEST_F(Security, WithJointCommandEncryptedTheControllerStillReachesTheGateway) {
+  const fs::path dir = fs::path(EXO_BINARY_DIR) / "test-output/security/encrypted-commands";
+  fs::remove_all(dir);
+  const std::string make = std::string(EXO_SOURCE_DIR) + "/deploy/exo-security init --dir " +
+                           dir.string() + " --encrypt-commands >/dev/null 2>&1";
+  ASSERT_EQ(std::system(make.c_str()), 0) << make;
+  std::ifstream governance(dir / "governance.xml");
+  const std::string text((std::istreambuf_iterator<char>(governance)),
+                         std::istreambuf_iterator<char>());
+  const auto rule = text.find("<topic_expression>*/joint_command</topic_expression>");
+  ASSERT_NE(rule, std::string::npos) << text;
+  EXPECT_LT(rule, text.find("<topic_expression>*</topic_expression>")) << "first match wins";
+  EXPECT_NE(text.find("<data_protection_kind>ENCRYPT</data_protection_kind>", rule),
+            std::string::npos);
+
+  DdsContext gateway(config_for("gateway", "gateway", dir.string()));
+  exo::dds::Reader reader(gateway, exo::dds::topics::kJointCommand);
+  DdsContext controller(config_for("controller", "controller", dir.string()));
+  exo::dds::Writer writer(controller, exo::dds::topics::kJointCommand);
+  ASSERT_TRUE(exo::dds::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
+  EXPECT_GT(commands_seen(writer, reader, 12.5, 500ms), 50U);
+  // A participant of the default governance is not one of this domain's: different governance
+  // documents do not match (the CA differs too), nothing of its reaches the gateway.
+  DdsContext other(config_for("default-controller", "controller"));
+  exo::dds::Writer other_writer(other, exo::dds::topics::kJointCommand);
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(commands_seen(other_writer, reader, 37.5, 500ms), 0U);
 }
 
 TEST_F(Security, AParticipantWithoutCredentialsIsRefusedAndCounted) {
