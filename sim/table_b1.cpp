@@ -85,12 +85,14 @@ struct RunOutcome {
   std::vector<learning::LossSample> actor_loss, critic_loss;
 };
 
+// `updates` 0: the frozen-actor control -- the same initial actor, the same exploration noise
+// (its own random stream, learning/ddpg_agent.hpp), no training.
 RunOutcome run_continuous(const OneDofScenario& sc, const TableB1Options& o, uint64_t seed,
-                          bool record) {
+                          int updates, bool record) {
   auto config = o.actor_critic;
   config.seed = seed;
   learning::DdpgAgent agent(config);
-  controller::DdpgRlAgent scheduler(agent, o.updates_per_step);
+  controller::DdpgRlAgent scheduler(agent, updates);
   RunOutcome out;
   out.run = run_one_dof(sc, &scheduler, record);
   out.actor_loss.reserve(agent.loss_history().size());
@@ -184,7 +186,7 @@ TableB1Result run_table_b1(const TableB1Options& o) {
   }
   TableB1Result result;
   result.convergence = o.convergence;
-  result.rows = {"continuous", "discrete", "sac", "multi"};
+  result.rows = {"continuous", "discrete", "sac", "multi", "frozen_actor"};
   for (const auto& c : columns) result.columns.push_back(c.name);
 
   // The grids span the learner's action bounds.
@@ -217,7 +219,8 @@ TableB1Result run_table_b1(const TableB1Options& o) {
   }
 
   // rows x columns x seeds outcomes.
-  std::vector<RunOutcome> outcomes(4 * n_cols * n_seeds);
+  const size_t n_rows = result.rows.size();
+  std::vector<RunOutcome> outcomes(n_rows * n_cols * n_seeds);
   auto slot = [&](size_t row, size_t c, size_t s) -> RunOutcome& {
     return outcomes[(row * n_cols + c) * n_seeds + s];
   };
@@ -229,7 +232,12 @@ TableB1Result run_table_b1(const TableB1Options& o) {
     for (size_t s = 0; s < n_seeds; ++s) {
       const uint64_t seed = s + 1;
       learner_jobs.push_back([&, c, s, seed] {
-        slot(0, c, s) = run_continuous(scenario_for(columns[c], o, seed), o, seed, s == 0);
+        slot(0, c, s) =
+            run_continuous(scenario_for(columns[c], o, seed), o, seed, o.updates_per_step, s == 0);
+        run_finished();
+      });
+      learner_jobs.push_back([&, c, s, seed] {
+        slot(4, c, s) = run_continuous(scenario_for(columns[c], o, seed), o, seed, 0, false);
         run_finished();
       });
       learner_jobs.push_back([&, c, s, seed] {
@@ -246,9 +254,10 @@ TableB1Result run_table_b1(const TableB1Options& o) {
       });
     }
   }
-  // Per column: two learners and two fixed-gain rows per seed, plus both grid searches.
+  // Per column: two learners, the frozen actor and two fixed-gain rows per seed, plus both grid
+  // searches.
   if (o.on_runs_planned) {
-    o.on_runs_planned(n_cols * (4 * n_seeds + sac_grid.size() + multi_grid.size()));
+    o.on_runs_planned(n_cols * (n_rows * n_seeds + sac_grid.size() + multi_grid.size()));
   }
   // Learners first (the long jobs), tuning alongside, fixed-gain evaluations after tuning.
   std::vector<std::function<void()>> first = learner_jobs;
@@ -256,7 +265,7 @@ TableB1Result run_table_b1(const TableB1Options& o) {
   run_parallel(first, o.jobs);
   run_parallel(fixed_jobs, o.jobs);
 
-  for (size_t row = 0; row < 4; ++row) {
+  for (size_t row = 0; row < n_rows; ++row) {
     for (size_t c = 0; c < n_cols; ++c) {
       TableB1Cell cell;
       std::vector<double> nl, ml, rl, nw, mw, rw, as, cs;
@@ -274,6 +283,8 @@ TableB1Result run_table_b1(const TableB1Options& o) {
         if (out.critic_s) cs.push_back(*out.critic_s);
         if (out.actor_s && (row == 1 || out.critic_s)) ++cell.converged_runs;
       }
+      cell.nmse_last_by_seed = nl;
+      cell.rms_interaction_last_by_seed_nm = rl;
       cell.nmse_last = stat_of(nl);
       cell.mse_last_rad2 = stat_of(ml);
       cell.rms_interaction_last_nm = stat_of(rl);

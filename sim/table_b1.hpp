@@ -1,6 +1,9 @@
 #pragma once
 // The seed's Table B1, measured: continuous actor-critic vs the discrete tabular baseline vs tuned
 // fixed gains, on the 1-DOF rig, four scenarios, several seeds, every run learning from scratch.
+// Rows: continuous, discrete, sac and multi (tuned fixed gains), and frozen_actor: the control
+// run of the continuous learner -- the same seed, initial actor and exploration noise, no
+// updates -- that "it learns" has to beat.
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -52,6 +55,8 @@ struct TableB1Cell {
   Stat nmse_whole, mse_whole_rad2, rms_interaction_whole_nm;  // over the whole run
   std::optional<control::MultiControllerGains> tuned_gains;   // fixed-gain rows
   Stat actor_convergence_s, critic_convergence_s;             // learner rows (converged runs)
+  // Per seed (seed 1 first), over the last score window: paired comparisons of two rows.
+  std::vector<double> nmse_last_by_seed, rms_interaction_last_by_seed_nm;
   int converged_runs = 0;
   int runs = 0;
   int diverged_runs = 0;

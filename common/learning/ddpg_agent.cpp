@@ -13,7 +13,11 @@ namespace exo::learning {
 namespace {
 
 constexpr std::array<std::uint8_t, 4> kCheckpointMagic{{'E', 'X', 'A', 'C'}};
-constexpr std::uint16_t kCheckpointVersion = 1;
+// 2: the exploration noise has a random stream of its own (version 1 checkpoints still load;
+// their noise stream restarts from the seed).
+constexpr std::uint16_t kCheckpointVersion = 2;
+// The exploration noise's seed is the agent's seed with these bits flipped (another stream).
+constexpr std::uint64_t kNoiseSeedSalt = 0x9e3779b97f4a7c15ULL;
 
 std::vector<int> layer_sizes(Eigen::Index inputs, const std::vector<int>& hidden, Eigen::Index outputs) {
   std::vector<int> sizes;
@@ -93,6 +97,9 @@ DdpgAgent::DdpgAgent(DdpgConfig config)
     : config_(validated(config)),
       scaling_(config_.action_low, config_.action_high),
       rng_(config_.seed),
+      // Its own stream, so a run without updates (the frozen-actor control) explores with exactly
+      // the noise of the learning run of the same seed; training draws only from rng_.
+      noise_rng_(config_.seed ^ kNoiseSeedSalt),
       actor_(layer_sizes(config_.state_dim, config_.actor_hidden_sizes, config_.action_dim), config_.hidden_activation),
       critic_(layer_sizes(config_.state_dim + config_.action_dim, config_.critic_hidden_sizes, 1),
               config_.hidden_activation),
@@ -147,7 +154,7 @@ void DdpgAgent::act(const Eigen::Ref<const Eigen::VectorXd>& state, bool explore
   const double c = config_.exploration_correlation;
   const double innovation_gain = std::sqrt(1.0 - c * c) * noise_std;
   for (Eigen::Index i = 0; i < config_.action_dim; ++i) {
-    exploration_noise_[i] = c * exploration_noise_[i] + innovation_gain * rng_.standard_normal();
+    exploration_noise_[i] = c * exploration_noise_[i] + innovation_gain * noise_rng_.standard_normal();
     double noisy = unit_action_[i] + exploration_noise_[i];
     if (noisy > 1.0 || noisy < -1.0) {
       noisy = noisy > 1.0 ? 1.0 : -1.0;
@@ -273,6 +280,7 @@ std::vector<std::uint8_t> DdpgAgent::save_checkpoint(bool include_replay) const 
   write_optimizer(writer, actor_optimizer_);
   write_optimizer(writer, critic_optimizer_);
   writer.string(rng_.serialise_state());
+  writer.string(noise_rng_.serialise_state());
   writer.f64_vector(exploration_noise_);
   writer.i64(exploration_steps_);
   writer.i64(update_count_);
@@ -312,8 +320,8 @@ void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   }
   ByteReader reader(bytes.data() + kCheckpointMagic.size(), bytes.size() - kCheckpointMagic.size() - 4, what);
   const std::uint16_t version = reader.u16();
-  if (version != kCheckpointVersion) {
-    throw std::runtime_error(what + ": format version " + std::to_string(version) + ", this build reads " +
+  if (version != kCheckpointVersion && version != 1) {
+    throw std::runtime_error(what + ": format version " + std::to_string(version) + ", this build reads 1 and " +
                              std::to_string(kCheckpointVersion));
   }
   const auto read_sizes = [&reader]() {
@@ -340,6 +348,7 @@ void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   Mlp actor = actor_, critic = critic_, target_actor = target_actor_, target_critic = target_critic_;
   AdamOptimizer actor_optimizer = actor_optimizer_, critic_optimizer = critic_optimizer_;
   DeterministicRng rng = rng_;
+  DeterministicRng noise_rng(config_.seed ^ kNoiseSeedSalt);
   ReplayBuffer replay = replay_;
   read_network(reader, actor);
   read_network(reader, critic);
@@ -348,6 +357,7 @@ void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   read_optimizer(reader, actor_optimizer);
   read_optimizer(reader, critic_optimizer);
   rng.restore_state(reader.string());
+  if (version >= 2) noise_rng.restore_state(reader.string());
   const Eigen::VectorXd noise = reader.f64_vector(config_.action_dim);
   const std::int64_t exploration_steps = reader.i64();
   const std::int64_t update_count = reader.i64();
@@ -386,6 +396,7 @@ void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   actor_optimizer_ = std::move(actor_optimizer);
   critic_optimizer_ = std::move(critic_optimizer);
   rng_ = rng;
+  noise_rng_ = noise_rng;
   replay_ = std::move(replay);
   exploration_noise_ = noise;
   exploration_steps_ = exploration_steps;

@@ -163,7 +163,8 @@ class DdpgAgent {
 
   DdpgConfig config_;
   ActionScaling scaling_;
-  DeterministicRng rng_;
+  DeterministicRng rng_;        // initial weights, minibatch sampling
+  DeterministicRng noise_rng_;  // exploration noise only: the same draws with or without updates
   Mlp actor_;
   Mlp critic_;
   Mlp target_actor_;

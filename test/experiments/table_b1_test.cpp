@@ -1,5 +1,6 @@
-// Table B1 on small settings (one column, one seed, 30 s): a seeded run is reproducible to the bit, and the continuous learner
-// really learns within the run (its tracking improves on its own first seconds).
+// Table B1 on small settings (one or two columns, one to three seeds, 30 s): a seeded run is
+// reproducible to the bit, and the continuous learner really learns within the run (its tracking
+// improves on its own first seconds, and it beats its frozen actor -- the same noise, no updates).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,7 +46,7 @@ void expect_same_stat(const Stat& a, const Stat& b, const std::string& what) {
   EXPECT_TRUE(a.std == b.std || (std::isnan(a.std) && std::isnan(b.std))) << what;
 }
 
-TEST(TableB1Experiment, SeededRunIsDeterministicAndTheContinuousLearnerImproves) {
+TEST(TableB1Experiment, SeededRunIsDeterministicAndTheContinuousLearnerBeatsTheDiscrete) {
   const TableB1Options options = small_options();
   const TableB1Result first = run_table_b1(options);
   const TableB1Result second = run_table_b1(options);
@@ -69,17 +70,44 @@ TEST(TableB1Experiment, SeededRunIsDeterministicAndTheContinuousLearnerImproves)
   EXPECT_EQ(run_a.critic_loss.back().value, run_b.critic_loss.back().value);
   EXPECT_EQ(run_a.actor_loss.back().value, run_b.actor_loss.back().value);
 
-  // Learning, not luck: the tracking error of the last 10 s is well below that of seconds 1-10
-  // (second 0-1 is the pilot's start ramp, where var(th_h) is tiny).
+  // Seconds 1-10 against 20-30 of the same run is not a learning claim of its own: the exploration
+  // noise decays over ~15 s, so the error falls without any update. Printed for the record; the
+  // controlled claim (the same noise, no updates) is TheContinuousLearnerBeatsItsFrozenActor...
   const auto& trace = run_a.run.trace;
   ASSERT_FALSE(trace.empty());
-  const double early = nmse_between(trace, 1.0, 10.0);
-  const double late = nmse_between(trace, 20.0, 30.0);
-  std::cout << "continuous nMSE: seconds 1-10 " << early << ", seconds 20-30 " << late << "\n";
-  EXPECT_LT(late, 0.7 * early);
-  // ... and it already beats the discrete baseline on the same seed.
+  std::cout << "continuous nMSE: seconds 1-10 " << nmse_between(trace, 1.0, 10.0)
+            << ", seconds 20-30 " << nmse_between(trace, 20.0, 30.0) << "\n";
+  // It beats the discrete baseline on the same seed.
   EXPECT_LT(first.cells.at("continuous").at("fixed_frequency").nmse_last.mean,
             first.cells.at("discrete").at("fixed_frequency").nmse_last.mean);
+}
+
+// The control run every "it learns" needs: the same seed, initial actor and exploration noise,
+// no updates. Seed by seed, learning must end with both a smaller tracking error and a smaller
+// interaction torque (the pilot works less), with and without model error.
+TEST(TableB1Experiment, TheContinuousLearnerBeatsItsFrozenActorOnEverySeed) {
+  TableB1Options options = small_options();
+  options.seeds = 3;
+  options.only_columns = {"fixed_frequency", "model_error_20"};
+  const TableB1Result result = run_table_b1(options);
+  for (const std::string column : {"fixed_frequency", "model_error_20"}) {
+    const TableB1Cell& learned = result.cells.at("continuous").at(column);
+    const TableB1Cell& frozen = result.cells.at("frozen_actor").at(column);
+    ASSERT_EQ(learned.nmse_last_by_seed.size(), 3U);
+    ASSERT_EQ(frozen.nmse_last_by_seed.size(), 3U);
+    EXPECT_EQ(frozen.diverged_runs, 0) << column;
+    for (std::size_t s = 0; s < 3; ++s) {
+      std::cout << column << " seed " << s + 1 << ": nMSE learned "
+                << learned.nmse_last_by_seed[s] << " frozen " << frozen.nmse_last_by_seed[s]
+                << "; RMS interaction torque learned " << learned.rms_interaction_last_by_seed_nm[s]
+                << " frozen " << frozen.rms_interaction_last_by_seed_nm[s] << " N m\n";
+      EXPECT_LT(learned.nmse_last_by_seed[s], frozen.nmse_last_by_seed[s])
+          << column << " seed " << s + 1;
+      EXPECT_LT(learned.rms_interaction_last_by_seed_nm[s],
+                frozen.rms_interaction_last_by_seed_nm[s])
+          << column << " seed " << s + 1;
+    }
+  }
 }
 
 TEST(TableB1Experiment, RejectsUnknownColumns) {

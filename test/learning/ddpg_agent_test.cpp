@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -202,6 +203,47 @@ TEST(DdpgAgent, SeededRunsAreBitIdentical) {
   config.seed = 18;
   const DdpgAgent other = run_agent(config, 300);
   EXPECT_NE(first.actor().parameters(), other.actor().parameters());
+}
+
+// The frozen-actor control run (no updates) explores with exactly the noise of the learning run
+// of the same seed: the noise has its own random stream, training draws only from the other.
+TEST(DdpgAgent, TheExplorationNoiseIsTheSameWithOrWithoutTraining) {
+  DdpgConfig config;
+  config.seed = 23;
+  config.exploration_std_initial = 0.1;  // small: rarely clipped, so action - greedy is the noise
+  config.min_replay_size = 8;
+  DdpgAgent learning(config), frozen(config);
+  DeterministicRng environment(2);
+  Eigen::VectorXd state = Eigen::VectorXd::Zero(3);
+  const Eigen::VectorXd middle = 0.5 * (config.action_low + config.action_high);
+  double largest_gap = 0.0;
+  int compared = 0;
+  for (int step = 0; step < 400; ++step) {
+    const auto clips = learning.exploration_clip_count() + frozen.exploration_clip_count();
+    const Eigen::VectorXd learning_noise = learning.act(state, true) - learning.act(state, false);
+    const Eigen::VectorXd frozen_noise = frozen.act(state, true) - frozen.act(state, false);
+    // A draw clipped at the action box is not the noise any more: compare the others.
+    if (learning.exploration_clip_count() + frozen.exploration_clip_count() == clips) {
+      largest_gap = std::max(largest_gap, (learning_noise - frozen_noise).cwiseAbs().maxCoeff());
+      ++compared;
+    }
+    Eigen::VectorXd next_state(3);
+    next_state << environment.uniform(-0.5, 0.5), environment.uniform(-3, 3),
+        environment.uniform(-20, 20);
+    // Rewarded for the middle of the box, so the greedy actions stay inside it.
+    const Eigen::VectorXd action = learning.act(state, false);
+    learning.observe(state, action,
+                     -(action - middle).cwiseQuotient(config.action_high - config.action_low)
+                          .squaredNorm(),
+                     next_state);
+    learning.train(2);
+    state = next_state;
+  }
+  ASSERT_GT(learning.update_count(), 700);
+  EXPECT_EQ(frozen.update_count(), 0);
+  EXPECT_NE(learning.actor().parameters(), frozen.actor().parameters());
+  EXPECT_GT(compared, 200);  // of 400 (282 with this seed): enough unclipped draws to compare
+  EXPECT_LT(largest_gap, 1e-9);  // the action scaling's rounding, nothing more
 }
 
 TEST(DdpgAgent, TargetsFollowTheConfiguredSoftUpdate) {
