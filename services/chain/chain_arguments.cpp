@@ -30,6 +30,8 @@ ChainArguments parse_chain_arguments(const std::vector<std::string>& args,
       parsed.help = true;
     } else if (arg == "--list") {
       parsed.list = true;
+    } else if (arg == "--print-config") {
+      parsed.print_config = true;
     } else if (arg == "--log-level") {
       if (i + 1 == args.size()) throw UsageError("--log-level needs a value");
       parsed.log_level = args[++i];
@@ -94,8 +96,8 @@ std::string chain_usage(const std::vector<ComponentType>& known) {
       "process intra-process: no shared memory or UDP, the reader's callback runs in the writer's\n"
       "call on the writer's thread.\n"
       "\n"
-      "usage: exo-chain [--log-level LEVEL] [--intraprocess KIND] -- COMPONENT [ITS OPTIONS...]\n"
-      "                 [-- COMPONENT [ITS OPTIONS...]]...\n"
+      "usage: exo-chain [--log-level LEVEL] [--intraprocess KIND] [--print-config]\n"
+      "                 -- COMPONENT [ITS OPTIONS...] [-- COMPONENT [ITS OPTIONS...]]...\n"
       "       exo-chain --help | --list\n"
       "\n"
       "  --log-level LEVEL    exo-chain's own lines: trace | debug | info | warn | error (info)\n"
@@ -108,6 +110,9 @@ std::string chain_usage(const std::vector<ComponentType>& known) {
       "                       off: no intra-process delivery (data-sharing and shared memory as\n"
       "                         between processes; for comparison)\n"
       "  --list               the components, one per line\n"
+      "  --print-config       each component's effective configuration (its --print-config:\n"
+      "                       YAML, one document per component, its label in a comment), exit 0;\n"
+      "                       a component's bad option: its error, exit 2\n"
       "\n"
       "components (each takes exactly the options of its executable, e.g. exo-gateway --help,\n"
       "--config FILE included; COMPONENT may also be the executable's name):\n";

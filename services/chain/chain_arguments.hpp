@@ -33,6 +33,7 @@ enum class IntraProcess { user_data, full, off };
 struct ChainArguments {
   bool help = false;
   bool list = false;
+  bool print_config = false;  // every component's effective configuration, then exit
   std::string log_level = "info";
   IntraProcess intraprocess = IntraProcess::user_data;
   std::vector<ComponentSpec> components;

@@ -143,6 +143,33 @@ TEST(ChainProcess, BadArgumentsExitTwoWithOneClearLine) {
   }
 }
 
+// What each component would run with, one YAML document per component, in the schema its
+// --config reads; a bad option of one of them is its own error and exit 2. Nothing starts.
+TEST(ChainProcess, PrintConfigPrintsEveryComponentsEffectiveConfiguration) {
+  {
+    Chain chain("print_config", {"--print-config", "--", "gateway", "--joints", "4", "--domain",
+                                 "7", "--", "controller", "--plant", "hualex", "--domain", "7"});
+    EXPECT_EQ(chain.wait(10s), 0) << chain.stderr_text();
+    const std::string out = chain.stdout_text();
+    const auto gateway = out.find("# component gateway (exo-gateway)\n");
+    const auto separator = out.find("\n---\n# component controller (exo-controller)\n");
+    ASSERT_EQ(gateway, 0U) << out;
+    ASSERT_NE(separator, std::string::npos) << out;
+    const std::string first = out.substr(0, separator), second = out.substr(separator);
+    EXPECT_NE(first.find("\njoints: 4\n"), std::string::npos) << first;
+    EXPECT_NE(first.find("\ndomain: 7\n"), std::string::npos) << first;
+    EXPECT_NE(second.find("\nplant: \"hualex\"\n"), std::string::npos) << second;
+    EXPECT_NE(second.find("\ndomain: 7\n"), std::string::npos) << second;
+    EXPECT_EQ(chain.stderr_text().find("starting"), std::string::npos) << chain.stderr_text();
+  }
+  {
+    Chain chain("print_config_bad", {"--print-config", "--", "gateway", "--joints", "7"});
+    EXPECT_EQ(chain.wait(10s), 2);
+    EXPECT_NE(chain.stderr_text().find("exo-gateway: --joints: 7 not in {1,4}"), std::string::npos)
+        << chain.stderr_text();
+  }
+}
+
 TEST(ChainProcess, AFailingComponentStopsTheContainerWithItsExitCode) {
   const std::uint32_t domain = domain_for(2);
   std::vector<std::string> args;
