@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "gradient_check.hpp"
+#include "learning/byte_codec.hpp"
 #include "learning/ddpg_agent.hpp"
 #include "learning/ddpg_losses.hpp"
 #include "learning/policy_snapshot.hpp"
@@ -344,6 +345,59 @@ TEST(DdpgAgent, CheckpointRestoresTheRunExactly) {
   from_light.load_checkpoint(light);
   EXPECT_EQ(from_light.actor().parameters(), original.actor().parameters());
   EXPECT_EQ(from_light.replay().size(), 0);
+}
+
+// A learner's checkpoint written before the exploration noise had a random stream of its own
+// (format version 1: one engine state, not two) still loads; its noise restarts from the seed.
+TEST(DdpgAgent, AVersionOneCheckpointStillLoads) {
+  DdpgConfig config;
+  config.seed = 9;
+  const DdpgAgent fresh(config);
+  std::vector<std::uint8_t> bytes = fresh.save_checkpoint();
+  // The two engine states: length-prefixed (u32, little endian) runs of digits and spaces.
+  std::vector<std::size_t> states;
+  for (std::size_t at = 0; at + 4 < bytes.size() && states.size() < 2;) {
+    const std::uint32_t length = bytes[at] | bytes[at + 1] << 8 | bytes[at + 2] << 16 |
+                                 static_cast<std::uint32_t>(bytes[at + 3]) << 24;
+    const bool text = length > 1000 && at + 4 + length <= bytes.size() &&
+                      std::all_of(bytes.begin() + at + 4, bytes.begin() + at + 4 + length,
+                                  [](std::uint8_t c) { return c == ' ' || (c >= '0' && c <= '9'); });
+    if (text) {
+      states.push_back(at);
+      at += 4 + length;
+    } else {
+      ++at;
+    }
+  }
+  ASSERT_EQ(states.size(), 2U);
+  const std::uint32_t second_length = bytes[states[1]] | bytes[states[1] + 1] << 8 |
+                                      bytes[states[1] + 2] << 16 |
+                                      static_cast<std::uint32_t>(bytes[states[1] + 3]) << 24;
+  bytes.erase(bytes.begin() + states[1], bytes.begin() + states[1] + 4 + second_length);
+  const auto with_version = [&bytes](std::uint8_t version) {
+    std::vector<std::uint8_t> out = bytes;
+    out[4] = version;  // u16 little endian, after the 4-byte magic
+    out[5] = 0;
+    out.resize(out.size() - 4);  // a valid checksum for it
+    const std::uint32_t crc = exo::learning::crc32(out.data(), out.size());
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(crc >> (8 * i)));
+    return out;
+  };
+
+  DdpgAgent loaded(config), reference(config);
+  ASSERT_NO_THROW(loaded.load_checkpoint(with_version(1)));
+  for (int step = 0; step < 20; ++step) {
+    const Eigen::Vector3d state(0.02 * step, -0.1, 3.0);
+    ASSERT_EQ(loaded.act(state, true), reference.act(state, true)) << step;
+  }
+  try {
+    loaded.load_checkpoint(with_version(3));
+    ADD_FAILURE() << "a version this build does not know must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 3, this build reads 1 and 2"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(DdpgAgent, CheckpointRejectsCorruptionAndOtherShapes) {
