@@ -52,6 +52,9 @@ find_package(urdfdom REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# The monitor's live page (--http): Debian's cpp-httplib 0.11 is a shared library with a pkg-config
+# file (libcpp-httplib-dev), not the upstream single header.
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # OpenCV: only core, imgproc and imgcodecs are installed (the full -dev package is ~640 MiB);
 # those ship no CMake config, so import them by hand.

@@ -661,16 +661,57 @@ cv::Mat render(const Figure& figure, RenderReport* report) {
   return image;
 }
 
+namespace {
+
+void write_image_png(const cv::Mat& image, const std::string& path);
+
+}  // namespace
+
 void write_png(const Figure& figure, const std::string& path, RenderReport* report) {
-  const auto fail = [&](const std::string& why) {
-    throw std::runtime_error("cannot write plot '" + path + "': " + why);
-  };
   cv::Mat image;
   try {
     image = render(figure, report);
   } catch (const std::runtime_error& error) {
-    fail(error.what());
+    throw std::runtime_error("cannot write plot '" + path + "': " + error.what());
   }
+  write_image_png(image, path);
+}
+
+cv::Mat render_side_by_side(const std::vector<Figure>& columns) {
+  if (columns.empty()) throw std::runtime_error("side-by-side figure: no columns");
+  std::vector<cv::Mat> images;
+  int height = 0;
+  for (const auto& figure : columns) {
+    images.push_back(render(figure));
+    height = std::max(height, images.back().rows);
+  }
+  for (auto& image : images) {
+    if (image.rows < height) {
+      cv::copyMakeBorder(image, image, 0, height - image.rows, 0, 0, cv::BORDER_CONSTANT,
+                         kBackground);
+    }
+  }
+  cv::Mat row;
+  cv::hconcat(images, row);
+  return row;
+}
+
+void write_png_side_by_side(const std::vector<Figure>& columns, const std::string& path) {
+  cv::Mat image;
+  try {
+    image = render_side_by_side(columns);
+  } catch (const std::runtime_error& error) {
+    throw std::runtime_error("cannot write plot '" + path + "': " + error.what());
+  }
+  write_image_png(image, path);
+}
+
+namespace {
+
+void write_image_png(const cv::Mat& image, const std::string& path) {
+  const auto fail = [&](const std::string& why) {
+    throw std::runtime_error("cannot write plot '" + path + "': " + why);
+  };
   std::vector<uchar> png;
   if (!cv::imencode(".png", image, png)) fail("PNG encoding failed");
 
@@ -705,5 +746,7 @@ void write_png(const Figure& figure, const std::string& path, RenderReport* repo
     fail("renaming the temporary file into place failed: " + reason);
   }
 }
+
+}  // namespace
 
 }  // namespace exo::plot

@@ -81,6 +81,14 @@ cv::Mat render(const Figure& figure, RenderReport* report = nullptr);
 /// the figure is invalid or the file cannot be written.
 void write_png(const Figure& figure, const std::string& path, RenderReport* report = nullptr);
 
+/// Figures side by side, left to right (e.g. a full run beside a zoom of its end), each rendered
+/// as by render(); shorter ones are padded with white at the bottom. Throws like render(), and
+/// std::runtime_error when `columns` is empty.
+cv::Mat render_side_by_side(const std::vector<Figure>& columns);
+
+/// render_side_by_side() written as by write_png().
+void write_png_side_by_side(const std::vector<Figure>& columns, const std::string& path);
+
 /// The colour a series gets when it has none: the i-th entry of a 10-colour palette chosen to be
 /// distinguishable (also in common colour-vision deficiencies, as far as 10 colours allow).
 std::array<uint8_t, 3> default_series_rgb(std::size_t index);

@@ -1,6 +1,7 @@
 // exo-monitor: subscribes to every topic of the cluster, computes the run's metrics
 // (MonitorCore), prints a live summary line every second on stdout, writes CSV logs and PNG plots
-// into --out periodically and summary.json on exit.
+// into --out periodically and summary.json on exit. With --http it also serves a live page
+// (live_page.hpp) from threads of its own; the main thread hands it a JSON snapshot twice a second.
 //
 // It must never slow the 1 kHz producers: it only reads, with the topics' best-effort profiles
 // (the reliable batch/policy profiles are KEEP_LAST, so a slow monitor costs a writer nothing).
@@ -15,6 +16,7 @@
 
 #include "dds/topics.hpp"
 #include "io/csv_writer.hpp"
+#include "live_page.hpp"
 #include "monitor_core.hpp"
 #include "monitor_report.hpp"
 #include "rt/bounded_queue.hpp"
@@ -81,6 +83,7 @@ int main(int argc, char** argv) {
   std::uint64_t tracking_decimation = 10;
   double duration_s = 0.0;
   bool live = true;
+  std::string http;
   options.add("joints", joints, "4 (HUALEX: left_hip left_knee right_hip right_knee) or 1 "
                                 "(1-DOF rig: rig_joint)")
       ->check(CLI::IsMember({1, 4}));
@@ -93,10 +96,25 @@ int main(int argc, char** argv) {
   options.add("duration_s", duration_s, "stop by itself after this many seconds (0: on signal)")
       ->check(service::non_negative());
   options.add("live", live, "print the live summary line every second on stdout");
+  options.add("http", http,
+              "serve the live page at PORT (127.0.0.1) or ADDRESS:PORT (IPv4; 0.0.0.0: every "
+              "interface); \"\": off")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            if (text.empty()) return {};
+            try {
+              monitor::parse_http_endpoint(text);
+            } catch (const std::invalid_argument& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "PORT|ADDRESS:PORT"));
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
     std::unique_ptr<monitor::MonitorCore> core;
     std::unique_ptr<monitor::MonitorRecorder> recorder;
+    std::unique_ptr<monitor::LivePageServer> page;
     service::validate_config([&] {
       if (!(plot_period_s > 0.0)) throw std::invalid_argument("plot_period_s must be > 0");
       if (!(duration_s >= 0.0)) throw std::invalid_argument("duration_s must be >= 0");
@@ -105,6 +123,10 @@ int main(int argc, char** argv) {
       config.tracking_decimation = tracking_decimation;
       core = std::make_unique<monitor::MonitorCore>(config);
       recorder = std::make_unique<monitor::MonitorRecorder>(out_dir, *core);
+      // Bound before DDS starts: a port in use is a configuration error like a bad value.
+      if (!http.empty()) {
+        page = std::make_unique<monitor::LivePageServer>(monitor::parse_http_endpoint(http));
+      }
     });
 
     const auto start = std::chrono::steady_clock::now();
@@ -114,6 +136,7 @@ int main(int argc, char** argv) {
     dds::DdsContext& context = node.dds();
     SampleQueue<monitor::SimTruthSample> truth_queue(kQueueCapacity);
     SampleQueue<monitor::JointCommandSample> command_queue(kQueueCapacity);
+    SampleQueue<monitor::GaitPhaseSample> gait_queue(kQueueCapacity);
 
     // 1 kHz streams: callbacks (a depth-1 history polled would count overwritten samples as lost).
     dds::Reader truth_reader(
@@ -133,14 +156,24 @@ int main(int argc, char** argv) {
         [&](const msg::JointCommand& m, const dds::SampleMeta&) {
           monitor::JointCommandSample s;
           s.joint_count = m.joint_count();
-          for (std::size_t j = 0; j < monitor::kMaxJoints; ++j) s.torque_nm[j] = m.torque()[j];
+          for (std::size_t j = 0; j < monitor::kMaxJoints; ++j) {
+            s.torque_nm[j] = m.torque()[j];
+            s.gains[j] = {m.gains()[j].alpha(), m.gains()[j].p(), m.gains()[j].d()};
+          }
           s.sample_index = m.sample_index();
           command_queue.push(s);
         });
     // Counted only (received/lost/reordered by the Reader from header sequence numbers).
     dds::Reader sensor_reader(context, topics::kSensorFrame, [](const msg::SensorFrame&, const dds::SampleMeta&) {});
     dds::Reader state_reader(context, topics::kJointState, [](const msg::JointState&, const dds::SampleMeta&) {});
-    dds::Reader gait_reader(context, topics::kGaitPhase, [](const msg::GaitPhase&, const dds::SampleMeta&) {});
+    dds::Reader gait_reader(context, topics::kGaitPhase, [&](const msg::GaitPhase& m, const dds::SampleMeta&) {
+      const auto phase = [](msg::LegPhase p) {
+        return p == msg::PHASE_STANCE ? monitor::LegPhase::kStance
+               : p == msg::PHASE_SWING ? monitor::LegPhase::kSwing
+                                       : monitor::LegPhase::kUnknown;
+      };
+      gait_queue.push({phase(m.left()), phase(m.right()), m.sample_index()});
+    });
     dds::Reader batch_reader(context, topics::kTransitionBatch, [](const msg::TransitionBatch&, const dds::SampleMeta&) {});
     // 1 Hz status and the policy: polled by the main thread.
     dds::Reader controller_reader(context, topics::kControllerStatus);
@@ -150,8 +183,10 @@ int main(int argc, char** argv) {
 
     std::vector<monitor::SimTruthSample> truths;
     std::vector<monitor::JointCommandSample> commands;
+    std::vector<monitor::GaitPhaseSample> phases;
     truths.reserve(kQueueCapacity);
     commands.reserve(kQueueCapacity);
+    phases.reserve(kQueueCapacity);
     msg::ControllerStatus controller_status;
     msg::LearnerStatus learner_status;
     msg::GatewayStatus gateway_status;
@@ -166,6 +201,9 @@ int main(int argc, char** argv) {
       command_queue.drain(commands);
       for (const auto& s : commands) core->add_joint_command(s);
       commands.clear();
+      gait_queue.drain(phases);
+      for (const auto& s : phases) core->add_gait_phase(s);
+      phases.clear();
       const double now = elapsed_s();
       while (controller_reader.take_next(controller_status)) {
         monitor::ControllerStatusSample s;
@@ -195,18 +233,20 @@ int main(int argc, char** argv) {
         core->add_policy_snapshot({now, policy.version(), policy.blob().size()});
       }
     };
-    const auto update_counters = [&] {
-      core->set_topic_counters("sim_truth", counters_of(truth_reader.counters(), truth_queue.dropped()));
-      core->set_topic_counters("joint_command",
-                               counters_of(command_reader.counters(), command_queue.dropped()));
-      core->set_topic_counters("sensor_frame", counters_of(sensor_reader.counters(), 0));
-      core->set_topic_counters("joint_state", counters_of(state_reader.counters(), 0));
-      core->set_topic_counters("gait_phase", counters_of(gait_reader.counters(), 0));
-      core->set_topic_counters("transition_batch", counters_of(batch_reader.counters(), 0));
-      core->set_topic_counters("controller_status", counters_of(controller_reader.counters(), 0));
-      core->set_topic_counters("learner_status", counters_of(learner_reader.counters(), 0));
-      core->set_topic_counters("gateway_status", counters_of(gateway_reader.counters(), 0));
-      core->set_topic_counters("policy_snapshot", counters_of(policy_reader.counters(), 0));
+    const auto update_counters = [&](double now) {
+      const auto set = [&](const char* topic, const dds::ReaderCounters& c, std::uint64_t dropped) {
+        core->set_topic_counters(topic, counters_of(c, dropped), now);
+      };
+      set("sim_truth", truth_reader.counters(), truth_queue.dropped());
+      set("joint_command", command_reader.counters(), command_queue.dropped());
+      set("sensor_frame", sensor_reader.counters(), 0);
+      set("joint_state", state_reader.counters(), 0);
+      set("gait_phase", gait_reader.counters(), gait_queue.dropped());
+      set("transition_batch", batch_reader.counters(), 0);
+      set("controller_status", controller_reader.counters(), 0);
+      set("learner_status", learner_reader.counters(), 0);
+      set("gateway_status", gateway_reader.counters(), 0);
+      set("policy_snapshot", policy_reader.counters(), 0);
       const auto security = context.discovery().security_counters();
       core->set_security({context.config().security.enabled, security.authenticated,
                           security.unauthenticated, security.rejected});
@@ -221,9 +261,15 @@ int main(int argc, char** argv) {
 
     log.info("ready joints={} out={} domain={} topic_prefix={}", joints, out_dir,
              node.common().domain_id, node.common().topic_prefix);
+    if (page) log.info("live page at {}", page->endpoint().url());
+    // The page's snapshot: built on this thread, handed over as one string (LivePageServer).
+    const auto publish_page = [&](double now) {
+      if (page) page->publish(monitor::live_json(*core, now).dump());
+    };
     node.ready("monitoring");
     double next_status_s = 1.0;
     double next_plot_s = plot_period_s;
+    double next_page_s = 0.5;
     while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       node.watchdog();
@@ -231,13 +277,18 @@ int main(int argc, char** argv) {
       const double now = elapsed_s();
       if (now >= next_status_s) {
         next_status_s += 1.0;
-        update_counters();
+        update_counters(now);
         recorder->write_status_row(*core, core->sample_status(now));
         recorder->flush();
         if (live) {
           std::printf("%s\n", core->live_line(now).c_str());
           std::fflush(stdout);
         }
+      }
+      if (page && now >= next_page_s) {
+        next_page_s += 0.5;
+        update_counters(now);
+        publish_page(now);
       }
       if (now >= next_plot_s) {
         next_plot_s += plot_period_s;
@@ -247,12 +298,13 @@ int main(int argc, char** argv) {
     }
     node.stopping();
     process();
-    update_counters();
     const double duration = elapsed_s();
+    update_counters(duration);
     recorder->write_status_row(*core, core->sample_status(duration));
     recorder->flush();
     plots();
     recorder->write_summary(*core, duration);
+    publish_page(duration);
     log.info("stopped duration_s={:.1f} sim_truth_samples={} messages_lost={} summary={}/summary.json",
              duration, core->truth_samples(), core->total_messages_lost(), out_dir);
     return service::kExitOk;

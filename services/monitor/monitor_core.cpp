@@ -110,7 +110,16 @@ MonitorCore::MonitorCore(const MonitorConfig& config)
     pilot_plot_[j] = DecimatedSeries(config_.max_plot_points);
     exo_plot_[j] = DecimatedSeries(config_.max_plot_points);
     interaction_plot_[j] = DecimatedSeries(config_.max_plot_points);
+    alpha_plot_[j] = DecimatedSeries(config_.max_plot_points);
+    p_plot_[j] = DecimatedSeries(config_.max_plot_points);
+    d_plot_[j] = DecimatedSeries(config_.max_plot_points);
   }
+  left_phase_plot_ = DecimatedSeries(config_.max_plot_points);
+  right_phase_plot_ = DecimatedSeries(config_.max_plot_points);
+  if (config_.fallback_cycle_samples == 0) {
+    throw std::invalid_argument("monitor: fallback_cycle_samples must be > 0");
+  }
+  recent_.reserve(config_.recent_points + 1);
   for (const auto& topic : monitored_topics()) topics_[topic] = TopicCounters{};
 }
 
@@ -145,7 +154,71 @@ bool MonitorCore::add_sim_truth(const SimTruthSample& s) {
     exo_plot_[j].add(t, s.exo_position_rad[j]);
     interaction_plot_[j].add(t, s.interaction_torque_nm[j]);
   }
+  if (config_.recent_points > 0) {
+    RecentPoint point;
+    point.time_s = t;
+    for (std::size_t j = 0; j < kMaxJoints; ++j) {
+      point.tracking_error_rad[j] = j < joints ? s.pilot_position_rad[j] - s.exo_position_rad[j] : kNaN;
+      point.interaction_torque_nm[j] = j < joints ? s.interaction_torque_nm[j] : kNaN;
+    }
+    if (recent_.size() >= config_.recent_points) recent_.erase(recent_.begin());
+    recent_.push_back(point);
+  }
   return true;
+}
+
+std::vector<CycleRms> MonitorCore::cycle_rms() const {
+  std::vector<CycleRms> cycles;
+  if (!truth_started_) return cycles;
+  // Cycle boundaries as sample indices; statistics come from the blocks (exact to a block).
+  std::vector<std::uint64_t> bounds;
+  if (!heel_strikes_.empty()) {
+    for (const std::uint64_t strike : heel_strikes_) {
+      if (strike >= first_index_ && strike <= last_index_) bounds.push_back(strike);
+    }
+  } else {
+    for (std::uint64_t b = first_index_; b <= last_index_; b += config_.fallback_cycle_samples) {
+      bounds.push_back(b);
+    }
+  }
+  const std::uint64_t block = config_.half_block_samples;
+  for (std::size_t c = 0; c + 1 < bounds.size(); ++c) {
+    const std::uint64_t from = (bounds[c] - first_index_) / block;
+    const std::uint64_t to = (bounds[c + 1] - first_index_) / block;  // exclusive
+    if (to <= from) continue;
+    CycleRms cycle;
+    cycle.start_s = static_cast<double>(bounds[c]) * config_.sample_period_s;
+    cycle.end_s = static_cast<double>(bounds[c + 1]) * config_.sample_period_s;
+    for (std::size_t j = 0; j < kMaxJoints; ++j) {
+      TrackingMoments moments;
+      for (std::uint64_t b = from; b < to && b < blocks_.size(); ++b) moments.merge(blocks_[b][j]);
+      const bool joint = j < config_.joint_count && moments.samples > 0;
+      cycle.tracking_error_rad[j] = joint ? std::sqrt(moments.mse()) : kNaN;
+      cycle.interaction_torque_nm[j] = joint ? moments.rms_interaction() : kNaN;
+    }
+    cycles.push_back(cycle);
+  }
+  return cycles;
+}
+
+void MonitorCore::add_gait_phase(const GaitPhaseSample& s) {
+  ++gait_phases_;
+  // A left heel strike: the left leg enters stance from swing (unknown -> stance is the start of
+  // classification, not a strike).
+  if (s.left == LegPhase::kStance && last_left_phase_ == LegPhase::kSwing &&
+      (heel_strikes_.empty() || s.sample_index > heel_strikes_.back())) {
+    heel_strikes_.push_back(s.sample_index);
+  }
+  last_left_phase_ = s.left;
+  if (s.sample_index % config_.tracking_decimation != 0) return;
+  const double t = static_cast<double>(s.sample_index) * config_.sample_period_s;
+  left_phase_plot_.add(t, static_cast<double>(s.left));
+  right_phase_plot_.add(t, static_cast<double>(s.right));
+}
+
+double MonitorCore::topic_age_s(const std::string& topic, double time_s) const {
+  const auto it = topic_alive_s_.find(topic);
+  return it == topic_alive_s_.end() ? kNaN : time_s - it->second;
 }
 
 TrackingMoments MonitorCore::half(std::size_t joint, bool first) const {
@@ -170,6 +243,14 @@ void MonitorCore::add_joint_command(const JointCommandSample& s) {
     if (std::isfinite(s.torque_nm[j])) {
       max_command_torque_[j] = std::max(max_command_torque_[j], std::abs(s.torque_nm[j]));
     }
+    last_gains_[j] = s.gains[j];
+  }
+  if (s.sample_index % config_.tracking_decimation != 0) return;
+  const double t = static_cast<double>(s.sample_index) * config_.sample_period_s;
+  for (std::size_t j = 0; j < joints; ++j) {
+    alpha_plot_[j].add(t, s.gains[j].alpha);
+    p_plot_[j].add(t, s.gains[j].p);
+    d_plot_[j].add(t, s.gains[j].d);
   }
 }
 
@@ -212,6 +293,14 @@ void MonitorCore::add_policy_snapshot(const PolicySnapshotSample& snapshot) {
 }
 
 void MonitorCore::set_topic_counters(const std::string& topic, const TopicCounters& counters) {
+  topics_[topic] = counters;
+}
+
+void MonitorCore::set_topic_counters(const std::string& topic, const TopicCounters& counters,
+                                     double time_s) {
+  const auto it = topics_.find(topic);
+  const std::uint64_t before = it == topics_.end() ? 0 : it->second.received;
+  if (counters.received > before) topic_alive_s_[topic] = time_s;
   topics_[topic] = counters;
 }
 
@@ -259,6 +348,7 @@ const StatusPoint& MonitorCore::sample_status(double time_s) {
     }
     p.loop_period_mean_us = last_controller_->loop_period_mean_us;
     p.loop_jitter_us = last_controller_->loop_jitter_us;
+    p.deadline_misses = static_cast<double>(last_controller_->deadline_misses);
     p.controller_policy_version = static_cast<double>(last_controller_->policy_version);
   }
   p.deadline_miss_percent = deadline_miss_percent();
@@ -331,6 +421,19 @@ std::string MonitorCore::live_line(double time_s) const {
     }
     line += buffer;
   }
+  // RMS interaction torque so far, 3 significant digits and the unit (the JSON has the rest).
+  line += " tau_rms";
+  for (std::size_t j = 0; j < config_.joint_count; ++j) {
+    const auto summary = tracking_[j].summary();
+    if (summary.samples == 0) {
+      std::snprintf(buffer, sizeof buffer, " %s --", short_name(joint_names_[j]).c_str());
+    } else {
+      std::snprintf(buffer, sizeof buffer, " %s %.3g", short_name(joint_names_[j]).c_str(),
+                    summary.rms_interaction_torque_nm);
+    }
+    line += buffer;
+  }
+  line += " N m";
   if (const auto version = policy_version_last()) {
     const bool learned = last_controller_ && last_controller_->learned_policy;
     std::snprintf(buffer, sizeof buffer, " policy v%llu%s",

@@ -45,6 +45,10 @@ struct MonitorConfig {
   std::uint64_t half_block_samples = 100;
   std::size_t max_plot_points = 100000;    // per series; beyond it the series is thinned 2:1
   double sample_period_s = 0.001;
+  // Gait cycles without GaitPhase (the 1-DOF rig): fixed windows of this many samples.
+  std::uint64_t fallback_cycle_samples = 1000;
+  std::size_t recent_points = 500;  // the live page's window: 5 s at 100 Hz
+  double alive_timeout_s = 2.5;     // a service is live when its topic grew this recently
 };
 
 struct SimTruthSample {
@@ -55,10 +59,43 @@ struct SimTruthSample {
   std::uint64_t sample_index = 0;
 };
 
+// The coupled multi-controller coefficients of one joint (JointCommand.gains).
+struct JointGains {
+  double alpha = std::numeric_limits<double>::quiet_NaN();  // sensitivity amplification, >= 1
+  double p = std::numeric_limits<double>::quiet_NaN();      // N m/rad
+  double d = std::numeric_limits<double>::quiet_NaN();      // N m s/rad
+};
+
 struct JointCommandSample {
   std::uint32_t joint_count = 0;
   std::array<double, kMaxJoints> torque_nm{};
+  std::array<JointGains, kMaxJoints> gains{};
   std::uint64_t sample_index = 0;
+};
+
+// Per-leg gait phase (GaitPhase); the values of msg::LegPhase.
+enum class LegPhase : std::uint8_t { kUnknown = 0, kStance = 1, kSwing = 2 };
+
+struct GaitPhaseSample {
+  LegPhase left = LegPhase::kUnknown;
+  LegPhase right = LegPhase::kUnknown;
+  std::uint64_t sample_index = 0;
+};
+
+// Tracking over one gait cycle: from a left heel strike (the left leg entering stance) to the
+// next; without gait phases (the 1-DOF rig) over fixed windows of fallback_cycle_samples.
+struct CycleRms {
+  double start_s = 0.0;  // sample time of the cycle's first sample
+  double end_s = 0.0;    // of its end (the next cycle's start)
+  std::array<double, kMaxJoints> tracking_error_rad{};      // RMS of pilot - exo
+  std::array<double, kMaxJoints> interaction_torque_nm{};  // RMS
+};
+
+// One row of the recent window of the live page (decimated like tracking.csv).
+struct RecentPoint {
+  double time_s = 0.0;  // sample time
+  std::array<double, kMaxJoints> tracking_error_rad{};
+  std::array<double, kMaxJoints> interaction_torque_nm{};
 };
 
 struct ControllerStatusSample {
@@ -133,6 +170,7 @@ struct StatusPoint {
   double loop_period_mean_us = std::numeric_limits<double>::quiet_NaN();
   double loop_jitter_us = std::numeric_limits<double>::quiet_NaN();
   double deadline_miss_percent = std::numeric_limits<double>::quiet_NaN();
+  double deadline_misses = std::numeric_limits<double>::quiet_NaN();  // cumulative count
   double controller_policy_version = std::numeric_limits<double>::quiet_NaN();
   double snapshot_policy_version = std::numeric_limits<double>::quiet_NaN();
   double actor_loss = std::numeric_limits<double>::quiet_NaN();
@@ -186,11 +224,14 @@ class MonitorCore {
   // Returns true when the sample is a decimated tracking row (see last_truth()).
   bool add_sim_truth(const SimTruthSample& sample);
   void add_joint_command(const JointCommandSample& sample);
+  void add_gait_phase(const GaitPhaseSample& sample);
   void add_controller_status(const ControllerStatusSample& status);
   void add_learner_status(const LearnerStatusSample& status);
   void add_gateway_status(const GatewayStatusSample& status);
   void add_policy_snapshot(const PolicySnapshotSample& snapshot);
   void set_topic_counters(const std::string& topic, const TopicCounters& counters);
+  // The same, and notes time_s as the topic's last sign of life when its received count grew.
+  void set_topic_counters(const std::string& topic, const TopicCounters& counters, double time_s);
   // DDS-Security as the monitor's participant saw it (dds::DiscoveryRecorder).
   struct SecurityObservation {
     bool enabled = false;
@@ -240,6 +281,25 @@ class MonitorCore {
   std::optional<double> first_learned_policy_time_s() const { return first_learned_time_s_; }
 
   const std::map<std::string, TopicCounters>& topic_counters() const { return topics_; }
+  // Seconds since the topic's received count last grew (set_topic_counters with a time); NaN
+  // when it never received anything.
+  double topic_age_s(const std::string& topic, double time_s) const;
+
+  // Gains in force per joint (decimated like the tracking series) and the newest.
+  const DecimatedSeries& alpha_series(std::size_t joint) const { return alpha_plot_[joint]; }
+  const DecimatedSeries& p_series(std::size_t joint) const { return p_plot_[joint]; }
+  const DecimatedSeries& d_series(std::size_t joint) const { return d_plot_[joint]; }
+  const JointGains& last_gains(std::size_t joint) const { return last_gains_[joint]; }
+  // Gait phase bands (x: sample time, y: the LegPhase value; decimated) and heel strikes.
+  const DecimatedSeries& left_phase_series() const { return left_phase_plot_; }
+  const DecimatedSeries& right_phase_series() const { return right_phase_plot_; }
+  std::uint64_t gait_phases() const { return gait_phases_; }
+  const std::vector<std::uint64_t>& left_heel_strikes() const { return heel_strikes_; }
+  // Completed cycles (the running one is left out), oldest first.
+  std::vector<CycleRms> cycle_rms() const;
+  bool cycles_from_gait() const { return !heel_strikes_.empty(); }
+  // The newest config.recent_points tracking rows, oldest first.
+  const std::vector<RecentPoint>& recent() const { return recent_; }
   std::uint64_t total_messages_lost() const;
 
   const std::vector<StatusPoint>& status_series() const { return status_series_; }
@@ -252,7 +312,7 @@ class MonitorCore {
 
   // One line for humans, e.g.
   //   t=12s ctrl 1000.1Hz jit 3.2us miss 0.02% nMSE lh 0.004 lk 0.010 rh 0.004 rk 0.011
-  //   policy v37 learned bus 57% lost 0
+  //   tau_rms lh 0.0156 lk 0.0312 rh 0.0149 rk 0.0301 N m policy v37 learned bus 57% lost 0
   std::string live_line(double time_s) const;
 
  private:
@@ -272,8 +332,17 @@ class MonitorCore {
   std::array<metrics::TrackingMetrics, kMaxJoints> tracking_{};
   std::vector<std::array<TrackingMoments, kMaxJoints>> blocks_;
   std::array<DecimatedSeries, kMaxJoints> pilot_plot_, exo_plot_, interaction_plot_;
+  std::vector<RecentPoint> recent_;  // at most recent_points, oldest first
   // Commands.
   std::uint64_t commands_ = 0;
+  std::array<DecimatedSeries, kMaxJoints> alpha_plot_, p_plot_, d_plot_;
+  std::array<JointGains, kMaxJoints> last_gains_{};
+  // Gait.
+  std::uint64_t gait_phases_ = 0;
+  LegPhase last_left_phase_ = LegPhase::kUnknown;
+  std::vector<std::uint64_t> heel_strikes_;
+  DecimatedSeries left_phase_plot_, right_phase_plot_;
+  std::map<std::string, double> topic_alive_s_;
   std::array<double, kMaxJoints> max_command_torque_{};
   // Controller.
   std::optional<ControllerStatusSample> last_controller_;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 
@@ -42,6 +43,42 @@ plot::Series status_series(const MonitorCore& core, const std::string& label,
     s.y.push_back(p.*field);
   }
   return s;
+}
+
+std::string fixed(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+// The gait phases as a band: one thick horizontal line per leg (left at 1, right at 0), dark in
+// stance and light in swing, gaps where the phase is unknown.
+plot::Panel gait_band_panel(const MonitorCore& core, double from_s) {
+  plot::Panel band{"gait phase (GaitPhase): dark stance, light swing", "time (s)",
+                   "leg (1 left, 0 right)"};
+  band.y_range = std::pair{-0.6, 1.6};
+  const std::array<std::uint8_t, 3> stance_rgb{40, 60, 120}, swing_rgb{150, 190, 235};
+  const auto leg = [&](const DecimatedSeries& phases, double level, const std::string& name) {
+    plot::Series stance, swing;
+    stance.label = name + " stance";
+    swing.label = name + " swing";
+    stance.rgb = stance_rgb;
+    swing.rgb = swing_rgb;
+    stance.line_width = swing.line_width = 14.0;
+    for (std::size_t i = 0; i < phases.x().size(); ++i) {
+      if (phases.x()[i] < from_s) continue;
+      const auto phase = static_cast<LegPhase>(static_cast<int>(phases.y()[i]));
+      stance.x.push_back(phases.x()[i]);
+      swing.x.push_back(phases.x()[i]);
+      stance.y.push_back(phase == LegPhase::kStance ? level : std::nan(""));
+      swing.y.push_back(phase == LegPhase::kSwing ? level : std::nan(""));
+    }
+    band.series.push_back(std::move(stance));
+    band.series.push_back(std::move(swing));
+  };
+  leg(core.left_phase_series(), 1.0, "left");
+  leg(core.right_phase_series(), 0.0, "right");
+  return band;
 }
 
 }  // namespace
@@ -256,8 +293,123 @@ plot::Figure latency_figure(const MonitorCore& core) {
   missing.y_label = "% of cycles";
   missing.series = {
       status_series(core, "without command", &StatusPoint::cycles_without_command_percent)};
-  figure.panels = {std::move(histogram), std::move(over_time), std::move(missing)};
+  plot::Panel misses;
+  misses.title = "controller deadline misses per status interval (ControllerStatus)";
+  misses.x_label = "monitor time (s)";
+  misses.y_label = "misses per interval";
+  plot::Series per_interval;
+  per_interval.label = "deadline misses";
+  double previous = std::nan("");
+  for (const auto& p : core.status_series()) {
+    // The counter is cumulative; a drop means the controller restarted (its value is new misses).
+    const double count = p.deadline_misses;
+    const double increment =
+        std::isfinite(count) && std::isfinite(previous) ? (count >= previous ? count - previous : count)
+                                                         : std::nan("");
+    per_interval.x.push_back(p.time_s);
+    per_interval.y.push_back(increment);
+    if (std::isfinite(count)) previous = count;
+  }
+  misses.series = {std::move(per_interval)};
+  figure.panels = {std::move(histogram), std::move(over_time), std::move(missing), std::move(misses)};
   return figure;
+}
+
+plot::Figure cycle_rms_figure(const MonitorCore& core) {
+  const std::vector<CycleRms> cycles = core.cycle_rms();
+  const std::string cycle = core.cycles_from_gait()
+                                ? "per gait cycle (left heel strike to the next)"
+                                : "per " + fixed(core.config().fallback_cycle_samples *
+                                                 core.config().sample_period_s, 1) +
+                                      " s window (no gait phases)";
+  plot::Figure figure;
+  figure.title = "RMS " + cycle;
+  figure.panel_height_px = 340;
+  plot::Panel torque;
+  torque.title = "interaction torque, RMS " + cycle;
+  torque.x_label = "time (s)";
+  torque.y_label = "RMS torque (N m)";
+  plot::Panel error;
+  error.title = "tracking error pilot - exo, RMS " + cycle;
+  error.x_label = "time (s)";
+  error.y_label = "RMS error (rad)";
+  for (std::size_t j = 0; j < core.joints().size(); ++j) {
+    plot::Series t, e;
+    t.label = e.label = core.joints()[j];
+    for (const auto& c : cycles) {
+      const double middle = 0.5 * (c.start_s + c.end_s);
+      t.x.push_back(middle);
+      t.y.push_back(c.interaction_torque_nm[j]);
+      e.x.push_back(middle);
+      e.y.push_back(c.tracking_error_rad[j]);
+    }
+    torque.series.push_back(std::move(t));
+    error.series.push_back(std::move(e));
+  }
+  figure.panels = {std::move(torque), std::move(error)};
+  return figure;
+}
+
+plot::Figure gains_figure(const MonitorCore& core) {
+  plot::Figure figure;
+  figure.title = "Multi-controller gains in force (JointCommand)";
+  figure.panel_height_px = 280;
+  plot::Panel alpha{"alpha: sensitivity amplification (1 = SAC off)", "time (s)", "alpha (-)"};
+  plot::Panel p{"P: auxiliary PD stiffness", "time (s)", "P (N m/rad)"};
+  plot::Panel d{"D: auxiliary PD damping", "time (s)", "D (N m s/rad)"};
+  for (std::size_t j = 0; j < core.joints().size(); ++j) {
+    alpha.series.push_back(series(core.joints()[j], core.alpha_series(j)));
+    p.series.push_back(series(core.joints()[j], core.p_series(j)));
+    d.series.push_back(series(core.joints()[j], core.d_series(j)));
+  }
+  figure.panels = {std::move(alpha), std::move(p), std::move(d)};
+  return figure;
+}
+
+std::vector<plot::Figure> tracking_zoom_figures(const MonitorCore& core) {
+  // The zoom: the last kZoomCycles completed cycles (and the running one), else the last 3 s.
+  double zoom_from = -std::numeric_limits<double>::infinity();
+  const auto& pilot0 = core.pilot_series(0);
+  if (!pilot0.x().empty()) zoom_from = pilot0.x().back() - 3.0;
+  const std::vector<CycleRms> cycles = core.cycle_rms();
+  if (cycles.size() >= kZoomCycles) zoom_from = cycles[cycles.size() - kZoomCycles].start_s;
+  const auto cut = [](const plot::Series& s, double from) {
+    plot::Series out = s;
+    out.x.clear();
+    out.y.clear();
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (s.x[i] >= from) {
+        out.x.push_back(s.x[i]);
+        out.y.push_back(s.y[i]);
+      }
+    }
+    return out;
+  };
+  std::vector<plot::Figure> columns;
+  for (const bool zoom : {false, true}) {
+    const double from = zoom ? zoom_from : -std::numeric_limits<double>::infinity();
+    plot::Figure figure;
+    figure.width_px = zoom ? 700 : 1000;
+    figure.panel_height_px = 230;
+    figure.title = zoom ? (cycles.size() >= kZoomCycles
+                               ? "Zoom: the last " + std::to_string(kZoomCycles) + " cycles"
+                               : std::string("Zoom: the last 3 s"))
+                        : std::string("Whole run (simulator truth)");
+    for (std::size_t j = 0; j < core.joints().size(); ++j) {
+      plot::Panel panel{core.joints()[j] + " angle", "time (s)", "angle (rad)"};
+      panel.series = {cut(series("pilot", core.pilot_series(j)), from),
+                      cut(series("exo", core.exo_series(j), true), from)};
+      figure.panels.push_back(std::move(panel));
+    }
+    plot::Panel torque{"interaction torque", "time (s)", "torque (N m)"};
+    for (std::size_t j = 0; j < core.joints().size(); ++j) {
+      torque.series.push_back(cut(series(core.joints()[j], core.interaction_series(j)), from));
+    }
+    figure.panels.push_back(std::move(torque));
+    if (core.gait_phases() > 0) figure.panels.push_back(gait_band_panel(core, from));
+    columns.push_back(std::move(figure));
+  }
+  return columns;
 }
 
 plot::Figure timing_figure(const MonitorCore& core) {
@@ -339,6 +491,9 @@ void MonitorRecorder::write_plots(const MonitorCore& core) {
   plot::write_png(learner_figure(core), directory_ + "/learner.png");
   plot::write_png(timing_figure(core), directory_ + "/timing.png");
   plot::write_png(latency_figure(core), directory_ + "/latency.png");
+  plot::write_png(cycle_rms_figure(core), directory_ + "/cycle_rms.png");
+  plot::write_png(gains_figure(core), directory_ + "/gains.png");
+  plot::write_png_side_by_side(tracking_zoom_figures(core), directory_ + "/tracking_zoom.png");
 }
 
 void MonitorRecorder::write_summary(const MonitorCore& core, double duration_s) {

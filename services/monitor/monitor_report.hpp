@@ -5,6 +5,10 @@
 //                         tracking_decimation samples (100 Hz)
 //   status.csv            the 1 Hz status series (controller, learner, gateway, losses, nMSE)
 //   tracking.png, interaction_torque.png, learner.png, timing.png, latency.png
+//   cycle_rms.png         RMS tracking error and interaction torque per gait cycle, per joint
+//   gains.png             alpha, P, D in force per joint (JointCommand.gains)
+//   tracking_zoom.png     joint angles, interaction torque and the gait phases as a band: the
+//                         whole run beside its last kZoomCycles gait cycles
 //
 // summary.json (NaN/unknown values are null):
 //   duration_s, joints [names], controller_rate_hz, loop_period_mean_us, loop_jitter_us,
@@ -46,7 +50,12 @@ plot::Figure tracking_figure(const MonitorCore& core);
 plot::Figure interaction_torque_figure(const MonitorCore& core);
 plot::Figure learner_figure(const MonitorCore& core);
 plot::Figure timing_figure(const MonitorCore& core);
-plot::Figure latency_figure(const MonitorCore& core);
+plot::Figure latency_figure(const MonitorCore& core);  // with deadline misses over time
+plot::Figure cycle_rms_figure(const MonitorCore& core);
+plot::Figure gains_figure(const MonitorCore& core);
+inline constexpr std::size_t kZoomCycles = 3;
+// Two columns: the whole run, and its last kZoomCycles cycles (the last 3 s without cycles).
+std::vector<plot::Figure> tracking_zoom_figures(const MonitorCore& core);
 
 // The CSV logs and PNG files of one run directory. Throws std::runtime_error naming the path
 // when the directory cannot be created or a file cannot be written.

@@ -121,6 +121,40 @@ TEST(WritePng, WritesARealPngOfTheExpectedSizeWithContent) {
   EXPECT_GT(dark, 5000);
 }
 
+TEST(WritePng, SideBySideFiguresKeepTheirWidthsAndPadTheShorterWithWhite) {
+  Figure full = tracking_and_loss_figure();  // 1100 wide, two panels
+  Figure zoom = tracking_and_loss_figure();
+  zoom.width_px = 600;
+  zoom.panels.resize(1);
+  const fs::path path = output_dir() / "side_by_side.png";
+  fs::remove(path);
+  write_png_side_by_side({full, zoom}, path.string());
+
+  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty()) << "not a readable image: " << path;
+  EXPECT_EQ(image.cols, 1100 + 600);
+  EXPECT_EQ(image.rows, full.title_height_px + 2 * 360);
+  // The left column is the full figure as render() draws it.
+  const cv::Mat alone = render(full);
+  cv::Mat difference;
+  cv::absdiff(image(cv::Rect(0, 0, 1100, alone.rows)), alone, difference);
+  EXPECT_EQ(cv::countNonZero(difference.reshape(1)), 0);
+  // Below the shorter right column: white only.
+  const int zoom_rows = zoom.title_height_px + 360;
+  cv::Mat gray;
+  cv::cvtColor(image(cv::Rect(1100, zoom_rows, 600, image.rows - zoom_rows)), gray,
+               cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(gray < 255), 0);
+  // And the zoom column is drawn (not blank).
+  cv::cvtColor(image(cv::Rect(1100, 0, 600, zoom_rows)), gray, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(gray < 100), 2000);
+
+  EXPECT_THROW(render_side_by_side({}), std::runtime_error);
+  Figure broken = zoom;
+  broken.panels.clear();
+  EXPECT_THROW(write_png_side_by_side({full, broken}, path.string()), std::runtime_error);
+}
+
 TEST(Render, EverySeriesColourAppearsAndUnusedColoursDoNot) {
   Figure figure = tracking_and_loss_figure();
   const std::array<uint8_t, 3> custom{200, 0, 120};

@@ -194,6 +194,96 @@ TEST(MonitorCore, BusLoadSnapshotsAndTopicGaps) {
   EXPECT_NE(line.find("nMSE lh --"), std::string::npos) << line;
 }
 
+// Heel strikes at 200, 1200 and 2200 (the left leg entering stance from swing); the error is
+// 0.01 rad and the interaction torque 2 N m in the first cycle, 0.03 rad and 5 N m in the second.
+TEST(MonitorCore, RmsPerGaitCycleBetweenLeftHeelStrikes) {
+  MonitorCore core(MonitorConfig{});
+  core.add_gait_phase({LegPhase::kStance, LegPhase::kSwing, 50});  // unknown -> stance: no strike
+  for (std::uint64_t k = 0; k < 2600; ++k) {
+    SimTruthSample s = truth_at(k, 0.0, 0.0);
+    const bool second = k >= 1200;
+    for (std::size_t j = 0; j < 4; ++j) {
+      s.exo_position_rad[j] = s.pilot_position_rad[j] - (second ? 0.03 : 0.01) * (j + 1);
+      s.interaction_torque_nm[j] = (second ? 5.0 : 2.0) * (j + 1);
+    }
+    core.add_sim_truth(s);
+    const bool stance = (k >= 200 && k < 700) || (k >= 1200 && k < 1700) || k >= 2200;
+    if (k >= 100) core.add_gait_phase({stance ? LegPhase::kStance : LegPhase::kSwing,
+                                       stance ? LegPhase::kSwing : LegPhase::kStance, k});
+  }
+  EXPECT_EQ(core.left_heel_strikes(), (std::vector<std::uint64_t>{200, 1200, 2200}));
+  EXPECT_TRUE(core.cycles_from_gait());
+  const std::vector<CycleRms> cycles = core.cycle_rms();
+  ASSERT_EQ(cycles.size(), 2U);  // the running third cycle is left out
+  EXPECT_DOUBLE_EQ(cycles[0].start_s, 0.2);
+  EXPECT_DOUBLE_EQ(cycles[0].end_s, 1.2);
+  EXPECT_DOUBLE_EQ(cycles[1].start_s, 1.2);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const double n = static_cast<double>(j + 1);
+    EXPECT_NEAR(cycles[0].tracking_error_rad[j], 0.01 * n, 1e-12) << j;
+    EXPECT_NEAR(cycles[0].interaction_torque_nm[j], 2.0 * n, 1e-12) << j;
+    EXPECT_NEAR(cycles[1].tracking_error_rad[j], 0.03 * n, 1e-12) << j;
+    EXPECT_NEAR(cycles[1].interaction_torque_nm[j], 5.0 * n, 1e-12) << j;
+  }
+  // The band series: one point per decimated sample, stance = 1 / swing = 2 (LegPhase values).
+  ASSERT_FALSE(core.left_phase_series().y().empty());
+  EXPECT_DOUBLE_EQ(core.left_phase_series().y().back(), 1.0);
+  EXPECT_DOUBLE_EQ(core.right_phase_series().y().back(), 2.0);
+}
+
+TEST(MonitorCore, WithoutGaitPhasesCyclesAreFixedWindows) {
+  MonitorConfig config;
+  config.joint_count = 1;
+  MonitorCore core(config);
+  for (std::uint64_t k = 0; k < 2500; ++k) {
+    SimTruthSample s = truth_at(k, 0.0, 0.0);
+    s.joint_count = 1;
+    s.exo_position_rad[0] = s.pilot_position_rad[0] - (k < 1000 ? 0.02 : 0.04);
+    core.add_sim_truth(s);
+  }
+  EXPECT_FALSE(core.cycles_from_gait());
+  const std::vector<CycleRms> cycles = core.cycle_rms();
+  ASSERT_EQ(cycles.size(), 2U);  // [0, 1000), [1000, 2000); [2000, 2500) still running
+  EXPECT_NEAR(cycles[0].tracking_error_rad[0], 0.02, 1e-12);
+  EXPECT_NEAR(cycles[1].tracking_error_rad[0], 0.04, 1e-12);
+  EXPECT_NEAR(cycles[1].interaction_torque_nm[0], 3.0, 1e-12);
+  EXPECT_TRUE(std::isnan(cycles[0].tracking_error_rad[1]));  // not a joint of this run
+}
+
+TEST(MonitorCore, GainsInForceRecentWindowAndTopicAges) {
+  MonitorConfig config;
+  config.recent_points = 5;
+  MonitorCore core(config);
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    JointCommandSample c;
+    c.joint_count = 4;
+    c.sample_index = k;
+    for (std::size_t j = 0; j < 4; ++j) c.gains[j] = {1.0 + 0.01 * k, 10.0 * (j + 1), 0.5 * (j + 1)};
+    core.add_joint_command(c);
+    core.add_sim_truth(truth_at(k, 0.02, 0.02));
+  }
+  EXPECT_DOUBLE_EQ(core.last_gains(2).alpha, 1.99);
+  EXPECT_DOUBLE_EQ(core.last_gains(2).p, 30.0);
+  EXPECT_DOUBLE_EQ(core.last_gains(3).d, 2.0);
+  EXPECT_EQ(core.alpha_series(0).x().size(), 10U);  // every tracking_decimation-th command
+  EXPECT_DOUBLE_EQ(core.alpha_series(0).y().back(), 1.9);
+  ASSERT_EQ(core.recent().size(), 5U);  // bounded, oldest first
+  EXPECT_DOUBLE_EQ(core.recent().front().time_s, 0.05);
+  EXPECT_DOUBLE_EQ(core.recent().back().time_s, 0.09);
+  EXPECT_NEAR(core.recent().back().tracking_error_rad[1], 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(core.recent().back().interaction_torque_nm[1], 6.0);
+
+  EXPECT_TRUE(std::isnan(core.topic_age_s("joint_state", 1.0)));  // never heard
+  core.set_topic_counters("joint_state", {10, 0, 0, 0}, 1.0);
+  core.set_topic_counters("joint_state", {10, 0, 0, 0}, 3.0);  // nothing new since 1.0
+  EXPECT_DOUBLE_EQ(core.topic_age_s("joint_state", 3.5), 2.5);
+  core.set_topic_counters("joint_state", {11, 0, 0, 0}, 4.0);
+  EXPECT_DOUBLE_EQ(core.topic_age_s("joint_state", 4.25), 0.25);
+  // The live line: RMS interaction torque rounded to 3 significant digits, with its unit.
+  const std::string line = core.live_line(5.0);
+  EXPECT_NE(line.find("tau_rms lh 3 lk 6 rh 9 rk 12 N m"), std::string::npos) << line;
+}
+
 TEST(MonitorReport, SummaryJsonHasTheClusterFields) {
   MonitorCore core = core_with_truth(0.02, 0.005);
   ControllerStatusSample s;
@@ -239,7 +329,8 @@ TEST(MonitorReport, RecorderWritesCsvPngAndSummary) {
   recorder.write_plots(core);
   recorder.write_summary(core, 1.0);
   for (const char* file : {"tracking.csv", "status.csv", "tracking.png", "interaction_torque.png",
-                           "learner.png", "timing.png", "summary.json"}) {
+                           "learner.png", "timing.png", "summary.json", "cycle_rms.png",
+                           "gains.png", "tracking_zoom.png", "latency.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / file)) << file;
   }
   std::ifstream csv(dir / "tracking.csv");

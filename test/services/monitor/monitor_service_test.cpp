@@ -2,7 +2,13 @@
 // with a known tracking error, ControllerStatus, GatewayStatus, a PolicySnapshot), then sends
 // SIGTERM and checks the files the monitor leaves behind. Also --help and bad configs.
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
+
+#include <cstdlib>
+#include <iterator>
 
 #include <chrono>
 #include <cmath>
@@ -39,6 +45,47 @@ TEST(MonitorService, BadConfigExitsTwo) {
   std::ofstream(config) << "joints: 4\nplot_perod_s: 3\n";
   EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--config", config}, &err), 2);
   EXPECT_NE(err.find("plot_perod_s"), std::string::npos) << err;
+  // --http: a bad address or port is refused like any other value, before DDS.
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "localhost:8080"}, &err), 2);
+  EXPECT_NE(err.find("'localhost' is not a dotted IPv4 address"), std::string::npos) << err;
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "127.0.0.1:70000"}, &err), 2);
+  EXPECT_NE(err.find("the port must be 1..65535"), std::string::npos) << err;
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "127.0.0.1:80x", "--print-config"}, &err), 2);
+  EXPECT_NE(err.find("the port must be a number"), std::string::npos) << err;
+  const std::string http_config = std::string(EXO_BINARY_DIR) + "/monitor_bad_http.yaml";
+  std::ofstream(http_config) << "http: \"1.2.3:80\"\n";
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--config", http_config}, &err), 2);
+  EXPECT_NE(err.find("'1.2.3' is not a dotted IPv4 address"), std::string::npos) << err;
+  // A port already in use: exit 2, naming it (the page would otherwise be silently absent).
+  const int busy = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(busy, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(busy, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(busy, 1), 0);
+  socklen_t length = sizeof address;
+  ASSERT_EQ(::getsockname(busy, reinterpret_cast<sockaddr*>(&address), &length), 0);
+  const std::string port = std::to_string(ntohs(address.sin_port));
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "127.0.0.1:" + port}, &err), 2);
+  EXPECT_NE(err.find("cannot listen on 127.0.0.1:" + port), std::string::npos) << err;
+  ::close(busy);
+}
+
+TEST(MonitorService, HttpIsInHelpAndPrintConfig) {
+  std::string err;
+  const std::string out = std::string(EXO_BINARY_DIR) + "/monitor_print_config.yaml";
+  // run_to_completion keeps no stdout: the printout goes to a file through a shell.
+  ASSERT_EQ(std::system((std::string(EXO_MONITOR_EXE) + " --http 127.0.0.1:8080 --print-config > " +
+                         out + " 2>&1").c_str()),
+            0);
+  std::ifstream printed(out);
+  const std::string text((std::istreambuf_iterator<char>(printed)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("http: \"127.0.0.1:8080\""), std::string::npos) << text;
+  ASSERT_EQ(std::system((std::string(EXO_MONITOR_EXE) + " --help > " + out + " 2>&1").c_str()), 0);
+  std::ifstream help(out);
+  const std::string help_text((std::istreambuf_iterator<char>(help)), std::istreambuf_iterator<char>());
+  EXPECT_NE(help_text.find("--http"), std::string::npos) << help_text;
 }
 
 TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
@@ -113,7 +160,8 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
   EXPECT_NE(live.find("policy v6 learned bus 57%"), std::string::npos) << live;
 
   for (const char* file : {"summary.json", "tracking.csv", "status.csv", "tracking.png",
-                           "interaction_torque.png", "learner.png", "timing.png"}) {
+                           "interaction_torque.png", "learner.png", "timing.png", "cycle_rms.png",
+                           "gains.png", "tracking_zoom.png"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
   std::ifstream in(out / "summary.json");
