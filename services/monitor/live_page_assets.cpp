@@ -117,8 +117,8 @@ function rms(values) {
   return n ? Math.sqrt(sum / n) : null;
 }
 
-// A small trace of the recent window with its range printed beside it.
-function sparkline(canvas, values, colour) {
+// A small trace of the recent window, its range printed in its corners (with the unit).
+function sparkline(canvas, values, colour, unit) {
   const context = canvas.getContext('2d');
   const w = canvas.width, h = canvas.height;
   context.clearRect(0, 0, w, h);
@@ -139,6 +139,10 @@ function sparkline(canvas, values, colour) {
     if (started) context.lineTo(x, y); else { context.moveTo(x, y); started = true; }
   });
   context.stroke();
+  context.fillStyle = '#555';
+  context.font = '10px sans-serif';
+  context.fillText('max ' + fmt(hi, unit), 2, 10);
+  context.fillText('min ' + fmt(lo, unit), 2, h - 2);
 }
 
 function joint_rows(joints) {
@@ -148,9 +152,9 @@ function joint_rows(joints) {
   for (const joint of joints) {
     const row = document.createElement('tr');
     row.innerHTML = '<td>' + joint + '</td>' +
-      '<td><canvas id="error_plot_' + joint + '" width="200" height="36"></canvas></td>' +
+      '<td><canvas id="error_plot_' + joint + '" width="260" height="44"></canvas></td>' +
       '<td><span id="recent_rms_error_' + joint + '">--</span></td>' +
-      '<td><canvas id="torque_plot_' + joint + '" width="200" height="36"></canvas></td>' +
+      '<td><canvas id="torque_plot_' + joint + '" width="260" height="44"></canvas></td>' +
       '<td><span id="recent_rms_torque_' + joint + '">--</span></td>' +
       '<td><span id="rms_interaction_torque_nm_' + joint + '">--</span></td>' +
       '<td><span id="nmse_' + joint + '">--</span></td>' +
@@ -211,8 +215,8 @@ function render(data) {
   joint_rows(s.joints);
   for (const joint of s.joints) {
     const error = live.recent.tracking_error_rad[joint], torque = live.recent.interaction_torque_nm[joint];
-    sparkline(document.getElementById('error_plot_' + joint), error, '#1f77b4');
-    sparkline(document.getElementById('torque_plot_' + joint), torque, '#d62728');
+    sparkline(document.getElementById('error_plot_' + joint), error, '#1f77b4', 'rad');
+    sparkline(document.getElementById('torque_plot_' + joint), torque, '#d62728', 'N m');
     show('recent_rms_error_' + joint, rms(error), 'rad');
     show('recent_rms_torque_' + joint, rms(torque), 'N m');
     show('rms_interaction_torque_nm_' + joint, s.rms_interaction_torque_nm[joint], 'N m');

@@ -3,8 +3,8 @@
 #
 #   live_page_browser_test.sh BUILD_DIR SOURCE_DIR
 #
-# Runs `exo-demo --plant 1dof --duration 16 --http 127.0.0.1:PORT` (DDS domain 193, a free
-# loopback port) and, while it runs, opens the page in headless Chromium (--dump-dom after the
+# Runs `exo-demo --plant 1dof --duration 24 --no-rt --http 127.0.0.1:PORT` (DDS domain 193, a
+# free loopback port; without SCHED_FIFO, which on 2 cores starves the browser for seconds) and, while it runs, opens the page in headless Chromium (--dump-dom after the
 # page's own script has polled /api/live; Chromium runs as root only with --no-sandbox). Asserts:
 #   - the page is filled by its script (the update counter > 0, "live") and the numbers move
 #     between two reads: run time, SimTruth samples scored, joint commands;
@@ -22,7 +22,7 @@ set -uo pipefail
 
 BUILD=$(cd "${1:?usage: live_page_browser_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
 SRC=$(cd "${2:?usage: live_page_browser_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
-readonly DOMAIN=193 DURATION=16
+readonly DOMAIN=193 DURATION=24
 skip() {
   echo "SKIPPED: $*"
   exit 77
@@ -52,14 +52,17 @@ PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0));
 URL="http://127.0.0.1:$PORT/"
 
 "$SRC/deploy/exo-demo" --build-dir "$BUILD" --plant 1dof --duration $DURATION --domain $DOMAIN \
-  --out "$OUT/demo" --http "127.0.0.1:$PORT" >"$OUT/demo.stdout" 2>&1 &
+  --no-rt --out "$OUT/demo" --http "127.0.0.1:$PORT" >"$OUT/demo.stdout" 2>&1 &
 demo=$!
 trap 'kill -TERM $demo 2>/dev/null; wait $demo 2>/dev/null' EXIT
 
 # The page as the browser shows it after its script ran for a while (virtual time runs on while
 # the fetches of /api/live are answered).
 read_page() {  # FILE
-  timeout 60 "${BROWSER[@]}" --virtual-time-budget=2500 --dump-dom "$URL" >"$1" 2>>"$OUT/chromium.err"
+  local start=$SECONDS rc=0
+  timeout 60 "${BROWSER[@]}" --virtual-time-budget=2500 --dump-dom "$URL" >"$1" 2>>"$OUT/chromium.err" || rc=$?
+  echo "read $(basename "$1"): $((SECONDS - start)) s, exit $rc, $(wc -c <"$1") bytes"
+  return $rc
 }
 # The full-precision value behind an element of the page ('' when absent or unknown).
 value() {  # FILE ID
@@ -101,7 +104,7 @@ done
 [[ $(value "$OUT/second.html" alive_exo-gait) == false ]] || fail "exo-gait (gone on the 1-DOF rig) is shown live"
 grep -q 'id="controller_rate_hz" data-value="[^"]*">[0-9.]* Hz<' "$OUT/second.html" \
   || fail "the controller rate is not shown rounded with its unit"
-grep -q 'id="rms_interaction_torque_nm_rig_joint">[-0-9.e]* N m<' "$OUT/second.html" \
+grep -q 'id="rms_interaction_torque_nm_rig_joint" data-value="[^"]*">[-0-9.e]* N m<' "$OUT/second.html" \
   || fail "the RMS interaction torque is not shown with its unit"
 
 # Read again until the demo stops the monitor; the last good read is the one compared.
