@@ -51,10 +51,38 @@ std::string fixed(double value, int digits) {
   return text;
 }
 
-// The gait phases as a band: one thick horizontal line per leg (left at 1, right at 0), dark in
-// stance and light in swing, gaps where the phase is unknown.
+// Means of a series over consecutive windows of width_s (x: the window's centre): the gains move
+// every 10 ms while the policy explores, and a 100 Hz trace of them is a solid band.
+plot::Series window_means(const std::string& label, const DecimatedSeries& data, double width_s) {
+  plot::Series out;
+  out.label = label;
+  double sum = 0.0, start = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < data.x().size(); ++i) {
+    const double window = std::floor(data.x()[i] / width_s) * width_s;
+    if (count > 0 && window != start) {
+      out.x.push_back(start + 0.5 * width_s);
+      out.y.push_back(sum / static_cast<double>(count));
+      sum = 0.0;
+      count = 0;
+    }
+    start = window;
+    if (std::isfinite(data.y()[i])) {
+      sum += data.y()[i];
+      ++count;
+    }
+  }
+  if (count > 0) {
+    out.x.push_back(start + 0.5 * width_s);
+    out.y.push_back(sum / static_cast<double>(count));
+  }
+  return out;
+}
+
+// The gait phases as a band: per leg two lanes (left around 1, right around 0), stance (dark)
+// above swing (light), a thick line where the leg is in that phase, a gap elsewhere.
 plot::Panel gait_band_panel(const MonitorCore& core, double from_s) {
-  plot::Panel band{"gait phase (GaitPhase): dark stance, light swing", "time (s)",
+  plot::Panel band{"gait phase (GaitPhase): upper lane stance, lower lane swing", "time (s)",
                    "leg (1 left, 0 right)"};
   band.y_range = std::pair{-0.6, 1.6};
   const std::array<std::uint8_t, 3> stance_rgb{40, 60, 120}, swing_rgb{150, 190, 235};
@@ -64,14 +92,14 @@ plot::Panel gait_band_panel(const MonitorCore& core, double from_s) {
     swing.label = name + " swing";
     stance.rgb = stance_rgb;
     swing.rgb = swing_rgb;
-    stance.line_width = swing.line_width = 14.0;
+    stance.line_width = swing.line_width = 9.0;
     for (std::size_t i = 0; i < phases.x().size(); ++i) {
       if (phases.x()[i] < from_s) continue;
       const auto phase = static_cast<LegPhase>(static_cast<int>(phases.y()[i]));
       stance.x.push_back(phases.x()[i]);
       swing.x.push_back(phases.x()[i]);
-      stance.y.push_back(phase == LegPhase::kStance ? level : std::nan(""));
-      swing.y.push_back(phase == LegPhase::kSwing ? level : std::nan(""));
+      stance.y.push_back(phase == LegPhase::kStance ? level + 0.18 : std::nan(""));
+      swing.y.push_back(phase == LegPhase::kSwing ? level - 0.18 : std::nan(""));
     }
     band.series.push_back(std::move(stance));
     band.series.push_back(std::move(swing));
@@ -352,15 +380,15 @@ plot::Figure cycle_rms_figure(const MonitorCore& core) {
 
 plot::Figure gains_figure(const MonitorCore& core) {
   plot::Figure figure;
-  figure.title = "Multi-controller gains in force (JointCommand)";
+  figure.title = "Multi-controller gains in force (JointCommand), mean per 1 s";
   figure.panel_height_px = 280;
   plot::Panel alpha{"alpha: sensitivity amplification (1 = SAC off)", "time (s)", "alpha (-)"};
   plot::Panel p{"P: auxiliary PD stiffness", "time (s)", "P (N m/rad)"};
   plot::Panel d{"D: auxiliary PD damping", "time (s)", "D (N m s/rad)"};
   for (std::size_t j = 0; j < core.joints().size(); ++j) {
-    alpha.series.push_back(series(core.joints()[j], core.alpha_series(j)));
-    p.series.push_back(series(core.joints()[j], core.p_series(j)));
-    d.series.push_back(series(core.joints()[j], core.d_series(j)));
+    alpha.series.push_back(window_means(core.joints()[j], core.alpha_series(j), 1.0));
+    p.series.push_back(window_means(core.joints()[j], core.p_series(j), 1.0));
+    d.series.push_back(window_means(core.joints()[j], core.d_series(j), 1.0));
   }
   figure.panels = {std::move(alpha), std::move(p), std::move(d)};
   return figure;

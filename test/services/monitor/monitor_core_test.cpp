@@ -267,6 +267,15 @@ TEST(MonitorCore, GainsInForceRecentWindowAndTopicAges) {
   EXPECT_DOUBLE_EQ(core.last_gains(3).d, 2.0);
   EXPECT_EQ(core.alpha_series(0).x().size(), 10U);  // every tracking_decimation-th command
   EXPECT_DOUBLE_EQ(core.alpha_series(0).y().back(), 1.9);
+  // gains.png: the mean per 1 s window (here one window, of the 10 decimated values 1.0 .. 1.9).
+  const plot::Figure gains = gains_figure(core);
+  ASSERT_EQ(gains.panels.size(), 3U);
+  ASSERT_EQ(gains.panels[0].series.size(), 4U);
+  ASSERT_EQ(gains.panels[0].series[0].y.size(), 1U);
+  EXPECT_NEAR(gains.panels[0].series[0].y[0], 1.45, 1e-12);
+  EXPECT_DOUBLE_EQ(gains.panels[0].series[0].x[0], 0.5);
+  EXPECT_DOUBLE_EQ(gains.panels[1].series[2].y[0], 30.0);
+  EXPECT_EQ(gains.panels[2].y_label, "D (N m s/rad)");
   ASSERT_EQ(core.recent().size(), 5U);  // bounded, oldest first
   EXPECT_DOUBLE_EQ(core.recent().front().time_s, 0.05);
   EXPECT_DOUBLE_EQ(core.recent().back().time_s, 0.09);

@@ -67,7 +67,7 @@ TEST(MonitorService, BadConfigExitsTwo) {
   socklen_t length = sizeof address;
   ASSERT_EQ(::getsockname(busy, reinterpret_cast<sockaddr*>(&address), &length), 0);
   const std::string port = std::to_string(ntohs(address.sin_port));
-  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "127.0.0.1:" + port}, &err), 2);
+  EXPECT_EQ(run_to_completion(EXO_MONITOR_EXE, {"--http", "127.0.0.1:" + port, "--domain", "190"}, &err), 2);
   EXPECT_NE(err.find("cannot listen on 127.0.0.1:" + port), std::string::npos) << err;
   ::close(busy);
 }
