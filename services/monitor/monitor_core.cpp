@@ -115,6 +115,7 @@ MonitorCore::MonitorCore(const MonitorConfig& config)
     d_plot_[j] = DecimatedSeries(config_.max_plot_points);
   }
   left_phase_plot_ = DecimatedSeries(config_.max_plot_points);
+  miss_rate_plot_ = DecimatedSeries(config_.max_plot_points);
   right_phase_plot_ = DecimatedSeries(config_.max_plot_points);
   if (config_.fallback_cycle_samples == 0) {
     throw std::invalid_argument("monitor: fallback_cycle_samples must be > 0");
@@ -268,8 +269,10 @@ void MonitorCore::add_controller_status(const ControllerStatusSample& status) {
     // exceeds 100 % when the loop runs slower than half its rate).
     elapsed_periods_ += elapsed_s / config_.sample_period_s;
     const std::uint64_t before = last_controller_->deadline_misses;
-    miss_increments_ += static_cast<double>(
+    const double increment = static_cast<double>(
         status.deadline_misses >= before ? status.deadline_misses - before : status.deadline_misses);
+    miss_increments_ += increment;
+    miss_rate_plot_.add(status.time_s, increment / elapsed_s);
   }
   if (status.learned_policy && !first_learned_time_s_) first_learned_time_s_ = status.time_s;
   last_controller_ = status;

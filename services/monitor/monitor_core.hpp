@@ -290,6 +290,9 @@ class MonitorCore {
   const DecimatedSeries& p_series(std::size_t joint) const { return p_plot_[joint]; }
   const DecimatedSeries& d_series(std::size_t joint) const { return d_plot_[joint]; }
   const JointGains& last_gains(std::size_t joint) const { return last_gains_[joint]; }
+  // Deadline misses per second of the controller's clock between consecutive ControllerStatus
+  // (x: the monitor's time at the newer one).
+  const DecimatedSeries& deadline_miss_rate_series() const { return miss_rate_plot_; }
   // Gait phase bands (x: sample time, y: the LegPhase value; decimated) and heel strikes.
   const DecimatedSeries& left_phase_series() const { return left_phase_plot_; }
   const DecimatedSeries& right_phase_series() const { return right_phase_plot_; }
@@ -352,6 +355,7 @@ class MonitorCore {
   double miss_increments_ = 0.0;
   double elapsed_periods_ = 0.0;
   std::optional<double> first_learned_time_s_;
+  DecimatedSeries miss_rate_plot_;
   // Learner, gateway, snapshots.
   std::optional<LearnerStatusSample> last_learner_;
   std::optional<GatewayStatusSample> last_gateway_;

@@ -322,23 +322,10 @@ plot::Figure latency_figure(const MonitorCore& core) {
   missing.series = {
       status_series(core, "without command", &StatusPoint::cycles_without_command_percent)};
   plot::Panel misses;
-  misses.title = "controller deadline misses per status interval (ControllerStatus)";
+  misses.title = "controller deadline misses between consecutive ControllerStatus";
   misses.x_label = "monitor time (s)";
-  misses.y_label = "misses per interval";
-  plot::Series per_interval;
-  per_interval.label = "deadline misses";
-  double previous = std::nan("");
-  for (const auto& p : core.status_series()) {
-    // The counter is cumulative; a drop means the controller restarted (its value is new misses).
-    const double count = p.deadline_misses;
-    const double increment =
-        std::isfinite(count) && std::isfinite(previous) ? (count >= previous ? count - previous : count)
-                                                         : std::nan("");
-    per_interval.x.push_back(p.time_s);
-    per_interval.y.push_back(increment);
-    if (std::isfinite(count)) previous = count;
-  }
-  misses.series = {std::move(per_interval)};
+  misses.y_label = "misses per second";
+  misses.series = {series("deadline misses", core.deadline_miss_rate_series())};
   figure.panels = {std::move(histogram), std::move(over_time), std::move(missing), std::move(misses)};
   return figure;
 }

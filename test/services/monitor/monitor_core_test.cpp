@@ -128,6 +128,13 @@ TEST(MonitorCore, ControllerRateAndDeadlineMissPercent) {
   restarted.deadline_misses = 2;
   core.add_controller_status(restarted);
   EXPECT_NEAR(core.deadline_miss_percent(), 100.0 * (45.0 + 2.0) / 10000.0, 1e-9);
+  // latency.png's miss panel: misses per second between consecutive statuses (5, then the
+  // restart's 2 over 1 s), one point per status after the first.
+  const auto& rate = core.deadline_miss_rate_series();
+  ASSERT_EQ(rate.y().size(), 10U);
+  EXPECT_DOUBLE_EQ(rate.x().front(), 1.0);
+  EXPECT_NEAR(rate.y().front(), 5.0, 1e-9);
+  EXPECT_NEAR(rate.y().back(), 2.0, 1e-9);
 }
 
 TEST(MonitorCore, DeadlineMissesAreAShareOfTheNominalSamples) {
