@@ -1,5 +1,7 @@
 #include "one_dof_plots.hpp"
 
+#include <cmath>
+
 #include "plot/figure.hpp"
 
 namespace exo::sim {
@@ -27,10 +29,52 @@ void write_one_dof_plot(const OneDofRunResult& run, const std::string& title,
     actuator.x.push_back(t.time_s);
     actuator.y.push_back(t.actuator_torque);
   }
+  // RMS per pilot cycle: the rig's pilots move at about 1 Hz, so 1 s windows (as the monitor's
+  // cycle_rms.png does for the 1-DOF rig); a window is drawn at its centre once complete.
+  constexpr double kCycleS = 1.0;
+  plot::Series rms_torque{"interaction torque", {}, {}, {}, 2.0, false};
+  plot::Series rms_error{"tracking error pilot - exo", {}, {}, {}, 2.0, false};
+  double sum_torque = 0.0, sum_error = 0.0, window_start = 0.0;
+  std::size_t count = 0;
+  for (const auto& t : run.trace) {
+    if (count == 0) window_start = std::floor(t.time_s / kCycleS) * kCycleS;
+    if (t.time_s >= window_start + kCycleS) {
+      rms_torque.x.push_back(window_start + 0.5 * kCycleS);
+      rms_torque.y.push_back(std::sqrt(sum_torque / static_cast<double>(count)));
+      rms_error.x.push_back(window_start + 0.5 * kCycleS);
+      rms_error.y.push_back(std::sqrt(sum_error / static_cast<double>(count)));
+      sum_torque = sum_error = 0.0;
+      count = 0;
+      window_start = std::floor(t.time_s / kCycleS) * kCycleS;
+    }
+    sum_torque += t.interaction_torque * t.interaction_torque;
+    const double e = t.pilot_position - t.exo_position;
+    sum_error += e * e;
+    ++count;
+  }
+  plot::Series alpha{"alpha (-)", {}, {}, {}, 1.5, false};
+  plot::Series p{"P / 10 (N m/rad)", {}, {}, {}, 1.5, false};
+  plot::Series d{"D (N m s/rad)", {}, {}, {}, 1.5, false};
+  for (std::size_t k = 0; k < run.trace.size(); k += 10) {
+    const auto& t = run.trace[k];
+    alpha.x.push_back(t.time_s);
+    alpha.y.push_back(t.alpha);
+    p.x.push_back(t.time_s);
+    p.y.push_back(0.1 * t.p);
+    d.x.push_back(t.time_s);
+    d.y.push_back(t.d);
+  }
   plot::Figure figure;
   figure.title = title;
+  figure.panel_height_px = 320;
   figure.panels.push_back({"Joint angle", "time (s)", "angle (rad)", {pilot, predicted, exo}, {}, {}, false});
   figure.panels.push_back({"Torques", "time (s)", "torque (N m)", {interaction, actuator}, {}, {}, false});
+  figure.panels.push_back({"Interaction torque, RMS per 1 s pilot cycle", "time (s)", "RMS torque (N m)",
+                           {rms_torque}, {}, {}, false});
+  figure.panels.push_back({"Tracking error, RMS per 1 s pilot cycle", "time (s)", "RMS error (rad)",
+                           {rms_error}, {}, {}, false});
+  figure.panels.push_back({"Gains in force (alpha, P, D)", "time (s)", "gain (units in legend)",
+                           {alpha, p, d}, {}, {}, false});
   plot::write_png(figure, path);
 }
 

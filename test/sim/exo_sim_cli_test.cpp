@@ -81,6 +81,8 @@ TEST(ExoSimCli, WritesCsvAndPlot) {
   const cv::Mat image = cv::imread(png);
   ASSERT_FALSE(image.empty());
   EXPECT_GT(image.cols, 400);
+  // Five panels: angles, torques, RMS torque and RMS error per 1 s cycle, gains.
+  EXPECT_EQ(image.rows, 48 + 5 * 320);
 }
 
 TEST(ExoSimCli, OneDofLearnsOnlineWithTheTableB1Learner) {
