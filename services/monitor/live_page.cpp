@@ -1,6 +1,8 @@
 #include "live_page.hpp"
 
 #include <arpa/inet.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 
 #include <chrono>
@@ -147,7 +149,15 @@ LivePageServer::LivePageServer(const HttpEndpoint& endpoint)
                              std::to_string(endpoint_.port) +
                              " (port in use, or the address is not one of this host's)");
   }
-  thread_ = std::thread([this] { server_->listen_after_bind(); });
+  thread_ = std::thread([this] {
+    // The page is no real-time work: under --rt the monitor's threads inherit SCHED_FIFO, and a
+    // busy browser must not take the CPU at that priority. cpp-httplib creates its worker pool on
+    // this thread, so the workers inherit SCHED_OTHER from it.
+    sched_param normal{};
+    normal.sched_priority = 0;
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+    server_->listen_after_bind();
+  });
   // stop() only ends a loop that is running: wait for it, so the destructor cannot miss it.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (!server_->is_running() && std::chrono::steady_clock::now() < give_up) {

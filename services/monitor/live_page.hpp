@@ -9,6 +9,7 @@
 // monitor's main thread builds a snapshot (a JSON text) every half second and hands it over with
 // publish(): a string swap under a mutex, the only thing the two sides share. A request copies
 // the string under the same mutex; nothing of the server ever runs on a DDS callback's path.
+// The server's threads run SCHED_OTHER even when the monitor runs SCHED_FIFO (--rt on).
 #include <cstdint>
 #include <memory>
 #include <mutex>
