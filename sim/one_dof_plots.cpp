@@ -1,13 +1,15 @@
 #include "one_dof_plots.hpp"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "plot/figure.hpp"
 
 namespace exo::sim {
 
 void write_one_dof_plot(const OneDofRunResult& run, const std::string& title,
-                        const std::string& path) {
+                        const std::string& path, const OneDofRunResult* baseline) {
   plot::Series pilot{"pilot angle (true)", {}, {}, {}, 2.0, false};
   plot::Series predicted{"predicted pilot angle", {}, {}, {}, 1.0, true};
   plot::Series exo{"exo angle (true)", {}, {}, {}, 1.5, false};
@@ -31,26 +33,36 @@ void write_one_dof_plot(const OneDofRunResult& run, const std::string& title,
   }
   // RMS per pilot cycle: the rig's pilots move at about 1 Hz, so 1 s windows (as the monitor's
   // cycle_rms.png does for the 1-DOF rig); a window is drawn at its centre once complete.
-  constexpr double kCycleS = 1.0;
-  plot::Series rms_torque{"interaction torque", {}, {}, {}, 2.0, false};
-  plot::Series rms_error{"tracking error pilot - exo", {}, {}, {}, 2.0, false};
-  double sum_torque = 0.0, sum_error = 0.0, window_start = 0.0;
-  std::size_t count = 0;
-  for (const auto& t : run.trace) {
-    if (count == 0) window_start = std::floor(t.time_s / kCycleS) * kCycleS;
-    if (t.time_s >= window_start + kCycleS) {
-      rms_torque.x.push_back(window_start + 0.5 * kCycleS);
-      rms_torque.y.push_back(std::sqrt(sum_torque / static_cast<double>(count)));
-      rms_error.x.push_back(window_start + 0.5 * kCycleS);
-      rms_error.y.push_back(std::sqrt(sum_error / static_cast<double>(count)));
-      sum_torque = sum_error = 0.0;
-      count = 0;
-      window_start = std::floor(t.time_s / kCycleS) * kCycleS;
+  const auto per_cycle = [](const OneDofRunResult& r, const std::string& which, bool dashed) {
+    constexpr double kCycleS = 1.0;
+    std::pair<plot::Series, plot::Series> out{{"interaction torque" + which, {}, {}, {}, 2.0, dashed},
+                                              {"tracking error pilot - exo" + which, {}, {}, {}, 2.0, dashed}};
+    double sum_torque = 0.0, sum_error = 0.0, window_start = 0.0;
+    std::size_t count = 0;
+    for (const auto& t : r.trace) {
+      if (count == 0) window_start = std::floor(t.time_s / kCycleS) * kCycleS;
+      if (t.time_s >= window_start + kCycleS) {
+        out.first.x.push_back(window_start + 0.5 * kCycleS);
+        out.first.y.push_back(std::sqrt(sum_torque / static_cast<double>(count)));
+        out.second.x.push_back(window_start + 0.5 * kCycleS);
+        out.second.y.push_back(std::sqrt(sum_error / static_cast<double>(count)));
+        sum_torque = sum_error = 0.0;
+        count = 0;
+        window_start = std::floor(t.time_s / kCycleS) * kCycleS;
+      }
+      sum_torque += t.interaction_torque * t.interaction_torque;
+      const double e = t.pilot_position - t.exo_position;
+      sum_error += e * e;
+      ++count;
     }
-    sum_torque += t.interaction_torque * t.interaction_torque;
-    const double e = t.pilot_position - t.exo_position;
-    sum_error += e * e;
-    ++count;
+    return out;
+  };
+  auto [rms_torque, rms_error] = per_cycle(run, baseline ? ", learned" : "", false);
+  std::vector<plot::Series> torque_cycles{rms_torque}, error_cycles{rms_error};
+  if (baseline) {
+    auto [base_torque, base_error] = per_cycle(*baseline, ", default gains", true);
+    torque_cycles.push_back(base_torque);
+    error_cycles.push_back(base_error);
   }
   plot::Series alpha{"alpha (-)", {}, {}, {}, 1.5, false};
   plot::Series p{"P / 10 (N m/rad)", {}, {}, {}, 1.5, false};
@@ -70,9 +82,9 @@ void write_one_dof_plot(const OneDofRunResult& run, const std::string& title,
   figure.panels.push_back({"Joint angle", "time (s)", "angle (rad)", {pilot, predicted, exo}, {}, {}, false});
   figure.panels.push_back({"Torques", "time (s)", "torque (N m)", {interaction, actuator}, {}, {}, false});
   figure.panels.push_back({"Interaction torque, RMS per 1 s pilot cycle", "time (s)", "RMS torque (N m)",
-                           {rms_torque}, {}, {}, false});
+                           torque_cycles, {}, {}, false});
   figure.panels.push_back({"Tracking error, RMS per 1 s pilot cycle", "time (s)", "RMS error (rad)",
-                           {rms_error}, {}, {}, false});
+                           error_cycles, {}, {}, false});
   figure.panels.push_back({"Gains in force (alpha, P, D)", "time (s)", "gain (units in legend)",
                            {alpha, p, d}, {}, {}, false});
   plot::write_png(figure, path);

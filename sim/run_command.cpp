@@ -201,7 +201,11 @@ int run_command(int argc, char** argv) {
     std::snprintf(title, sizeof title, "1-DOF rig, %s pilot, controller %s (alpha %.2g, P %.3g, D %.3g), model error %.0f %%",
                   o.pilot.c_str(), o.controller.c_str(), sc.gains.alpha, sc.gains.p, sc.gains.d,
                   100 * o.model_error);
-    write_one_dof_plot(run, title, o.plot_path);
+    // A learning run is drawn beside the same scenario with the default gains (same pilot and
+    // seed; in process, so it costs one more run of the same length).
+    std::optional<OneDofRunResult> baseline;
+    if (hualex.learn) baseline = run_one_dof(sc, nullptr, true);
+    write_one_dof_plot(run, title, o.plot_path, baseline ? &*baseline : nullptr);
   }
 
   nlohmann::json j = summary_json(run.whole_run);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 namespace {
@@ -83,6 +84,22 @@ TEST(ExoSimCli, WritesCsvAndPlot) {
   EXPECT_GT(image.cols, 400);
   // Five panels: angles, torques, RMS torque and RMS error per 1 s cycle, gains.
   EXPECT_EQ(image.rows, 48 + 5 * 320);
+}
+
+TEST(ExoSimCli, LearningRunPlotIsDrawnBesideTheDefaultGains) {
+  const std::string png = std::string(EXO_BINARY_DIR) + "/cli_test_learn.png";
+  std::remove(png.c_str());
+  const auto r = exo_sim("run --learn --duration 3 --plot " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat image = cv::imread(png);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.rows, 48 + 5 * 320);
+  // The RMS panels carry a second (dashed) series in the second palette colour (orange,
+  // BGR 14 127 255 in the default palette), which a plot without the baseline lacks there.
+  const int top = 48 + 2 * 320, height = 2 * 320;
+  cv::Mat panels = image(cv::Rect(0, top, image.cols, height)), mask;
+  cv::inRange(panels, cv::Scalar(0, 107, 235), cv::Scalar(40, 147, 255), mask);
+  EXPECT_GT(cv::countNonZero(mask), 500);  // a legend sample alone is ~120 pixels in two panels
 }
 
 TEST(ExoSimCli, OneDofLearnsOnlineWithTheTableB1Learner) {
