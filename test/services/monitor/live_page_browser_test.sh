@@ -36,7 +36,10 @@ OUT="$BUILD/test-output/live-page"
 rm -rf "$OUT"
 mkdir -p "$OUT" || fail "cannot create $OUT"
 command -v jq >/dev/null || skip "jq missing"
-CHROMIUM=$(command -v chromium || command -v chromium-browser || true)
+# EXO_CHROMIUM: another browser binary (or a missing one, to see the skip).
+CHROMIUM=${EXO_CHROMIUM:-$(command -v chromium || command -v chromium-browser || true)}
+[[ -z "$CHROMIUM" || -x "$CHROMIUM" ]] || skip "EXO_CHROMIUM=$CHROMIUM is not an executable"
+
 [[ -n "$CHROMIUM" ]] || skip "chromium is not installed (Debian package chromium; deploy/exo setup installs it)"
 BROWSER=("$CHROMIUM" --headless --disable-gpu --no-first-run --disable-extensions
   --user-data-dir="$OUT/chromium-profile" --window-size=1280,960)
