@@ -66,6 +66,7 @@ HttpEndpoint parse_http_endpoint(const std::string& text) {
 json live_json(const MonitorCore& core, double time_s) {
   json live = json::object();
   live["time_s"] = time_s;
+  live["final"] = false;  // true in the page published after summary.json (main.cpp)
   const auto& joints = core.joints();
   json recent_time = json::array();
   json error = json::object(), torque = json::object();

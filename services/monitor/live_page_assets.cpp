@@ -19,6 +19,7 @@ const std::string& live_page_html() {
   <h1>HUALEX monitor</h1>
   <div class="run">run time <span id="time_s" data-value="">--</span>
     &middot; updated <span id="updates" data-value="0">0</span> times
+    &middot; <span id="final" data-value="false">running</span>
     &middot; <span id="connection" class="bad">waiting for the monitor</span></div>
 </header>
 <section class="cards">
@@ -193,6 +194,8 @@ function render(data) {
   ++updates;
   show('updates', updates, '', 0);
   show('time_s', live.time_s, 's', 1);
+  show('final', live.final ? 'run ended: final values (summary.json)' : 'running');
+  document.getElementById('final').dataset.value = String(live.final === true);
   show('policy_version_last', s.policy_version_last, '', 0);
   show('policy_source_last', s.policy_source_last === null ? '--' : s.policy_source_last.replace('_', ' '));
   document.getElementById('policy_source_last').dataset.value = s.policy_source_last || '';

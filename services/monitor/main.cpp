@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   bool live = true;
   std::string http;
+  double http_linger_s = 0.0;
   options.add("joints", joints, "4 (HUALEX: left_hip left_knee right_hip right_knee) or 1 "
                                 "(1-DOF rig: rig_joint)")
       ->check(CLI::IsMember({1, 4}));
@@ -110,6 +111,10 @@ int main(int argc, char** argv) {
             return {};
           },
           "PORT|ADDRESS:PORT"));
+  options.add("http_linger_s", http_linger_s,
+              "with http: keep serving the final page (= summary.json) this many seconds after the "
+              "run ends")
+      ->check(service::non_negative());
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
     std::unique_ptr<monitor::MonitorCore> core;
@@ -304,7 +309,15 @@ int main(int argc, char** argv) {
     recorder->flush();
     plots();
     recorder->write_summary(*core, duration);
-    publish_page(duration);
+    if (page) {
+      nlohmann::json final_page = monitor::live_json(*core, duration);
+      final_page["live"]["final"] = true;  // what summary.json holds, number for number
+      page->publish(final_page.dump());
+      if (http_linger_s > 0.0) {
+        log.info("serving the final page at {} for {:.1f} s", page->endpoint().url(), http_linger_s);
+        std::this_thread::sleep_for(std::chrono::duration<double>(http_linger_s));
+      }
+    }
     log.info("stopped duration_s={:.1f} sim_truth_samples={} messages_lost={} summary={}/summary.json",
              duration, core->truth_samples(), core->total_messages_lost(), out_dir);
     return service::kExitOk;

@@ -10,12 +10,10 @@
 #     between two reads: run time, SimTruth samples scored, joint commands;
 #   - each service's liveliness: the chain, the learner and the simulated nodes are live in the
 #     middle of the run; exo-gait, which has nothing to classify on the 1-DOF rig and exits, is not;
-#   - the last read matches summary.json at the end: the same joint; SimTruth samples never more
-#     than the final count and short of it by no more than 1.05 x 1 kHz x the time left after
-#     the page's snapshot (+ 50); the policy version never ahead of the final one; the controller
-#     rate within 1 % and the mean CAN bus load within 2 percentage points of the final ones (both
-#     are means of 1 Hz statuses); RMS interaction torque within 15 % (the page's read is in the
-#     last quarter of the run, asserted);
+#   - the page after the run (the demo's --http-linger 8: the monitor serves its final page 8 s
+#     longer) says so and equals summary.json exactly: the joint, SimTruth samples, joint
+#     commands, policy version, controller rate, mean CAN bus load, RMS interaction torque and
+#     nMSE (data-value holds the full-precision number the page got; the text is rounded);
 #   - a screenshot of the page (test-output/live-page/live_page.png) is a PNG of the window size.
 # Skipped (exit 77, reason printed) when Chromium is missing or cannot start here.
 set -uo pipefail
@@ -55,7 +53,7 @@ PORT=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0));
 URL="http://127.0.0.1:$PORT/"
 
 "$SRC/deploy/exo-demo" --build-dir "$BUILD" --plant 1dof --duration $DURATION --domain $DOMAIN \
-  --no-rt --out "$OUT/demo" --http "127.0.0.1:$PORT" >"$OUT/demo.stdout" 2>&1 &
+  --no-rt --out "$OUT/demo" --http "127.0.0.1:$PORT" --http-linger 8 >"$OUT/demo.stdout" 2>&1 &
 demo=$!
 trap 'kill -TERM $demo 2>/dev/null; wait $demo 2>/dev/null' EXIT
 
@@ -110,13 +108,14 @@ grep -q 'id="controller_rate_hz" data-value="[^"]*">[0-9.]* Hz<' "$OUT/second.ht
 grep -q 'id="rms_interaction_torque_nm_rig_joint" data-value="[^"]*">[-0-9.e]* N m<' "$OUT/second.html" \
   || fail "the RMS interaction torque is not shown with its unit"
 
-# Read again until the demo stops the monitor; the last good read is the one compared.
-last=""
+# Read again until the demo stops the monitor; the first read of the final page is compared.
+final=""
 i=0
 while kill -0 $demo 2>/dev/null; do
   i=$((i + 1))
-  if read_page "$OUT/late_$i.html" && [[ $(updates "$OUT/late_$i.html") -ge 1 ]]; then
-    last="$OUT/late_$i.html"
+  if read_page "$OUT/late_$i.html" && [[ $(value "$OUT/late_$i.html" final) == true ]]; then
+    final="$OUT/late_$i.html"
+    break
   fi
   sleep 0.2
 done
@@ -125,33 +124,29 @@ rc=$?
 trap - EXIT
 cat "$OUT/demo.stdout"
 [[ $rc -eq 0 ]] || fail "exo-demo exited $rc (logs: $OUT/demo/logs)"
-[[ -n "$last" ]] || fail "no read of the page after the first two"
+[[ -n "$final" ]] || fail "no read of the final page (the monitor serves it 8 s after the run)"
 s="$OUT/demo/summary.json"
 [[ -f "$s" ]] || fail "no summary.json"
-
-page_time=$(value "$last" time_s)
-page_samples=$(value "$last" sim_truth_samples)
-page_version=$(value "$last" policy_version_last)
-page_rate=$(value "$last" controller_rate_hz)
-page_bus=$(value "$last" bus_load_percent)
-page_torque=$(value "$last" rms_interaction_torque_nm_rig_joint)
-echo "last read ($last): time $page_time s, samples $page_samples, policy v$page_version, rate $page_rate Hz, bus $page_bus %, torque $page_torque N m"
-echo "summary.json: $(jq -c '{duration_s, sim_truth_samples, policy_version_last, controller_rate_hz, bus_load_percent, rms_interaction_torque_nm}' "$s")"
-grep -q '<td>rig_joint</td>' "$last" || fail "the page does not list the joint rig_joint"
+grep -q 'id="final" data-value="true">run ended' "$final" || fail "the final page does not say the run ended"
+grep -q '<td>rig_joint</td>' "$final" || fail "the page does not list the joint rig_joint"
 jq -e '.joints == ["rig_joint"]' "$s" >/dev/null || fail "summary.json joints: $(jq -c .joints "$s")"
-jq -e --argjson t "$page_time" '$t >= 0.75 * .duration_s' "$s" >/dev/null \
-  || fail "the last read ($page_time s) is not in the last quarter of the run ($(jq .duration_s "$s") s)"
-jq -e --argjson n "$page_samples" --argjson t "$page_time" \
-  '$n <= .sim_truth_samples and (.sim_truth_samples - $n) <= 1.05 * 1000 * (.duration_s - $t) + 50' "$s" >/dev/null \
-  || fail "SimTruth samples: page $page_samples at $page_time s, summary $(jq .sim_truth_samples "$s") at $(jq .duration_s "$s") s"
-jq -e --argjson v "$page_version" '$v <= .policy_version_last' "$s" >/dev/null \
-  || fail "policy version: page $page_version ahead of the summary's $(jq .policy_version_last "$s")"
-jq -e --argjson r "$page_rate" '(($r - .controller_rate_hz) | fabs) <= 0.01 * .controller_rate_hz' "$s" >/dev/null \
-  || fail "controller rate: page $page_rate Hz, summary $(jq .controller_rate_hz "$s") Hz (1 %)"
-jq -e --argjson b "$page_bus" '(($b - .bus_load_percent) | fabs) <= 2' "$s" >/dev/null \
-  || fail "bus load: page $page_bus %, summary $(jq .bus_load_percent "$s") % (2 points)"
-jq -e --argjson q "$page_torque" '(($q - .rms_interaction_torque_nm.rig_joint) | fabs) <= 0.15 * .rms_interaction_torque_nm.rig_joint' "$s" >/dev/null \
-  || fail "RMS interaction torque: page $page_torque N m, summary $(jq .rms_interaction_torque_nm.rig_joint "$s") N m (15 %)"
+same() {  # PAGE_ID JQ_PATH: the page's value equals summary.json's (both full-precision doubles)
+  local page
+  page=$(value "$final" "$1")
+  [[ -n "$page" ]] || fail "$1 missing on the final page"
+  jq -e --argjson p "$page" "$2 == \$p" "$s" >/dev/null \
+    || fail "$1: page $page, summary.json $2 = $(jq "$2" "$s")"
+  echo "final page = summary.json: $1 $page"
+}
+same sim_truth_samples .sim_truth_samples
+same joint_commands .joint_commands
+same policy_version_last .policy_version_last
+same controller_rate_hz .controller_rate_hz
+same bus_load_percent .bus_load_percent
+same deadline_misses .deadline_misses
+same rms_interaction_torque_nm_rig_joint .rms_interaction_torque_nm.rig_joint
+same nmse_rig_joint .nmse.rig_joint
+same can_frames_rejected .can_frames_rejected
 
 # The screenshot: a PNG of the window's size (1280 x 960).
 [[ $(head -c 8 "$OUT/live_page.png" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "the screenshot is not a PNG"
