@@ -25,8 +25,8 @@ json number(double value) { return std::isfinite(value) ? json(value) : json(nul
 // The service behind each topic the page judges liveliness by (the one it publishes).
 const std::vector<std::pair<std::string, std::string>>& service_topics() {
   static const std::vector<std::pair<std::string, std::string>> services = {
-      {"exo-sim-nodes", "sim_truth"},         {"exo-gateway", "gateway_status"},
-      {"exo-estimator", "joint_state"},       {"exo-gait", "gait_phase"},
+      {"exo-sim-nodes", "sim_truth"},          {"exo-gateway", "gateway_status"},
+      {"exo-estimator", "joint_state"},        {"exo-gait", "gait_phase"},
       {"exo-controller", "controller_status"}, {"exo-learner", "learner_status"}};
   return services;
 }
@@ -81,9 +81,8 @@ json live_json(const MonitorCore& core, double time_s) {
       torque[joints[j]].push_back(number(point.interaction_torque_nm[j]));
     }
   }
-  live["recent"] = {{"time_s", recent_time},
-                    {"tracking_error_rad", error},
-                    {"interaction_torque_nm", torque}};
+  live["recent"] = {
+      {"time_s", recent_time}, {"tracking_error_rad", error}, {"interaction_torque_nm", torque}};
   json gains = json::object();
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const JointGains& g = core.last_gains(j);

@@ -35,7 +35,8 @@ TEST(HttpEndpoint, BadValuesAreRefusedWithTheReason) {
     return std::string("accepted");
   };
   for (const char* text : {"", "abc", "0", "70000", "123456", "127.0.0.1:", "8080 "}) {
-    EXPECT_NE(reason(text).find("the port must be"), std::string::npos) << text << ": " << reason(text);
+    EXPECT_NE(reason(text).find("the port must be"), std::string::npos)
+        << text << ": " << reason(text);
   }
   for (const char* text : {"localhost:8080", "1.2.3:80", ":80", "[::1]:80", "256.0.0.1:80"}) {
     EXPECT_NE(reason(text).find("is not a dotted IPv4 address"), std::string::npos)
