@@ -61,6 +61,10 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   for (size_t j = 0; j < 4; ++j) core_config.default_gains[j] = sc.gains[j];
   core_config.reward_k1 = sc.reward_k1;
   core_config.reward_k2 = sc.reward_k2;
+  // The paper's experiments: the small-gain check reports (on HUALEX it fails for every alpha
+  // >= 2, stability_margin.hpp); the rest of the supervisor runs as in the controller service.
+  core_config.stability_check = controller::StabilityCheck::kReport;
+  core_config.stability_models = controller::stability_models_for("hualex");
   controller::ControllerCore core(core_config, std::move(law), rl_agent.get());
 
   auto estimator_config = sc.estimator;

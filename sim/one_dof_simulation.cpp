@@ -41,6 +41,10 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
   core_config.default_gains = controller::ControllerCoreConfig::uniform_gains(sc.gains);
   core_config.reward_k1 = sc.reward_k1;
   core_config.reward_k2 = sc.reward_k2;
+  // The paper's experiments explore the whole action box (Table B1): the small-gain check only
+  // reports here (its margin is negative in a corner of the box: alpha 10, P 30, D 0); the rest
+  // of the supervisor runs as in the controller service, which enforces the check.
+  core_config.stability_check = controller::StabilityCheck::kReport;
   controller::ControllerCore core(core_config, std::move(law), agent);
 
   const double dt = sc.control_period_s;

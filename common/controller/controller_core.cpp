@@ -1,13 +1,18 @@
 #include "controller/controller_core.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace exo::controller {
 
 ControllerCore::ControllerCore(const ControllerCoreConfig& config,
                                std::unique_ptr<JointSpaceController> law, RlAgent* agent)
-    : config_(config), law_(std::move(law)), agent_(agent) {
+    : config_(config),
+      law_(std::move(law)),
+      agent_(agent),
+      supervisor_(config.safety, law_ ? law_->joint_count() : 1) {
   if (!law_) throw std::invalid_argument("controller: no control law");
   if (config_.rl_period_samples < 1)
     throw std::invalid_argument("controller: RL period must be >= 1 sample");
@@ -19,6 +24,26 @@ ControllerCore::ControllerCore(const ControllerCoreConfig& config,
     }
   }
   gains_ = config_.default_gains;
+  last_output_.gains = gains_;
+  default_margin_ = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < law_->joint_count(); ++j) {
+    const auto jj = static_cast<size_t>(j);
+    default_margin_ =
+        std::min(default_margin_, small_gain_margin(config_.stability_models[jj], gains_[jj]));
+  }
+  stability_margin_ = default_margin_;
+}
+
+const ControllerStepOutput& ControllerCore::on_state_timeout() {
+  supervisor_.on_state_timeout();
+  last_output_.torques.torque.fill(0.0);
+  last_output_.torques.sac.fill(0.0);
+  last_output_.torques.pd.fill(0.0);
+  last_output_.rl_step = false;
+  last_output_.mode = supervisor_.mode();
+  last_output_.reason = supervisor_.reason();
+  last_output_.enable = false;
+  return last_output_;
 }
 
 void ControllerCore::accumulate_reward(const JointStateInput& state, const TruthInput& truth) {
@@ -71,6 +96,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     }
     agent_->end_of_transitions();
   }
+  bool learned = true;
+  double margin = std::numeric_limits<double>::infinity();
   for (int j = 0; j < n; ++j) {
     const auto jj = static_cast<size_t>(j);
     const auto& s = state.joints[jj];
@@ -78,19 +105,37 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     control::MultiControllerGains g = defaults;
     if (agent_ == nullptr || !agent_->act(j, s, defaults, now_s, g)) {
       g = defaults;
+      learned = false;
       ++counters_.default_gain_actions;
     }
     gains_[jj] = g;
+    margin = std::min(margin, small_gain_margin(config_.stability_models[jj], g));
     previous_state_[jj] = {s.position, s.velocity, s.acceleration};
     previous_action_[jj] = {g.alpha, g.p, g.d};
     reward_sum_[jj] = 0.0;
   }
   reward_count_ = 0;
   have_previous_ = true;
+  // NaN (cannot happen for valid gains) counts as violated.
+  const bool stable = margin >= config_.stability_margin_min;
+  if (!stable) ++counters_.stability_violations;
+  supervisor_.on_gains(learned, stable || config_.stability_check == StabilityCheck::kReport);
+  stability_margin_ = margin;
+  if (supervisor_.use_default_gains()) {
+    // Degraded: the defaults are in force for this RL step (the transition records them: the
+    // learner learns from what was applied).
+    for (int j = 0; j < n; ++j) {
+      const auto jj = static_cast<size_t>(j);
+      gains_[jj] = config_.default_gains[jj];
+      previous_action_[jj] = {gains_[jj].alpha, gains_[jj].p, gains_[jj].d};
+    }
+    stability_margin_ = default_margin_;
+  }
 }
 
 ControllerStepOutput ControllerCore::step(const JointStateInput& state, const GaitInput& gait,
-                                          const TruthInput& truth, double now_s) {
+                                          const TruthInput& truth, double now_s,
+                                          double gait_age_s) {
   ++counters_.steps;
   const bool new_sample = !started_ || state.sample_index != last_sample_;
   if (!new_sample) {
@@ -106,6 +151,8 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
     counters_.skipped_samples += state.sample_index - last_sample_ - 1;
   }
 
+  supervisor_.on_state(state, gait_age_s);
+
   // The reward of the RL step in progress accumulates once per new sample.
   if (have_previous_) accumulate_reward(state, truth);
 
@@ -119,6 +166,11 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
   law_->compute(state, gait, static_cast<double>(state.sample_index) * config_.sample_period_s,
                 gains_, out.torques);
   if (out.torques.state_invalid) ++counters_.invalid_states;
+  supervisor_.limit(state, out.torques);
+  out.mode = supervisor_.mode();
+  out.reason = supervisor_.reason();
+  out.enable = supervisor_.enabled() && !out.torques.state_invalid;
+  out.stability_margin = stability_margin_;
   out.gains = gains_;
   last_output_ = out;
   started_ = true;

@@ -11,6 +11,12 @@
 // an instrumented rig), else e = th_d - th_e with th_d the prediction the PD tracks (the
 // deployment fallback, counted). The agent sees only the estimated exo state.
 //
+// Safety (safety_supervisor.hpp): every sample passes the supervisor: its mode (active, degraded,
+// passive, fault) decides the gains (degraded: the defaults) and whether torque goes out, and its
+// limits bound every command. At every RL step the chosen gains are checked with the small-gain
+// proxy of stability_margin.hpp; with StabilityCheck::kEnforce a violation falls back to the
+// defaults (degraded), with kReport it is only reported (the margin is in the output either way).
+//
 // Pure: time is an argument, no I/O, no threads, no allocation in step().
 #include <array>
 #include <cstdint>
@@ -18,8 +24,12 @@
 
 #include "controller/joint_space_controller.hpp"
 #include "controller/rl_agent.hpp"
+#include "controller/safety_supervisor.hpp"
+#include "controller/stability_margin.hpp"
 
 namespace exo::controller {
+
+enum class StabilityCheck : uint8_t { kEnforce, kReport };
 
 struct ControllerCoreConfig {
   int rl_period_samples = 10;  // RL step 10 ms over the 1 ms loop
@@ -29,6 +39,10 @@ struct ControllerCoreConfig {
       uniform_gains({2.0, 10.0, 0.5});
   double reward_k1 = 1.0;
   double reward_k2 = 2.0;
+  SafetySupervisorConfig safety;
+  StabilityCheck stability_check = StabilityCheck::kEnforce;
+  double stability_margin_min = 0.0;  // below: violated
+  std::array<StabilityJointModel, kMaxJoints> stability_models{};  // the 1-DOF rig's by default
 
   static std::array<control::MultiControllerGains, kMaxJoints> uniform_gains(
       const control::MultiControllerGains& g) {
@@ -47,6 +61,11 @@ struct ControllerStepOutput {
   ControlTorques torques;
   std::array<control::MultiControllerGains, kMaxJoints> gains{};
   bool rl_step = false;  // gains were (re)chosen at this sample
+  SafetyMode mode = SafetyMode::kPassive;
+  SafetyReason reason = SafetyReason::kStarting;
+  bool enable = false;  // what the command's enable bit says: active or degraded
+  // The smallest small-gain margin over the joints for the gains in force (stability_margin.hpp).
+  double stability_margin = 0.0;
 };
 
 struct ControllerCounters {
@@ -60,6 +79,7 @@ struct ControllerCounters {
   uint64_t transitions_dropped = 0;  // the agent (its queue) refused them
   uint64_t truth_rewards = 0, fallback_rewards = 0;
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
+  uint64_t stability_violations = 0;  // RL steps whose chosen gains failed the small-gain check
   // Every joint-sample's reward term, for reporting: the mean reward is total / terms.
   double reward_total = 0.0;
   uint64_t reward_terms = 0;
@@ -72,14 +92,20 @@ class ControllerCore {
   ControllerCore(const ControllerCoreConfig& config, std::unique_ptr<JointSpaceController> law,
                  RlAgent* agent = nullptr);
 
+  // `gait_age_s`: how old the newest gait phase is (negative: none yet); only the supervisor's
+  // gait timeout uses it (0 where the caller composes the gait in lock-step).
   ControllerStepOutput step(const JointStateInput& state, const GaitInput& gait,
-                            const TruthInput& truth, double now_s);
+                            const TruthInput& truth, double now_s, double gait_age_s = 0.0);
+  // The loop waited its state timeout without a state: passive, zero torque, enable off; the
+  // answer to send (it names no new sample).
+  const ControllerStepOutput& on_state_timeout();
 
   const ControllerCounters& counters() const { return counters_; }
   const ControllerCoreConfig& config() const { return config_; }
   int joint_count() const { return law_->joint_count(); }
   const JointSpaceController& law() const { return *law_; }
   bool learning() const { return agent_ != nullptr; }
+  const SafetySupervisor& safety() const { return supervisor_; }
 
  private:
   void accumulate_reward(const JointStateInput& state, const TruthInput& truth);
@@ -98,6 +124,9 @@ class ControllerCore {
   std::array<double, kMaxJoints> reward_sum_{};
   int reward_count_ = 0;
   ControllerStepOutput last_output_{};
+  SafetySupervisor supervisor_;
+  double stability_margin_ = 0.0;
+  double default_margin_ = 0.0;  // the defaults' smallest margin over the joints
   ControllerCounters counters_;
 };
 
