@@ -263,10 +263,18 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
     command_timed_out_ = false;
     queue_event(GatewayEvent::Kind::kCommandResumed, 0, 0.0, now_ns);
   }
+  const int silent = silent_node();
+  if (silent >= 0 && !withholding_) {
+    withholding_ = true;
+    queue_event(GatewayEvent::Kind::kCommandsWithheld, static_cast<std::uint8_t>(silent), 0.0, now_ns);
+  } else if (silent < 0 && withholding_) {
+    withholding_ = false;
+    queue_event(GatewayEvent::Kind::kCommandsForwarded, 0, 0.0, now_ns);
+  }
   can::JointTorqueCommand frame_command;
   for (std::size_t joint = 0; joint < kMaxJoints; ++joint) {
     const bool joint_present = joint < config_.joint_count && joint < command.joint_count;
-    if (!joint_present || !command.enable) continue;  // torque 0, enable clear
+    if (!joint_present || !command.enable || withholding_) continue;  // torque 0, enable clear
     const double torque = command.torque_Nm[joint];
     std::int16_t raw = 0;
     if (!can::torque_to_raw(torque, raw)) {
@@ -286,10 +294,18 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
   last_frame_index_ = cycle.sample_index;
   can_frame frame{};
   if (can::encode(frame_command, frame) == can::EncodeStatus::kOk) {
-    ++stats_.commands_sent;
+    ++(withholding_ ? stats_.commands_withheld_node_silent : stats_.commands_sent);
     queue_frame(frame, cycle.last_frame_ns);
   }
   return verdict;
+}
+
+int GatewayCore::silent_node() const noexcept {
+  if (!watchdog_started_) return -1;
+  for (std::size_t node = 0; node < config_.joint_count; ++node) {
+    if (nodes_[node].lost) return static_cast<int>(node);
+  }
+  return -1;
 }
 
 void GatewayCore::send_disable(std::uint64_t now_ns) noexcept {
@@ -413,6 +429,10 @@ const char* to_string(GatewayEvent::Kind kind) noexcept {
       return "controller command timeout: sending enable=false";
     case GatewayEvent::Kind::kCommandResumed:
       return "controller commands resumed";
+    case GatewayEvent::Kind::kCommandsWithheld:
+      return "a node is silent: controller commands withheld, sending enable=false";
+    case GatewayEvent::Kind::kCommandsForwarded:
+      return "every node reports again: controller commands forwarded";
     case GatewayEvent::Kind::kForeignCommand:
       return "torque commands from another sender on the bus";
     case GatewayEvent::Kind::kNodeStatusChanged:

@@ -34,6 +34,13 @@
 // cycle that the next cycle closed before any command answered it counts as a cycle without
 // command (from the first forwarded command on). The command watchdog counts forwarded commands
 // only: a controller that sends only stale commands is a silent controller.
+//
+// A silent node stops the commands. While any configured node is declared lost (node_timeout,
+// including a node that never reported), a command that would be forwarded goes out as an
+// enable=false frame with zero torque for every joint instead (same counter: it answers the same
+// cycle), counted in commands_withheld_node_silent: the other joints must not push against a
+// joint whose node no longer reports. Forwarding resumes at the first command after every node
+// reports again.
 #include <linux/can.h>
 
 #include <array>
@@ -89,6 +96,8 @@ struct GatewayEvent {
     kCommandRejected,     // a joint's torque was non-finite or out of range: joint disabled
     kCommandTimeout,      // controller silent: sending enable=false frames
     kCommandResumed,      // controller commands again
+    kCommandsWithheld,    // a node is silent: commands go out as enable=false (node: the silent one)
+    kCommandsForwarded,   // every node reports again: commands are forwarded again
     kForeignCommand,      // another sender put torque commands on the bus (first one only)
     kNodeStatusChanged,   // a node's reported status changed
     // Posted by the shell (dds::WriterBinding on joint_command), with the writer's GUID:
@@ -119,6 +128,7 @@ struct GatewayStatistics {
   std::uint64_t joints_disabled_invalid_torque = 0;  // non-finite / out-of-range torques
   std::uint64_t command_timeouts = 0;                // transitions into the command timeout
   std::uint64_t disable_frames_sent = 0;             // enable=false frames during a timeout
+  std::uint64_t commands_withheld_node_silent = 0;   // sent as enable=false: a node was silent
   std::uint64_t foreign_command_frames = 0;          // torque commands of another sender
   std::uint64_t imu_unpaired = 0;     // an IMU half replaced before its partner arrived
   std::uint64_t heartbeats = 0;
@@ -206,6 +216,8 @@ class GatewayCore {
                    std::uint64_t time_ns) noexcept;
   void queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept;
   void send_disable(std::uint64_t now_ns) noexcept;
+  // The lowest-numbered configured node the watchdog declared lost, or -1.
+  int silent_node() const noexcept;
   void count_bits(const can_frame& frame, std::uint64_t now_ns) noexcept;
 
   GatewayConfig config_;
@@ -232,6 +244,7 @@ class GatewayCore {
 
   // Commands.
   bool command_seen_ = false;  // a command was forwarded
+  bool withholding_ = false;  // a node is silent: commands are sent as enable=false
   bool command_timed_out_ = false;
   std::uint64_t last_command_ns_ = 0;
   // The newest two published cycles (pairing) and the last sample index put in a frame.

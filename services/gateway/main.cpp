@@ -114,6 +114,8 @@ void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
   switch (event.kind) {
     case Kind::kNodeOnline:
     case Kind::kCommandResumed:
+    case Kind::kCommandsWithheld:
+    case Kind::kCommandsForwarded:
       log.info("{} node={}", exo::gateway::to_string(event.kind), event.node);
       break;
     case Kind::kNodeStatusChanged:
@@ -380,7 +382,7 @@ int exo::services::gateway_main(int argc, char** argv) {
                command_binding.foreign_writers());
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
-                "command_timeouts={} disable_frames={} send_failures={} recorded={} "
+                "command_timeouts={} disable_frames={} withheld_node_silent={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
                 "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
                 "events_dropped={}",
@@ -388,7 +390,7 @@ int exo::services::gateway_main(int argc, char** argv) {
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
                 stats.cycles_incomplete, stats.node_timeouts, stats.commands_sent,
                 stats.joints_disabled_invalid_torque, stats.command_timeouts,
-                stats.disable_frames_sent, send_failures,
+                stats.disable_frames_sent, stats.commands_withheld_node_silent, send_failures,
                 recorder ? recorder->frames_written() : 0,
                 recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index(),
                 loop_fifo, loop_priority, allocations_counted,

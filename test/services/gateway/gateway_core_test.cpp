@@ -201,6 +201,104 @@ std::uint64_t publish_cycle(GatewayCore& core, std::uint64_t time, std::uint8_t 
   return samples.empty() ? 0 : samples.back().sample_index;
 }
 
+TEST(GatewayCore, ASilentNodeStopsTheCommandsEnableFalseUntilItReportsAgain) {
+  GatewayConfig config;
+  config.node_timeout_ns = 10 * kMs;
+  config.command_timeout_ns = 1000 * kMs;  // the controller is never silent here
+  GatewayCore core(config);
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  request.torque_Nm = {5.0, -5.0, 5.0, -5.0};
+  can_frame frame{};
+  std::uint8_t counter = 0;
+  std::uint64_t time = 0;
+  // All nodes report: the command goes out as it is.
+  request.sample_index = publish_cycle(core, time, counter++);
+  core.on_command(request, time + 300'000);
+  ASSERT_TRUE(core.take_frame_to_send(frame));
+  EXPECT_TRUE(decode_command(frame).enable[1]);
+  EXPECT_EQ(decode_command(frame).torque_Nm[0], 5.0);
+  // Node 2 goes silent; every command from the moment it is declared lost goes out as enable=false,
+  // zero torque on every joint, still answering its cycle (its counter).
+  int forwarded_while_silent = 0, withheld = 0;
+  for (time = kMs; time <= 40 * kMs; time += kMs) {
+    send_cycle(core, time, counter++, NodeStatus::kActive, 0b1011);
+    core.poll(time + 200'000);
+    core.poll(time + 1'600'000 - kMs);  // the cycle of three closes by its timeout the first times
+    const auto samples = drain_samples(core);
+    if (samples.empty()) continue;
+    request.sample_index = samples.back().sample_index;
+    core.on_command(request, time + 300'000);
+    while (core.take_frame_to_send(frame)) {
+      const auto sent = decode_command(frame);
+      EXPECT_EQ(sent.counter, can::command_counter(request.sample_index));
+      const bool lost = (core.statistics().node_ok_mask & 0b0100U) == 0;
+      if (!lost) continue;
+      bool any_enabled = false;
+      for (int joint = 0; joint < 4; ++joint) {
+        any_enabled = any_enabled || sent.enable[joint];
+        EXPECT_EQ(sent.torque_Nm[joint], 0.0) << joint;
+      }
+      forwarded_while_silent += any_enabled;
+      ++withheld;
+    }
+  }
+  EXPECT_EQ(forwarded_while_silent, 0);
+  EXPECT_GE(withheld, 25) << "node 2 lost after 10 ms of 40";
+  auto stats = core.statistics();
+  EXPECT_EQ(stats.commands_withheld_node_silent, static_cast<std::uint64_t>(withheld));
+  auto events = drain_events(core);
+  int withheld_events = 0;
+  for (const auto& e : events) {
+    if (e.kind != GatewayEvent::Kind::kCommandsWithheld) continue;
+    ++withheld_events;
+    EXPECT_EQ(e.node, 2);
+  }
+  EXPECT_EQ(withheld_events, 1) << "once per episode";
+  // Node 2 reports again: the next command is forwarded.
+  request.sample_index = publish_cycle(core, time, counter++);
+  core.on_command(request, time + 300'000);
+  ASSERT_TRUE(core.take_frame_to_send(frame));
+  EXPECT_TRUE(decode_command(frame).enable[2]);
+  EXPECT_EQ(decode_command(frame).torque_Nm[3], -5.0);
+  EXPECT_EQ(core.statistics().commands_withheld_node_silent, stats.commands_withheld_node_silent);
+  events = drain_events(core);
+  bool forwarded = false;
+  for (const auto& e : events) forwarded = forwarded || e.kind == GatewayEvent::Kind::kCommandsForwarded;
+  EXPECT_TRUE(forwarded);
+}
+
+TEST(GatewayCore, ANodeThatNeverReportsStopsTheCommands) {
+  GatewayConfig config;
+  config.node_timeout_ns = 10 * kMs;
+  GatewayCore core(config);
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
+  can_frame frame{};
+  std::uint8_t counter = 0;
+  int frames_after_declared = 0, enabled_after_declared = 0;
+  for (std::uint64_t time = 0; time <= 30 * kMs; time += kMs) {
+    send_cycle(core, time, counter++, NodeStatus::kActive, 0b0111);  // node 3 never reports
+    core.poll(time + 200'000);
+    const auto samples = drain_samples(core);
+    if (samples.empty()) continue;
+    request.sample_index = samples.back().sample_index;
+    core.on_command(request, time + 300'000);
+    const bool declared = core.statistics().node_timeouts == 1;
+    while (core.take_frame_to_send(frame)) {
+      if (!declared) continue;
+      ++frames_after_declared;
+      for (int joint = 0; joint < 4; ++joint) enabled_after_declared += decode_command(frame).enable[joint];
+    }
+  }
+  EXPECT_GE(frames_after_declared, 15);
+  EXPECT_EQ(enabled_after_declared, 0);
+  EXPECT_EQ(core.statistics().commands_withheld_node_silent, static_cast<std::uint64_t>(frames_after_declared));
+}
+
 TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   GatewayCore core(GatewayConfig{});
   CommandRequest request;
