@@ -24,6 +24,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -70,6 +71,18 @@ struct Settings {
   std::string terrain = "flat";
   std::string deploy_dir;
   bool count_allocations = false;
+  // Safety supervisor (common/controller/safety_supervisor.hpp): every joint the same limits.
+  double torque_limit_nm = 100.0;
+  double torque_rate_limit_nm_per_s = 20000.0;
+  double joint_min_rad = -2.0, joint_max_rad = 2.0;
+  double soft_stop_margin_rad = 0.05;
+  double velocity_limit_rad_s = 15.0;
+  double range_fault_margin_rad = 0.2;
+  int fault_persistence_ms = 20;
+  int fault_clear_ms = 500;
+  double gait_timeout_ms = 20.0;  // hualex, realtime only
+  std::string stability_check = "auto";  // auto (1dof: enforce, hualex: report) | enforce | report
+  double stability_margin_min = 0.0;
 };
 
 // Allocation counting starts after this many commands: 1 s of the 1 kHz loop.
@@ -77,10 +90,12 @@ constexpr std::uint64_t kCountAllocationsAfterCommands = 1000;
 
 // What the control loop has to say, logged by the publisher thread (RtEventLog).
 struct ControlLoopEvent {
-  enum class Kind : std::uint8_t { kStateLost, kStateResumed, kGaitNotMatched };
+  enum class Kind : std::uint8_t { kStateLost, kStateResumed, kGaitNotMatched, kSafetyMode };
   Kind kind = Kind::kStateLost;
   std::uint64_t sample_index = 0;
   double timeout_ms = 0.0;
+  controller::SafetyMode mode = controller::SafetyMode::kPassive;  // kSafetyMode
+  controller::SafetyReason reason = controller::SafetyReason::kNone;
 };
 
 void log_control_loop_event(spdlog::logger& log, const ControlLoopEvent& e) {
@@ -95,6 +110,14 @@ void log_control_loop_event(spdlog::logger& log, const ControlLoopEvent& e) {
     case ControlLoopEvent::Kind::kGaitNotMatched:
       log.warn("lock-step: no gait phase for sample {}; using the newest (first of such samples)",
                e.sample_index);
+      break;
+    case ControlLoopEvent::Kind::kSafetyMode:
+      if (e.mode == controller::SafetyMode::kActive) {
+        log.info("safety: active at sample {}", e.sample_index);
+      } else {
+        log.warn("safety: {} at sample {}: {}", controller::to_string(e.mode), e.sample_index,
+                 controller::to_string(e.reason));
+      }
       break;
   }
 }
@@ -118,6 +141,26 @@ StateSample to_state_sample(const msg::JointState& st, int joints) {
   }
   s.stamp_ns = st.header().stamp_ns();
   return s;
+}
+
+// A gait phase with the time it arrived here (the supervisor's gait timeout).
+struct GaitSample {
+  controller::GaitInput input;
+  uint64_t received_ns = 0;
+};
+
+msg::SafetyMode to_message(controller::SafetyMode mode) {
+  switch (mode) {
+    case controller::SafetyMode::kActive:
+      return msg::SAFETY_ACTIVE;
+    case controller::SafetyMode::kDegraded:
+      return msg::SAFETY_DEGRADED;
+    case controller::SafetyMode::kPassive:
+      return msg::SAFETY_PASSIVE;
+    case controller::SafetyMode::kFault:
+      break;
+  }
+  return msg::SAFETY_FAULT;
 }
 
 controller::GaitInput to_gait_input(const msg::GaitPhase& g) {
@@ -158,7 +201,7 @@ void to_message(const controller::ControllerStepOutput& out, int joints, msg::Jo
     command.gains()[j].p(out.gains[j].p);
     command.gains()[j].d(out.gains[j].d);
   }
-  command.enable(!out.torques.state_invalid);
+  command.enable(out.enable);
 }
 
 void to_message(const controller::TransitionRecord& rec, msg::Transition& t) {
@@ -209,12 +252,60 @@ int exo::services::controller_main(int argc, char** argv) {
   options.add("count_allocations", s.count_allocations,
               "count heap allocations of the 1 kHz loop thread from its 1000th command on (in "
               "controller_status and the final summary; must stay 0)");
+  options.add("torque_limit_nm", s.torque_limit_nm, "safety: |torque| limit of every joint, N m")
+      ->check(service::positive());
+  options.add("torque_rate_limit_nm_per_s", s.torque_rate_limit_nm_per_s,
+              "safety: |torque change| limit, N m/s (ramps from 0 after passive)")
+      ->check(service::positive());
+  options.add("joint_min_rad", s.joint_min_rad, "safety: joint range, lower end, rad");
+  options.add("joint_max_rad", s.joint_max_rad, "safety: joint range, upper end, rad");
+  options.add("soft_stop_margin_rad", s.soft_stop_margin_rad,
+              "safety: this close to a range end, torque pushing outward is cut")
+      ->check(service::non_negative());
+  options.add("velocity_limit_rad_s", s.velocity_limit_rad_s,
+              "safety: faster than this, torque accelerating the joint further is cut")
+      ->check(service::positive());
+  options.add("range_fault_margin_rad", s.range_fault_margin_rad,
+              "safety: beyond the range by this (or faster than 1.5 x the velocity limit), "
+              "persisting: fault")
+      ->check(service::non_negative());
+  options.add("fault_persistence_ms", s.fault_persistence_ms,
+              "safety: a non-finite, out-of-range or too fast state for this long: fault")
+      ->check(CLI::Range(1, 60000));
+  options.add("fault_clear_ms", s.fault_clear_ms, "safety: good states for this long clear a fault")
+      ->check(CLI::Range(1, 3600000));
+  options.add("gait_timeout_ms", s.gait_timeout_ms,
+              "safety (hualex, realtime): no gait phase for this long: passive")
+      ->check(service::positive());
+  options.add("stability_check", s.stability_check,
+              "small-gain check of the chosen gains: auto (1dof enforce, hualex report) | enforce "
+              "(violated: default gains) | report")
+      ->check(CLI::IsMember({"auto", "enforce", "report"}));
+  options.add("stability_margin_min", s.stability_margin_min,
+              "the small-gain margin below which the check is violated");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
     controller::ControllerCoreConfig core_config;
     core_config.default_gains = controller::ControllerCoreConfig::uniform_gains({s.alpha, s.p, s.d});
     core_config.reward_k1 = s.reward_k1;
     core_config.reward_k2 = s.reward_k2;
+    auto& limits = core_config.safety.limits;
+    limits.torque_limit_nm.fill(s.torque_limit_nm);
+    limits.torque_rate_limit_nm_per_s = s.torque_rate_limit_nm_per_s;
+    limits.position_min_rad.fill(s.joint_min_rad);
+    limits.position_max_rad.fill(s.joint_max_rad);
+    limits.soft_stop_margin_rad = s.soft_stop_margin_rad;
+    limits.velocity_limit_rad_s.fill(s.velocity_limit_rad_s);
+    limits.range_fault_margin_rad = s.range_fault_margin_rad;
+    core_config.safety.fault_persistence_samples = s.fault_persistence_ms;  // 1 sample = 1 ms
+    core_config.safety.fault_clear_samples = s.fault_clear_ms;
+    // Lock-step is not paced: a slow classifier is not a missing one (gaits are matched by sample).
+    core_config.safety.gait_timeout_s =
+        s.plant == "hualex" && s.mode == "realtime" ? s.gait_timeout_ms * 1e-3 : 0.0;
+    const bool enforce = s.stability_check == "enforce" || (s.stability_check == "auto" && s.plant == "1dof");
+    core_config.stability_check = enforce ? controller::StabilityCheck::kEnforce : controller::StabilityCheck::kReport;
+    core_config.stability_margin_min = s.stability_margin_min;
+    core_config.stability_models = controller::stability_models_for(s.plant.c_str());
     controller::SnapshotPolicyAgentConfig agent_config;
     agent_config.policy_timeout_s = s.policy_timeout_s;
     agent_config.exploration_std_initial = s.exploration_std;
@@ -252,7 +343,7 @@ int exo::services::controller_main(int argc, char** argv) {
     const int joints = core->joint_count();
 
     rt::Mailbox<StateSample> states;
-    rt::Mailbox<controller::GaitInput> gaits;
+    rt::Mailbox<GaitSample> gaits;
     // Lock-step (HUALEX): the gait phase of the joint state's own sample, not the newest, so the
     // run does not depend on which of the estimator and the classifier answered first. It exists
     // before the nodes can take the next step (they wait for this sample's command).
@@ -268,7 +359,7 @@ int exo::services::controller_main(int argc, char** argv) {
     });
     dds::Reader gait_reader(ctx, topics::kGaitPhase, [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
       const auto input = to_gait_input(g);
-      gaits.write(input);
+      gaits.write({input, service::monotonic_ns()});
       if (match_gait_by_sample) gaits_by_sample.push(g.sample_index(), input);
     });
     dds::Reader truth_reader(ctx, topics::kSimTruth, [&](const msg::SimTruth& t, const dds::SampleMeta&) {
@@ -304,6 +395,11 @@ int exo::services::controller_main(int argc, char** argv) {
     std::atomic<uint64_t> policy_version{0};
     std::atomic<int> policy_state{0};
     std::atomic<bool> loop_fifo{false}, allocations_counted{false};
+    std::atomic<int> safety_mode{static_cast<int>(controller::SafetyMode::kPassive)};
+    std::atomic<int> safety_reason{static_cast<int>(controller::SafetyReason::kStarting)};
+    std::atomic<double> stability_margin{0.0};
+    std::atomic<uint64_t> safety_transitions{0}, stability_violations{0}, soft_stop_cuts{0},
+        velocity_cuts{0}, torque_clips{0}, rate_clips{0};
     std::atomic<int> loop_priority{0};
     service::RtEventLog<ControlLoopEvent> events(log, &log_control_loop_event);
     service::LoopHeartbeat heartbeat;
@@ -353,6 +449,15 @@ int exo::services::controller_main(int argc, char** argv) {
           st.rt_priority(loop_priority.load());
           st.allocation_counting(allocations_counted.load());
           st.rt_thread_allocations(rt::allocation_counter::allocations());
+          st.safety_mode(to_message(static_cast<controller::SafetyMode>(safety_mode.load())));
+          st.safety_reason(controller::to_string(static_cast<controller::SafetyReason>(safety_reason.load())));
+          st.safety_transitions(safety_transitions.load());
+          st.stability_margin(stability_margin.load());
+          st.stability_violations(stability_violations.load());
+          st.soft_stop_cuts(soft_stop_cuts.load());
+          st.velocity_cuts(velocity_cuts.load());
+          st.torque_clips(torque_clips.load());
+          st.rate_clips(rate_clips.load());
           status_writer.publish(st);
           node.status("commands " + std::to_string(commands.load()) + ", policy v" +
                       std::to_string(policy_version.load()));
@@ -375,6 +480,28 @@ int exo::services::controller_main(int argc, char** argv) {
     StateSample state;
     msg::JointCommand command;
     controller::GaitInput gait;
+    GaitSample gait_sample;
+    bool have_gait = false;
+    controller::SafetyMode reported_mode = controller::SafetyMode::kPassive;
+    controller::SafetyReason reported_reason = controller::SafetyReason::kStarting;
+    // The supervisor's state for the status (and a log line per change of mode or reason).
+    auto publish_safety = [&](const controller::ControllerStepOutput& out, uint64_t sample) {
+      if (out.mode != reported_mode || out.reason != reported_reason) {
+        reported_mode = out.mode;
+        reported_reason = out.reason;
+        events.post({ControlLoopEvent::Kind::kSafetyMode, sample, 0.0, out.mode, out.reason});
+      }
+      const auto& sc = core->safety().counters();
+      safety_mode = static_cast<int>(out.mode);
+      safety_reason = static_cast<int>(out.reason);
+      stability_margin = out.stability_margin;
+      safety_transitions = sc.transitions;
+      stability_violations = core->counters().stability_violations;
+      soft_stop_cuts = sc.soft_stop_cuts;
+      velocity_cuts = sc.velocity_cuts;
+      torque_clips = sc.torque_clips;
+      rate_clips = sc.rate_clips;
+    };
     controller::TruthInput truth;
     controller::LoopTiming timing(s.mode == "realtime");
     while (node.running()) {
@@ -390,12 +517,13 @@ int exo::services::controller_main(int argc, char** argv) {
         if (watchdog.on_silence() == controller::StateWatchdog::Change::kLost) {
           events.post({ControlLoopEvent::Kind::kStateLost, timing.last_sample(), s.state_timeout_ms});
         }
-        command = {};
-        command.enable(false);
-        command.joint_count(static_cast<uint32_t>(joints));
+        // The supervisor: passive, zero torque (SAC and PD parts too), enable off.
+        const auto& passive = core->on_state_timeout();
+        to_message(passive, joints, command);
         command.sample_index(timing.last_sample());
         command_writer.publish(command);
         ++disabled_commands;
+        publish_safety(passive, timing.last_sample());
         continue;
       }
       if (watchdog.on_state() == controller::StateWatchdog::Change::kResumed) {
@@ -405,7 +533,8 @@ int exo::services::controller_main(int argc, char** argv) {
       if (learning::Policy* p = policies.take_newest(); p != nullptr && agent) {
         agent->set_policy(p, static_cast<double>(now_ns) * 1e-9);
       }
-      gaits.take(gait);  // keeps the last phase when none arrived
+      if (gaits.take(gait_sample)) have_gait = true;  // keeps the last phase when none arrived
+      gait = gait_sample.input;
       if (match_gait_by_sample) {
         // Not real time: poll every 20 us (on the absolute clock) for this sample's phase (it is
         // on its way).
@@ -429,7 +558,11 @@ int exo::services::controller_main(int argc, char** argv) {
       const controller::TruthInput* t = truths.find(state.input.sample_index);
       truth = t != nullptr ? *t : controller::TruthInput{};
 
-      const auto out = core->step(state.input, gait, truth, static_cast<double>(now_ns) * 1e-9);
+      const double gait_age_s =
+          have_gait ? static_cast<double>(now_ns - std::min(now_ns, gait_sample.received_ns)) * 1e-9 : -1.0;
+      const auto out = core->step(state.input, gait, truth, static_cast<double>(now_ns) * 1e-9, gait_age_s);
+      if (!out.enable) ++disabled_commands;
+      publish_safety(out, state.input.sample_index);
 
       to_message(out, joints, command);
       command.sample_index(state.input.sample_index);

@@ -12,11 +12,13 @@ exo_test(test_learner_checkpoint_file SOURCES checkpoint_file_test.cpp LIBS exo_
          LABELS unit fault TIMEOUT 60)
 
 # exo-controller: watchdog (zero torque + disable), rejected snapshots, restart + transient-local,
-# exit code 2. Domains 170-173.
+# exit code 2 (domains 170-173); the safety supervisor with a real estimator or gait classifier
+# SIGKILLed and restarted (domains 195-196).
 exo_test(test_controller_process SOURCES controller_process_test.cpp
-         LIBS exo_fault_test_support exo_learning LABELS fault TIMEOUT 180 RUN_SERIAL)
-add_dependencies(test_controller_process exo-controller)
-target_compile_definitions(test_controller_process PRIVATE EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>")
+         LIBS exo_fault_test_support exo_learning exo_estimation LABELS fault TIMEOUT 240 RUN_SERIAL)
+add_dependencies(test_controller_process exo-controller exo-estimator exo-gait)
+target_compile_definitions(test_controller_process PRIVATE EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>"
+  EXO_ESTIMATOR_EXE="$<TARGET_FILE:exo-estimator>" EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>")
 
 # exo-learner: --checkpoint resume, --fresh, a crash mid-write, SIGKILL while checkpointing, exit
 # code 2. Domains 174-176.

@@ -6,7 +6,11 @@
 //   - a snapshot with a bad checksum or the wrong network shape is counted in controller_status
 //     (policy_snapshots_rejected) and not used: the policy in force stays;
 //   - a restarted controller gets the newest policy at once (transient-local), never an older one;
-//   - bad arguments: exit 2 with one line.
+//   - bad arguments: exit 2 with one line;
+//   - the safety supervisor through the processes (domains 195-196): a real exo-estimator (1-DOF)
+//     or exo-gait (HUALEX) SIGKILLed: passive (zero torque, enable off) within the 20 ms timeout
+//     plus a stated margin, no enabled command until it is back, active / enabled again after its
+//     restart; mode, reason and transitions in controller_status.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -15,6 +19,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -24,6 +30,7 @@
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "estimation/absolute_encoder.hpp"
 #include "fault_process.hpp"
 #include "learning/ddpg_agent.hpp"
 #include "learning/policy_snapshot.hpp"
@@ -41,6 +48,8 @@ constexpr std::uint32_t kWatchdogDomain = 170;
 constexpr std::uint32_t kSnapshotDomain = 171;
 constexpr std::uint32_t kRestartDomain = 172;
 constexpr std::uint32_t kArgumentsDomain = 173;
+constexpr std::uint32_t kEstimatorKillDomain = 195;
+constexpr std::uint32_t kGaitKillDomain = 196;
 
 struct CommandRecord {
   std::uint64_t sample_index = 0;
@@ -126,6 +135,91 @@ class StateStream {
   std::thread thread_;
 };
 
+// Every joint_command the controller publishes, as CommandRecords (what the gateway would get).
+class CommandLog {
+ public:
+  explicit CommandLog(dds::DdsContext& context)
+      : reader_(context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
+                [this](const msg::JointCommand& c, const dds::SampleMeta&) {
+                  CommandRecord r;
+                  r.sample_index = c.sample_index();
+                  r.enable = c.enable();
+                  for (std::size_t j = 0; j < 4; ++j) {
+                    r.max_abs_torque = std::max({r.max_abs_torque, std::abs(c.torque()[j]),
+                                                 std::abs(c.sac_torque()[j]), std::abs(c.pd_torque()[j])});
+                  }
+                  r.received = Clock::now();
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  records_.push_back(r);
+                }) {}
+  bool matched() { return dds::wait_for_matched(reader_, 1, 10s); }
+  std::vector<CommandRecord> copy() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return records_;
+  }
+  // Waits until a command received after `after` satisfies `condition`.
+  template <class Condition>
+  bool wait_for(Clock::time_point after, Condition&& condition, std::chrono::milliseconds timeout) {
+    return wait_until(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (auto it = records_.rbegin(); it != records_.rend() && it->received >= after; ++it) {
+            if (condition(*it)) return true;
+          }
+          return false;
+        },
+        timeout);
+  }
+
+ private:
+  dds::Reader<msg::JointCommand, msg::JointCommandPubSubType> reader_;
+  std::mutex mutex_;
+  std::vector<CommandRecord> records_;
+};
+
+// The gateway's side: sensor frames at ~1 kHz from a thread (1 or 4 joints moving slowly, every
+// node ok, plantar cells loaded heel and toe alternately per leg).
+class SensorStream {
+ public:
+  SensorStream(dds::DdsContext& context, std::uint32_t joints) : writer_(context, topics::kSensorFrame), joints_(joints) {}
+  ~SensorStream() { stop(); }
+  bool matched(std::size_t readers) { return dds::wait_for_matched(writer_, readers, 10s); }
+  void start() {
+    running_ = true;
+    thread_ = std::thread([this] {
+      msg::SensorFrame frame;
+      frame.joint_count(joints_);
+      frame.node_ok_mask((1U << joints_) - 1U);
+      auto next = Clock::now();
+      while (running_) {
+        const std::uint64_t k = ++index_;
+        const double t = 0.001 * static_cast<double>(k);
+        for (std::uint32_t j = 0; j < joints_; ++j) {
+          frame.encoder_ticks()[j] = estimation::angle_to_ticks(0.3 + 0.1 * std::sin(6.28 * t + j));
+        }
+        const bool left_heel = static_cast<std::uint64_t>(t) % 2 == 0;
+        frame.plantar_pressure({left_heel ? 3000.f : 300.f, left_heel ? 300.f : 3000.f,
+                                left_heel ? 300.f : 3000.f, left_heel ? 3000.f : 300.f});
+        frame.sample_index(k);
+        writer_.publish(frame);
+        next += 1ms;
+        std::this_thread::sleep_until(next);
+      }
+    });
+  }
+  void stop() {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  dds::Writer<msg::SensorFrame, msg::SensorFramePubSubType> writer_;
+  std::uint32_t joints_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> index_{0};
+  std::thread thread_;
+};
+
 // The newest controller_status, with the time it arrived.
 class StatusWatch {
  public:
@@ -183,36 +277,14 @@ TEST(ControllerProcess, NoJointStateFor20MsCommandsZeroTorqueDisabledAndRecovers
                             out + "/controller");
   dds::DdsContext context(context_config(kWatchdogDomain, "watchdog", "controller-peers"));
   StateStream states(context);
-  std::mutex mutex;
-  std::vector<CommandRecord> commands;
-  dds::Reader command_reader(
-      context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
-      [&](const msg::JointCommand& c, const dds::SampleMeta&) {
-        CommandRecord r;
-        r.sample_index = c.sample_index();
-        r.enable = c.enable();
-        for (std::size_t j = 0; j < 4; ++j) {
-          r.max_abs_torque = std::max({r.max_abs_torque, std::abs(c.torque()[j]), std::abs(c.sac_torque()[j]),
-                                       std::abs(c.pd_torque()[j])});
-        }
-        r.received = Clock::now();
-        std::lock_guard<std::mutex> lock(mutex);
-        commands.push_back(r);
-      });
+  CommandLog command_log(context);
   ASSERT_TRUE(states.matched()) << controller.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(command_reader, 1, 10s)) << controller.stderr_text();
+  ASSERT_TRUE(command_log.matched()) << controller.stderr_text();
 
   // States until the controller answers one (discovery is per direction), then 1 s more.
   states.start();
-  ASSERT_TRUE(wait_until(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex);
-        for (const auto& c : commands) {
-          if (c.enable && c.sample_index > 0) return true;
-        }
-        return false;
-      },
-      10s))
+  ASSERT_TRUE(command_log.wait_for(Clock::time_point{}, [](const CommandRecord& c) { return c.enable && c.sample_index > 0; },
+                                   10s))
       << controller.stderr_text();
   std::this_thread::sleep_for(1s);
   states.stop();
@@ -220,16 +292,12 @@ TEST(ControllerProcess, NoJointStateFor20MsCommandsZeroTorqueDisabledAndRecovers
   const std::uint64_t last_index = states.last_index();
   std::this_thread::sleep_for(400ms);  // silence: 20 watchdog periods
   states.start();  // the estimator is back
-  ASSERT_TRUE(wait_until(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex);
-        return !commands.empty() && commands.back().enable && commands.back().sample_index > last_index;
-      },
-      5s))
+  ASSERT_TRUE(command_log.wait_for(
+      last_state, [&](const CommandRecord& c) { return c.enable && c.sample_index > last_index; }, 5s))
       << controller.stderr_text();
   states.stop();
 
-  std::lock_guard<std::mutex> lock(mutex);
+  const std::vector<CommandRecord> commands = command_log.copy();
   // The silence begins after the controller's answer to the last state it got (best effort: the
   // very last ones we sent may be lost) and ends with the first answer to a new state.
   const auto resumed = std::find_if(commands.begin(), commands.end(),
@@ -383,6 +451,117 @@ TEST(ControllerProcess, ARestartedControllerGetsTheNewestPolicyAtOnce) {
               std::chrono::duration<double, std::milli>(Clock::now() - restarted_at).count());
   states.stop();
   EXPECT_EQ(second.signal_and_wait(SIGTERM, 10s), 0) << second.stderr_text();
+}
+
+// The documented bound on the time from a peer's death to the controller's first passive command:
+// the 20 ms timeout (joint state, or gait phase on HUALEX), plus 1 ms for the last message the
+// peer got out before the kill, plus 14 ms for the controller's wake-up and the command's DDS hop
+// on a loaded 2-vCPU machine (measured: see the printout and the README's fault table).
+constexpr double kPassiveBoundMs = 35.0;
+
+// The controller (already running, its peers' streams flowing) answers enabled and active; the
+// peer is SIGKILLed: within kPassiveBoundMs every command is disabled with zero torque (SAC, PD),
+// none is enabled until the peer is back, the status says passive with `reason`; the peer is
+// restarted: enabled commands and an active status again.
+void expect_passive_while_peer_is_down(ServiceProcess& controller, std::unique_ptr<ServiceProcess>& peer,
+                                       const std::function<std::unique_ptr<ServiceProcess>(const std::string&)>& start_peer,
+                                       CommandLog& commands, StatusWatch& status, const std::string& reason) {
+  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const CommandRecord& c) { return c.enable; }, 20s))
+      << controller.stderr_text() << peer->stderr_text();
+  auto st = status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_ACTIVE; }, 10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->safety_reason(), "");
+  const std::uint64_t transitions_before = st->safety_transitions();
+  std::this_thread::sleep_for(500ms);
+
+  const Clock::time_point killed = Clock::now();
+  EXPECT_EQ(peer->signal_and_wait(SIGKILL, 5s), -SIGKILL);
+  std::this_thread::sleep_for(400ms);
+  status.forget();
+  st = status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_PASSIVE; }, 5s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+  EXPECT_EQ(st->safety_reason(), reason);
+  EXPECT_GT(st->safety_transitions(), transitions_before);
+
+  const Clock::time_point restarted = Clock::now();
+  peer = start_peer("restarted");
+  ASSERT_TRUE(commands.wait_for(restarted, [](const CommandRecord& c) { return c.enable; }, 20s))
+      << controller.stderr_text() << peer->stderr_text();
+  const Clock::time_point enabled_again = Clock::now();
+  status.forget();
+  st = status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_ACTIVE; }, 10s);
+  ASSERT_TRUE(st) << controller.stderr_text();
+
+  const std::vector<CommandRecord> all = commands.copy();
+  const auto first_passive = std::find_if(all.begin(), all.end(), [&](const CommandRecord& c) {
+    return c.received >= killed && !c.enable;
+  });
+  ASSERT_NE(first_passive, all.end()) << "no disabled command after the kill";
+  const double to_passive_ms = std::chrono::duration<double, std::milli>(first_passive->received - killed).count();
+  std::size_t enabled_before_passive = 0, while_down = 0, enabled_while_down = 0, torque_while_down = 0;
+  for (const auto& c : all) {
+    if (c.received >= killed && c.received < first_passive->received) enabled_before_passive += c.enable;
+    if (c.received < first_passive->received || c.received >= restarted) continue;
+    ++while_down;
+    enabled_while_down += c.enable;
+    torque_while_down += c.max_abs_torque != 0.0;
+  }
+  std::printf("peer SIGKILLed: first passive command %.1f ms later (bound %.0f ms), %zu enabled commands "
+              "before it (answers to what the controller had), %zu commands while down: %zu enabled, %zu with "
+              "torque; enabled again %.0f ms after the restart (process start and discovery)\n",
+              to_passive_ms, kPassiveBoundMs, enabled_before_passive, while_down, enabled_while_down,
+              torque_while_down, std::chrono::duration<double, std::milli>(enabled_again - restarted).count());
+  EXPECT_LE(to_passive_ms, kPassiveBoundMs);
+  EXPECT_GT(while_down, 0U);
+  EXPECT_EQ(enabled_while_down, 0U);
+  EXPECT_EQ(torque_while_down, 0U);
+}
+
+TEST(ControllerProcess, EstimatorKilledThePassiveControllerRecoversWhenItIsBack) {
+  const std::string out = output_directory("controller_estimator_kill");
+  auto start_estimator = [&](const std::string& stem) {
+    return std::make_unique<ServiceProcess>(EXO_ESTIMATOR_EXE, std::vector<std::string>{"--joints", "1"},
+                                            kEstimatorKillDomain, "estimator_kill", out + "/estimator_" + stem);
+  };
+  ServiceProcess controller(EXO_CONTROLLER_EXE, controller_arguments(true), kEstimatorKillDomain, "estimator_kill",
+                            out + "/controller");
+  std::unique_ptr<ServiceProcess> estimator = start_estimator("first");
+  dds::DdsContext context(context_config(kEstimatorKillDomain, "estimator_kill", "controller-peers"));
+  SensorStream sensors(context, 1);
+  CommandLog commands(context);
+  StatusWatch status(context);
+  ASSERT_TRUE(sensors.matched(1)) << estimator->stderr_text();
+  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
+  sensors.start();
+  expect_passive_while_peer_is_down(controller, estimator, start_estimator, commands, status,
+                                    "no joint state within the state timeout");
+  sensors.stop();
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  EXPECT_NE(controller.stderr_text().find("safety: passive at sample"), std::string::npos) << controller.stderr_text();
+}
+
+TEST(ControllerProcess, GaitClassifierKilledTheHualexControllerIsPassiveUntilItIsBack) {
+  const std::string out = output_directory("controller_gait_kill");
+  auto start_gait = [&](const std::string& stem) {
+    return std::make_unique<ServiceProcess>(EXO_GAIT_EXE, std::vector<std::string>{"--joints", "4"}, kGaitKillDomain,
+                                            "gait_kill", out + "/gait_" + stem);
+  };
+  std::vector<std::string> arguments = controller_arguments(true);
+  arguments[1] = "hualex";
+  ServiceProcess controller(EXO_CONTROLLER_EXE, arguments, kGaitKillDomain, "gait_kill", out + "/controller");
+  ServiceProcess estimator(EXO_ESTIMATOR_EXE, {"--joints", "4"}, kGaitKillDomain, "gait_kill", out + "/estimator");
+  std::unique_ptr<ServiceProcess> gait = start_gait("first");
+  dds::DdsContext context(context_config(kGaitKillDomain, "gait_kill", "controller-peers"));
+  SensorStream sensors(context, 4);
+  CommandLog commands(context);
+  StatusWatch status(context);
+  ASSERT_TRUE(sensors.matched(2)) << estimator.stderr_text() << gait->stderr_text();
+  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
+  sensors.start();
+  expect_passive_while_peer_is_down(controller, gait, start_gait, commands, status,
+                                    "no gait phase within the gait timeout");
+  sensors.stop();
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
 }
 
 TEST(ControllerProcess, BadArgumentsExitTwoWithOneLine) {

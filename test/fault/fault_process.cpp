@@ -56,6 +56,14 @@ int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
   return ServiceProcess::kTimedOut;
 }
 
+// 170..179: the fault tests of the controller and the learner; 195..199: the safety tests (the
+// supervisor through the processes).
+void check_fault_domain(std::uint32_t domain) {
+  if ((domain < 170 || domain > 179) && (domain < 195 || domain > 199)) {
+    throw std::invalid_argument("the fault tests use DDS domains 170..179 and 195..199");
+  }
+}
+
 }  // namespace
 
 std::string qos_file() { return std::string(EXO_SOURCE_DIR) + "/deploy/qos/exo_qos.xml"; }
@@ -63,7 +71,7 @@ std::string qos_file() { return std::string(EXO_SOURCE_DIR) + "/deploy/qos/exo_q
 std::string topic_prefix(const std::string& suite) { return "fault" + std::to_string(getpid()) + "_" + suite; }
 
 dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& suite, const std::string& name) {
-  if (domain < 170 || domain > 179) throw std::invalid_argument("the fault tests use DDS domains 170..179");
+  check_fault_domain(domain);
   dds::DdsContextConfig c;
   c.domain_id = domain;
   c.topic_prefix = topic_prefix(suite);
@@ -88,7 +96,7 @@ std::string output_directory(const std::string& name) {
 ServiceProcess::ServiceProcess(const std::string& executable, std::vector<std::string> arguments,
                                std::uint32_t domain, const std::string& suite, const std::string& log_stem)
     : stdout_path_(log_stem + ".stdout"), stderr_path_(log_stem + ".stderr") {
-  if (domain < 170 || domain > 179) throw std::invalid_argument("the fault tests use DDS domains 170..179");
+  check_fault_domain(domain);
   arguments.insert(arguments.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix(suite),
                                      "--qos-file", qos_file(), "--participant-profile", "exo_localhost",
                                      "--notify-systemd", "false", "--rt", "off"});
