@@ -7,12 +7,23 @@
 
 namespace exo::controller {
 
+namespace {
+
+// The supervisor's rate limit steps once per control sample: the core's period.
+SafetySupervisorConfig with_sample_period(SafetySupervisorConfig safety, double sample_period_s) {
+  safety.sample_period_s = sample_period_s;
+  return safety;
+}
+
+}  // namespace
+
 ControllerCore::ControllerCore(const ControllerCoreConfig& config,
                                std::unique_ptr<JointSpaceController> law, RlAgent* agent)
     : config_(config),
       law_(std::move(law)),
       agent_(agent),
-      supervisor_(config.safety, law_ ? law_->joint_count() : 1) {
+      supervisor_(with_sample_period(config.safety, config.sample_period_s),
+                  law_ ? law_->joint_count() : 1) {
   if (!law_) throw std::invalid_argument("controller: no control law");
   if (config_.rl_period_samples < 1)
     throw std::invalid_argument("controller: RL period must be >= 1 sample");
@@ -36,6 +47,7 @@ ControllerCore::ControllerCore(const ControllerCoreConfig& config,
 
 const ControllerStepOutput& ControllerCore::on_state_timeout() {
   supervisor_.on_state_timeout();
+  step_unsafe_ = true;
   last_output_.torques.torque.fill(0.0);
   last_output_.torques.sac.fill(0.0);
   last_output_.torques.pd.fill(0.0);
@@ -82,7 +94,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     have_previous_ = false;
     return;
   }
-  if (agent_ != nullptr && have_previous_ && reward_count_ > 0) {
+  if (step_unsafe_ && have_previous_) ++counters_.unsafe_rl_steps;
+  if (agent_ != nullptr && have_previous_ && reward_count_ > 0 && !step_unsafe_) {
     for (int j = 0; j < n; ++j) {
       const auto jj = static_cast<size_t>(j);
       const auto& s = state.joints[jj];
@@ -116,6 +129,7 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   }
   reward_count_ = 0;
   have_previous_ = true;
+  step_unsafe_ = !supervisor_.enabled();  // this sample belongs to the step that starts here
   // NaN (cannot happen for valid gains) counts as violated.
   const bool stable = margin >= config_.stability_margin_min;
   if (!stable) ++counters_.stability_violations;
@@ -152,6 +166,7 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
   }
 
   supervisor_.on_state(state, gait_age_s);
+  if (!supervisor_.enabled()) step_unsafe_ = true;
 
   // The reward of the RL step in progress accumulates once per new sample.
   if (have_previous_) accumulate_reward(state, truth);

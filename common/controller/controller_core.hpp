@@ -80,6 +80,9 @@ struct ControllerCounters {
   uint64_t truth_rewards = 0, fallback_rewards = 0;
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
   uint64_t stability_violations = 0;  // RL steps whose chosen gains failed the small-gain check
+  // RL steps with a passive or fault sample: the torque was not the gains' (zero), so no
+  // transition goes to the agent (the data a fault loses, counted).
+  uint64_t unsafe_rl_steps = 0;
   // Every joint-sample's reward term, for reporting: the mean reward is total / terms.
   double reward_total = 0.0;
   uint64_t reward_terms = 0;
@@ -127,6 +130,7 @@ class ControllerCore {
   SafetySupervisor supervisor_;
   double stability_margin_ = 0.0;
   double default_margin_ = 0.0;  // the defaults' smallest margin over the joints
+  bool step_unsafe_ = false;     // the RL step in progress had a passive or fault sample
   ControllerCounters counters_;
 };
 

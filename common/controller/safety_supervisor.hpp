@@ -68,7 +68,7 @@ struct SafetyLimits {
 
 struct SafetySupervisorConfig {
   SafetyLimits limits;
-  double sample_period_s = 0.001;  // the rate limit's step
+  double sample_period_s = 0.001;  // the rate limit's step (the controller core sets its own)
   double gait_timeout_s = 0.0;  // 0: the plant needs no gait phase
   int fault_persistence_samples = 20;
   int fault_clear_samples = 500;

@@ -321,3 +321,27 @@ TEST(ControllerCoreSafety, NonFiniteStateDisablesTheCommand) {
   EXPECT_FALSE(out.enable);
   EXPECT_EQ(out.torques.torque[0], 0.0);
 }
+
+TEST(ControllerCoreSafety, AnRlStepWithAPassiveSampleGivesTheAgentNoTransition) {
+  // Records what the agent is told.
+  class CountingAgent final : public RlAgent {
+   public:
+    bool observe(const TransitionRecord&) override { return ++observed > 0; }
+    bool act(int, const control::JointKinematics&, const control::MultiControllerGains& defaults, double,
+             control::MultiControllerGains& gains) override {
+      gains = defaults;
+      return true;
+    }
+    int observed = 0;
+  } agent;
+  ControllerCore core(ControllerCoreConfig{}, std::make_unique<ConstantTorqueLaw>(1.0), &agent);
+  for (uint64_t k = 0; k <= 20; ++k) core.step(one_joint(k), {}, {}, 0.0);
+  EXPECT_EQ(agent.observed, 2) << "the steps 0-10 and 10-20";
+  for (uint64_t k = 21; k <= 25; ++k) core.step(one_joint(k), {}, {}, 0.0);
+  core.on_state_timeout();
+  for (uint64_t k = 26; k <= 30; ++k) core.step(one_joint(k), {}, {}, 0.0);
+  EXPECT_EQ(agent.observed, 2) << "the step 20-30 had a passive sample";
+  EXPECT_EQ(core.counters().unsafe_rl_steps, 1u);
+  for (uint64_t k = 31; k <= 40; ++k) core.step(one_joint(k), {}, {}, 0.0);
+  EXPECT_EQ(agent.observed, 3) << "learning goes on with the next clean step";
+}
