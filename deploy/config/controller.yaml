@@ -13,6 +13,23 @@ batch_period_ms: 100
 status_period_ms: 1000
 reward_k1: 1.0
 reward_k2: 2.0
+# Safety supervisor (README, "Safety"): limits on every command, the same for every joint; a
+# non-finite, out-of-range (beyond the range by range_fault_margin_rad) or too fast state for
+# fault_persistence_ms is a fault, cleared by fault_clear_ms of good states; no gait phase for
+# gait_timeout_ms (HUALEX, realtime) is passive. The small-gain check: auto enforces it on the
+# 1-DOF rig and reports it on HUALEX (its stiff cuffs fail the sufficient condition at any alpha).
+torque_limit_nm: 100.0
+torque_rate_limit_nm_per_s: 20000.0
+joint_min_rad: -2.0
+joint_max_rad: 2.0
+soft_stop_margin_rad: 0.05
+velocity_limit_rad_s: 15.0
+range_fault_margin_rad: 0.2
+fault_persistence_ms: 20
+fault_clear_ms: 500
+gait_timeout_ms: 20.0
+stability_check: auto
+stability_margin_min: 0.0
 domain: 0
 topic_prefix: exo
 log_level: info

@@ -591,13 +591,18 @@ int exo::services::controller_main(int argc, char** argv) {
              "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
              "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
              "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
-             "{} foreign snapshots from {} writer(s)",
+             "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
+             "transition (passive or fault samples), {} stability violations, cuts: {} soft stop {} velocity "
+             "{} torque {} rate",
              commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
              c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
              policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches,
              loop_fifo.load(), loop_priority.load(), allocations_counted.load(),
              rt::allocation_counter::allocations(), rt::allocation_counter::deallocations(), events.dropped(),
-             policy_foreign.load(), policy_foreign_writers.load());
+             policy_foreign.load(), policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
+             core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
+             core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
+             core->safety().counters().torque_clips, core->safety().counters().rate_clips);
     if (rt::allocation_counter::backtraces_recorded() > 0) {
       log.flush();
       rt::allocation_counter::print_backtraces(STDERR_FILENO);
