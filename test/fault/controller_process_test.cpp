@@ -517,6 +517,25 @@ void expect_passive_while_peer_is_down(ServiceProcess& controller, std::unique_p
   EXPECT_EQ(torque_while_down, 0U);
 }
 
+// The test plays the gateway (sensor frames of `joints` joints to `sensor_readers` services) and
+// reads what the controller publishes; expect_passive_while_peer_is_down; the controller stops
+// with SIGTERM, exit 0.
+void run_peer_kill(std::uint32_t domain, const std::string& suite, std::uint32_t joints, std::size_t sensor_readers,
+                   ServiceProcess& controller, std::unique_ptr<ServiceProcess>& peer,
+                   const std::function<std::unique_ptr<ServiceProcess>(const std::string&)>& start_peer,
+                   const std::string& reason) {
+  dds::DdsContext context(context_config(domain, suite, "controller-peers"));
+  SensorStream sensors(context, joints);
+  CommandLog commands(context);
+  StatusWatch status(context);
+  ASSERT_TRUE(sensors.matched(sensor_readers)) << peer->stderr_text();
+  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
+  sensors.start();
+  expect_passive_while_peer_is_down(controller, peer, start_peer, commands, status, reason);
+  sensors.stop();
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+}
+
 TEST(ControllerProcess, EstimatorKilledThePassiveControllerRecoversWhenItIsBack) {
   const std::string out = output_directory("controller_estimator_kill");
   auto start_estimator = [&](const std::string& stem) {
@@ -526,17 +545,8 @@ TEST(ControllerProcess, EstimatorKilledThePassiveControllerRecoversWhenItIsBack)
   ServiceProcess controller(EXO_CONTROLLER_EXE, controller_arguments(true), kEstimatorKillDomain, "estimator_kill",
                             out + "/controller");
   std::unique_ptr<ServiceProcess> estimator = start_estimator("first");
-  dds::DdsContext context(context_config(kEstimatorKillDomain, "estimator_kill", "controller-peers"));
-  SensorStream sensors(context, 1);
-  CommandLog commands(context);
-  StatusWatch status(context);
-  ASSERT_TRUE(sensors.matched(1)) << estimator->stderr_text();
-  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
-  sensors.start();
-  expect_passive_while_peer_is_down(controller, estimator, start_estimator, commands, status,
-                                    "no joint state within the state timeout");
-  sensors.stop();
-  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  run_peer_kill(kEstimatorKillDomain, "estimator_kill", 1, 1, controller, estimator, start_estimator,
+                "no joint state within the state timeout");
   EXPECT_NE(controller.stderr_text().find("safety: passive at sample"), std::string::npos) << controller.stderr_text();
 }
 
@@ -551,17 +561,8 @@ TEST(ControllerProcess, GaitClassifierKilledTheHualexControllerIsPassiveUntilItI
   ServiceProcess controller(EXO_CONTROLLER_EXE, arguments, kGaitKillDomain, "gait_kill", out + "/controller");
   ServiceProcess estimator(EXO_ESTIMATOR_EXE, {"--joints", "4"}, kGaitKillDomain, "gait_kill", out + "/estimator");
   std::unique_ptr<ServiceProcess> gait = start_gait("first");
-  dds::DdsContext context(context_config(kGaitKillDomain, "gait_kill", "controller-peers"));
-  SensorStream sensors(context, 4);
-  CommandLog commands(context);
-  StatusWatch status(context);
-  ASSERT_TRUE(sensors.matched(2)) << estimator.stderr_text() << gait->stderr_text();
-  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
-  sensors.start();
-  expect_passive_while_peer_is_down(controller, gait, start_gait, commands, status,
-                                    "no gait phase within the gait timeout");
-  sensors.stop();
-  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  run_peer_kill(kGaitKillDomain, "gait_kill", 4, 2, controller, gait, start_gait, "no gait phase within the gait timeout");
+  EXPECT_TRUE(estimator.running()) << estimator.stderr_text();
 }
 
 TEST(ControllerProcess, BadArgumentsExitTwoWithOneLine) {
