@@ -50,6 +50,7 @@ constexpr std::uint32_t kRestartDomain = 172;
 constexpr std::uint32_t kArgumentsDomain = 173;
 constexpr std::uint32_t kEstimatorKillDomain = 195;
 constexpr std::uint32_t kGaitKillDomain = 196;
+constexpr std::uint32_t kFaultDomain = 197;
 
 struct CommandRecord {
   std::uint64_t sample_index = 0;
@@ -111,7 +112,7 @@ class StateStream {
       while (running_) {
         const std::uint64_t k = ++index_;
         st.sample_index(k);
-        st.position()[0] = 0.2 * std::sin(0.00628 * static_cast<double>(k));
+        st.position()[0] = non_finite_ ? std::nan("") : 0.2 * std::sin(0.00628 * static_cast<double>(k));
         st.velocity()[0] = 1.2 * std::cos(0.00628 * static_cast<double>(k));
         writer_.publish(st);
         last_write_ns_ = Clock::now().time_since_epoch().count();
@@ -125,11 +126,13 @@ class StateStream {
     if (thread_.joinable()) thread_.join();
   }
   std::uint64_t last_index() const { return index_; }
+  // While set, every state's position is NaN (a corrupt estimator).
+  void set_non_finite(bool on) { non_finite_ = on; }
   Clock::time_point last_write() const { return Clock::time_point(Clock::duration(last_write_ns_.load())); }
 
  private:
   dds::Writer<msg::JointState, msg::JointStatePubSubType> writer_;
-  std::atomic<bool> running_{false};
+  std::atomic<bool> running_{false}, non_finite_{false};
   std::atomic<std::uint64_t> index_{0};
   std::atomic<Clock::duration::rep> last_write_ns_{0};
   std::thread thread_;
@@ -563,6 +566,58 @@ TEST(ControllerProcess, GaitClassifierKilledTheHualexControllerIsPassiveUntilItI
   std::unique_ptr<ServiceProcess> gait = start_gait("first");
   run_peer_kill(kGaitKillDomain, "gait_kill", 4, 2, controller, gait, start_gait, "no gait phase within the gait timeout");
   EXPECT_TRUE(estimator.running()) << estimator.stderr_text();
+}
+
+// Non-finite joint states persisting for fault_persistence_ms (20) are a fault: disabled, zero
+// torque, status fault with the reason; 500 ms of good states clear it (fault_clear_ms), not fewer.
+TEST(ControllerProcess, NonFiniteStatesPersistingAreAFaultClearedByGoodStates) {
+  const std::string out = output_directory("controller_fault");
+  ServiceProcess controller(EXO_CONTROLLER_EXE, controller_arguments(true), kFaultDomain, "fault", out + "/controller");
+  dds::DdsContext context(context_config(kFaultDomain, "fault", "controller-peers"));
+  StateStream states(context);
+  CommandLog commands(context);
+  StatusWatch status(context);
+  ASSERT_TRUE(states.matched()) << controller.stderr_text();
+  ASSERT_TRUE(commands.matched()) << controller.stderr_text();
+  states.start();
+  ASSERT_TRUE(status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_ACTIVE; }, 10s))
+      << controller.stderr_text();
+
+  states.set_non_finite(true);
+  const Clock::time_point poisoned = Clock::now();
+  std::this_thread::sleep_for(200ms);
+  states.set_non_finite(false);
+  const Clock::time_point healed = Clock::now();
+  // The stream may send one more bad state after this index; every later one is good.
+  const std::uint64_t healed_index = states.last_index();
+  status.forget();
+  auto st = status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_FAULT; }, 2s);
+  ASSERT_TRUE(st) << "no fault while good states came for 400 ms: " << controller.stderr_text();
+  EXPECT_EQ(st->safety_reason(), "non-finite joint state");
+  ASSERT_TRUE(status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_ACTIVE; }, 5s))
+      << controller.stderr_text();
+
+  // From the first disabled command after the poison on: disabled with zero torque until the
+  // fault cleared, i.e. for at least fault_clear_ms (500) good states after the last bad one (by
+  // sample index: the stream may catch up in bursts on a loaded machine).
+  const auto all = commands.copy();
+  const auto first_disabled = std::find_if(all.begin(), all.end(), [&](const CommandRecord& c) {
+    return c.received >= poisoned && !c.enable;
+  });
+  ASSERT_NE(first_disabled, all.end());
+  const auto enabled_again = std::find_if(first_disabled, all.end(), [](const CommandRecord& c) { return c.enable; });
+  ASSERT_NE(enabled_again, all.end());
+  for (auto it = first_disabled; it != enabled_again; ++it) EXPECT_EQ(it->max_abs_torque, 0.0);
+  const double disabled_after_heal_ms =
+      std::chrono::duration<double, std::milli>(enabled_again->received - healed).count();
+  std::printf("non-finite states for 200 ms: first disabled command %.1f ms after the first, enabled again %.0f ms "
+              "after the last (fault_clear_ms 500)\n",
+              std::chrono::duration<double, std::milli>(first_disabled->received - poisoned).count(),
+              disabled_after_heal_ms);
+  EXPECT_GE(enabled_again->sample_index, healed_index + 500) << "the fault cleared before 500 good states";
+  states.stop();
+  EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+  EXPECT_NE(controller.stderr_text().find("safety: fault at sample"), std::string::npos) << controller.stderr_text();
 }
 
 TEST(ControllerProcess, BadArgumentsExitTwoWithOneLine) {
