@@ -122,6 +122,12 @@ TEST(IdlRoundTrip, StatusMessages) {
   c.policy_source(exo::msg::POLICY_DEFAULT_GAINS);
   c.reason("no policy snapshot received yet");
   c.deadline_misses(3);
+  c.policy_snapshots_rejected(2);  // the last field before the safety supervisor's, appended
+  c.safety_mode(exo::msg::SAFETY_FAULT);
+  c.safety_reason("non-finite joint state");
+  c.safety_transitions(7);
+  c.stability_margin(-0.25);
+  c.rate_clips(11);
   EXPECT_EQ((round_trip<exo::msg::ControllerStatus, exo::msg::ControllerStatusPubSubType>(c)), c);
 
   exo::msg::SimTruth t;
