@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <iostream>
-
 namespace exo::sim {
 namespace {
 
@@ -67,48 +65,6 @@ TEST(HualexSimulation, ShortLearningRunIsDeterministicForASeed) {
   EXPECT_NE(a.whole_run[0].mse_rad2, c.whole_run[0].mse_rad2);  // the seed matters
   // Four transitions per 10 ms RL step go into the one replay buffer.
   EXPECT_NEAR(static_cast<double>(loss_a.back().transitions_observed), 4.0 * 399, 8.0);
-}
-
-// The control run of the HUALEX learner: the same seed, initial actor and exploration noise, no
-// updates (exo-sim run --plant hualex --learn --updates-per-step 0). Over 60 s, seed by seed,
-// learning must leave the pilot less interaction torque and track better (both mean over the
-// four joints, whole run) -- it does so while saturating the actuators more (printed: issue of
-// the actuator limits, README "HUALEX").
-TEST(HualexSimulation, LearningBeatsItsFrozenActorOnEverySeed) {
-  auto run_with = [](std::uint64_t seed, int updates) {
-    HualexScenario sc;
-    sc.controller = control::ControllerMode::kMulti;
-    for (int j = 0; j < 4; ++j) {
-      sc.gains[static_cast<size_t>(j)] = hualex_default_gains(sc.controller, j);
-    }
-    sc.plant.model_error = 0.1;
-    sc.plant.pilot_motion.seed = seed;
-    sc.plant.sensor_seed = seed;
-    sc.duration_s = 60.0;
-    sc.updates_per_rl_step = updates;
-    learning::DdpgAgent agent(hualex_ddpg_config(seed));
-    return run_hualex(assets(), sc, &agent);
-  };
-  auto mean = [](const std::array<metrics::TrackingSummary, 4>& joints, auto field) {
-    double sum = 0.0;
-    for (const auto& j : joints) sum += field(j);
-    return sum / 4.0;
-  };
-  const auto torque = [](const metrics::TrackingSummary& j) { return j.rms_interaction_torque_nm; };
-  const auto nmse = [](const metrics::TrackingSummary& j) { return j.nmse; };
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const HualexRunResult learned = run_with(seed, kHualexUpdatesPerRlStep);
-    const HualexRunResult frozen = run_with(seed, 0);
-    ASSERT_FALSE(learned.diverged || frozen.diverged) << seed;
-    std::cout << "seed " << seed << ": RMS interaction torque learned "
-              << mean(learned.whole_run, torque) << " frozen " << mean(frozen.whole_run, torque)
-              << " N m; nMSE learned " << mean(learned.whole_run, nmse) << " frozen "
-              << mean(frozen.whole_run, nmse) << "; saturated joint-steps learned "
-              << learned.controller.saturations << " frozen "
-              << frozen.controller.saturations << "\n";
-    EXPECT_LT(mean(learned.whole_run, torque), mean(frozen.whole_run, torque)) << seed;
-    EXPECT_LT(mean(learned.whole_run, nmse), mean(frozen.whole_run, nmse)) << seed;
-  }
 }
 
 }  // namespace

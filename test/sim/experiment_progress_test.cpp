@@ -132,9 +132,10 @@ TEST(ExperimentProgress, TableB1KeepsStdoutPureJsonAndReportsOnStderr) {
   const auto j = nlohmann::json::parse(r.out);  // throws (fails the test) if not pure JSON
   EXPECT_TRUE(j.contains("rows"));
   const auto lines = progress_lines(r.err, "table-b1");
-  // 1 column: 4 runs for the seed plus 13 + 100 grid runs.
+  // 1 column: 5 runs for the seed (two learners, the frozen actor, two fixed-gain rows) plus
+  // 13 + 100 grid runs.
   ASSERT_GE(lines.size(), 3u) << r.err;
-  EXPECT_EQ(lines.back().rfind("table-b1: 117/117 runs (100 %)", 0), 0u) << lines.back();
+  EXPECT_EQ(lines.back().rfind("table-b1: 118/118 runs (100 %)", 0), 0u) << lines.back();
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no bar when stderr is not a terminal";
 }
 

@@ -119,6 +119,14 @@ int ServiceProcess::terminate_and_wait(std::chrono::milliseconds timeout) {
   return wait(timeout);
 }
 
+bool ServiceProcess::kill_and_reap() {
+  if (pid_ <= 0) return false;
+  kill(pid_, SIGKILL);
+  const bool reaped = wait_for(pid_, std::chrono::seconds(10)) == kKilledBySignal;
+  if (reaped) pid_ = -1;
+  return reaped;
+}
+
 int ServiceProcess::wait(std::chrono::milliseconds timeout) {
   if (pid_ <= 0) return -1;
   const int status = wait_for(pid_, timeout);

@@ -32,6 +32,9 @@ class ServiceProcess {
 
   // Sends SIGTERM and waits; returns the exit status (WEXITSTATUS) or -1 on timeout/signal death.
   int terminate_and_wait(std::chrono::milliseconds timeout);
+  // SIGKILL (no clean-up of its own: what is on disk is what it flushed) and reaps it; false if
+  // it did not die of it within 10 s.
+  bool kill_and_reap();
   // Waits for the child to exit by itself; -1 on timeout.
   int wait(std::chrono::milliseconds timeout);
   bool running();

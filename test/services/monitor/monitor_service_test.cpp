@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <iterator>
 
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
@@ -88,16 +90,53 @@ TEST(MonitorService, HttpIsInHelpAndPrintConfig) {
   EXPECT_NE(help_text.find("--http"), std::string::npos) << help_text;
 }
 
+// Our writers matching says nothing about the monitor's readers having matched us (a best-effort
+// reader drops samples of writers it has not discovered yet). Probes with ControllerStatus until
+// the live line shows it.
+bool monitor_listens(ServiceProcess& service,
+                     dds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType>& controller) {
+  msg::ControllerStatus probe;
+  probe.policy_source(msg::POLICY_LEARNED);
+  probe.policy_version(3);
+  probe.loop_period_mean_us(1000.0);
+  probe.loop_jitter_us(4.0);
+  return dds::wait_until(
+      [&] {
+        controller.publish(probe);
+        return service.stdout_text().find("ctrl 1000.0Hz") != std::string::npos;
+      },
+      10s);
+}
+
+// A 1-joint exo-monitor writing into <build>/<stem>_<pid>, and this test's participant with the
+// writers every case needs.
+struct MonitorUnderTest {
+  MonitorUnderTest(const std::string& suite, const std::string& stem)
+      : out(fresh_directory(stem)),
+        service(EXO_MONITOR_EXE, {"--joints", "1", "--out", out.string()}, suite,
+                out.string() + "_log"),
+        context(context_config(suite, "monitor-test")),
+        truth(context, "sim_truth", "stream_1khz"),
+        controller(context, "controller_status", "status") {}
+  static fs::path fresh_directory(const std::string& stem) {
+    const fs::path dir = fs::path(EXO_BINARY_DIR) / (stem + "_" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    return dir;
+  }
+  fs::path out;
+  ServiceProcess service;
+  dds::DdsContext context;
+  dds::Writer<msg::SimTruth, msg::SimTruthPubSubType> truth;
+  dds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType> controller;
+};
+
 TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
-  const std::string suite = "monitor";
-  const fs::path out = fs::path(EXO_BINARY_DIR) / ("monitor_service_out_" + std::to_string(getpid()));
-  fs::remove_all(out);
-  ServiceProcess service(EXO_MONITOR_EXE, {"--joints", "1", "--out", out.string()}, suite,
-                         out.string() + "_log");
-  dds::DdsContext context(context_config(suite, "monitor-test"));
-  dds::Writer<msg::SimTruth, msg::SimTruthPubSubType> truth(context, "sim_truth", "stream_1khz");
-  dds::Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType> controller(
-      context, "controller_status", "status");
+  MonitorUnderTest m("monitor", "monitor_service_out");
+  const fs::path& out = m.out;
+  ServiceProcess& service = m.service;
+  dds::DdsContext& context = m.context;
+  auto& truth = m.truth;
+  auto& controller = m.controller;
   dds::Writer<msg::GatewayStatus, msg::GatewayStatusPubSubType> gateway(context, "gateway_status",
                                                                         "status");
   dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy(context,
@@ -107,21 +146,7 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
   ASSERT_TRUE(dds::wait_for_matched(gateway, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(policy, 1, 10s)) << service.stderr_text();
 
-  // Our writers matching says nothing about the monitor's readers having matched us (a
-  // best-effort reader drops samples of writers it has not discovered yet). Probe with
-  // ControllerStatus until the live line shows it, then stream.
-  msg::ControllerStatus probe;
-  probe.policy_source(msg::POLICY_LEARNED);
-  probe.policy_version(3);
-  probe.loop_period_mean_us(1000.0);
-  probe.loop_jitter_us(4.0);
-  ASSERT_TRUE(dds::wait_until(
-      [&] {
-        controller.publish(probe);
-        return service.stdout_text().find("ctrl 1000.0Hz") != std::string::npos;
-      },
-      10s))
-      << service.stderr_text();
+  ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
 
   // 2000 samples: pilot a 1 Hz sine of 0.5 rad; exo lags it by 0.05 rad in the first half and
   // 0.01 rad in the second: nMSE = 2 e^2 / a^2 = 0.02 and 0.0008.
@@ -186,6 +211,68 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
   EXPECT_EQ(summary["policy_version_last"].get<std::uint64_t>(), 6U);  // the controller's
   EXPECT_GT(summary["duration_s"].get<double>(), 1.0);
   EXPECT_FALSE(summary.contains("processes"));
+  fs::remove_all(out);
+}
+
+
+// SIGKILL: no clean-up runs, so what survives is what the monitor flushed. It flushes tracking.csv
+// and status.csv once a second: every row up to the last second before the kill is on disk and
+// whole (a torn last line is the only partial one), summary.json and the plots are not (they are
+// written on SIGTERM).
+TEST(MonitorService, AKilledMonitorLeavesItsRowsUpToTheLastSecondOnDisk) {
+  MonitorUnderTest m("monitor_kill", "monitor_kill_out");
+  const fs::path& out = m.out;
+  ServiceProcess& service = m.service;
+  auto& truth = m.truth;
+  auto& controller = m.controller;
+  ASSERT_TRUE(dds::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(dds::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
+
+  // ~3.5 s of samples paced at <= 1 kHz, then the kill at once.
+  msg::SimTruth sample;
+  sample.joint_count(1);
+  std::uint64_t k = 0;
+  for (const auto stop = std::chrono::steady_clock::now() + 3500ms;
+       std::chrono::steady_clock::now() < stop; ++k) {
+    const double pilot = 0.5 * std::sin(2 * kPi * 0.001 * static_cast<double>(k));
+    sample.pilot_position()[0] = pilot;
+    sample.exo_position()[0] = pilot - 0.01;
+    sample.sample_index(k);
+    truth.publish(sample);
+    std::this_thread::sleep_for(1ms);
+  }
+  const std::uint64_t last_published = k - 1;
+  ASSERT_TRUE(service.kill_and_reap());
+
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  std::ifstream tracking(out / "tracking.csv");
+  ASSERT_TRUE(tracking.good());
+  std::string header, line;
+  ASSERT_TRUE(std::getline(tracking, header));
+  const auto columns = std::count(header.begin(), header.end(), ',') + 1;
+  std::vector<std::string> rows;
+  while (std::getline(tracking, line)) rows.push_back(line);
+  ASSERT_GT(rows.size(), 100U) << "about 300 rows of 10 samples were due";
+  if (tracking.eof() && !rows.empty() &&
+      std::count(rows.back().begin(), rows.back().end(), ',') + 1 != columns) {
+    rows.pop_back();  // torn by the kill: the only row allowed to be partial
+  }
+  std::uint64_t last_recorded = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(std::count(row.begin(), row.end(), ',') + 1, columns) << row;
+    const auto first = row.find(',');
+    last_recorded = std::max<std::uint64_t>(
+        last_recorded, std::stoull(row.substr(first + 1, row.find(',', first + 1) - first - 1)));
+  }
+  // The flush period (1 s) plus the monitor's 5 ms loop and the delivery: at <= 1 kHz pacing,
+  // fewer than 1500 samples.
+  EXPECT_GE(last_recorded + 1500, last_published)
+      << "last recorded " << last_recorded << ", last published " << last_published;
+  std::ifstream status(out / "status.csv");
+  std::size_t status_rows = 0;
+  while (std::getline(status, line)) ++status_rows;
+  EXPECT_GE(status_rows, 1U + 2U) << "the header and at least two of the 1 s rows";
   fs::remove_all(out);
 }
 
