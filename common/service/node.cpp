@@ -31,7 +31,14 @@ dds::DdsContext& Node::dds() {
     try {
       dds_ = std::make_unique<dds::DdsContext>(common_.dds_config(name_));
     } catch (...) {
-      if (fifo) restore_realtime();
+      // The participant's error is the one to report (a DdsError is exit 2); the thread is
+      // leaving anyway.
+      if (fifo) {
+        try {
+          restore_realtime();
+        } catch (const std::runtime_error&) {
+        }
+      }
       throw;
     }
     if (fifo) restore_realtime();
