@@ -1,59 +1,29 @@
 #include "fault_process.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
-#include <thread>
 
-extern char** environ;
+#include "support/child_process.hpp"
 
 namespace exo::fault_test {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
+// The services read EXO_QOS_FILE too: the child inherits it.
 pid_t spawn(const std::string& executable, const std::vector<std::string>& arguments, const std::string& stdout_path,
             const std::string& stderr_path) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> storage{executable};
-  storage.insert(storage.end(), arguments.begin(), arguments.end());
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
   setenv("EXO_QOS_FILE", qos_file().c_str(), 1);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, executable.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("cannot start " + executable);
-  return pid;
+  return test::spawn_child(executable, arguments, stdout_path, stderr_path);
 }
 
+// The exit code, -signal when it died of one, or ServiceProcess::kTimedOut.
 int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto give_up = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < give_up) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return ServiceProcess::kTimedOut;
+  const std::optional<int> status = test::wait_child(pid, timeout);
+  if (!status) return ServiceProcess::kTimedOut;
+  return WIFEXITED(*status) ? WEXITSTATUS(*status) : -WTERMSIG(*status);
 }
 
 // 170..179: the fault tests of the controller and the learner; 195..199: the safety tests (the
@@ -133,7 +103,7 @@ int ServiceProcess::wait(std::chrono::milliseconds timeout) {
   return code;
 }
 
-std::string ServiceProcess::stderr_text() const { return read_text(stderr_path_); }
+std::string ServiceProcess::stderr_text() const { return test::read_text(stderr_path_); }
 
 int run_to_completion(const std::string& executable, const std::vector<std::string>& arguments, std::string* err) {
   const std::string stem = std::string(EXO_BINARY_DIR) + "/fault_run_" + std::to_string(getpid());
@@ -143,7 +113,7 @@ int run_to_completion(const std::string& executable, const std::vector<std::stri
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
   }
-  if (err != nullptr) *err = read_text(stem + ".stderr");
+  if (err != nullptr) *err = test::read_text(stem + ".stderr");
   return code;
 }
 

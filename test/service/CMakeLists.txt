@@ -6,7 +6,7 @@ set(EXO_SERVICE_EXECUTABLES exo-gateway exo-estimator exo-gait exo-controller ex
     exo-sim-nodes)
 exo_test(test_service_exit_codes
          SOURCES exit_codes_test.cpp ${PROJECT_SOURCE_DIR}/test/services/estimator/service_test_support.cpp
-         LIBS exo_dds exo_idl LABELS dds TIMEOUT 120)
+         LIBS exo_dds exo_idl exo_test_child_process LABELS dds TIMEOUT 120)
 add_dependencies(test_service_exit_codes ${EXO_SERVICE_EXECUTABLES})
 target_compile_definitions(test_service_exit_codes PRIVATE EXO_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 # Several nodes in one process (common/service/composition.hpp): stop requests per component,

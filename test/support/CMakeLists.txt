@@ -11,3 +11,8 @@ target_compile_definitions(test_skip_reporting PRIVATE
   EXO_SKIP_PROBE="$<TARGET_FILE:exo_skip_probe>"
   EXO_CMAKE_COMMAND="${CMAKE_COMMAND}" EXO_CTEST_COMMAND="${CMAKE_CTEST_COMMAND}"
   EXO_TEST_SKIP_CODE=${EXO_TEST_SKIP_CODE})
+
+# Child processes for the tests that run the services (service, fault and chain tests).
+add_library(exo_test_child_process STATIC child_process.cpp)
+target_include_directories(exo_test_child_process PUBLIC ${PROJECT_SOURCE_DIR}/test)
+target_compile_options(exo_test_child_process PRIVATE ${EXO_WARNING_FLAGS})

@@ -3,7 +3,7 @@
 exo_test(test_chain_runner SOURCES ${CMAKE_CURRENT_LIST_DIR}/chain_runner_test.cpp LIBS exo_chain
          LABELS unit TIMEOUT 30)
 exo_test(test_chain_process SOURCES ${CMAKE_CURRENT_LIST_DIR}/chain_process_test.cpp
-         LIBS nlohmann_json::nlohmann_json LABELS dds TIMEOUT 180)
+         LIBS nlohmann_json::nlohmann_json exo_test_child_process LABELS dds TIMEOUT 180)
 target_compile_definitions(test_chain_process PRIVATE EXO_CHAIN_EXE="$<TARGET_FILE:exo-chain>")
 add_dependencies(test_chain_process exo-chain exo-sim-nodes exo-learner exo-monitor)
 exo_test_properties(test_chain_process RUN_SERIAL TRUE)

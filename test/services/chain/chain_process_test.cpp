@@ -3,11 +3,8 @@
 // stops all four components with exit 0, and the composed demo produces commands and a summary
 // like the separate one. Domains 165-167 (+ EXO_TEST_DOMAIN_BASE - 100): next to the cluster
 // tests' 160-164, apart from the unit tests' 100-159 and from a user's demo (200+).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -15,14 +12,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-extern char** environ;
+#include "support/child_process.hpp"
 
 namespace {
 
@@ -38,12 +34,7 @@ std::uint32_t domain_for(int index) {
   return static_cast<std::uint32_t>((base ? std::atoi(base) : 100) + 65 + index);
 }
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string slurp(const fs::path& path) { return exo::test::read_text(path.string()); }
 
 // exo-chain as a child process, stdout/stderr into files under <build>/test-output/chain.
 class Chain {
@@ -53,20 +44,12 @@ class Chain {
     fs::create_directories(dir);
     stdout_path_ = (dir / (name + ".stdout")).string();
     stderr_path_ = (dir / (name + ".stderr")).string();
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path_.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path_.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> storage{kChain};
-    storage.insert(storage.end(), arguments.begin(), arguments.end());
-    std::vector<char*> argv;
-    for (auto& a : storage) argv.push_back(a.data());
-    argv.push_back(nullptr);
     setenv("EXO_QOS_FILE", (kRoot + "/deploy/qos/exo_qos.xml").c_str(), 1);
-    if (posix_spawn(&pid_, kChain.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
+    try {
+      pid_ = exo::test::spawn_child(kChain, arguments, stdout_path_, stderr_path_);
+    } catch (const std::runtime_error&) {
+      pid_ = -1;
+    }
   }
   ~Chain() {
     if (pid_ > 0) {
@@ -76,16 +59,10 @@ class Chain {
   }
   // The exit status, or -1 (killed by a signal) / -2 (still running after the timeout).
   int wait(std::chrono::milliseconds timeout) {
-    const auto give_up = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < give_up) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    return -2;
+    const std::optional<int> status = exo::test::wait_child(pid_, timeout);
+    if (!status) return -2;
+    pid_ = -1;
+    return WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
   }
   bool wait_for_log(const std::string& text, std::chrono::milliseconds timeout) {
     const auto give_up = std::chrono::steady_clock::now() + timeout;

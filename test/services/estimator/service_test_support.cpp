@@ -1,17 +1,10 @@
 #include "service_test_support.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
-#include <thread>
-
-extern char** environ;
+#include "support/child_process.hpp"
 
 namespace exo::service_test {
 namespace {
@@ -19,45 +12,18 @@ namespace {
 constexpr int kKilledBySignal = -1;
 constexpr int kTimedOut = -2;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+// The child's exit code, kKilledBySignal or kTimedOut.
+int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
+  const std::optional<int> status = test::wait_child(pid, timeout);
+  if (!status) return kTimedOut;
+  return WIFEXITED(*status) ? WEXITSTATUS(*status) : kKilledBySignal;
 }
 
+// The services read EXO_QOS_FILE too: the child inherits it.
 pid_t spawn(const std::string& executable, const std::vector<std::string>& arguments,
             const std::string& stdout_path, const std::string& stderr_path) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> storage;
-  storage.push_back(executable);
-  storage.insert(storage.end(), arguments.begin(), arguments.end());
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  // The child inherits EXO_QOS_FILE as well, for services that read it.
   setenv("EXO_QOS_FILE", qos_file().c_str(), 1);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, executable.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("cannot start " + executable);
-  return pid;
-}
-
-int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto give_up = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < give_up) {
-    int status = 0;
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    if (done == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : kKilledBySignal;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return kTimedOut;
+  return test::spawn_child(executable, arguments, stdout_path, stderr_path);
 }
 
 }  // namespace
@@ -135,15 +101,15 @@ int ServiceProcess::wait(std::chrono::milliseconds timeout) {
   return status;
 }
 
-std::string ServiceProcess::stdout_text() const { return read_file(stdout_path_); }
-std::string ServiceProcess::stderr_text() const { return read_file(stderr_path_); }
+std::string ServiceProcess::stdout_text() const { return test::read_text(stdout_path_); }
+std::string ServiceProcess::stderr_text() const { return test::read_text(stderr_path_); }
 
 int run_to_completion(const std::string& executable, const std::vector<std::string>& arguments,
                       std::string* stderr_text) {
   const std::string stem = std::string(EXO_BINARY_DIR) + "/svctest_run_" + std::to_string(getpid());
   const pid_t pid = spawn(executable, arguments, stem + ".stdout", stem + ".stderr");
   const int status = wait_for(pid, std::chrono::seconds(20));
-  if (stderr_text != nullptr) *stderr_text = read_file(stem + ".stderr");
+  if (stderr_text != nullptr) *stderr_text = test::read_text(stem + ".stderr");
   return status;
 }
 

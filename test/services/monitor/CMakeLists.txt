@@ -6,7 +6,8 @@ exo_test(test_monitor_live_page SOURCES ${CMAKE_CURRENT_LIST_DIR}/live_page_test
 exo_test(test_monitor_service
          SOURCES ${CMAKE_CURRENT_LIST_DIR}/monitor_service_test.cpp
                  ${CMAKE_CURRENT_LIST_DIR}/../estimator/service_test_support.cpp
-         LIBS exo_dds exo_idl nlohmann_json::nlohmann_json LABELS dds TIMEOUT 60)
+         LIBS exo_dds exo_idl nlohmann_json::nlohmann_json exo_test_child_process LABELS dds
+         TIMEOUT 60)
 add_dependencies(test_monitor_service exo-monitor)
 target_include_directories(test_monitor_service PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../estimator)
 target_compile_definitions(test_monitor_service PRIVATE
