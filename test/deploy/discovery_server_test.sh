@@ -16,14 +16,8 @@ set -uo pipefail
 BUILD=$(cd "${1:?usage: discovery_server_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
 SRC=$(cd "${2:?usage: discovery_server_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
 readonly DOMAIN=182
-skip() {
-  echo "SKIPPED: $*"
-  exit 77
-}
-fail() {
-  echo "FAILED: $*" >&2
-  exit 1
-}
+# skip, fail
+source "$(dirname "${BASH_SOURCE[0]}")/../support/shell_test_lib.sh"
 
 [[ $(id -u) -eq 0 ]] || skip "needs root (network namespaces)"
 "$SRC/deploy/exo-netns" check || skip "cannot create network namespaces with veth here"

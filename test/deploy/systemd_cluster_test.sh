@@ -61,14 +61,8 @@ readonly DOMAIN=181
 readonly CAN_BUS="udp://239.0.0.1:$((47000 + DOMAIN))"
 readonly SERVICES=(exo-monitor exo-learner exo-controller exo-estimator exo-gait exo-gateway exo-sim-nodes)
 
-skip() {
-  echo "SKIPPED: $*"
-  exit 77
-}
-fail() {
-  echo "FAILED: $*" >&2
-  exit 1
-}
+# skip, fail
+source "$(dirname "${BASH_SOURCE[0]}")/../support/shell_test_lib.sh"
 log() { echo "[$(date +%T.%N | cut -c1-12)] $*"; }
 
 # ---------------------------------------------------------------------------------------------

@@ -21,14 +21,8 @@ set -uo pipefail
 BUILD=$(cd "${1:?usage: live_page_browser_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
 SRC=$(cd "${2:?usage: live_page_browser_test.sh BUILD_DIR SOURCE_DIR}" && pwd)
 readonly DOMAIN=193 DURATION=24
-skip() {
-  echo "SKIPPED: $*"
-  exit 77
-}
-fail() {
-  echo "FAILED: $*" >&2
-  exit 1
-}
+# skip, fail
+source "$(dirname "${BASH_SOURCE[0]}")/../../support/shell_test_lib.sh"
 
 OUT="$BUILD/test-output/live-page"
 rm -rf "$OUT"
