@@ -3,6 +3,7 @@
 #include <pthread.h>
 
 #include <chrono>
+#include <cstdio>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -140,6 +141,22 @@ int run_components(const std::vector<ComponentSpec>& components, service::Compos
   }
   for (auto& slot : slots) slot.thread.join();
   return result;
+}
+
+int print_component_configs(const std::vector<ComponentSpec>& components) {
+  for (std::size_t i = 0; i < components.size(); ++i) {
+    const ComponentSpec& spec = components[i];
+    std::printf("%s# component %s (%s)\n", i == 0 ? "" : "---\n", spec.label.c_str(),
+                spec.type->executable.c_str());
+    std::fflush(stdout);
+    std::vector<std::string> args = spec.args;
+    args.push_back("--print-config");
+    Argv argv(spec.type->executable, args);
+    const int code = spec.type->entry(argv.argc(), argv.argv());
+    std::fflush(stdout);
+    if (code != service::kExitOk) return code;
+  }
+  return service::kExitOk;
 }
 
 }  // namespace exo::chain

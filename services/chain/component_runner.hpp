@@ -19,4 +19,9 @@ namespace exo::chain {
 int run_components(const std::vector<ComponentSpec>& components, service::Composition& composition,
                    spdlog::logger& log);
 
+// exo-chain --print-config: each component's own --print-config on stdout, in order, one YAML
+// document per component headed "# component <label> (<executable>)"; nothing starts. Returns 0,
+// or the first component's non-zero exit code (its bad option, on stderr).
+int print_component_configs(const std::vector<ComponentSpec>& components);
+
 }  // namespace exo::chain

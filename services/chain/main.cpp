@@ -43,25 +43,7 @@ int main(int argc, char** argv) {
     return exo::service::kExitOk;
   }
 
-  if (arguments.print_config) {
-    // Each component's own --print-config, in order (no component starts, nothing joins DDS).
-    for (std::size_t i = 0; i < arguments.components.size(); ++i) {
-      const auto& c = arguments.components[i];
-      std::printf("%s# component %s (%s)\n", i == 0 ? "" : "---\n", c.label.c_str(),
-                  c.type->executable.c_str());
-      std::fflush(stdout);
-      std::vector<std::string> strings{c.type->executable};
-      strings.insert(strings.end(), c.args.begin(), c.args.end());
-      strings.push_back("--print-config");
-      std::vector<char*> pointers;
-      for (auto& s : strings) pointers.push_back(s.data());
-      pointers.push_back(nullptr);
-      const int code = c.type->entry(static_cast<int>(strings.size()), pointers.data());
-      std::fflush(stdout);
-      if (code != exo::service::kExitOk) return code;
-    }
-    return exo::service::kExitOk;
-  }
+  if (arguments.print_config) return exo::chain::print_component_configs(arguments.components);
 
   // Read by Fast DDS whenever two endpoints match, so set before any component has a participant.
   // user-data, not Fast DDS's default full: Fast DDS 2.9.1 (Debian 12) deadlocks when the
