@@ -13,16 +13,24 @@ endif()
 
 option(EXO_BUILD_TESTS "Build the unit, integration and fault tests" ON)
 option(EXO_BUILD_BENCHMARKS "Build the benchmarks" ON)
-# Sanitizer trees (local only): -DEXO_SANITIZE=thread or address instruments every target,
-# compile and link; e.g. cmake -B build-tsan -DEXO_SANITIZE=thread, then ctest -L rt there.
-set(EXO_SANITIZE "" CACHE STRING "Sanitizer for every target: empty, address or thread")
+# Sanitizer trees (run by `deploy/exo test` after the main tree, README "Sanitizers"):
+# -DEXO_SANITIZE=address instruments every target with ASan + UBSan (undefined behaviour is an
+# error, not a warning), -DEXO_SANITIZE=thread with TSan; compile and link.
+set(EXO_SANITIZE "" CACHE STRING "Sanitizers for every target: empty, address (ASan+UBSan) or thread (TSan)")
 set_property(CACHE EXO_SANITIZE PROPERTY STRINGS "" address thread)
 if(EXO_SANITIZE)
   if(NOT EXO_SANITIZE MATCHES "^(address|thread)$")
     message(FATAL_ERROR "EXO_SANITIZE must be empty, address or thread (got '${EXO_SANITIZE}')")
   endif()
-  add_compile_options(-fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=${EXO_SANITIZE})
+  if(EXO_SANITIZE STREQUAL "address")
+    set(EXO_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  else()
+    set(EXO_SANITIZER_FLAGS -fsanitize=thread)
+  endif()
+  add_compile_options(${EXO_SANITIZER_FLAGS} -fno-omit-frame-pointer)
+  # The code that must differ there (no mlockall: common/rt/realtime.cpp) tests this.
+  add_compile_definitions(EXO_SANITIZER_BUILD)
+  add_link_options(${EXO_SANITIZER_FLAGS})
 endif()
 
 # Fuzz trees (test/fuzz, run by the fuzz smoke test): -DEXO_BUILD_FUZZERS=ON with clang
@@ -154,8 +162,19 @@ if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
     if(ARG_RUN_SERIAL)
       set_tests_properties(${ctest_names} PROPERTIES RUN_SERIAL TRUE)
     endif()
+    # Label threaded: several of our threads share memory in the test's process; the TSan tree
+    # builds only these (target exo_threaded_tests) and runs ctest -L threaded.
+    if("threaded" IN_LIST ARG_LABELS)
+      set_property(GLOBAL APPEND PROPERTY EXO_THREADED_TEST_TARGETS ${name})
+    endif()
   endfunction()
-  set(EXO_ALLOCATION_COUNTER ${PROJECT_SOURCE_DIR}/test/support/allocation_counter.cpp)
+  # The tests' allocation counter: replaced allocation functions, or in sanitizer trees (whose
+  # runtime owns malloc) the sanitizer allocator's hook.
+  if(EXO_SANITIZE)
+    set(EXO_ALLOCATION_COUNTER ${PROJECT_SOURCE_DIR}/test/support/allocation_counter_sanitizer.cpp)
+  else()
+    set(EXO_ALLOCATION_COUNTER ${PROJECT_SOURCE_DIR}/test/support/allocation_counter.cpp)
+  endif()
   # exo_benchmark(NAME SOURCES... [LIBS ...]): a benchmark program (Google Benchmark ones list
   # benchmark::benchmark), next to the tests of what it measures in the source tree and in
   # <build>/bench in the build tree, where `deploy/exo bench` runs it. Timings are reported, never
@@ -174,6 +193,8 @@ if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
   endfunction()
   exo_add_children(test)
+  get_property(threaded_tests GLOBAL PROPERTY EXO_THREADED_TEST_TARGETS)
+  add_custom_target(exo_threaded_tests DEPENDS ${threaded_tests})
 endif()
 
 # systemd units: one set generated for the build tree (tests, a user manager), one for the

@@ -83,6 +83,12 @@ std::string RtResult::describe() const { return applied ? step : step + ": " + r
 
 RtResult lock_memory(const MemoryLockConfig& config) {
   const std::string step = "memory locked (mlockall)";
+#ifdef EXO_SANITIZER_BUILD
+  // ASan and TSan reserve terabytes of shadow address space at start-up, which MCL_CURRENT would
+  // try to make resident (as root nothing stops it).
+  (void)config;
+  return failed(step, ENOTSUP, "not in a sanitizer build (its shadow memory cannot be locked)");
+#endif
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int error = errno;
     if (error == ENOMEM) {

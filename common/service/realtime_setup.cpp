@@ -71,15 +71,25 @@ RealtimeState apply_realtime(const RealtimePlan& plan, const std::string& servic
     return state;
   }
   const rt::MemoryLockConfig memory;
-  std::vector<rt::RtResult> results{rt::lock_memory(memory), rt::set_thread_fifo(plan.priority)};
+#ifdef EXO_SANITIZER_BUILD
+  // ASan and TSan reserve terabytes of shadow address space at start-up; mlockall(MCL_CURRENT)
+  // would try to make it resident. Sanitizer trees check correctness, not latency: no lock.
+  const rt::RtResult memory_result{true, 0, "memory locked (mlockall)", ""};
+  const bool memory_lock_skipped = true;
+#else
+  const rt::RtResult memory_result = rt::lock_memory(memory);
+  const bool memory_lock_skipped = false;
+#endif
+  std::vector<rt::RtResult> results{memory_result, rt::set_thread_fifo(plan.priority)};
   if (!plan.cpus.empty()) results.push_back(rt::set_thread_affinity(plan.cpus));
-  state.memory_locked = results[0].applied;
+  state.memory_locked = results[0].applied && !memory_lock_skipped;
   state.fifo = results[1].applied;
   state.priority = state.fifo ? plan.priority : 0;
   if (results.size() > 2 && results[2].applied) state.cpus = plan.cpus;
 
   std::vector<std::string> applied, refused;
   if (state.fifo) applied.push_back("SCHED_FIFO priority " + std::to_string(plan.priority));
+  if (memory_lock_skipped) applied.push_back("memory not locked (sanitizer build)");
   if (state.memory_locked) {
     applied.push_back("memory locked (" + std::to_string(memory.prefault_heap_bytes >> 20) +
                       " MiB heap, " + std::to_string(memory.prefault_stack_bytes >> 10) +

@@ -6,11 +6,11 @@ exo_test(test_dds_writer_binding SOURCES writer_binding_test.cpp LIBS exo_dds LA
 # Real participants on a private domain over loopback/SHM (label dds), including two spawned
 # child processes. Each case waits at most a few seconds; the whole binary runs in ~4-7 s.
 exo_test(test_dds_context SOURCES dds_test_support.cpp context_test.cpp
-         LIBS exo_dds LABELS dds TIMEOUT 20)
+         LIBS exo_dds LABELS dds threaded TIMEOUT 20)
 # Two participants of one process: intra-process delivery (the reader's callback runs in the
 # writer's call), and a transport on another thread when it is turned off (exo-chain relies on it).
 exo_test(test_dds_intraprocess SOURCES dds_test_support.cpp intraprocess_test.cpp
-         LIBS exo_dds exo_idl LABELS dds TIMEOUT 30)
+         LIBS exo_dds exo_idl LABELS dds threaded TIMEOUT 30)
 # DDS-Security between real participants (the build tree's credentials, a rogue CA made by the
 # test, a participant without credentials): who can command, who is refused and counted.
 exo_test(test_dds_security SOURCES dds_test_support.cpp security_test.cpp

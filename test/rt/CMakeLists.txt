@@ -1,23 +1,23 @@
 # The real-time hand-over library (common/rt). Label rt: run them under the sanitizers with
 #   cmake -B build-tsan -DEXO_SANITIZE=thread ... && cmake --build build-tsan --target <these>
 #   ctest --test-dir build-tsan -L rt
-exo_test(test_rt_spsc_ring SOURCES spsc_ring_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
-exo_test(test_rt_mailbox SOURCES mailbox_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
-exo_test(test_rt_bounded_queue SOURCES bounded_queue_test.cpp LIBS exo_rt LABELS unit rt TIMEOUT 120)
-exo_test(test_rt_pointer_exchange SOURCES pointer_exchange_test.cpp LIBS exo_rt LABELS unit rt
+exo_test(test_rt_spsc_ring SOURCES spsc_ring_test.cpp LIBS exo_rt LABELS unit rt threaded TIMEOUT 120)
+exo_test(test_rt_mailbox SOURCES mailbox_test.cpp LIBS exo_rt LABELS unit rt threaded TIMEOUT 120)
+exo_test(test_rt_bounded_queue SOURCES bounded_queue_test.cpp LIBS exo_rt LABELS unit rt threaded TIMEOUT 120)
+exo_test(test_rt_pointer_exchange SOURCES pointer_exchange_test.cpp LIBS exo_rt LABELS unit rt threaded
          TIMEOUT 300)
 exo_test(test_rt_policy_exchange SOURCES policy_exchange_test.cpp LIBS exo_rt exo_learning
-         LABELS unit rt TIMEOUT 300)
-# The allocation counter replaces malloc/operator new, which the sanitizers' allocators own:
-# only in plain builds.
+         LABELS unit rt threaded TIMEOUT 300)
+# The tests' allocation counter (in sanitizer trees the sanitizer allocator's hook).
+exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
+         LABELS unit rt TIMEOUT 60)
+# The services' counter (exo_allocation_counter) replaces malloc/operator new, which the
+# sanitizers' allocators own: it is a stub there, so its test runs in plain builds only.
 if(NOT EXO_SANITIZE)
-  exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
-           LABELS unit rt TIMEOUT 60)
-  # The services' counter (exo_allocation_counter), not the tests' support one.
   exo_test(test_rt_allocation_counter SOURCES allocation_counter_test.cpp
            LIBS exo_allocation_counter LABELS unit rt TIMEOUT 60)
 endif()
-exo_test(test_rt_sample_index_ring SOURCES sample_index_ring_test.cpp LIBS exo_rt LABELS unit rt
+exo_test(test_rt_sample_index_ring SOURCES sample_index_ring_test.cpp LIBS exo_rt LABELS unit rt threaded
          TIMEOUT 120)
 # Real-time set-up (exo_realtime): what needs no privilege, and what needs one (SCHED_FIFO,
 # affinity, mlockall). The privileged tests GTEST_SKIP with the reason where the system refuses;

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -19,6 +20,19 @@ struct Record {
   std::uint64_t index = 0;
   double values[8]{};
 };
+
+// The counter itself (the plain build's replaced allocation functions, or the sanitizer
+// allocator's hook): a check of zero is worth nothing if the counter cannot see an allocation.
+TEST(RtAllocation, TheCounterSeesAllocations) {
+  exo::test::AllocationCounter counter;
+  auto boxed = std::make_unique<Record>();
+  void* volatile raw = std::malloc(64);  // volatile: the malloc/free pair is not optimised away
+  std::vector<double> values(100);
+  EXPECT_GE(counter.count(), 3);
+  std::free(raw);
+  EXPECT_NE(boxed.get(), nullptr);
+  EXPECT_EQ(values.size(), 100u);
+}
 
 TEST(RtAllocation, SpscRingPushAndPopAllocateNothing) {
   exo::rt::SpscRing<Record> ring(16);

@@ -7,7 +7,7 @@ endif()
 if(TARGET exo-sim AND TARGET exo_sim_experiments)
   # Progress of the long experiments: on stderr only, stdout stays the JSON or the table.
   exo_test(test_exo_sim_progress SOURCES experiment_progress_test.cpp
-           LIBS exo_sim_experiments nlohmann_json::nlohmann_json TIMEOUT 240)
+           LIBS exo_sim_experiments nlohmann_json::nlohmann_json LABELS unit threaded TIMEOUT 240)
   target_compile_definitions(test_exo_sim_progress PRIVATE EXO_SIM_BINARY="$<TARGET_FILE:exo-sim>")
   add_dependencies(test_exo_sim_progress exo-sim)
 endif()

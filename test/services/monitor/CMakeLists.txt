@@ -2,7 +2,7 @@
 exo_test(test_monitor_core SOURCES ${CMAKE_CURRENT_LIST_DIR}/monitor_core_test.cpp
          LIBS exo_monitor_core LABELS unit TIMEOUT 30)
 exo_test(test_monitor_live_page SOURCES ${CMAKE_CURRENT_LIST_DIR}/live_page_test.cpp
-         LIBS exo_monitor_core PkgConfig::CPP_HTTPLIB LABELS unit TIMEOUT 30)
+         LIBS exo_monitor_core PkgConfig::CPP_HTTPLIB LABELS unit threaded TIMEOUT 30)
 exo_test(test_monitor_service
          SOURCES ${CMAKE_CURRENT_LIST_DIR}/monitor_service_test.cpp
                  ${CMAKE_CURRENT_LIST_DIR}/../estimator/service_test_support.cpp
