@@ -7,10 +7,10 @@ exo_library(exo_sim_core
   LIBS exo_rig exo_estimation exo_controller exo_metrics exo_hualex exo_gait exo_learning exo_can)
 target_include_directories(exo_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The experiments (Table B1, learners as the core's embedded agents) and their figures.
+# The experiments (Table B1, adaptation; learners as the core's embedded agents) and their figures.
 exo_library(exo_sim_experiments
-  SOURCES table_b1.cpp progress_reporter.cpp
-  LIBS exo_sim_core exo_plot exo_learning)
+  SOURCES table_b1.cpp adaptation_experiment.cpp progress_reporter.cpp
+  LIBS exo_sim_core exo_plot exo_learning nlohmann_json::nlohmann_json)
 
 file(GLOB EXO_SIM_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
 exo_executable(exo-sim

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "adaptation_command.hpp"
 #include "cli_error.hpp"
 #include "progress_reporter.hpp"
 #include "table_b1.hpp"
@@ -169,15 +170,16 @@ int table_b1_command(int argc, char** argv) {
 }  // namespace
 
 int experiment_command(int argc, char** argv) {
-  if (argc < 2) throw UsageError("missing experiment: table-b1 or table-c1");
+  if (argc < 2) throw UsageError("missing experiment: table-b1, table-c1 or adaptation");
   const std::string name = argv[1];
   if (name == "-h" || name == "--help") {
-    std::printf("usage: exo-sim experiment table-b1|table-c1 [--json] [--out DIR] ... (--help on each)\n");
+    std::printf("usage: exo-sim experiment table-b1|table-c1|adaptation [--json] [--out DIR] ... (--help on each)\n");
     return 0;
   }
   if (name == "table-b1") return table_b1_command(argc - 1, argv + 1);
   if (name == "table-c1") return table_c1_command(argc - 1, argv + 1);
-  throw UsageError("unknown experiment '" + name + "' (expected table-b1 or table-c1)");
+  if (name == "adaptation") return adaptation_command(argc - 1, argv + 1);
+  throw UsageError("unknown experiment '" + name + "' (expected table-b1, table-c1 or adaptation)");
 }
 
 }  // namespace exo::sim

@@ -46,6 +46,9 @@ HualexPilot::HualexPilot(const gait::NormativeGaitData& data,
     throw std::invalid_argument(
         "HUALEX pilot: speed change factor must be > 0, ramp and stride frequency >= 0");
   }
+  if (!(config.cadence_factor > 0.0) || !std::isfinite(config.cadence_factor)) {
+    throw std::invalid_argument("HUALEX pilot: cadence factor must be > 0");
+  }
   const gait::GaitCycle& cycle = data.cycle(walking_environment(config.terrain));
   if (cycle.sample_count() < 4) throw std::invalid_argument("HUALEX pilot: gait cycle too short");
   hip_.angle_rad = cycle.hip_rad;
@@ -60,10 +63,11 @@ HualexPilot::HualexPilot(const gait::NormativeGaitData& data,
                      static_cast<double>(stance_flags_.size());
 
   leg_length_m_ = pilot.thigh_length_m + pilot.shank_length_m + pilot.ankle_height_m;
-  base_frequency_hz_ = config.stride_frequency_hz > 0.0
-                           ? config.stride_frequency_hz
-                           : reference_frequency_hz(config.terrain) *
-                                 std::sqrt(kReferenceLegLength_m / leg_length_m_);
+  base_frequency_hz_ = config.cadence_factor *
+                       (config.stride_frequency_hz > 0.0
+                            ? config.stride_frequency_hz
+                            : reference_frequency_hz(config.terrain) *
+                                  std::sqrt(kReferenceLegLength_m / leg_length_m_));
   switch (config.terrain) {
     case HualexTerrain::kFlat: stride_length_m_ = 0.80 * pilot.height_m; break;
     case HualexTerrain::kSlope: stride_length_m_ = 0.70 * pilot.height_m; break;

@@ -17,7 +17,8 @@
 // cycle's mean angle) takes a new value 1 + amplitude_variability N(0, 1) at each of its heel
 // strikes and moves to it smoothly over the stride (smoothstep), so angles and velocities stay
 // continuous. The speed change multiplies the nominal stride frequency by speed_change_factor,
-// ramped linearly over speed_change_ramp_s from speed_change_time_s.
+// ramped linearly over speed_change_ramp_s from speed_change_time_s. cadence_factor scales the
+// whole schedule's nominal frequency.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ struct HualexPilotConfig {
   double speed_change_time_s = 10.0;
   double speed_change_ramp_s = 2.0;
   double speed_change_factor = 1.15;  // 1: no speed change
+  // Multiplies the stride frequency from the start (stride length unchanged, so the walking speed
+  // rises with it): 1.3 is a cadence 30 % above the pilot's natural one (exo-sim experiment
+  // adaptation's cadence change).
+  double cadence_factor = 1.0;
   std::uint64_t seed = 1;
 };
 

@@ -16,6 +16,16 @@ double smoothstep(double edge0, double edge1, double x) {
   return u * u * (3.0 - 2.0 * u);
 }
 
+// The payload as a point mass at the backpack's centre of mass: the COM stays, and a point at the
+// COM adds nothing to the inertia about it.
+hualex::ExoModel with_payload(hualex::ExoModel model, double payload_kg) {
+  if (!(payload_kg >= 0.0) || !std::isfinite(payload_kg)) {
+    throw std::invalid_argument("HUALEX plant: payload must be >= 0 kg");
+  }
+  model.backpack.mass_kg += payload_kg;
+  return model;
+}
+
 }  // namespace
 
 HualexPlant::LegModels HualexPlant::make_leg_models(const hualex::ExoModel& model, int leg,
@@ -32,7 +42,7 @@ HualexPlant::LegModels HualexPlant::make_leg_models(const hualex::ExoModel& mode
 HualexPlant::HualexPlant(const hualex::ExoModel& identified,
                          const hualex::PilotAnthropometrics& pilot,
                          const gait::NormativeGaitData& gait_data, const HualexPlantConfig& config)
-    : true_model_(hualex::with_inertial_error(identified, config.model_error)),
+    : true_model_(with_payload(hualex::with_inertial_error(identified, config.model_error), config.payload_kg)),
       config_(config),
       pilot_(gait_data, pilot, config.pilot_motion, config.max_duration_s),
       models_{make_leg_models(true_model_, 0, config), make_leg_models(true_model_, 1, config)},

@@ -60,6 +60,10 @@ namespace exo::sim {
 struct HualexPlantConfig {
   HualexPilotConfig pilot_motion;
   double model_error = 0.1;  // true masses/inertias = (1 + E) x identified
+  // A load carried in the backpack, unknown to the controller's model: a point mass at the
+  // backpack's centre of mass (added after the model error; it rests on the stance legs like the
+  // backpack's own weight). exo-sim experiment adaptation's payload change is 10 kg.
+  double payload_kg = 0.0;
   double trunk_forward_lean_rad = 0.0;
   std::array<double, 4> cuff_stiffness_nm_per_rad{900.0, 600.0, 900.0, 600.0};
   std::array<double, 4> cuff_damping_nms_per_rad{20.0, 10.0, 20.0, 10.0};

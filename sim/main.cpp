@@ -16,7 +16,8 @@ void usage(std::FILE* out) {
                "usage: exo-sim COMMAND [OPTIONS]\n\n"
                "commands:\n"
                "  run            one simulation run and its tracking metrics (see exo-sim run --help)\n"
-               "  experiment     the paper's tables: table-b1 (see exo-sim experiment --help)\n"
+               "  experiment     the paper's tables and the adaptation experiment: table-b1, table-c1,\n"
+               "                 adaptation (see exo-sim experiment --help)\n"
                "  gait-classify  stance/swing phases of a recorded plantar-load CSV\n");
 }
 

@@ -5,3 +5,11 @@ if(TARGET exo_sim_experiments)
     LIBS exo_sim_experiments
     LABELS unit)
 endif()
+
+# The adaptation experiment on short walks: JSON shape and the invariants of its design.
+if(TARGET exo_sim_experiments)
+  exo_test(test_experiments_adaptation
+    SOURCES adaptation_test.cpp
+    LIBS exo_sim_experiments nlohmann_json::nlohmann_json
+    LABELS unit)
+endif()

@@ -121,7 +121,10 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
        {"run --bogus", "run --alpha 0.5", "run --controller pid", "run --duration -1",
         "run --model-error 5", "run --seed abc", "run --csv /nonexistent-dir/x.csv",
         "run --plot /nonexistent-dir/x.png", "run --learn --controller sac",
-        "run --updates-per-step 2", "run --terrain flat", "frobnicate", ""}) {
+        "run --updates-per-step 2", "run --terrain flat", "frobnicate", "",
+        "experiment adaptation --seeds 0", "experiment adaptation --bogus",
+        "experiment adaptation --before -5", "experiment adaptation --seed 0",
+        "experiment adaptation --out /dev/null/figures", "experiment adaptation --jobs x"}) {
     const auto r = exo_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
@@ -133,4 +136,7 @@ TEST(ExoSimCli, HelpExitsZero) {
   const auto r = exo_sim("run --help");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--controller"), std::string::npos);
+  const auto adaptation = exo_sim("experiment adaptation --help");
+  EXPECT_EQ(adaptation.exit_code, 0);
+  EXPECT_NE(adaptation.out.find("--seeds"), std::string::npos);
 }
