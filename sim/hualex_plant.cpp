@@ -42,7 +42,8 @@ HualexPlant::LegModels HualexPlant::make_leg_models(const hualex::ExoModel& mode
 HualexPlant::HualexPlant(const hualex::ExoModel& identified,
                          const hualex::PilotAnthropometrics& pilot,
                          const gait::NormativeGaitData& gait_data, const HualexPlantConfig& config)
-    : true_model_(with_payload(hualex::with_inertial_error(identified, config.model_error), config.payload_kg)),
+    : true_model_(with_payload(hualex::with_inertial_error(identified, config.model_error),
+                               config.payload_kg)),
       config_(config),
       pilot_(gait_data, pilot, config.pilot_motion, config.max_duration_s),
       models_{make_leg_models(true_model_, 0, config), make_leg_models(true_model_, 1, config)},
