@@ -13,17 +13,19 @@ batch_period_ms: 100
 status_period_ms: 1000
 reward_k1: 1.0
 reward_k2: 2.0
-# Safety supervisor (README, "Safety"): limits on every command, the same for every joint; a
+# Safety supervisor (README, "Safety"): limits on every command. torque_limit_nm, joint_min_rad,
+# joint_max_rad and velocity_limit_rad_s are per joint: one value for every joint, or one per
+# joint in the order left hip, left knee, right hip, right knee (the 1-DOF rig: one); a
 # non-finite, out-of-range (beyond the range by range_fault_margin_rad) or too fast state for
 # fault_persistence_ms is a fault, cleared by fault_clear_ms of good states; no gait phase for
 # gait_timeout_ms (HUALEX, realtime) is passive. The small-gain check: auto enforces it on the
 # 1-DOF rig and reports it on HUALEX (its stiff cuffs fail the sufficient condition at any alpha).
-torque_limit_nm: 100.0
+torque_limit_nm: [100.0, 100.0, 100.0, 100.0]
 torque_rate_limit_nm_per_s: 20000.0
-joint_min_rad: -2.0
-joint_max_rad: 2.0
+joint_min_rad: [-2.0, -2.0, -2.0, -2.0]
+joint_max_rad: [2.0, 2.0, 2.0, 2.0]
 soft_stop_margin_rad: 0.05
-velocity_limit_rad_s: 15.0
+velocity_limit_rad_s: [15.0, 15.0, 15.0, 15.0]
 range_fault_margin_rad: 0.2
 fault_persistence_ms: 20
 fault_clear_ms: 500

@@ -71,12 +71,13 @@ struct Settings {
   std::string terrain = "flat";
   std::string deploy_dir;
   bool count_allocations = false;
-  // Safety supervisor (common/controller/safety_supervisor.hpp): every joint the same limits.
-  double torque_limit_nm = 100.0;
+  // Safety supervisor (common/controller/safety_supervisor.hpp). The per-joint limits take one
+  // value (every joint) or one per joint in the order of common.idl (per_joint()).
+  std::vector<double> torque_limit_nm{100.0};
   double torque_rate_limit_nm_per_s = 20000.0;
-  double joint_min_rad = -2.0, joint_max_rad = 2.0;
+  std::vector<double> joint_min_rad{-2.0}, joint_max_rad{2.0};
   double soft_stop_margin_rad = 0.05;
-  double velocity_limit_rad_s = 15.0;
+  std::vector<double> velocity_limit_rad_s{15.0};
   double range_fault_margin_rad = 0.2;
   int fault_persistence_ms = 20;
   int fault_clear_ms = 500;
@@ -84,6 +85,54 @@ struct Settings {
   std::string stability_check = "auto";  // auto (1dof: enforce, hualex: report) | enforce | report
   double stability_margin_min = 0.0;
 };
+
+// The joints of a plant, in the order of common.idl.
+const char* joint_names(int joints) {
+  return joints == 1 ? "the rig's joint" : "left hip, left knee, right hip, right knee";
+}
+
+// A per-joint limit: one value for every joint, or one per joint. Throws ConfigError naming the
+// key otherwise.
+std::array<double, controller::kMaxJoints> per_joint(const char* key, const std::vector<double>& values, int joints) {
+  if (values.size() != 1 && values.size() != static_cast<size_t>(joints)) {
+    throw service::ConfigError(std::string("config key '") + key + "': " + std::to_string(values.size()) +
+                               " values, expected 1 (every joint) or " + std::to_string(joints) + " (" +
+                               joint_names(joints) + ")");
+  }
+  std::array<double, controller::kMaxJoints> out{};
+  for (size_t j = 0; j < out.size(); ++j) out[j] = values[std::min(j, values.size() - 1)];
+  return out;
+}
+
+// A joint state the control loop must not see: null when it may (non-finite values go on to the
+// supervisor, which commands zero torque for them and latches a fault when they persist).
+// `joints`: the controller's. A stamp more than kFutureStampLimit_ns ahead of this host's
+// CLOCK_MONOTONIC (the estimator runs on the same host: the 1 kHz path) is a broken peer.
+constexpr uint64_t kFutureStampLimit_ns = 1'000'000'000ULL;
+const char* joint_state_problem(const msg::JointState& st, int joints, uint64_t now_ns) {
+  if (st.joint_count() != static_cast<uint32_t>(joints)) return "joint_count is not the controller's";
+  if (st.header().stamp_ns() > now_ns + kFutureStampLimit_ns) return "stamped more than 1 s in the future";
+  return nullptr;
+}
+
+// A gait phase the control loop must not see: null when it may.
+const char* gait_phase_problem(const msg::GaitPhase& g) {
+  auto leg_ok = [](msg::LegPhase p) {
+    return p == msg::PHASE_UNKNOWN || p == msg::PHASE_STANCE || p == msg::PHASE_SWING;
+  };
+  if (!leg_ok(g.left()) || !leg_ok(g.right())) return "unknown leg phase";
+  auto progress_ok = [](double p) { return p >= 0.0 && p < 1.0; };  // false for NaN
+  if (!progress_ok(g.left_progress()) || !progress_ok(g.right_progress())) return "progress not in [0, 1)";
+  // A stride of 0.2-20 s is a gait; 0 while unknown.
+  auto frequency_ok = [](double f) { return f >= 0.0 && f <= 5.0; };
+  if (!frequency_ok(g.left_cycle_frequency_hz()) || !frequency_ok(g.right_cycle_frequency_hz())) {
+    return "cycle frequency not in [0, 5] Hz";
+  }
+  return nullptr;
+}
+
+// Logs the 1st, 2nd, 4th, 8th, ... rejection of a kind (a flood of bad samples must not flood the log).
+bool log_this_rejection(uint64_t count) { return (count & (count - 1)) == 0; }
 
 // Allocation counting starts after this many commands: 1 s of the 1 kHz loop.
 constexpr std::uint64_t kCountAllocationsAfterCommands = 1000;
@@ -252,18 +301,21 @@ int exo::services::controller_main(int argc, char** argv) {
   options.add("count_allocations", s.count_allocations,
               "count heap allocations of the 1 kHz loop thread from its 1000th command on (in "
               "controller_status and the final summary; must stay 0)");
-  options.add("torque_limit_nm", s.torque_limit_nm, "safety: |torque| limit of every joint, N m")
+  options.add("torque_limit_nm", s.torque_limit_nm,
+              "safety: |torque| limit, N m: one value (every joint) or one per joint (hualex: left hip, "
+              "left knee, right hip, right knee)")
       ->check(service::positive());
   options.add("torque_rate_limit_nm_per_s", s.torque_rate_limit_nm_per_s,
               "safety: |torque change| limit, N m/s (ramps from 0 after passive)")
       ->check(service::positive());
-  options.add("joint_min_rad", s.joint_min_rad, "safety: joint range, lower end, rad");
-  options.add("joint_max_rad", s.joint_max_rad, "safety: joint range, upper end, rad");
+  options.add("joint_min_rad", s.joint_min_rad, "safety: joint range, lower end, rad (one value or one per joint)");
+  options.add("joint_max_rad", s.joint_max_rad, "safety: joint range, upper end, rad (one value or one per joint)");
   options.add("soft_stop_margin_rad", s.soft_stop_margin_rad,
               "safety: this close to a range end, torque pushing outward is cut")
       ->check(service::non_negative());
   options.add("velocity_limit_rad_s", s.velocity_limit_rad_s,
-              "safety: faster than this, torque accelerating the joint further is cut")
+              "safety: faster than this, rad/s, torque accelerating the joint further is cut (one value "
+              "or one per joint)")
       ->check(service::positive());
   options.add("range_fault_margin_rad", s.range_fault_margin_rad,
               "safety: beyond the range by this (or faster than 1.5 x the velocity limit), "
@@ -290,13 +342,26 @@ int exo::services::controller_main(int argc, char** argv) {
     core_config.reward_k1 = s.reward_k1;
     core_config.reward_k2 = s.reward_k2;
     auto& limits = core_config.safety.limits;
-    limits.torque_limit_nm.fill(s.torque_limit_nm);
     limits.torque_rate_limit_nm_per_s = s.torque_rate_limit_nm_per_s;
-    limits.position_min_rad.fill(s.joint_min_rad);
-    limits.position_max_rad.fill(s.joint_max_rad);
     limits.soft_stop_margin_rad = s.soft_stop_margin_rad;
-    limits.velocity_limit_rad_s.fill(s.velocity_limit_rad_s);
     limits.range_fault_margin_rad = s.range_fault_margin_rad;
+    service::validate_config([&] {
+      const int plant_joints = s.plant == "hualex" ? static_cast<int>(controller::kMaxJoints) : 1;
+      limits.torque_limit_nm = per_joint("torque_limit_nm", s.torque_limit_nm, plant_joints);
+      limits.position_min_rad = per_joint("joint_min_rad", s.joint_min_rad, plant_joints);
+      limits.position_max_rad = per_joint("joint_max_rad", s.joint_max_rad, plant_joints);
+      limits.velocity_limit_rad_s = per_joint("velocity_limit_rad_s", s.velocity_limit_rad_s, plant_joints);
+      for (int j = 0; j < plant_joints; ++j) {
+        const auto k = static_cast<size_t>(j);
+        if (!(limits.position_max_rad[k] - limits.position_min_rad[k] > 2 * s.soft_stop_margin_rad)) {
+          throw service::ConfigError("config keys 'joint_min_rad' / 'joint_max_rad': joint " + std::to_string(j) +
+                                     ": [" + std::to_string(limits.position_min_rad[k]) + ", " +
+                                     std::to_string(limits.position_max_rad[k]) +
+                                     "] rad is not wider than twice soft_stop_margin_rad");
+        }
+      }
+      return 0;
+    });
     core_config.safety.fault_persistence_samples = s.fault_persistence_ms;  // 1 sample = 1 ms
     core_config.safety.fault_clear_samples = s.fault_clear_ms;
     // Lock-step is not paced: a slow classifier is not a missing one (gaits are matched by sample).
@@ -353,11 +418,32 @@ int exo::services::controller_main(int argc, char** argv) {
     rt::SampleIndexRing<controller::TruthInput> truths(64);  // recent truth by sample (reward only)
     controller::PolicyHandover policies;
 
+    // The learner's box: a snapshot with wider action bounds is rejected (policy_handover.hpp).
+    policies.set_action_box(agent_config.action_low, agent_config.action_high);
+
     dds::DdsContext& ctx = node.dds();
+    // Input checks on the DDS threads (a buggy or compromised peer): a rejected sample never
+    // reaches the control loop (no fresh state: the watchdog goes passive after state_timeout_ms).
+    std::atomic<uint64_t> states_rejected{0}, gaits_rejected{0};
     dds::Reader state_reader(ctx, topics::kJointState, [&](const msg::JointState& st, const dds::SampleMeta&) {
+      if (const char* problem = joint_state_problem(st, joints, service::monotonic_ns())) {
+        const uint64_t n = ++states_rejected;
+        if (log_this_rejection(n)) {
+          spdlog::warn("joint state rejected (sample {}, joint_count {}, stamp {} ns): {} ({} rejected so far)",
+                       st.sample_index(), st.joint_count(), st.header().stamp_ns(), problem, n);
+        }
+        return;
+      }
       states.write(to_state_sample(st, joints));
     });
     dds::Reader gait_reader(ctx, topics::kGaitPhase, [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
+      if (const char* problem = gait_phase_problem(g)) {
+        const uint64_t n = ++gaits_rejected;
+        if (log_this_rejection(n)) {
+          spdlog::warn("gait phase rejected (sample {}): {} ({} rejected so far)", g.sample_index(), problem, n);
+        }
+        return;
+      }
       const auto input = to_gait_input(g);
       gaits.write({input, service::monotonic_ns()});
       if (match_gait_by_sample) gaits_by_sample.push(g.sample_index(), input);
@@ -399,7 +485,7 @@ int exo::services::controller_main(int argc, char** argv) {
     std::atomic<int> safety_reason{static_cast<int>(controller::SafetyReason::kStarting)};
     std::atomic<double> stability_margin{0.0};
     std::atomic<uint64_t> safety_transitions{0}, stability_violations{0}, soft_stop_cuts{0},
-        velocity_cuts{0}, torque_clips{0}, rate_clips{0};
+        velocity_cuts{0}, torque_clips{0}, rate_clips{0}, invalid_states{0};
     std::atomic<int> loop_priority{0};
     service::RtEventLog<ControlLoopEvent> events(log, &log_control_loop_event);
     service::LoopHeartbeat heartbeat;
@@ -458,6 +544,10 @@ int exo::services::controller_main(int argc, char** argv) {
           st.velocity_cuts(velocity_cuts.load());
           st.torque_clips(torque_clips.load());
           st.rate_clips(rate_clips.load());
+          st.joint_states_rejected(states_rejected.load());
+          st.joint_states_invalid(invalid_states.load());
+          st.gait_phases_rejected(gaits_rejected.load());
+          st.policy_snapshots_out_of_box(policies.out_of_box());
           status_writer.publish(st);
           node.status("commands " + std::to_string(commands.load()) + ", policy v" +
                       std::to_string(policy_version.load()));
@@ -501,6 +591,7 @@ int exo::services::controller_main(int argc, char** argv) {
       velocity_cuts = sc.velocity_cuts;
       torque_clips = sc.torque_clips;
       rate_clips = sc.rate_clips;
+      invalid_states = core->counters().invalid_states;
     };
     controller::TruthInput truth;
     controller::LoopTiming timing(s.mode == "realtime");
@@ -593,7 +684,7 @@ int exo::services::controller_main(int argc, char** argv) {
              "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
              "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
              "transition (passive or fault samples), {} stability violations, cuts: {} soft stop {} velocity "
-             "{} torque {} rate",
+             "{} torque {} rate, rejected inputs: {} joint states, {} gait phases, {} snapshots outside the action box",
              commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
              c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
              policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches,
@@ -602,7 +693,8 @@ int exo::services::controller_main(int argc, char** argv) {
              policy_foreign.load(), policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
              core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
              core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
-             core->safety().counters().torque_clips, core->safety().counters().rate_clips);
+             core->safety().counters().torque_clips, core->safety().counters().rate_clips, states_rejected.load(),
+             gaits_rejected.load(), policies.out_of_box());
     if (rt::allocation_counter::backtraces_recorded() > 0) {
       log.flush();
       rt::allocation_counter::print_backtraces(STDERR_FILENO);

@@ -4,6 +4,10 @@
 // thread takes the newest by pointer without allocating, freeing or waiting, and a policy is never
 // freed while the control thread may still use it (see rt/pointer_exchange.hpp for why).
 // A blob that does not decode is rejected (counted, reason returned) and the policy in force stays.
+// So is one whose action bounds leave the controller's own box (set_action_box: the plant's
+// learner preset): a buggy or compromised learner cannot widen the gains (absurd alpha, P, D)
+// with a correctly sealed snapshot.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,6 +21,9 @@ class PolicyHandover {
  public:
   // DDS thread. Empty string: accepted; else the reason it was rejected.
   std::string on_snapshot(const std::uint8_t* blob, std::size_t size);
+  // Before the first snapshot: the box every snapshot's bounds must lie in (alpha, P, D). Unset:
+  // any bounds the decoder accepts.
+  void set_action_box(const std::array<double, 3>& low, const std::array<double, 3>& high);
 
   // Control thread: the newest policy if one arrived since the last call, else nullptr. After a
   // non-null return the previously returned policy must no longer be used (hand the new one to
@@ -25,12 +32,16 @@ class PolicyHandover {
 
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
   std::uint64_t rejected() const { return rejected_.load(std::memory_order_relaxed); }
+  // Of rejected(): decoded, but the action bounds leave the box.
+  std::uint64_t out_of_box() const { return out_of_box_.load(std::memory_order_relaxed); }
   // Accepted but replaced by a newer one before the control thread took it.
   std::uint64_t superseded() const { return exchange_.replaced_unseen(); }
 
  private:
   rt::PointerExchange<learning::Policy> exchange_;
-  std::atomic<std::uint64_t> received_{0}, rejected_{0};
+  std::atomic<std::uint64_t> received_{0}, rejected_{0}, out_of_box_{0};
+  bool box_set_ = false;
+  std::array<double, 3> box_low_{}, box_high_{};
 };
 
 }  // namespace exo::controller
