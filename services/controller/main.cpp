@@ -123,7 +123,8 @@ const char* gait_phase_problem(const msg::GaitPhase& g) {
   if (!leg_ok(g.left()) || !leg_ok(g.right())) return "unknown leg phase";
   auto progress_ok = [](double p) { return p >= 0.0 && p < 1.0; };  // false for NaN
   if (!progress_ok(g.left_progress()) || !progress_ok(g.right_progress())) return "progress not in [0, 1)";
-  // A stride of 0.2-20 s is a gait; 0 while unknown.
+  // The classifier measures stride periods of 0.3-4 s only (<= 3.3 Hz, gait_phase_classifier.hpp);
+  // 0 while unknown.
   auto frequency_ok = [](double f) { return f >= 0.0 && f <= 5.0; };
   if (!frequency_ok(g.left_cycle_frequency_hz()) || !frequency_ok(g.right_cycle_frequency_hz())) {
     return "cycle frequency not in [0, 5] Hz";

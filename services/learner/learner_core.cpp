@@ -14,8 +14,13 @@ size_t LearnerCore::add(const std::vector<TransitionSample>& batch) {
   size_t accepted = 0;
   for (const auto& t : batch) {
     bool ok = t.joint < static_cast<uint32_t>(joint_count_) && std::isfinite(t.reward);
+    const auto& low = agent_.config().action_low;
+    const auto& high = agent_.config().action_high;
     for (int i = 0; i < 3; ++i) {
       ok = ok && std::isfinite(t.state[i]) && std::isfinite(t.action[i]) && std::isfinite(t.next_state[i]);
+      // An action the actor cannot take (outside its box: absurd gains from a broken controller)
+      // would teach the critic about actions that never happen.
+      ok = ok && t.action[i] >= low(i) && t.action[i] <= high(i);
       s_(i) = t.state[i];
       a_(i) = t.action[i];
       s2_(i) = t.next_state[i];

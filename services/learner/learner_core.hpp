@@ -19,7 +19,7 @@ struct TransitionSample {
 
 struct LearnerCounters {
   uint64_t transitions_received = 0;
-  uint64_t transitions_rejected = 0;  // non-finite values or a joint index out of range
+  uint64_t transitions_rejected = 0;  // non-finite values, a joint index out of range, an action outside the box
   uint64_t updates = 0;
   uint64_t snapshots = 0;
 };

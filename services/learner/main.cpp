@@ -138,7 +138,16 @@ int main(int argc, char** argv) {
     while (node.running()) {
       inbox.drain(work);
       if (!work.empty()) {
+        const uint64_t rejected_before = core->counters().transitions_rejected;
         core->add(work);
+        const uint64_t rejected = core->counters().transitions_rejected;
+        // The first rejection, then each time the total passes a power of two: a broken controller
+        // sending nothing but bad transitions must not flood the log.
+        if (rejected != rejected_before && (rejected_before == 0 || (rejected ^ rejected_before) > rejected_before)) {
+          log.warn("transitions rejected (non-finite, joint index out of range or action outside the box): {} "
+                   "so far, {} in this inbox drain of {}",
+                   rejected, rejected - rejected_before, work.size());
+        }
         work.clear();
       }
       const auto now = clock::now();

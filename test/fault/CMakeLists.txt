@@ -29,9 +29,10 @@ target_compile_definitions(test_learner_process PRIVATE EXO_LEARNER_EXE="$<TARGE
 
 # A hostile (buggy or compromised, authenticated) DDS peer against a real exo-controller: bad joint
 # states, gait phases and policy snapshots rejected, counted, logged, never commanded; the command
-# limits and the small-gain fallback through the process; per-joint limits. Domains 205-209.
+# limits and the small-gain fallback through the process; per-joint limits; bad transitions to a
+# real exo-learner. Domains 205-209.
 exo_test(test_hostile_dds SOURCES hostile_dds_test.cpp
          LIBS exo_fault_test_support exo_learning exo_controller LABELS fault TIMEOUT 240 RUN_SERIAL)
-add_dependencies(test_hostile_dds exo-controller)
+add_dependencies(test_hostile_dds exo-controller exo-learner)
 target_compile_definitions(test_hostile_dds PRIVATE EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>"
-  EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  EXO_LEARNER_EXE="$<TARGET_FILE:exo-learner>" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")

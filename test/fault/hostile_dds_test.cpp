@@ -145,6 +145,10 @@ class StatusWatch {
     std::lock_guard<std::mutex> lock(mutex_);
     return latest_;
   }
+  void forget() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_.reset();
+  }
   template <class Condition>
   std::optional<msg::ControllerStatus> wait_for(Condition&& condition, std::chrono::milliseconds timeout) {
     std::optional<msg::ControllerStatus> found;
@@ -341,7 +345,11 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
       << controller.stderr_text();
   ASSERT_LT(stream.last_index(), 500U) << "discovery took longer than the good prefix; the machine is overloaded";
   ASSERT_TRUE(wait_until([&] { return stream.last_index() >= 1800; }, 10s));
+  // Still streaming good states: a fresh status shows the mode single bad samples leave.
+  status.forget();
+  const auto running = status.wait_for([](const msg::ControllerStatus&) { return true; }, 2s);
   stream.stop();
+  ASSERT_TRUE(running) << controller.stderr_text();
   const std::uint64_t rejected_sent = sent_rejected, non_finite_sent = sent_non_finite;
   auto st = status.wait_for([&](const msg::ControllerStatus& s) { return s.joint_states_rejected() >= rejected_sent; }, 3s);
   if (!st) st = status.latest();
@@ -375,14 +383,16 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   EXPECT_EQ(not_finite, 0U);
   EXPECT_EQ(over_limit, 0U);
   EXPECT_GT(answered_non_finite, 0U) << "no non-finite state was stepped: the test did not test it";
-  // joint_state is best effort (deploy/qos): the controller counts what it received.
+  // joint_state is best effort (deploy/qos): the controller counts what it received, which on a
+  // loaded 2-vCPU machine is not every sample (measured: 87-100 %). The bound below only says the
+  // counter counts them at all; the behaviour (never answered) is asserted above, per sample.
   EXPECT_LE(st->joint_states_rejected(), rejected_sent);
-  EXPECT_GE(st->joint_states_rejected() * 10, rejected_sent * 9) << "most hostile states never arrived";
+  EXPECT_GE(st->joint_states_rejected() * 2, rejected_sent) << "most hostile states never arrived";
   EXPECT_GE(st->joint_states_invalid(), answered_non_finite);
   EXPECT_LE(st->joint_states_invalid(), non_finite_sent);
   // Single bad samples are not a fault (fault_persistence_ms 20): the controller runs on.
-  EXPECT_TRUE(st->safety_mode() == msg::SAFETY_ACTIVE || st->safety_mode() == msg::SAFETY_DEGRADED)
-      << st->safety_reason();
+  EXPECT_TRUE(running->safety_mode() == msg::SAFETY_ACTIVE || running->safety_mode() == msg::SAFETY_DEGRADED)
+      << running->safety_reason();
 
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
   const std::string log = controller.stderr_text();
@@ -485,13 +495,17 @@ TEST(HostileDds, BadGaitPhasesAreRejectedTheHualexControllerIsPassiveWhileOnlyTh
   EXPECT_EQ(not_finite, 0U);
   EXPECT_EQ(over_limit, 0U) << "a joint above its own torque limit";
   EXPECT_LE(st->gait_phases_rejected(), hostile_sent);
-  EXPECT_GE(st->gait_phases_rejected() * 10, hostile_sent * 9);
+  EXPECT_GE(st->gait_phases_rejected() * 2, hostile_sent) << "best effort: see the joint state case";
 
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
   const std::string log = controller.stderr_text();
-  // The 1st, 2nd, 4th, ... rejection is logged with its reason; the summary has the count.
+  // The 1st, 2nd, 4th, ... rejection is logged with its reason (which kinds fall on those counts
+  // depends on where the bad period started); the summary has the count.
   EXPECT_TRUE(has(log, "gait phase rejected")) << log;
-  EXPECT_TRUE(has(log, "unknown leg phase")) << log;
+  EXPECT_TRUE(has(log, "(1 rejected so far)")) << log;
+  EXPECT_TRUE(has(log, "unknown leg phase") || has(log, "progress not in [0, 1)") ||
+              has(log, "cycle frequency not in [0, 5] Hz"))
+      << log;
   EXPECT_TRUE(has(log, std::to_string(st->gait_phases_rejected()) + " gait phases")) << log;
 }
 
@@ -788,6 +802,78 @@ TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
   EXPECT_GT(st->torque_clips(), 0U);
   EXPECT_GT(st->rate_clips(), 0U);
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
+}
+
+// --- transitions to the learner ------------------------------------------------------------------
+
+TEST(HostileDds, BadTransitionsAreRejectedByTheLearnerCountedAndLogged) {
+  const std::string out = output_directory("hostile_transitions");
+  // Domain 209 is the limits case's too; the suite's own topic prefix keeps them apart.
+  ServiceProcess learner(EXO_LEARNER_EXE,
+                         {"--plant", "1dof", "--joints", "1", "--status-period-ms", "100", "--policy-period-ms", "100"},
+                         kLimitsDomain, "hostile_learner", out + "/learner");
+  dds::DdsContext context(context_config(kLimitsDomain, "hostile_learner", "controller-peer"));
+  dds::Writer batch_writer(context, topics::kTransitionBatch);
+  std::optional<msg::LearnerStatus> latest;
+  std::mutex mutex;
+  dds::Reader status_reader(context, topics::kLearnerStatus, [&](const msg::LearnerStatus& st, const dds::SampleMeta&) {
+    std::lock_guard<std::mutex> lock(mutex);
+    latest = st;
+  });
+  ASSERT_TRUE(dds::wait_for_matched(batch_writer, 1, 10s)) << learner.stderr_text();
+
+  constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  // 30 good transitions and 10 bad ones per batch, 5 batches.
+  const std::vector<std::function<void(msg::Transition&)>> bad = {
+      [&](msg::Transition& t) { t.reward(kNanF); },
+      [&](msg::Transition& t) { t.state()[1] = kInfF; },
+      [&](msg::Transition& t) { t.next_state()[2] = -kInfF; },
+      [&](msg::Transition& t) { t.action()[2] = kNanF; },
+      [](msg::Transition& t) { t.joint(5); },
+      [](msg::Transition& t) { t.action()[0] = 1e6f; },   // absurd alpha
+      [](msg::Transition& t) { t.action()[0] = 0.5f; },   // alpha < 1
+      [](msg::Transition& t) { t.action()[1] = -3.0f; },  // negative P
+      [](msg::Transition& t) { t.action()[2] = 1e9f; },   // absurd D
+      [](msg::Transition& t) { t.joint(0xFFFFFFFFu); },
+  };
+  constexpr int kBatches = 5, kGood = 30;
+  for (int b = 0; b < kBatches; ++b) {
+    msg::TransitionBatch batch;
+    for (int i = 0; i < kGood + static_cast<int>(bad.size()); ++i) {
+      msg::Transition t;
+      t.joint(0);
+      const float x = 0.01f * static_cast<float>(i);
+      t.state({0.2f + x, 1.0f - x, -x});
+      t.action({2.0f + 0.1f * static_cast<float>(i % 10), 10.0f, 0.5f});
+      t.reward(-0.01f * x);
+      t.next_state({0.21f + x, 0.99f - x, -x});
+      if (i >= kGood) bad[static_cast<std::size_t>(i - kGood)](t);
+      batch.transitions().push_back(t);
+    }
+    batch_writer.publish(batch);
+  }
+  const std::uint64_t good = kBatches * kGood, rejected = kBatches * bad.size();
+  // transition_batch is reliable (deploy/qos): every good one arrives.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return latest && latest->transitions_received() >= good;
+      },
+      10s))
+      << learner.stderr_text();
+  std::this_thread::sleep_for(300ms);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(latest->transitions_received(), good) << "a bad transition was taken";
+  }
+  EXPECT_EQ(learner.signal_and_wait(SIGTERM, 10s), 0) << learner.stderr_text();
+  const std::string log = learner.stderr_text();
+  std::printf("hostile transitions: %llu good and %llu bad sent; the learner took %llu\n",
+              static_cast<unsigned long long>(good), static_cast<unsigned long long>(rejected),
+              static_cast<unsigned long long>(good));
+  EXPECT_TRUE(has(log, "transitions rejected")) << log;
+  EXPECT_TRUE(has(log, std::to_string(good) + " transitions (" + std::to_string(rejected) + " rejected")) << log;
 }
 
 // --- per-joint limits: command line, YAML, --print-config, errors --------------------------------

@@ -71,13 +71,32 @@ TEST(LoopTiming, LockstepCountsSamplesButMeasuresNothing) {
   EXPECT_EQ(t.deadline_misses(), 0u);
 }
 
-std::vector<std::uint8_t> snapshot(std::uint64_t version) {
+std::vector<std::uint8_t> snapshot(std::uint64_t version, double alpha_high = 10.0, double p_low = 0.0) {
   exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
   Eigen::VectorXd scale(3), low(3), high(3);
   scale << 1.0, 5.0, 50.0;
-  low << 1.0, 0.0, 0.0;
-  high << 10.0, 30.0, 3.0;
+  low << 1.0, p_low, 0.0;
+  high << alpha_high, 30.0, 3.0;
   return exo::learning::PolicySnapshot::encode(actor, scale, low, high, version);
+}
+
+TEST(PolicyHandover, RejectsSealedSnapshotsWhoseBoundsLeaveTheActionBox) {
+  PolicyHandover h;
+  h.set_action_box({1.0, 0.0, 0.0}, {10.0, 30.0, 3.0});
+  auto wide = snapshot(5, 1e6);
+  const std::string error = h.on_snapshot(wide.data(), wide.size());
+  EXPECT_NE(error.find("action bounds of alpha"), std::string::npos) << error;
+  auto negative_p = snapshot(6, 10.0, -1.0);
+  EXPECT_NE(h.on_snapshot(negative_p.data(), negative_p.size()).find("of P"), std::string::npos);
+  EXPECT_EQ(h.take_newest(), nullptr);
+  EXPECT_EQ(h.rejected(), 2u);
+  EXPECT_EQ(h.out_of_box(), 2u);
+  auto exact = snapshot(7);  // the box itself is inside
+  EXPECT_EQ(h.on_snapshot(exact.data(), exact.size()), "");
+  EXPECT_EQ(h.received(), 1u);
+  // Without a box any bounds the decoder accepts pass.
+  PolicyHandover open;
+  EXPECT_EQ(open.on_snapshot(wide.data(), wide.size()), "");
 }
 
 TEST(PolicyHandover, AcceptsValidSnapshotsAndRejectsCorruptOnesKeepingThePolicyInForce) {

@@ -39,6 +39,17 @@ TEST(LearnerCore, RejectsNonFiniteAndForeignJointTransitions) {
   EXPECT_EQ(core.counters().transitions_received, 7u);
 }
 
+TEST(LearnerCore, RejectsActionsOutsideTheActionBox) {
+  learner::LearnerCore core(learning::DdpgConfig{}, 1);  // box alpha [1, 10], P [0, 100], D [0, 10]
+  auto b = batch(6, 1);
+  b[0].action[0] = 1e6f;   // absurd alpha
+  b[1].action[0] = 0.5f;   // alpha < 1
+  b[2].action[1] = -3.0f;  // negative P
+  b[3].action[2] = 10.0f;  // on the bound: in
+  EXPECT_EQ(core.add(b), 3u);
+  EXPECT_EQ(core.counters().transitions_rejected, 3u);
+}
+
 TEST(LearnerCore, TrainsOnceTheReplayIsFullEnoughAndSnapshotsDecode) {
   learner::LearnerCore core(learning::DdpgConfig{}, 1);
   core.add(batch(10, 1));
