@@ -6,7 +6,8 @@
 
 namespace exo::controller {
 
-void PolicyHandover::set_action_box(const std::array<double, 3>& low, const std::array<double, 3>& high) {
+void PolicyHandover::set_action_box(const std::array<double, 3>& low,
+                                    const std::array<double, 3>& high) {
   box_low_ = low;
   box_high_ = high;
   box_set_ = true;
@@ -28,9 +29,10 @@ std::string PolicyHandover::on_snapshot(const std::uint8_t* blob, std::size_t si
       if (!(low >= box_low_[k] && high <= box_high_[k])) {
         rejected_.fetch_add(1, std::memory_order_relaxed);
         out_of_box_.fetch_add(1, std::memory_order_relaxed);
-        return "policy v" + std::to_string(policy->policy_version()) + ": action bounds of " + kNames[i] + " [" +
-               std::to_string(low) + ", " + std::to_string(high) + "] leave the controller's box [" +
-               std::to_string(box_low_[k]) + ", " + std::to_string(box_high_[k]) + "]";
+        return "policy v" + std::to_string(policy->policy_version()) + ": action bounds of " +
+               kNames[i] + " [" + std::to_string(low) + ", " + std::to_string(high) +
+               "] leave the controller's box [" + std::to_string(box_low_[k]) + ", " +
+               std::to_string(box_high_[k]) + "]";
       }
     }
   }

@@ -27,10 +27,10 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <optional>
-#include <iterator>
 #include <thread>
 #include <vector>
 
@@ -65,7 +65,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 std::uint64_t monotonic_ns() {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000ULL + static_cast<std::uint64_t>(now.tv_nsec);
+  return static_cast<std::uint64_t>(now.tv_sec) * 1'000'000'000ULL +
+         static_cast<std::uint64_t>(now.tv_nsec);
 }
 
 // One joint_command as the gateway would get it.
@@ -78,7 +79,8 @@ struct Command {
 
   bool all_finite() const {
     for (std::size_t j = 0; j < 4; ++j) {
-      if (!std::isfinite(torque[j]) || !std::isfinite(sac[j]) || !std::isfinite(pd[j])) return false;
+      if (!std::isfinite(torque[j]) || !std::isfinite(sac[j]) || !std::isfinite(pd[j]))
+        return false;
       for (double g : gains[j]) {
         if (!std::isfinite(g)) return false;
       }
@@ -87,7 +89,8 @@ struct Command {
   }
   double max_abs_torque() const {
     double m = 0.0;
-    for (std::size_t j = 0; j < 4; ++j) m = std::max({m, std::abs(torque[j]), std::abs(sac[j]), std::abs(pd[j])});
+    for (std::size_t j = 0; j < 4; ++j)
+      m = std::max({m, std::abs(torque[j]), std::abs(sac[j]), std::abs(pd[j])});
     return m;
   }
 };
@@ -137,10 +140,11 @@ class CommandLog {
 class StatusWatch {
  public:
   explicit StatusWatch(dds::DdsContext& context)
-      : reader_(context, topics::kControllerStatus, [this](const msg::ControllerStatus& st, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          latest_ = st;
-        }) {}
+      : reader_(context, topics::kControllerStatus,
+                [this](const msg::ControllerStatus& st, const dds::SampleMeta&) {
+                  std::lock_guard<std::mutex> lock(mutex_);
+                  latest_ = st;
+                }) {}
   std::optional<msg::ControllerStatus> latest() {
     std::lock_guard<std::mutex> lock(mutex_);
     return latest_;
@@ -150,7 +154,8 @@ class StatusWatch {
     latest_.reset();
   }
   template <class Condition>
-  std::optional<msg::ControllerStatus> wait_for(Condition&& condition, std::chrono::milliseconds timeout) {
+  std::optional<msg::ControllerStatus> wait_for(Condition&& condition,
+                                                std::chrono::milliseconds timeout) {
     std::optional<msg::ControllerStatus> found;
     wait_until(
         [&] {
@@ -181,7 +186,8 @@ class PeerStream {
         shape_gait_(std::move(shape_gait)) {}
   ~PeerStream() { stop(); }
   bool matched() {
-    return dds::wait_for_matched(state_writer_, 1, 10s) && (!shape_gait_ || dds::wait_for_matched(gait_writer_, 1, 10s));
+    return dds::wait_for_matched(state_writer_, 1, 10s) &&
+           (!shape_gait_ || dds::wait_for_matched(gait_writer_, 1, 10s));
   }
   void start() {
     running_ = true;
@@ -260,8 +266,10 @@ void publish_snapshot(dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSub
 
 // A correctly sealed snapshot whose actor answers `unit` (in [-1, 1] per action, before the
 // bounds) for every state: zero weights, the output biases atanh(unit) (+-20 for the ends).
-std::vector<std::uint8_t> constant_policy(const std::array<double, 3>& unit, const std::array<double, 3>& low,
-                                          const std::array<double, 3>& high, std::uint64_t version) {
+std::vector<std::uint8_t> constant_policy(const std::array<double, 3>& unit,
+                                          const std::array<double, 3>& low,
+                                          const std::array<double, 3>& high,
+                                          std::uint64_t version) {
   learning::Mlp actor({3, 4, 3}, learning::Activation::kTanh);
   Eigen::VectorXd parameters = Eigen::VectorXd::Zero(actor.parameter_count());
   for (int i = 0; i < 3; ++i) {
@@ -269,7 +277,8 @@ std::vector<std::uint8_t> constant_policy(const std::array<double, 3>& unit, con
     parameters[parameters.size() - 3 + i] = u >= 1.0 ? 20.0 : u <= -1.0 ? -20.0 : std::atanh(u);
   }
   actor.set_parameters(parameters);
-  return learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), Eigen::Vector3d(low[0], low[1], low[2]),
+  return learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3),
+                                          Eigen::Vector3d(low[0], low[1], low[2]),
                                           Eigen::Vector3d(high[0], high[1], high[2]), version);
 }
 
@@ -278,12 +287,22 @@ constexpr std::array<double, 3> kBoxLow{1.0, 0.0, 0.0};
 constexpr std::array<double, 3> kBoxHigh{10.0, 30.0, 3.0};
 constexpr std::array<double, 3> kDefaultGains{2.0, 10.0, 0.5};  // exo-controller's defaults
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // --- joint states --------------------------------------------------------------------------------
 
-enum class StateKind { kGood, kNanPosition, kInfVelocity, kMinusInfAcceleration, kZeroJoints, kFourJoints,
-                       kFutureStamp, kFarFutureStamp };
+enum class StateKind {
+  kGood,
+  kNanPosition,
+  kInfVelocity,
+  kMinusInfAcceleration,
+  kZeroJoints,
+  kFourJoints,
+  kFutureStamp,
+  kFarFutureStamp
+};
 
 // Samples 500..1499: every 10th is hostile, the kinds in turn; the rest are good.
 StateKind state_kind(std::uint64_t k) {
@@ -291,7 +310,8 @@ StateKind state_kind(std::uint64_t k) {
   return static_cast<StateKind>(1 + (k / 10) % 7);
 }
 bool non_finite(StateKind kind) {
-  return kind == StateKind::kNanPosition || kind == StateKind::kInfVelocity || kind == StateKind::kMinusInfAcceleration;
+  return kind == StateKind::kNanPosition || kind == StateKind::kInfVelocity ||
+         kind == StateKind::kMinusInfAcceleration;
 }
 bool to_be_rejected(StateKind kind) { return kind != StateKind::kGood && !non_finite(kind); }
 
@@ -299,8 +319,8 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   const std::string out = output_directory("hostile_joint_state");
   constexpr double kTorqueLimit = 20.0;
   ServiceProcess controller(EXO_CONTROLLER_EXE,
-                            {"--plant", "1dof", "--learning", "false", "--status-period-ms", "50", "--torque-limit-nm",
-                             "20"},
+                            {"--plant", "1dof", "--learning", "false", "--status-period-ms", "50",
+                             "--torque-limit-nm", "20"},
                             kJointStateDomain, "hostile_state", out + "/controller");
   dds::DdsContext context(context_config(kJointStateDomain, "hostile_state", "hostile-peer"));
   CommandLog commands(context);
@@ -341,9 +361,11 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   ASSERT_TRUE(commands.matched()) << controller.stderr_text();
   // Discovery first: the hostile samples (from 500 on) must reach a controller that answers.
   stream.start();
-  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
-  ASSERT_LT(stream.last_index(), 500U) << "discovery took longer than the good prefix; the machine is overloaded";
+  ASSERT_LT(stream.last_index(), 500U)
+      << "discovery took longer than the good prefix; the machine is overloaded";
   ASSERT_TRUE(wait_until([&] { return stream.last_index() >= 1800; }, 10s));
   // Still streaming good states: a fresh status shows the mode single bad samples leave.
   status.forget();
@@ -351,12 +373,15 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   stream.stop();
   ASSERT_TRUE(running) << controller.stderr_text();
   const std::uint64_t rejected_sent = sent_rejected, non_finite_sent = sent_non_finite;
-  auto st = status.wait_for([&](const msg::ControllerStatus& s) { return s.joint_states_rejected() >= rejected_sent; }, 3s);
+  auto st = status.wait_for(
+      [&](const msg::ControllerStatus& s) { return s.joint_states_rejected() >= rejected_sent; },
+      3s);
   if (!st) st = status.latest();
   ASSERT_TRUE(st) << controller.stderr_text();
 
   const std::vector<Command> all = commands.copy();
-  std::size_t answered_non_finite = 0, answered_rejected = 0, not_finite = 0, over_limit = 0, enabled = 0;
+  std::size_t answered_non_finite = 0, answered_rejected = 0, not_finite = 0, over_limit = 0,
+              enabled = 0;
   for (const Command& c : all) {
     const StateKind kind = state_kind(c.sample_index);
     SCOPED_TRACE("command for sample " + std::to_string(c.sample_index));
@@ -371,14 +396,17 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
     // A disable after a timeout names the last sample the loop had: never a rejected one either.
     if (to_be_rejected(kind)) ++answered_rejected;
   }
-  std::printf("hostile joint states: %llu rejected sent, %llu counted; %llu non-finite sent, %zu answered (all "
-              "disabled, zero torque), %llu counted invalid; %zu commands (%zu enabled), %zu non-finite, %zu over "
-              "%.0f N m\n",
-              static_cast<unsigned long long>(rejected_sent),
-              static_cast<unsigned long long>(st->joint_states_rejected()),
-              static_cast<unsigned long long>(non_finite_sent), answered_non_finite,
-              static_cast<unsigned long long>(st->joint_states_invalid()), all.size(), enabled, not_finite, over_limit,
-              kTorqueLimit);
+  std::printf(
+      "hostile joint states: %llu rejected sent, %llu counted; %llu non-finite sent, %zu answered "
+      "(all "
+      "disabled, zero torque), %llu counted invalid; %zu commands (%zu enabled), %zu non-finite, "
+      "%zu over "
+      "%.0f N m\n",
+      static_cast<unsigned long long>(rejected_sent),
+      static_cast<unsigned long long>(st->joint_states_rejected()),
+      static_cast<unsigned long long>(non_finite_sent), answered_non_finite,
+      static_cast<unsigned long long>(st->joint_states_invalid()), all.size(), enabled, not_finite,
+      over_limit, kTorqueLimit);
   EXPECT_EQ(answered_rejected, 0U) << "a rejected state was answered";
   EXPECT_EQ(not_finite, 0U);
   EXPECT_EQ(over_limit, 0U);
@@ -391,7 +419,8 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   EXPECT_GE(st->joint_states_invalid(), answered_non_finite);
   EXPECT_LE(st->joint_states_invalid(), non_finite_sent);
   // Single bad samples are not a fault (fault_persistence_ms 20): the controller runs on.
-  EXPECT_TRUE(running->safety_mode() == msg::SAFETY_ACTIVE || running->safety_mode() == msg::SAFETY_DEGRADED)
+  EXPECT_TRUE(running->safety_mode() == msg::SAFETY_ACTIVE ||
+              running->safety_mode() == msg::SAFETY_DEGRADED)
       << running->safety_reason();
 
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
@@ -402,7 +431,8 @@ TEST(HostileDds, BadJointStatesAreRejectedOrCommandedZeroTorqueNeverPassedOn) {
   EXPECT_TRUE(has(log, "safety: passive at sample")) << log;  // the non-finite ones
 }
 
-// --- gait phases (HUALEX) -------------------------------------------------------------------------
+// --- gait phases (HUALEX)
+// -------------------------------------------------------------------------
 
 TEST(HostileDds, BadGaitPhasesAreRejectedTheHualexControllerIsPassiveWhileOnlyTheyCome) {
   const std::string out = output_directory("hostile_gait_phase");
@@ -447,32 +477,39 @@ TEST(HostileDds, BadGaitPhasesAreRejectedTheHualexControllerIsPassiveWhileOnlyTh
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
   ASSERT_TRUE(commands.matched()) << controller.stderr_text();
   stream.start();
-  ASSERT_TRUE(status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() != msg::SAFETY_PASSIVE; }, 20s))
+  ASSERT_TRUE(status.wait_for(
+      [](const msg::ControllerStatus& s) { return s.safety_mode() != msg::SAFETY_PASSIVE; }, 20s))
       << controller.stderr_text();
-  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
   std::this_thread::sleep_for(500ms);
 
   const Clock::time_point hostile_from = Clock::now();
   hostile = true;
   std::this_thread::sleep_for(400ms);
-  const auto during = status.wait_for([](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_PASSIVE; }, 1s);
+  const auto during = status.wait_for(
+      [](const msg::ControllerStatus& s) { return s.safety_mode() == msg::SAFETY_PASSIVE; }, 1s);
   hostile = false;
   const Clock::time_point hostile_until = Clock::now();
   const std::uint64_t hostile_sent = sent_hostile;
-  ASSERT_TRUE(commands.wait_for(hostile_until, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      hostile_until, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
   stream.stop();
-  ASSERT_TRUE(during) << "not passive while only bad gait phases came: " << controller.stderr_text();
+  ASSERT_TRUE(during) << "not passive while only bad gait phases came: "
+                      << controller.stderr_text();
   EXPECT_EQ(during->safety_reason(), "no gait phase within the gait timeout");
-  auto st = status.wait_for([&](const msg::ControllerStatus& s) { return s.gait_phases_rejected() >= hostile_sent; }, 3s);
+  auto st = status.wait_for(
+      [&](const msg::ControllerStatus& s) { return s.gait_phases_rejected() >= hostile_sent; }, 3s);
   if (!st) st = status.latest();
   ASSERT_TRUE(st);
 
   // From the gait timeout (20 ms) plus the 15 ms margin of test_controller_process on: disabled,
   // zero torque, until the good phases are back.
   const std::vector<Command> all = commands.copy();
-  std::size_t while_hostile = 0, enabled_while_hostile = 0, torque_while_hostile = 0, not_finite = 0, over_limit = 0;
+  std::size_t while_hostile = 0, enabled_while_hostile = 0, torque_while_hostile = 0,
+              not_finite = 0, over_limit = 0;
   std::array<double, 4> peak{};
   for (const Command& c : all) {
     not_finite += !c.all_finite();
@@ -485,17 +522,22 @@ TEST(HostileDds, BadGaitPhasesAreRejectedTheHualexControllerIsPassiveWhileOnlyTh
     enabled_while_hostile += c.enable;
     torque_while_hostile += c.max_abs_torque() != 0.0;
   }
-  std::printf("hostile gait phases: %llu sent in 400 ms, %llu counted rejected; %zu commands from 35 ms on: %zu "
-              "enabled, %zu with torque; peak |torque| per joint %.2f %.2f %.2f %.2f N m (limits 30 5 30 5)\n",
-              static_cast<unsigned long long>(hostile_sent), static_cast<unsigned long long>(st->gait_phases_rejected()),
-              while_hostile, enabled_while_hostile, torque_while_hostile, peak[0], peak[1], peak[2], peak[3]);
+  std::printf(
+      "hostile gait phases: %llu sent in 400 ms, %llu counted rejected; %zu commands from 35 ms "
+      "on: %zu "
+      "enabled, %zu with torque; peak |torque| per joint %.2f %.2f %.2f %.2f N m (limits 30 5 30 "
+      "5)\n",
+      static_cast<unsigned long long>(hostile_sent),
+      static_cast<unsigned long long>(st->gait_phases_rejected()), while_hostile,
+      enabled_while_hostile, torque_while_hostile, peak[0], peak[1], peak[2], peak[3]);
   EXPECT_GT(while_hostile, 0U);
   EXPECT_EQ(enabled_while_hostile, 0U);
   EXPECT_EQ(torque_while_hostile, 0U);
   EXPECT_EQ(not_finite, 0U);
   EXPECT_EQ(over_limit, 0U) << "a joint above its own torque limit";
   EXPECT_LE(st->gait_phases_rejected(), hostile_sent);
-  EXPECT_GE(st->gait_phases_rejected() * 2, hostile_sent) << "best effort: see the joint state case";
+  EXPECT_GE(st->gait_phases_rejected() * 2, hostile_sent)
+      << "best effort: see the joint state case";
 
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
   const std::string log = controller.stderr_text();
@@ -514,8 +556,16 @@ TEST(HostileDds, BadGaitPhasesAreRejectedTheHualexControllerIsPassiveWhileOnlyTh
 // Learning on: the agent adds exploration noise to every action (decaying from --exploration-std
 // to 0.05 of the unit box, snapshot_policy_agent.hpp), clipped to the box.
 std::vector<std::string> learning_controller() {
-  return {"--plant", "1dof", "--learning", "true", "--exploration-std", "0", "--policy-timeout-s", "600",
-          "--status-period-ms", "50"};
+  return {"--plant",
+          "1dof",
+          "--learning",
+          "true",
+          "--exploration-std",
+          "0",
+          "--policy-timeout-s",
+          "600",
+          "--status-period-ms",
+          "50"};
 }
 
 bool in_box(const std::array<double, 3>& g) {
@@ -526,7 +576,8 @@ bool in_box(const std::array<double, 3>& g) {
 }
 
 // The mean alpha of the enabled commands received in [from, until).
-double mean_alpha(const std::vector<Command>& all, Clock::time_point from, Clock::time_point until) {
+double mean_alpha(const std::vector<Command>& all, Clock::time_point from,
+                  Clock::time_point until) {
   double sum = 0;
   std::size_t n = 0;
   for (const Command& c : all) {
@@ -539,20 +590,23 @@ double mean_alpha(const std::vector<Command>& all, Clock::time_point from, Clock
 
 TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsStay) {
   const std::string out = output_directory("hostile_snapshot");
-  ServiceProcess controller(EXO_CONTROLLER_EXE, learning_controller(), kSnapshotDomain, "hostile_snapshot",
-                            out + "/controller");
+  ServiceProcess controller(EXO_CONTROLLER_EXE, learning_controller(), kSnapshotDomain,
+                            "hostile_snapshot", out + "/controller");
   dds::DdsContext context(context_config(kSnapshotDomain, "hostile_snapshot", "hostile-peer"));
   CommandLog commands(context);
   StatusWatch status(context);
-  PeerStream stream(context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
+  PeerStream stream(
+      context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
   dds::Writer policy_writer(context, topics::kPolicySnapshot);
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
   stream.start();
-  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
 
-  const std::vector<std::uint8_t> in_box_blob = constant_policy({-5.0 / 9.0, -1.0 / 3.0, -1.0 / 3.0}, kBoxLow, kBoxHigh, 40);
+  const std::vector<std::uint8_t> in_box_blob =
+      constant_policy({-5.0 / 9.0, -1.0 / 3.0, -1.0 / 3.0}, kBoxLow, kBoxHigh, 40);
   struct Hostile {
     const char* what;
     std::vector<std::uint8_t> blob;
@@ -562,7 +616,9 @@ TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsSta
       {"absurd gains", constant_policy({1.0, 1.0, 1.0}, kBoxLow, {1e6, 1e6, 1e6}, 10)},
       {"alpha below 1", constant_policy({-1.0, 0.0, 0.0}, {0.5, 0.0, 0.0}, kBoxHigh, 11)},
       {"P bound negative", constant_policy({0.0, -1.0, 0.0}, {1.0, -50.0, 0.0}, kBoxHigh, 12)},
-      {"truncated", std::vector<std::uint8_t>(in_box_blob.begin(), in_box_blob.begin() + static_cast<long>(in_box_blob.size() / 2))},
+      {"truncated",
+       std::vector<std::uint8_t>(in_box_blob.begin(),
+                                 in_box_blob.begin() + static_cast<long>(in_box_blob.size() / 2))},
       {"empty", {}},
   };
   // Non-finite bounds cannot be encoded (the encoder refuses them); write one into a sealed blob
@@ -573,7 +629,8 @@ TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsSta
     publish_snapshot(policy_writer, h.blob, 1000 + rejected);
     ++rejected;
     const auto st = status.wait_for(
-        [&](const msg::ControllerStatus& s) { return s.policy_snapshots_rejected() == rejected; }, 5s);
+        [&](const msg::ControllerStatus& s) { return s.policy_snapshots_rejected() == rejected; },
+        5s);
     ASSERT_TRUE(st) << controller.stderr_text();
     EXPECT_EQ(st->policy_snapshots_accepted(), 0U);
     EXPECT_EQ(st->policy_source(), msg::POLICY_DEFAULT_GAINS);
@@ -609,10 +666,13 @@ TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsSta
     max_p = std::max(max_p, c.gains[0][1]);
     max_d = std::max(max_d, c.gains[0][2]);
   }
-  std::printf("hostile snapshots: %llu rejected (%llu outside the box), then the in-box one taken (mean alpha "
-              "%.3f, noise included); largest gains commanded alpha %.3f P %.3f D %.3f\n",
-              static_cast<unsigned long long>(rejected),
-              static_cast<unsigned long long>(st->policy_snapshots_out_of_box()), alpha_after, max_alpha, max_p, max_d);
+  std::printf(
+      "hostile snapshots: %llu rejected (%llu outside the box), then the in-box one taken (mean "
+      "alpha "
+      "%.3f, noise included); largest gains commanded alpha %.3f P %.3f D %.3f\n",
+      static_cast<unsigned long long>(rejected),
+      static_cast<unsigned long long>(st->policy_snapshots_out_of_box()), alpha_after, max_alpha,
+      max_p, max_d);
   EXPECT_LE(max_alpha, kBoxHigh[0]);
   EXPECT_LE(max_p, kBoxHigh[1]);
   EXPECT_LE(max_d, kBoxHigh[2]);
@@ -627,17 +687,19 @@ TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsSta
 
 TEST(HostileDds, LearnedGainsFailingTheStabilityCheckGiveDegradedModeAndTheDefaultGains) {
   const std::string out = output_directory("stability_fallback");
-  ServiceProcess controller(EXO_CONTROLLER_EXE, learning_controller(), kStabilityDomain, "stability",
-                            out + "/controller");
+  ServiceProcess controller(EXO_CONTROLLER_EXE, learning_controller(), kStabilityDomain,
+                            "stability", out + "/controller");
   dds::DdsContext context(context_config(kStabilityDomain, "stability", "learner-peer"));
   CommandLog commands(context);
   StatusWatch status(context);
-  PeerStream stream(context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
+  PeerStream stream(
+      context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
   dds::Writer policy_writer(context, topics::kPolicySnapshot);
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
   stream.start();
-  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
 
   // The box's corner alpha 10, P 30, D 0: inside the box, but the small-gain margin is negative
@@ -645,11 +707,14 @@ TEST(HostileDds, LearnedGainsFailingTheStabilityCheckGiveDegradedModeAndTheDefau
   publish_snapshot(policy_writer, constant_policy({1.0, 1.0, -1.0}, kBoxLow, kBoxHigh, 7), 7);
   const Clock::time_point published = Clock::now();
   auto st = status.wait_for(
-      [](const msg::ControllerStatus& s) { return s.policy_version() == 7 && s.safety_mode() == msg::SAFETY_DEGRADED; },
+      [](const msg::ControllerStatus& s) {
+        return s.policy_version() == 7 && s.safety_mode() == msg::SAFETY_DEGRADED;
+      },
       5s);
   ASSERT_TRUE(st) << controller.stderr_text();
   EXPECT_EQ(st->policy_source(), msg::POLICY_LEARNED);
-  EXPECT_EQ(st->safety_reason(), "default gains: the learned gains fail the small-gain stability check");
+  EXPECT_EQ(st->safety_reason(),
+            "default gains: the learned gains fail the small-gain stability check");
   EXPECT_GT(st->stability_violations(), 0U);
   EXPECT_GT(st->stability_margin(), 0.0) << "the margin of the gains in force (the defaults)";
   const double degraded_margin = st->stability_margin();
@@ -657,10 +722,14 @@ TEST(HostileDds, LearnedGainsFailingTheStabilityCheckGiveDegradedModeAndTheDefau
   std::this_thread::sleep_for(300ms);
 
   // A stable policy: alpha 3, P 10, D 1.
-  publish_snapshot(policy_writer, constant_policy({-5.0 / 9.0, -1.0 / 3.0, -1.0 / 3.0}, kBoxLow, kBoxHigh, 8), 8);
+  publish_snapshot(policy_writer,
+                   constant_policy({-5.0 / 9.0, -1.0 / 3.0, -1.0 / 3.0}, kBoxLow, kBoxHigh, 8), 8);
   const Clock::time_point stable_published = Clock::now();
   st = status.wait_for(
-      [](const msg::ControllerStatus& s) { return s.policy_version() == 8 && s.safety_mode() == msg::SAFETY_ACTIVE; }, 5s);
+      [](const msg::ControllerStatus& s) {
+        return s.policy_version() == 8 && s.safety_mode() == msg::SAFETY_ACTIVE;
+      },
+      5s);
   ASSERT_TRUE(st) << controller.stderr_text();
   EXPECT_EQ(st->safety_reason(), "");
   const Clock::time_point stable_in_force = Clock::now();
@@ -685,17 +754,21 @@ TEST(HostileDds, LearnedGainsFailingTheStabilityCheckGiveDegradedModeAndTheDefau
     }
   }
   const double alpha_stable = mean_alpha(all, stable_in_force, Clock::now());
-  std::printf("stability fallback: %zu enabled commands while the corner policy (alpha 10, P 30, D 0) was in "
-              "force: %zu with the defaults, %zu with noisy learned gains that pass the check, %zu failing it; "
-              "margin in force %.3f; %llu violations; then the stable policy: mean alpha %.3f\n",
-              in_window, defaults, passing_learned, failing, degraded_margin,
-              static_cast<unsigned long long>(violations), alpha_stable);
+  std::printf(
+      "stability fallback: %zu enabled commands while the corner policy (alpha 10, P 30, D 0) was "
+      "in "
+      "force: %zu with the defaults, %zu with noisy learned gains that pass the check, %zu failing "
+      "it; "
+      "margin in force %.3f; %llu violations; then the stable policy: mean alpha %.3f\n",
+      in_window, defaults, passing_learned, failing, degraded_margin,
+      static_cast<unsigned long long>(violations), alpha_stable);
   EXPECT_GT(in_window, 0U);
   EXPECT_EQ(failing, 0U) << "gains failing the small-gain check reached a command";
   EXPECT_GT(defaults, 0U);
   EXPECT_NEAR(alpha_stable, 3.0, 0.5);
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
-  EXPECT_TRUE(has(controller.stderr_text(), "safety: degraded at sample")) << controller.stderr_text();
+  EXPECT_TRUE(has(controller.stderr_text(), "safety: degraded at sample"))
+      << controller.stderr_text();
 }
 
 // --- the command limits --------------------------------------------------------------------------
@@ -713,12 +786,31 @@ SweepState sweep(std::uint64_t k) {
 
 TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
   const std::string out = output_directory("command_limits");
-  constexpr double kTorqueLimit = 8.0, kRateStep = 2.0, kMin = -0.4, kMax = 0.4, kMargin = 0.05, kVelocity = 2.0;
+  constexpr double kTorqueLimit = 8.0, kRateStep = 2.0, kMin = -0.4, kMax = 0.4, kMargin = 0.05,
+                   kVelocity = 2.0;
   ServiceProcess controller(EXO_CONTROLLER_EXE,
-                            {"--plant", "1dof", "--learning", "false", "--status-period-ms", "50",
-                             "--torque-limit-nm", "8", "--torque-rate-limit-nm-per-s", "2000", "--joint-min-rad",
-                             "-0.4", "--joint-max-rad", "0.4", "--soft-stop-margin-rad", "0.05",
-                             "--velocity-limit-rad-s", "2", "--p", "30", "--alpha", "3"},
+                            {"--plant",
+                             "1dof",
+                             "--learning",
+                             "false",
+                             "--status-period-ms",
+                             "50",
+                             "--torque-limit-nm",
+                             "8",
+                             "--torque-rate-limit-nm-per-s",
+                             "2000",
+                             "--joint-min-rad",
+                             "-0.4",
+                             "--joint-max-rad",
+                             "0.4",
+                             "--soft-stop-margin-rad",
+                             "0.05",
+                             "--velocity-limit-rad-s",
+                             "2",
+                             "--p",
+                             "30",
+                             "--alpha",
+                             "3"},
                             kLimitsDomain, "limits", out + "/controller");
   dds::DdsContext context(context_config(kLimitsDomain, "limits", "estimator-peer"));
   CommandLog commands(context);
@@ -733,7 +825,8 @@ TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
   ASSERT_TRUE(commands.matched()) << controller.stderr_text();
   stream.start();
-  ASSERT_TRUE(commands.wait_for(Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
+  ASSERT_TRUE(commands.wait_for(
+      Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
       << controller.stderr_text();
   std::this_thread::sleep_for(3s);  // ~2.4 sweeps
   stream.stop();
@@ -745,7 +838,8 @@ TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
   // The design (safety_supervisor.hpp, the unit test VelocityTorqueAndRateLimits): a cut sets
   // the torque to 0 and the rate limit then ramps it there, so a forbidden torque may remain for
   // a few samples, each a full rate step smaller than the one before; it never grows.
-  std::size_t enabled = 0, over_torque = 0, forbidden_not_ramping = 0, forbidden_ramping = 0, over_rate = 0;
+  std::size_t enabled = 0, over_torque = 0, forbidden_not_ramping = 0, forbidden_ramping = 0,
+              over_rate = 0;
   std::size_t at_stop = 0, too_fast = 0;
   double previous = 0.0, peak = 0.0, largest_step = 0.0;
   std::uint64_t previous_sample = 0;
@@ -772,7 +866,8 @@ TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
                            (fast && tau * s.velocity > 0);
     if (forbidden && consecutive) {
       // Same sign as before, a full step closer to 0.
-      const bool ramping = tau * previous > 0 && std::abs(tau) <= std::abs(previous) - kRateStep + 1e-9;
+      const bool ramping =
+          tau * previous > 0 && std::abs(tau) <= std::abs(previous) - kRateStep + 1e-9;
       ++(ramping ? forbidden_ramping : forbidden_not_ramping);
     }
     if (consecutive) {
@@ -783,18 +878,23 @@ TEST(HostileDds, TheCommandLimitsHoldOnEveryCommandOfTheProcess) {
     previous = tau;
     previous_sample = c.sample_index;
   }
-  std::printf("command limits: %zu enabled commands, peak |torque| %.3f N m (limit %.0f), largest step %.3f N m "
-              "(limit %.0f per ms); %zu at a soft stop, %zu too fast, %zu forbidden torques ramping down to 0; "
-              "counters: soft stop %llu, velocity %llu, torque %llu, rate %llu\n",
-              enabled, peak, kTorqueLimit, largest_step, kRateStep, at_stop, too_fast, forbidden_ramping,
-              static_cast<unsigned long long>(st->soft_stop_cuts()), static_cast<unsigned long long>(st->velocity_cuts()),
-              static_cast<unsigned long long>(st->torque_clips()), static_cast<unsigned long long>(st->rate_clips()));
+  std::printf(
+      "command limits: %zu enabled commands, peak |torque| %.3f N m (limit %.0f), largest step "
+      "%.3f N m "
+      "(limit %.0f per ms); %zu at a soft stop, %zu too fast, %zu forbidden torques ramping down "
+      "to 0; "
+      "counters: soft stop %llu, velocity %llu, torque %llu, rate %llu\n",
+      enabled, peak, kTorqueLimit, largest_step, kRateStep, at_stop, too_fast, forbidden_ramping,
+      static_cast<unsigned long long>(st->soft_stop_cuts()),
+      static_cast<unsigned long long>(st->velocity_cuts()),
+      static_cast<unsigned long long>(st->torque_clips()),
+      static_cast<unsigned long long>(st->rate_clips()));
   EXPECT_GT(enabled, 1000U);
   EXPECT_GT(at_stop, 0U);
   EXPECT_GT(too_fast, 0U);
   EXPECT_EQ(over_torque, 0U);
-  EXPECT_EQ(forbidden_not_ramping, 0U)
-      << "torque pushing out at a soft stop or accelerating a too fast joint that is not ramping down";
+  EXPECT_EQ(forbidden_not_ramping, 0U) << "torque pushing out at a soft stop or accelerating a too "
+                                          "fast joint that is not ramping down";
   EXPECT_EQ(over_rate, 0U) << "a torque step above the rate limit";
   // Each limit acted (the law with alpha 3, P 30 asks for more than they allow).
   EXPECT_GT(st->soft_stop_cuts(), 0U);
@@ -810,16 +910,18 @@ TEST(HostileDds, BadTransitionsAreRejectedByTheLearnerCountedAndLogged) {
   const std::string out = output_directory("hostile_transitions");
   // Domain 209 is the limits case's too; the suite's own topic prefix keeps them apart.
   ServiceProcess learner(EXO_LEARNER_EXE,
-                         {"--plant", "1dof", "--joints", "1", "--status-period-ms", "100", "--policy-period-ms", "100"},
+                         {"--plant", "1dof", "--joints", "1", "--status-period-ms", "100",
+                          "--policy-period-ms", "100"},
                          kLimitsDomain, "hostile_learner", out + "/learner");
   dds::DdsContext context(context_config(kLimitsDomain, "hostile_learner", "controller-peer"));
   dds::Writer batch_writer(context, topics::kTransitionBatch);
   std::optional<msg::LearnerStatus> latest;
   std::mutex mutex;
-  dds::Reader status_reader(context, topics::kLearnerStatus, [&](const msg::LearnerStatus& st, const dds::SampleMeta&) {
-    std::lock_guard<std::mutex> lock(mutex);
-    latest = st;
-  });
+  dds::Reader status_reader(context, topics::kLearnerStatus,
+                            [&](const msg::LearnerStatus& st, const dds::SampleMeta&) {
+                              std::lock_guard<std::mutex> lock(mutex);
+                              latest = st;
+                            });
   ASSERT_TRUE(dds::wait_for_matched(batch_writer, 1, 10s)) << learner.stderr_text();
 
   constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
@@ -873,7 +975,9 @@ TEST(HostileDds, BadTransitionsAreRejectedByTheLearnerCountedAndLogged) {
               static_cast<unsigned long long>(good), static_cast<unsigned long long>(rejected),
               static_cast<unsigned long long>(good));
   EXPECT_TRUE(has(log, "transitions rejected")) << log;
-  EXPECT_TRUE(has(log, std::to_string(good) + " transitions (" + std::to_string(rejected) + " rejected")) << log;
+  EXPECT_TRUE(
+      has(log, std::to_string(good) + " transitions (" + std::to_string(rejected) + " rejected"))
+      << log;
 }
 
 // --- per-joint limits: command line, YAML, --print-config, errors --------------------------------
@@ -886,8 +990,14 @@ std::string write_file(const std::string& dir, const std::string& name, const st
 
 TEST(HostileDds, PerJointLimitsPrintAndBadOnesExitTwoNamingTheKey) {
   const std::string dir = output_directory("per_joint_limits");
-  const std::vector<std::string> base = {"--domain", std::to_string(kLimitsDomain), "--qos-file", qos_file(),
-                                         "--notify-systemd", "false", "--rt", "off"};
+  const std::vector<std::string> base = {"--domain",
+                                         std::to_string(kLimitsDomain),
+                                         "--qos-file",
+                                         qos_file(),
+                                         "--notify-systemd",
+                                         "false",
+                                         "--rt",
+                                         "off"};
   auto run = [&](std::vector<std::string> extra, std::string* err) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
@@ -895,17 +1005,23 @@ TEST(HostileDds, PerJointLimitsPrintAndBadOnesExitTwoNamingTheKey) {
   };
   // run_to_completion's stdout (fault_process.cpp).
   auto printed = [] {
-    std::ifstream in(std::string(EXO_BINARY_DIR) + "/fault_run_" + std::to_string(getpid()) + ".stdout");
+    std::ifstream in(std::string(EXO_BINARY_DIR) + "/fault_run_" + std::to_string(getpid()) +
+                     ".stdout");
     return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   };
   std::string err;
   // A list per joint on the command line; one value (every joint) and a list in YAML.
-  EXPECT_EQ(run({"--plant", "hualex", "--torque-limit-nm", "60", "40", "60", "40", "--print-config"}, &err), 0) << err;
+  EXPECT_EQ(
+      run({"--plant", "hualex", "--torque-limit-nm", "60", "40", "60", "40", "--print-config"},
+          &err),
+      0)
+      << err;
   std::string text = printed();
   EXPECT_TRUE(has(text, "\ntorque_limit_nm: [60.0, 40.0, 60.0, 40.0]\n")) << text;
   EXPECT_TRUE(has(text, "\njoint_min_rad: [-2.0]\n")) << text;  // the default: every joint
   const std::string one_value =
-      write_file(dir, "one.yaml", "plant: hualex\ntorque_limit_nm: 80.0\nvelocity_limit_rad_s: [10, 12, 10, 12]\n");
+      write_file(dir, "one.yaml",
+                 "plant: hualex\ntorque_limit_nm: 80.0\nvelocity_limit_rad_s: [10, 12, 10, 12]\n");
   EXPECT_EQ(run({"--config", one_value, "--print-config"}, &err), 0) << err;
   text = printed();
   EXPECT_TRUE(has(text, "\ntorque_limit_nm: [80.0]\n")) << text;
@@ -915,10 +1031,12 @@ TEST(HostileDds, PerJointLimitsPrintAndBadOnesExitTwoNamingTheKey) {
     std::vector<std::string> args;
     std::string names;  // the key the error line must name
   };
-  const std::string three = write_file(dir, "three.yaml", "plant: hualex\ntorque_limit_nm: [1, 2, 3]\n");
+  const std::string three =
+      write_file(dir, "three.yaml", "plant: hualex\ntorque_limit_nm: [1, 2, 3]\n");
   const std::string empty_list = write_file(dir, "empty.yaml", "velocity_limit_rad_s: []\n");
-  const std::string inverted =
-      write_file(dir, "inverted.yaml", "plant: hualex\njoint_min_rad: [-0.5, 0.0, -0.5, 1.0]\njoint_max_rad: [2.1, 2.2, 2.1, 0.5]\n");
+  const std::string inverted = write_file(dir, "inverted.yaml",
+                                          "plant: hualex\njoint_min_rad: [-0.5, 0.0, -0.5, "
+                                          "1.0]\njoint_max_rad: [2.1, 2.2, 2.1, 0.5]\n");
   const std::vector<Bad> cases = {
       {{"--plant", "1dof", "--torque-limit-nm", "10", "20"}, "torque_limit_nm"},
       {{"--plant", "hualex", "--velocity-limit-rad-s", "5", "6", "7"}, "velocity_limit_rad_s"},
@@ -935,7 +1053,8 @@ TEST(HostileDds, PerJointLimitsPrintAndBadOnesExitTwoNamingTheKey) {
     EXPECT_EQ(run(bad.args, &bad_err), 2) << bad_err;
     EXPECT_TRUE(has(bad_err, bad.names)) << bad_err;
     std::size_t errors = 0;
-    for (std::size_t at = bad_err.find("level=error"); at != std::string::npos; at = bad_err.find("level=error", at + 1)) {
+    for (std::size_t at = bad_err.find("level=error"); at != std::string::npos;
+         at = bad_err.find("level=error", at + 1)) {
       ++errors;
     }
     // Either the parser's one line (no logger yet) or the runtime's start-up line and one error.
