@@ -14,6 +14,8 @@
 //   - the command limits (torque, rate, soft stop, velocity; per joint on HUALEX) and the
 //     small-gain fallback with the real process: learned gains that fail the check give
 //     degraded mode and the default gains;
+//   - transitions to a real exo-learner with non-finite values, a joint index out of range or an
+//     action outside its box: rejected, only the good ones taken (learner_status), logged;
 //   - per-joint limits on the command line and in YAML: --print-config shows them, a wrong
 //     count or an empty range is exit 2 naming the key.
 #include <gtest/gtest.h>
