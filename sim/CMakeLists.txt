@@ -17,3 +17,4 @@ exo_executable(exo-sim
   SOURCES main.cpp one_dof_plots.cpp hualex_plots.cpp ${EXO_SIM_COMMANDS}
   LIBS exo_sim_experiments exo_io CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_subdirectory(nodes)
+add_subdirectory(can_fault)
