@@ -27,10 +27,10 @@ int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
 }
 
 // 170..179: the fault tests of the controller and the learner; 195..199: the safety tests (the
-// supervisor through the processes).
+// supervisor through the processes); 200..204: the CAN faults.
 void check_fault_domain(std::uint32_t domain) {
-  if ((domain < 170 || domain > 179) && (domain < 195 || domain > 199)) {
-    throw std::invalid_argument("the fault tests use DDS domains 170..179 and 195..199");
+  if ((domain < 170 || domain > 179) && (domain < 195 || domain > 204)) {
+    throw std::invalid_argument("the fault tests use DDS domains 170..179 and 195..204");
   }
 }
 

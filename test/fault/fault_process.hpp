@@ -1,6 +1,6 @@
 #pragma once
 // Service executables as child processes for the fault tests (label fault): on a DDS domain the
-// test names (170-179 and 195-199: the fault tests' own ranges), a topic prefix of this test process, the
+// test names (170-179 and 195-204: the fault tests' own ranges), a topic prefix of this test process, the
 // repository's QoS file (deploy/qos/exo_qos.xml, profile exo_localhost: loopback only), no
 // systemd and no real-time scheduling. The test itself joins the same domain and plays the
 // missing peers.
@@ -19,7 +19,7 @@ namespace exo::fault_test {
 std::string qos_file();
 // "fault<pid>_<suite>": topics of this process never meet another's.
 std::string topic_prefix(const std::string& suite);
-// A participant of the test on `domain` (170..179, 195..199) with topic_prefix(suite).
+// A participant of the test on `domain` (170..179, 195..204) with topic_prefix(suite).
 dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& suite, const std::string& name);
 // A fresh directory for one test's files: <build>/test-output/fault/<name>.
 std::string output_directory(const std::string& name);

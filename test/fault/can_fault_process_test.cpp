@@ -1,0 +1,807 @@
+// CAN faults through the real processes: exo-sim-nodes (HUALEX, 4 nodes, real time) on one udp
+// CAN group, exo-gateway on another, exo-can-fault forwarding between them and injecting one
+// fault; this test plays the controller over DDS (DDS domains 200-204) and listens on both groups
+// like any bus participant. Asserted per fault, from what the processes count and log and from
+// the frames on the wire:
+//   - every frame the stand-in corrupted, cut, replayed, duplicated, reordered or invented is
+//     rejected by its receiver with the matching reason: the counts equal the stand-in's;
+//   - no command frame reaching the nodes carries an enabled torque the controller did not send
+//     for that counter, and no SensorFrame carries an encoder value no node sent;
+//   - a silent node (or 50 % loss) trips the gateway's per-node watchdog: commands go out
+//     enable=false, the nodes report "disabled", forwarding resumes when the node is back;
+//   - commands lost towards the nodes for longer than 20 ms trip the nodes' own watchdog.
+// Shutdown order, so the counts are exact: the stand-in stops first (everything it forwarded has
+// been received), then the nodes and the gateway. Its stop starts one silence of every node for
+// the gateway (4 node timeouts) and of the commands for the nodes (1 command timeout): those are
+// taken off the summaries' totals.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "can/can_bus.hpp"
+#include "can/candump_log.hpp"
+#include "can/frame_decoder.hpp"
+#include "can/protocol.hpp"
+#include "dds/reader.hpp"
+#include "dds/topics.hpp"
+#include "dds/wait.hpp"
+#include "dds/writer.hpp"
+#include "fault_process.hpp"
+#include "support/child_process.hpp"
+
+namespace exo::fault_test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace topics = dds::topics;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::uint32_t kLossDomain = 200;      // drops
+constexpr std::uint32_t kCorruptDomain = 201;   // corrupt, wrong DLC, unknown ids
+constexpr std::uint32_t kOrderDomain = 202;     // delay, duplicates, reorder, stale counters
+constexpr std::uint32_t kSilentDomain = 203;    // a silent node
+constexpr std::uint32_t kFloodDomain = 204;     // the flood
+
+constexpr std::size_t kJoints = 4;
+constexpr int kGatewayNodeTimeouts_AtStop = 4;  // the stand-in's stop silences every node
+constexpr int kNodeCommandTimeouts_AtStop = 1;  // ... and the commands
+
+// The controller's torque for joint j answering sample s, in raw 0.05 N m steps: 1..40 (0.05 to
+// 2 N m, harmless), changing every 16 samples so that a command replayed under an older counter
+// carries torques that differ from the current ones.
+std::int16_t commanded_raw(std::uint64_t s, std::size_t j) {
+  return static_cast<std::int16_t>(1 + ((s >> 4) * 7 + 3 * j) % 40);
+}
+
+std::int64_t now_ns() { return Clock::now().time_since_epoch().count(); }
+
+// key=value tokens of the last line containing `marker`.
+std::map<std::string, std::string> summary_fields(const std::string& log, const std::string& marker) {
+  std::map<std::string, std::string> fields;
+  std::istringstream lines(log);
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (line.find(marker) != std::string::npos) last = line;
+  }
+  static const std::regex kToken(R"(([a-z_0-9]+)=([^ ,()]+))");
+  for (std::sregex_iterator it(last.begin(), last.end(), kToken), end; it != end; ++it) {
+    fields[(*it)[1]] = (*it)[2];
+  }
+  return fields;
+}
+
+std::uint64_t field(const std::map<std::string, std::string>& fields, const std::string& key) {
+  const auto it = fields.find(key);
+  if (it == fields.end()) {
+    ADD_FAILURE() << "no " << key << " in the summary";
+    return 0;
+  }
+  return std::stoull(it->second);
+}
+
+// "bad CRC: 5" in a summary line's rejection list (0 when that reason is absent).
+std::uint64_t rejections(const std::string& log, const std::string& marker, const std::string& reason) {
+  std::istringstream lines(log);
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (line.find(marker) != std::string::npos) last = line;
+  }
+  const std::size_t at = last.find(reason + ": ");
+  return at == std::string::npos ? 0 : std::stoull(last.substr(at + reason.size() + 2));
+}
+
+std::size_t count_lines(const std::string& log, const std::string& text) {
+  std::size_t n = 0;
+  for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1)) ++n;
+  return n;
+}
+
+struct SniffedFrame {
+  std::int64_t time_ns;
+  can_frame frame;
+};
+
+// A participant on a udp CAN group that only listens (every participant sees every frame).
+class BusListener {
+ public:
+  explicit BusListener(const std::string& uri) : bus_(can::open_can_bus(uri)) {
+    thread_ = std::thread([this] {
+      can_frame frame{};
+      while (running_) {
+        if (bus_->receive(frame, 2ms)) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          frames_.push_back({now_ns(), frame});
+        }
+      }
+    });
+  }
+  ~BusListener() { stop(); }
+  void stop() {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+  std::vector<SniffedFrame> frames() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return frames_;
+  }
+
+ private:
+  std::unique_ptr<can::CanBus> bus_;
+  std::atomic<bool> running_{true};
+  std::mutex mutex_;
+  std::vector<SniffedFrame> frames_;
+  std::thread thread_;
+};
+
+// The stand-in as a child process (not a DDS service: none of ServiceProcess's options).
+class FaultProcess {
+ public:
+  FaultProcess(const std::vector<std::string>& arguments, const std::string& stem)
+      : pid_(test::spawn_child(EXO_CAN_FAULT_EXE, arguments, stem + ".stdout", stem + ".stderr")) {}
+  ~FaultProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      test::wait_child(pid_, 5s);
+    }
+  }
+  FaultProcess(const FaultProcess&) = delete;
+  FaultProcess& operator=(const FaultProcess&) = delete;
+  // SIGTERM, then its exit code (-1: did not exit normally within 5 s).
+  int stop() {
+    kill(pid_, SIGTERM);
+    const auto status = test::wait_child(pid_, 5s);
+    if (!status) return -1;
+    pid_ = -1;
+    return WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
+  }
+
+ private:
+  pid_t pid_;
+};
+
+struct RunResult {
+  std::string gateway_log, nodes_log, fault_out;
+  std::map<std::string, std::string> gateway, nodes, to_gateway, to_nodes;  // summary fields
+  // The gateway's node timeouts before the stop, grouped by the moment they were logged: a group
+  // of all 4 nodes is a stall (a process of the chain not scheduled for over 10 ms on a loaded
+  // machine: every node falls silent at once), a smaller group a node lost on its own.
+  std::size_t all_node_timeouts = 0;            // groups of 4
+  std::array<std::size_t, kJoints> single_node_timeouts{};  // per node, in groups of fewer
+  std::vector<SniffedFrame> node_bus, gateway_bus;
+  std::set<std::pair<std::uint8_t, std::array<std::int16_t, kJoints>>> sent;  // (counter, torques)
+  std::vector<msg::SensorFrame> sensor_frames;
+  std::uint64_t commands_published = 0;
+  std::int64_t fault_start_ns = 0, fault_end_ns = 0;  // of the fault window (test clock)
+};
+
+struct FaultCase {
+  std::uint32_t domain;
+  std::string name;
+  std::vector<std::string> fault_arguments;  // exo-can-fault's, bus URIs added here
+  double fault_start_s = 1.5;                // after the first frame: the loop runs by then
+  double fault_duration_s = 2.0;
+  double clean_tail_s = 0.7;                 // after the window: recovery
+};
+
+// A udp group and port of this process and case (tests running at once never share a bus).
+std::string bus_uri(int which) {
+  const int pid = static_cast<int>(getpid());
+  return "udp://239.254." + std::to_string((pid >> 8) & 0xFF) + "." + std::to_string(pid & 0xFF) + ":" +
+         std::to_string(41000 + (pid % 8000) * 2 + which);
+}
+
+RunResult run_case(const FaultCase& c) {
+  RunResult r;
+  const std::string dir = output_directory("can_" + c.name);
+  const std::string nodes_bus = bus_uri(0), gateway_bus = bus_uri(1);
+
+  dds::DdsContext context(context_config(c.domain, c.name, "can-fault-test"));
+  dds::Reader sensors(context, topics::kSensorFrame.with_profile(dds::qos::kStream1kHzLog));
+  dds::Writer commands(context, topics::kJointCommand);
+
+  BusListener node_listener(nodes_bus), gateway_listener(gateway_bus);
+  ServiceProcess gateway(EXO_GATEWAY_EXE,
+                         {"--joints", "4", "--can-bus", gateway_bus, "--status-period-ms", "100"},
+                         c.domain, c.name, dir + "/gateway");
+  std::vector<std::string> fault_args = {"--nodes-bus", nodes_bus, "--gateway-bus", gateway_bus,
+                                         "--fault-start-s", std::to_string(c.fault_start_s),
+                                         "--fault-duration-s", std::to_string(c.fault_duration_s),
+                                         "--seed", "10"};
+  fault_args.insert(fault_args.end(), c.fault_arguments.begin(), c.fault_arguments.end());
+  const std::string fault_stem = dir + "/can_fault";
+  FaultProcess stand_in(fault_args, fault_stem);
+  if (!dds::wait_for_matched(commands, 1, 15s) || !dds::wait_for_matched(sensors, 1, 15s)) {
+    ADD_FAILURE() << "the gateway did not match\n" << gateway.stderr_text();
+    return r;
+  }
+  ServiceProcess nodes(EXO_SIM_NODES_EXE, {"--mode", "realtime", "--plant", "hualex", "--can-bus", nodes_bus},
+                       c.domain, c.name, dir + "/nodes");
+
+  // The controller: one command per new SensorFrame, answering it.
+  msg::SensorFrame frame;
+  msg::JointCommand command;
+  command.joint_count(kJoints);
+  command.enable(true);
+  std::int64_t first_frame_ns = 0;
+  const double run_s = c.fault_start_s + c.fault_duration_s + c.clean_tail_s;
+  const auto give_up = Clock::now() + 30s;
+  while (Clock::now() < give_up && nodes.running()) {
+    bool fresh = false;
+    while (sensors.take_next(frame)) {
+      r.sensor_frames.push_back(frame);
+      fresh = true;
+    }
+    if (fresh) {
+      const std::uint64_t s = frame.sample_index();
+      std::array<std::int16_t, kJoints> raw{};
+      for (std::size_t j = 0; j < kJoints; ++j) {
+        raw[j] = commanded_raw(s, j);
+        command.torque()[j] = can::raw_to_torque(raw[j]);
+      }
+      command.sample_index(s);
+      commands.publish(command);
+      r.sent.insert({can::command_counter(s), raw});
+      ++r.commands_published;
+    }
+    if (first_frame_ns == 0 && !node_listener.frames().empty()) {
+      first_frame_ns = node_listener.frames().front().time_ns;
+      r.fault_start_ns = first_frame_ns + static_cast<std::int64_t>(c.fault_start_s * 1e9);
+      r.fault_end_ns = r.fault_start_ns + static_cast<std::int64_t>(c.fault_duration_s * 1e9);
+    }
+    if (first_frame_ns != 0 && now_ns() - first_frame_ns > static_cast<std::int64_t>(run_s * 1e9)) break;
+    std::this_thread::sleep_for(100us);
+  }
+  // The gateway logs from a thread every 20 ms: what it logged during the run is out by now.
+  std::this_thread::sleep_for(100ms);
+  {
+    std::map<std::string, std::set<int>> groups;  // log timestamp (ms) -> nodes
+    std::istringstream lines(gateway.stderr_text());
+    std::string line;
+    static const std::regex kTimeout(R"(^(\S+) .*node timeout node=(\d))");
+    std::smatch m;
+    while (std::getline(lines, line)) {
+      if (std::regex_search(line, m, kTimeout)) groups[m[1]].insert(std::stoi(m[2]));
+    }
+    for (const auto& [time, group] : groups) {
+      if (group.size() == kJoints) {
+        ++r.all_node_timeouts;
+      } else {
+        for (int node : group) ++r.single_node_timeouts[static_cast<std::size_t>(node)];
+      }
+    }
+  }
+
+  EXPECT_EQ(stand_in.stop(), 0) << test::read_text(fault_stem + ".stderr");
+  std::this_thread::sleep_for(100ms);  // both sides time out once (see the header)
+  EXPECT_EQ(nodes.signal_and_wait(SIGTERM, 10s), 0) << nodes.stderr_text();
+  EXPECT_EQ(gateway.signal_and_wait(SIGTERM, 10s), 0) << gateway.stderr_text();
+  node_listener.stop();
+  gateway_listener.stop();
+
+  r.gateway_log = gateway.stderr_text();
+  r.nodes_log = nodes.stderr_text();
+  r.fault_out = test::read_text(fault_stem + ".stdout");
+  r.gateway = summary_fields(r.gateway_log, "summary frames_received");
+  r.nodes = summary_fields(r.nodes_log, "summary mode=");
+  r.to_gateway = summary_fields(r.fault_out, "direction=to-gateway");
+  r.to_nodes = summary_fields(r.fault_out, "direction=to-nodes");
+  r.node_bus = node_listener.frames();
+  r.gateway_bus = gateway_listener.frames();
+  // What each side's bus carried, for a look with can-utils (test clock, the nodes' bus as can0).
+  for (const auto& [bus, name] : {std::pair{&r.node_bus, "nodes"}, std::pair{&r.gateway_bus, "gateway"}}) {
+    can::CandumpLogWriter log(dir + "/" + name + "_bus.log");
+    for (const SniffedFrame& f : *bus) {
+      log.write(std::chrono::nanoseconds(f.time_ns), std::string(name) == "nodes" ? "can0" : "can1", f.frame);
+    }
+  }
+  return r;
+}
+
+std::uint64_t gateway_rejected(const RunResult& r, const std::string& reason) {
+  return rejections(r.gateway_log, "summary frames_received", reason);
+}
+std::uint64_t nodes_rejected(const RunResult& r, const std::string& reason) {
+  return rejections(r.nodes_log, "summary mode=", reason);
+}
+
+// The receivers' view of a capture: the command frames of the nodes' bus (what the nodes get) or
+// the node frames of the gateway's bus (what the gateway gets: its own commands go to it as sent
+// frames), in arrival order, through a FrameDecoder like theirs. The verdict of every frame.
+struct Replay {
+  std::vector<const SniffedFrame*> frames;
+  std::vector<can::Rejection> verdicts;
+  std::vector<std::uint64_t> position;  // counters its stream advanced by up to this frame (unwrapped)
+  can::FrameDecoder decoder;
+};
+Replay replay(const std::vector<SniffedFrame>& bus, bool commands) {
+  Replay out;
+  std::map<canid_t, std::uint64_t> advanced;
+  for (const SniffedFrame& f : bus) {
+    if ((f.frame.can_id == can::kJointTorqueCommandId) != commands) continue;
+    can::DecodedFrame decoded;
+    out.frames.push_back(&f);
+    out.verdicts.push_back(out.decoder.decode(f.frame, decoded));
+    std::uint64_t& at = advanced[f.frame.can_id];
+    if (out.verdicts.back() == can::Rejection::kNone) at += 1U + decoded.skipped;
+    out.position.push_back(at);
+  }
+  return out;
+}
+
+// Frames of the capture that the stand-in put there, recognised by their content: an exact copy
+// of the previous frame of its id (duplicate), or a few counters behind the frame of its id right
+// before it (the held half of a reordered pair). Stale replays: stale_replay_verdicts().
+enum class Injected { kDuplicate, kReordered };
+std::vector<std::size_t> injected_frames(const Replay& r, Injected kind) {
+  std::map<canid_t, std::vector<can_frame>> history;
+  std::map<canid_t, std::int64_t> last_time;
+  std::vector<std::size_t> found;
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const can_frame& f = r.frames[i]->frame;
+    auto& h = history[f.can_id];
+    const auto same = [&](const can_frame& o) {
+      return o.len == f.len && std::equal(f.data, f.data + f.len, o.data);
+    };
+    bool hit = false;
+    if (!h.empty() && f.len >= 2) {
+      if (kind == Injected::kDuplicate) hit = same(h.back());
+      if (kind == Injected::kReordered) {
+        // 1..7 counters behind the frame right before it (the next one: one, or more where the
+        // gateway skipped cycles); within 2 ms, so not a forward jump of 9..15 counters.
+        const int behind = (h.back().data[1] - f.data[1]) & 0x0F;
+        hit = h.back().len >= 2 && behind >= 1 && behind <= 7 &&
+              r.frames[i]->time_ns - last_time[f.can_id] < 2'000'000;
+      }
+    }
+    if (hit) found.push_back(i);
+    h.push_back(f);
+    last_time[f.can_id] = r.frames[i]->time_ns;
+  }
+  return found;
+}
+
+const char* kReasons[] = {"unknown id", "wrong DLC", "bad CRC", "repeated rolling counter",
+                          "stale rolling counter"};
+const can::Rejection kReasonCodes[] = {can::Rejection::kUnknownId, can::Rejection::kWrongDlc,
+                                       can::Rejection::kBadCrc, can::Rejection::kRepeatedCounter,
+                                       can::Rejection::kStaleCounter};
+
+// The receivers reject exactly what the protocol rejects on what they received, by reason: the
+// nodes always (they never reset a stream); the gateway when it declared no node lost before the
+// stop (a lost node's stream is reset, which this replay does not model).
+void expect_receivers_follow_the_protocol(const RunResult& r) {
+  const Replay commands = replay(r.node_bus, true), feedback = replay(r.gateway_bus, false);
+  for (std::size_t i = 0; i < std::size(kReasons); ++i) {
+    EXPECT_EQ(nodes_rejected(r, kReasons[i]), commands.decoder.rejected(kReasonCodes[i])) << kReasons[i];
+    if (field(r.gateway, "node_timeouts") == kGatewayNodeTimeouts_AtStop) {
+      EXPECT_EQ(gateway_rejected(r, kReasons[i]), feedback.decoder.rejected(kReasonCodes[i])) << kReasons[i];
+    }
+  }
+}
+
+// The stale replays of a capture that a 4-bit counter can tell from new frames: the stream
+// advanced by fewer than 16 counters since the copied frame. An older copy (the command stream
+// skips a counter per cycle without a command: 8 frames can span 16 cycles and more on a loaded
+// machine) lands in the ring's acceptance window again; those are counted apart.
+struct ReplayVerdicts {
+  std::size_t found = 0, tellable = 0, tellable_not_rejected = 0, untellable = 0, untellable_accepted = 0;
+};
+ReplayVerdicts stale_replay_verdicts(const Replay& r) {
+  ReplayVerdicts v;
+  std::map<canid_t, std::vector<std::size_t>> seen;  // indices per id
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const can_frame& f = r.frames[i]->frame;
+    auto& ids = seen[f.can_id];
+    // The stand-in sends a replay right behind the real frame (one send after the other): a frame
+    // of the same content 100 ms later is a heartbeat whose counter came round (the listener may
+    // miss frames on a loaded machine, so "16 frames back" is not a count to rely on).
+    const bool right_behind = !ids.empty() && r.frames[i]->time_ns - r.frames[ids.back()]->time_ns < 500'000;
+    for (std::size_t back = 2; right_behind && back <= 15 && back <= ids.size() && f.len >= 2; ++back) {
+      const std::size_t j = ids[ids.size() - back];
+      const can_frame& o = r.frames[j]->frame;
+      if (o.len != f.len || !std::equal(f.data, f.data + f.len, o.data)) continue;
+      ++v.found;
+      if (r.position[i] - r.position[j] < 16) {
+        ++v.tellable;
+        if (r.verdicts[i] != can::Rejection::kStaleCounter) ++v.tellable_not_rejected;
+      } else {
+        ++v.untellable;
+        if (r.verdicts[i] == can::Rejection::kNone) ++v.untellable_accepted;
+      }
+      break;
+    }
+    ids.push_back(i);
+  }
+  return v;
+}
+
+// The injected frames of `kind` found in a capture: as many as the stand-in counted, each one
+// rejected for `reason`.
+void expect_each_injected_frame_rejected(const Replay& replayed, Injected kind, std::uint64_t injected,
+                                         can::Rejection reason, const char* side) {
+  const std::vector<std::size_t> found = injected_frames(replayed, kind);
+  EXPECT_EQ(found.size(), injected) << side;
+  std::size_t not_rejected = 0;
+  for (std::size_t i : found) {
+    if (replayed.verdicts[i] != reason) ++not_rejected;
+  }
+  EXPECT_EQ(not_rejected, 0U) << side << ": injected frames not rejected as " << can::to_string(reason);
+}
+
+// Every command frame on the nodes' bus that a node would accept on its content (CRC, DLC, range)
+// and that enables a joint carries torques the controller sent under that counter.
+void expect_no_command_the_controller_did_not_send(const RunResult& r) {
+  std::size_t enabled = 0, foreign = 0;
+  for (const SniffedFrame& f : r.node_bus) {
+    if (f.frame.can_id != can::kJointTorqueCommandId) continue;
+    can::DecodedFrame decoded;
+    if (can::decode(f.frame, decoded) != can::Rejection::kNone) continue;
+    const auto& cmd = std::get<can::JointTorqueCommand>(decoded.payload);
+    bool any_enabled = false;
+    std::array<std::int16_t, kJoints> raw{};
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      any_enabled = any_enabled || cmd.enable[j];
+      raw[j] = static_cast<std::int16_t>(std::lround(cmd.torque_Nm[j] / can::kTorqueScale_Nm));
+    }
+    if (!any_enabled) continue;
+    ++enabled;
+    if (r.sent.count({cmd.counter, raw}) == 0) ++foreign;
+  }
+  EXPECT_GT(enabled, 500U) << "the loop did not run";
+  EXPECT_EQ(foreign, 0U) << "enabled command frames on the nodes' bus the controller never sent";
+}
+
+// Every encoder value of a node in a SensorFrame (node ok) is one that node put on its bus.
+void expect_no_sensor_value_the_nodes_did_not_send(const RunResult& r) {
+  std::array<std::set<std::uint32_t>, kJoints> sent_ticks;
+  for (const SniffedFrame& f : r.node_bus) {
+    can::DecodedFrame decoded;
+    if (can::decode(f.frame, decoded) != can::Rejection::kNone) continue;
+    if (decoded.type != can::FrameType::kJointFeedback) continue;
+    const auto& fb = std::get<can::JointFeedback>(decoded.payload);
+    sent_ticks[fb.node].insert(fb.encoder_ticks);
+  }
+  std::size_t checked = 0, unknown = 0;
+  for (const msg::SensorFrame& s : r.sensor_frames) {
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      if ((s.node_ok_mask() & (1U << j)) == 0) continue;
+      ++checked;
+      if (sent_ticks[j].count(static_cast<std::uint32_t>(s.encoder_ticks()[j])) == 0) ++unknown;
+    }
+  }
+  EXPECT_GT(checked, 1000U);
+  EXPECT_EQ(unknown, 0U) << "encoder values in sensor_frame that no node sent";
+}
+
+std::uint64_t gateway_node_timeouts_during_run(const RunResult& r) {
+  const std::uint64_t total = field(r.gateway, "node_timeouts");
+  return total >= kGatewayNodeTimeouts_AtStop ? total - kGatewayNodeTimeouts_AtStop : 0;
+}
+std::size_t single_node_timeouts(const RunResult& r) {
+  std::size_t n = 0;
+  for (std::size_t t : r.single_node_timeouts) n += t;
+  return n;
+}
+std::uint64_t node_command_timeouts_during_run(const RunResult& r) {
+  const std::uint64_t total = field(r.nodes, "command_timeouts");
+  return total >= kNodeCommandTimeouts_AtStop ? total - kNodeCommandTimeouts_AtStop : 0;
+}
+
+void report(const RunResult& r, const std::string& name) {
+  std::printf("[%s] stand-in: %s\n", name.c_str(), r.fault_out.c_str());
+  std::printf("[%s] gateway node timeouts during the run: %zu single-node, %zu all-node (stalls)\n",
+              name.c_str(), single_node_timeouts(r), r.all_node_timeouts);
+  std::printf("[%s] gateway: node_timeouts(run)=%llu withheld=%s cycles=%s incomplete=%s rejected=%s "
+              "commands=%s; nodes: command_timeouts(run)=%llu applied=%s rejected=%s; "
+              "controller commands published=%llu\n",
+              name.c_str(), static_cast<unsigned long long>(gateway_node_timeouts_during_run(r)),
+              r.gateway.count("withheld_node_silent") ? r.gateway.at("withheld_node_silent").c_str() : "?",
+              r.gateway.count("cycles") ? r.gateway.at("cycles").c_str() : "?",
+              r.gateway.count("incomplete_cycles") ? r.gateway.at("incomplete_cycles").c_str() : "?",
+              r.gateway.count("frames_rejected") ? r.gateway.at("frames_rejected").c_str() : "?",
+              r.gateway.count("commands") ? r.gateway.at("commands").c_str() : "?",
+              static_cast<unsigned long long>(node_command_timeouts_during_run(r)),
+              r.nodes.count("commands_applied") ? r.nodes.at("commands_applied").c_str() : "?",
+              r.nodes.count("rejected_frames") ? r.nodes.at("rejected_frames").c_str() : "?",
+              static_cast<unsigned long long>(r.commands_published));
+  std::fflush(stdout);
+}
+
+// --- Lost frames ------------------------------------------------------------------------------
+
+// 1 % and 10 % in both directions: the gateway publishes incomplete cycles (the lost node keeps
+// its last value, counted), no watchdog trips (10 frames of one node in a row at 10 %: 1e-10),
+// every enabled command is the controller's.
+void expect_loss_survived(const RunResult& r) {
+  EXPECT_GT(field(r.to_gateway, "dropped"), 0U);
+  EXPECT_GT(field(r.to_nodes, "dropped"), 0U);
+  EXPECT_GT(field(r.gateway, "incomplete_cycles"), 0U) << "lost feedback frames show as incomplete cycles";
+  // A lost frame is a counter skip; a run of 8 or more lost (or late) frames of one stream makes
+  // the next look old to a 4-bit counter: stale, rejected, until the sequence resynchronises.
+  EXPECT_EQ(field(r.gateway, "frames_rejected"), gateway_rejected(r, "stale rolling counter"));
+  EXPECT_EQ(field(r.nodes, "rejected_frames"), nodes_rejected(r, "stale rolling counter") +
+                                                   nodes_rejected(r, "repeated rolling counter"));
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+TEST(CanFaultProcess, OnePercentDroppedTheLoopKeepsRunning) {
+  const RunResult r = run_case({kLossDomain, "drop1", {"--faulted", "both", "--drop-percent", "1"}});
+  report(r, "drop 1%");
+  expect_loss_survived(r);
+  EXPECT_EQ(single_node_timeouts(r), 0U) << "a node declared lost on its own\n" << r.gateway_log;
+}
+
+TEST(CanFaultProcess, TenPercentDroppedTheLoopKeepsRunning) {
+  const RunResult r = run_case({kLossDomain, "drop10", {"--faulted", "both", "--drop-percent", "10"}});
+  report(r, "drop 10%");
+  expect_loss_survived(r);
+  EXPECT_EQ(single_node_timeouts(r), 0U) << "a node declared lost on its own\n" << r.gateway_log;
+}
+
+// 50 %: runs of 10 lost frames of a node happen (about 2 a second for 4 nodes), the gateway
+// declares the node silent and sends enable=false until it reports again; the loop recovers.
+TEST(CanFaultProcess, FiftyPercentDroppedTheWatchdogDisablesTheCommands) {
+  const RunResult r = run_case({kLossDomain, "drop50", {"--faulted", "both", "--drop-percent", "50"}});
+  report(r, "drop 50%");
+  EXPECT_GT(single_node_timeouts(r), 0U);
+  EXPECT_GT(field(r.gateway, "withheld_node_silent"), 0U);
+  EXPECT_GE(count_lines(r.gateway_log, "controller commands withheld"), 1U);
+  // Only counter rejections (runs of 8+ lost frames look stale to a 4-bit counter).
+  EXPECT_EQ(field(r.gateway, "frames_rejected"), gateway_rejected(r, "stale rolling counter"));
+  expect_receivers_follow_the_protocol(r);
+  // Disabled frames reached the nodes during the window; enabled ones again after it.
+  std::size_t disabled_in_window = 0, enabled_after = 0;
+  for (const SniffedFrame& f : r.node_bus) {
+    if (f.frame.can_id != can::kJointTorqueCommandId) continue;
+    can::DecodedFrame d;
+    if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
+    const auto& cmd = std::get<can::JointTorqueCommand>(d.payload);
+    const bool enabled = cmd.enable[0] || cmd.enable[1] || cmd.enable[2] || cmd.enable[3];
+    if (!enabled && f.time_ns > r.fault_start_ns && f.time_ns < r.fault_end_ns) ++disabled_in_window;
+    if (enabled && f.time_ns > r.fault_end_ns + 200'000'000) ++enabled_after;
+  }
+  EXPECT_GT(disabled_in_window, 0U);
+  EXPECT_GT(enabled_after, 100U) << "forwarding did not resume after the loss ended";
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// --- Bad frames: each one rejected by its receiver for the reason injected ---------------------
+
+TEST(CanFaultProcess, CorruptPayloadsAreRejectedAsBadCrc) {
+  const RunResult r = run_case({kCorruptDomain, "corrupt", {"--faulted", "both", "--corrupt-percent", "2"}});
+  report(r, "corrupt 2%");
+  EXPECT_GT(field(r.to_gateway, "corrupted"), 0U);
+  EXPECT_GT(field(r.to_nodes, "corrupted"), 0U);
+  EXPECT_EQ(gateway_rejected(r, "bad CRC"), field(r.to_gateway, "corrupted"));
+  EXPECT_EQ(nodes_rejected(r, "bad CRC"), field(r.to_nodes, "corrupted"));
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+TEST(CanFaultProcess, WrongDlcIsRejected) {
+  const RunResult r = run_case({kCorruptDomain, "dlc", {"--faulted", "both", "--wrong-dlc-percent", "2"}});
+  report(r, "wrong DLC 2%");
+  EXPECT_GT(field(r.to_gateway, "wrong_dlc"), 0U);
+  EXPECT_GT(field(r.to_nodes, "wrong_dlc"), 0U);
+  EXPECT_EQ(gateway_rejected(r, "wrong DLC"), field(r.to_gateway, "wrong_dlc"));
+  EXPECT_EQ(nodes_rejected(r, "wrong DLC"), field(r.to_nodes, "wrong_dlc"));
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// Towards the gateway (the nodes' sockets filter every id but the command's).
+TEST(CanFaultProcess, UnknownIdsAreRejected) {
+  const RunResult r = run_case({kCorruptDomain, "unknown", {"--faulted", "to-gateway", "--unknown-id-percent", "2"}});
+  report(r, "unknown ids 2%");
+  EXPECT_GT(field(r.to_gateway, "unknown_id_injected"), 0U);
+  EXPECT_EQ(gateway_rejected(r, "unknown id"), field(r.to_gateway, "unknown_id_injected"));
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// --- Order: the rolling counters -----------------------------------------------------------------
+
+TEST(CanFaultProcess, DuplicatesAreRejectedAsRepeatedCounters) {
+  const RunResult r = run_case({kOrderDomain, "dup", {"--faulted", "both", "--duplicate-percent", "5"}});
+  report(r, "duplicate 5%");
+  EXPECT_GT(field(r.to_gateway, "duplicated"), 0U);
+  EXPECT_GT(field(r.to_nodes, "duplicated"), 0U);
+  expect_each_injected_frame_rejected(replay(r.gateway_bus, false), Injected::kDuplicate,
+                                      field(r.to_gateway, "duplicated"), can::Rejection::kRepeatedCounter, "gateway");
+  expect_each_injected_frame_rejected(replay(r.node_bus, true), Injected::kDuplicate,
+                                      field(r.to_nodes, "duplicated"), can::Rejection::kRepeatedCounter, "nodes");
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// A frame sent after the next frame of its id: that one is accepted (one skipped), the late one
+// is stale.
+TEST(CanFaultProcess, ReorderedFramesAreRejectedAsStale) {
+  const RunResult r = run_case({kOrderDomain, "reorder", {"--faulted", "both", "--reorder-percent", "5"}});
+  report(r, "reorder 5%");
+  EXPECT_GT(field(r.to_gateway, "reordered"), 0U);
+  EXPECT_GT(field(r.to_nodes, "reordered"), 0U);
+  expect_each_injected_frame_rejected(replay(r.gateway_bus, false), Injected::kReordered,
+                                      field(r.to_gateway, "reordered"), can::Rejection::kStaleCounter, "gateway");
+  expect_each_injected_frame_rejected(replay(r.node_bus, true), Injected::kReordered,
+                                      field(r.to_nodes, "reordered"), can::Rejection::kStaleCounter, "nodes");
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// A replayed frame of the same id 8 frames back (its CRC valid, its torques once sent by the
+// controller): stale, rejected; the nodes never apply an old command.
+TEST(CanFaultProcess, StaleCountersAreRejected) {
+  const RunResult r = run_case({kOrderDomain, "stale", {"--faulted", "both", "--stale-percent", "2"}});
+  report(r, "stale 2%");
+  EXPECT_GT(field(r.to_gateway, "stale_injected"), 0U);
+  EXPECT_GT(field(r.to_nodes, "stale_injected"), 0U);
+  const ReplayVerdicts up = stale_replay_verdicts(replay(r.gateway_bus, false));
+  const ReplayVerdicts down = stale_replay_verdicts(replay(r.node_bus, true));
+  std::printf("[stale 2%%] replays found: to the gateway %zu (%zu older than a counter turn, %zu of them accepted), "
+              "to the nodes %zu (%zu older than a counter turn, %zu of them accepted)\n",
+              up.found, up.untellable, up.untellable_accepted, down.found, down.untellable,
+              down.untellable_accepted);
+  EXPECT_EQ(up.found, field(r.to_gateway, "stale_injected"));
+  EXPECT_EQ(down.found, field(r.to_nodes, "stale_injected"));
+  EXPECT_EQ(up.tellable_not_rejected, 0U) << "replays to the gateway not rejected as stale";
+  EXPECT_EQ(down.tellable_not_rejected, 0U) << "replays to the nodes not rejected as stale";
+  EXPECT_GT(up.tellable, 0U);
+  EXPECT_GT(down.tellable, 0U);
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// Every frame 3 ms late both ways (6 ms more dead time in the loop): order kept, nothing
+// rejected, no watchdog trips.
+TEST(CanFaultProcess, DelayedFramesKeepTheLoopRunning) {
+  const RunResult r = run_case({kOrderDomain, "delay", {"--faulted", "both", "--delay-percent", "100", "--delay-ms", "3"}});
+  report(r, "delay 3 ms");
+  EXPECT_GT(field(r.to_gateway, "delayed"), 1000U);
+  EXPECT_GT(field(r.to_nodes, "delayed"), 1000U);
+  // Order is kept: no frame is rejected for the delay; a gap of 8+ frames of a stream (the
+  // controller's first answers, a stall) still costs a stale frame or two.
+  EXPECT_EQ(injected_frames(replay(r.gateway_bus, false), Injected::kReordered).size(), 0U);
+  EXPECT_EQ(injected_frames(replay(r.node_bus, true), Injected::kReordered).size(), 0U);
+  EXPECT_EQ(field(r.gateway, "frames_rejected"), gateway_rejected(r, "stale rolling counter"));
+  expect_receivers_follow_the_protocol(r);
+  EXPECT_EQ(single_node_timeouts(r), 0U) << r.gateway_log;
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+// --- A silent node ---------------------------------------------------------------------------------
+
+// Node 2's frames stop reaching the gateway for 1 s: it is declared silent once, every command
+// frame reaching the nodes from node_timeout on is enable=false with zero torque (all joints),
+// the nodes report "disabled"; forwarding resumes when node 2 reports again.
+TEST(CanFaultProcess, ASilentNodeDisablesEveryJointUntilItReportsAgain) {
+  FaultCase c{kSilentDomain, "silent", {"--faulted", "to-gateway", "--silent-node", "2"}};
+  c.fault_duration_s = 1.0;
+  const RunResult r = run_case(c);
+  report(r, "silent node 2");
+  EXPECT_GT(field(r.to_gateway, "silenced"), 900U);
+  EXPECT_EQ(r.single_node_timeouts[2], 1U) << "node 2 declared lost once, on its own\n" << r.gateway_log;
+  EXPECT_GE(count_lines(r.gateway_log, "controller commands withheld"), 1U);
+  EXPECT_GE(count_lines(r.gateway_log, "controller commands forwarded"), 1U);
+  EXPECT_GT(field(r.gateway, "withheld_node_silent"), 500U);
+
+  // Node 2's last feedback before the gap, and its first after, on the gateway's side: the
+  // longest gap between two of its frames there.
+  const canid_t node2 = can::joint_feedback_id(2);
+  std::int64_t last = 0, back = 0, previous = 0;
+  for (const SniffedFrame& f : r.gateway_bus) {
+    if (f.frame.can_id != node2) continue;
+    if (previous != 0 && f.time_ns - previous > back - last) {
+      last = previous;
+      back = f.time_ns;
+    }
+    previous = f.time_ns;
+  }
+  ASSERT_GT(last, 0);
+  ASSERT_GT(back, last + 500'000'000) << "no gap in node 2's frames";
+  // The gateway's 10 ms node timeout, plus up to 40 ms for the processes to be scheduled on a
+  // loaded 2-vCPU machine (measured values are printed).
+  constexpr std::int64_t kSafeBy_ns = 50'000'000;
+  std::int64_t first_disabled = 0, enabled_late = 0;
+  std::size_t disabled = 0, enabled_after = 0, status_checked = 0, status_not_disabled = 0;
+  for (const SniffedFrame& f : r.node_bus) {
+    can::DecodedFrame d;
+    if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
+    if (d.type == can::FrameType::kJointTorqueCommand) {
+      const auto& cmd = std::get<can::JointTorqueCommand>(d.payload);
+      bool enabled = false;
+      double torque = 0.0;
+      for (std::size_t j = 0; j < kJoints; ++j) {
+        enabled = enabled || cmd.enable[j];
+        torque = std::max(torque, std::abs(cmd.torque_Nm[j]));
+      }
+      if (f.time_ns > last && f.time_ns < back) {
+        if (!enabled && torque == 0.0) {
+          ++disabled;
+          if (first_disabled == 0) first_disabled = f.time_ns;
+        }
+        if (enabled && f.time_ns > last + kSafeBy_ns) ++enabled_late;
+      }
+      if (enabled && f.time_ns > back + 100'000'000) ++enabled_after;
+    } else if (d.type == can::FrameType::kJointFeedback && f.time_ns > last + kSafeBy_ns + 5'000'000 &&
+               f.time_ns < back) {
+      // A node applies the newest command each 1 ms tick: disabled one tick after its frame.
+      ++status_checked;
+      if (std::get<can::JointFeedback>(d.payload).status != can::NodeStatus::kDisabled) ++status_not_disabled;
+    }
+  }
+  std::printf("[silent node 2] first enable=false frame on the nodes' bus %.1f ms after node 2's last "
+              "frame reached the gateway; %zu disabled frames during the %.0f ms gap\n",
+              (first_disabled - last) * 1e-6, disabled, (back - last) * 1e-6);
+  ASSERT_GT(first_disabled, 0);
+  EXPECT_LE(first_disabled - last, kSafeBy_ns);
+  EXPECT_GE(first_disabled - last, 9'000'000) << "disabled before the node timeout";
+  EXPECT_EQ(enabled_late, 0) << "enabled commands while node 2 was silent";
+  EXPECT_GT(status_checked, 1000U);
+  EXPECT_EQ(status_not_disabled, 0U) << "nodes not reporting disabled while node 2 was silent";
+  EXPECT_GT(enabled_after, 100U) << "forwarding did not resume";
+  expect_no_command_the_controller_did_not_send(r);
+}
+
+// --- A flood -------------------------------------------------------------------------------------
+
+// 8000 extra frames per second (the rest of a 1 Mbit/s bus) at id 0x000, random payloads, both
+// ways: every one reaching the gateway rejected as an unknown id; the nodes' sockets filter them.
+TEST(CanFaultProcess, AFloodIsRejectedAndTheLoopKeepsRunning) {
+  const RunResult r = run_case({kFloodDomain, "flood", {"--faulted", "both", "--flood-fps", "8000"}});
+  report(r, "flood 8000/s");
+  EXPECT_GT(field(r.to_gateway, "flood_injected"), 8000U);
+  EXPECT_GT(field(r.to_nodes, "flood_injected"), 8000U);
+  EXPECT_EQ(gateway_rejected(r, "unknown id"), field(r.to_gateway, "flood_injected"));
+  EXPECT_EQ(nodes_rejected(r, "unknown id"), 0U) << "the nodes' sockets filter the flood";
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
+TEST(CanFaultProcess, BadArgumentsExitTwoWithOneLine) {
+  const std::vector<std::vector<std::string>> bad = {
+      {"--gateway-bus", "udp://239.0.0.1:47000"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--drop-percent", "101"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--silent-node", "4"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--flood-id", "0x800"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.2:47000"},
+      {"--nodes-bus", "tcp://x", "--gateway-bus", "udp://239.0.0.1:47000"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--delay-percent", "5"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--faulted", "up"},
+      {"--bogus"},
+  };
+  for (const auto& arguments : bad) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(EXO_CAN_FAULT_EXE, arguments, &err), 2) << arguments.back();
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find("exo-can-fault: "), std::string::npos) << err;
+  }
+  std::string err;
+  EXPECT_EQ(run_to_completion(EXO_CAN_FAULT_EXE, {"--help"}, &err), 0);
+}
+
+}  // namespace
+}  // namespace exo::fault_test
