@@ -149,6 +149,13 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
       return;
     }
   }
+  if (!faulted && !delayed_.empty()) {
+    // The window just closed: a frame behind held ones waits for them, or the end of a delay
+    // would reorder what the delay kept in order.
+    delayed_.push_back({frame, delayed_.back().due_ns});
+    if (stream >= 0) remember(frame, stream);
+    return;
+  }
   emit(frame);
   release_held();
   if (faulted) {

@@ -9,7 +9,8 @@
 //   drop          the frame is lost
 //   corrupt       one bit of the payload flipped, CRC left as it was (-> bad CRC at the receiver)
 //   wrong DLC     one byte more (or, at 8, one less), resealed (-> wrong DLC)
-//   delay         held delay_ms, then sent; frames not delayed overtake it
+//   delay         held delay_ms, then sent; frames not delayed overtake it (after the window,
+//                 frames queue behind the held ones: no reordering when it closes)
 //   reorder       held until the next frame of the same id, which goes out first (-> stale)
 //   duplicate     sent twice (-> repeated counter)
 // and, in addition to the frame itself (which is forwarded):

@@ -118,6 +118,17 @@ TEST(CanFaultInjector, DelayedFramesComeOutLateAndInOrder) {
   EXPECT_FALSE(injector.take_due(frame, 4 * kMs));
 }
 
+TEST(CanFaultInjector, FramesAfterADelayWindowQueueBehindTheHeldOnes) {
+  CanFaultConfig config;
+  config.delay_percent = 100.0;
+  config.delay_ms = 3.0;
+  config.duration_s = 0.005;
+  InjectedStream run(config);
+  run.feed(20);
+  EXPECT_EQ(run.out.size(), 80U);
+  EXPECT_EQ(run.decoder.rejected_total(), 0U) << "the end of the window reordered frames";
+}
+
 TEST(CanFaultInjector, ASilentNodeLosesEveryFrameOfItsOwnOnlyInsideTheWindow) {
   CanFaultConfig config;
   config.silent_node = 2;

@@ -266,15 +266,23 @@ RunResult run_case(const FaultCase& c) {
   // The gateway logs from a thread every 20 ms: what it logged during the run is out by now.
   std::this_thread::sleep_for(100ms);
   {
-    std::map<std::string, std::set<int>> groups;  // log timestamp (ms) -> nodes
+    // Lines logged within 10 ms of a group's first one (the logger drains every 20 ms) join it.
+    std::vector<std::set<int>> groups;
+    double group_start_s = -1.0;
     std::istringstream lines(gateway.stderr_text());
     std::string line;
-    static const std::regex kTimeout(R"(^(\S+) .*node timeout node=(\d))");
+    static const std::regex kTimeout(R"(^\S+T\d+:(\d+):([0-9.]+) .*node timeout node=(\d))");
     std::smatch m;
     while (std::getline(lines, line)) {
-      if (std::regex_search(line, m, kTimeout)) groups[m[1]].insert(std::stoi(m[2]));
+      if (!std::regex_search(line, m, kTimeout)) continue;
+      const double t_s = std::stoi(m[1]) * 60.0 + std::stod(m[2]);
+      if (groups.empty() || t_s - group_start_s > 0.010) {
+        groups.emplace_back();
+        group_start_s = t_s;
+      }
+      groups.back().insert(std::stoi(m[3]));
     }
-    for (const auto& [time, group] : groups) {
+    for (const std::set<int>& group : groups) {
       if (group.size() == kJoints) {
         ++r.all_node_timeouts;
       } else {
