@@ -77,8 +77,22 @@ bool CanFaultInjector::hit(double percent) {
   return percent > 0.0 && percent_(rng_) < percent;
 }
 
-void CanFaultInjector::emit(const can_frame& frame) {
-  out_.push_back(frame);
+const char* to_string(Injection injection) {
+  switch (injection) {
+    case Injection::kForwarded: return "forwarded";
+    case Injection::kCorrupted: return "corrupted";
+    case Injection::kWrongDlc: return "wrong_dlc";
+    case Injection::kReordered: return "reordered";
+    case Injection::kDuplicate: return "duplicate";
+    case Injection::kStaleReplay: return "stale_replay";
+    case Injection::kUnknownId: return "unknown_id";
+    case Injection::kFlood: return "flood";
+  }
+  return "?";
+}
+
+void CanFaultInjector::emit(const can_frame& frame, Injection injection) {
+  out_.emplace_back(frame, injection);
   ++stats_.frames_out;
 }
 
@@ -102,7 +116,7 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
   const auto release_held = [&] {
     if (stream >= 0 && reorder_held_[static_cast<std::size_t>(stream)]) {
       reorder_held_[static_cast<std::size_t>(stream)] = false;
-      emit(reorder_frame_[static_cast<std::size_t>(stream)]);
+      emit(reorder_frame_[static_cast<std::size_t>(stream)], Injection::kReordered);
     }
   };
 
@@ -120,7 +134,7 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
       const auto bit = static_cast<unsigned>(rng_() % (8U * bad.len));
       bad.data[bit / 8] = static_cast<std::uint8_t>(bad.data[bit / 8] ^ (1U << (bit % 8)));
       ++stats_.corrupted;
-      emit(bad);
+      emit(bad, Injection::kCorrupted);
       release_held();
       return;
     }
@@ -130,7 +144,7 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
       for (std::size_t i = frame.len; i < CAN_MAX_DLEN; ++i) bad.data[i] = 0;
       if (bad.len >= 1) can::seal_frame(bad);
       ++stats_.wrong_dlc;
-      emit(bad);
+      emit(bad, Injection::kWrongDlc);
       release_held();
       return;
     }
@@ -160,14 +174,14 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
   release_held();
   if (faulted) {
     if (hit(config_.duplicate_percent)) {
-      emit(frame);
+      emit(frame, Injection::kDuplicate);
       ++stats_.duplicated;
     }
     if (stream >= 0 && history_count_[static_cast<std::size_t>(stream)] >= kStaleDepth &&
         hit(config_.stale_percent)) {
       // The slot about to be overwritten holds the frame kStaleDepth frames back.
       const auto s = static_cast<std::size_t>(stream);
-      emit(history_[s][history_count_[s] % kStaleDepth]);
+      emit(history_[s][history_count_[s] % kStaleDepth], Injection::kStaleReplay);
       ++stats_.stale_injected;
     }
     if (hit(config_.unknown_id_percent)) {
@@ -175,7 +189,7 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
       // 0x100..0x7FF: above every protocol id (the highest is 0x063).
       foreign.can_id = 0x100 + static_cast<canid_t>(rng_() % 0x700);
       if (foreign.len >= 1) can::seal_frame(foreign);
-      emit(foreign);
+      emit(foreign, Injection::kUnknownId);
       ++stats_.unknown_id_injected;
     }
   }
@@ -198,7 +212,7 @@ void CanFaultInjector::poll(std::uint64_t now_ns) {
     for (std::size_t i = 0; i < CAN_MAX_DLEN; ++i) {
       flood.data[i] = static_cast<std::uint8_t>(bits >> (8 * i));
     }
-    emit(flood);
+    emit(flood, Injection::kFlood);
     ++stats_.flood_injected;
     flood_next_ns_ += period_ns;
     ++burst;
@@ -206,15 +220,17 @@ void CanFaultInjector::poll(std::uint64_t now_ns) {
   if (flood_next_ns_ <= now_ns) flood_next_ns_ = now_ns + period_ns;  // fell behind: no catch-up
 }
 
-bool CanFaultInjector::take_due(can_frame& out, std::uint64_t now_ns) {
+bool CanFaultInjector::take_due(can_frame& out, std::uint64_t now_ns, Injection* injection) {
   if (!delayed_.empty() && delayed_.front().due_ns <= now_ns) {
     out = delayed_.front().frame;
     delayed_.pop_front();
     ++stats_.frames_out;
+    if (injection != nullptr) *injection = Injection::kForwarded;
     return true;
   }
   if (out_.empty()) return false;
-  out = out_.front();
+  out = out_.front().first;
+  if (injection != nullptr) *injection = out_.front().second;
   out_.pop_front();
   return true;
 }

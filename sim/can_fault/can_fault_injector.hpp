@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <deque>
 #include <random>
+#include <utility>
 
 #include "can/protocol.hpp"
 
@@ -52,6 +53,12 @@ struct CanFaultConfig {
   void validate() const;
 };
 
+// What became of a frame handed to the shell (kForwarded: passed as received, or delayed).
+enum class Injection : std::uint8_t {
+  kForwarded, kCorrupted, kWrongDlc, kReordered, kDuplicate, kStaleReplay, kUnknownId, kFlood,
+};
+const char* to_string(Injection injection);
+
 struct CanFaultStatistics {
   std::uint64_t frames_in = 0;
   std::uint64_t frames_out = 0;  // everything handed to the shell, injected frames included
@@ -75,8 +82,9 @@ class CanFaultInjector {
   void on_frame(const can_frame& frame, std::uint64_t now_ns);
   // Flood frames due by now.
   void poll(std::uint64_t now_ns);
-  // The next frame to send by `now_ns`, in order; false when none is due.
-  bool take_due(can_frame& out, std::uint64_t now_ns);
+  // The next frame to send by `now_ns`, in order, and what the injector did to it; false when
+  // none is due.
+  bool take_due(can_frame& out, std::uint64_t now_ns, Injection* injection = nullptr);
   // When the next held or flood frame falls due (0: nothing pending).
   std::uint64_t next_due_ns() const;
 
@@ -86,7 +94,7 @@ class CanFaultInjector {
  private:
   bool in_window(std::uint64_t now_ns) const;
   bool hit(double percent);
-  void emit(const can_frame& frame);
+  void emit(const can_frame& frame, Injection injection = Injection::kForwarded);
   void remember(const can_frame& frame, int stream);
 
   struct Held {
@@ -99,10 +107,10 @@ class CanFaultInjector {
   std::uniform_real_distribution<double> percent_{0.0, 100.0};
   bool started_ = false;
   std::uint64_t first_frame_ns_ = 0;
-  std::deque<can_frame> out_;
+  std::deque<std::pair<can_frame, Injection>> out_;
   std::deque<Held> delayed_;  // constant delay: due times in order
   std::array<bool, can::kFrameCount> reorder_held_{};
-  std::array<can_frame, can::kFrameCount> reorder_frame_{};
+  std::array<can_frame, can::kFrameCount> reorder_frame_{};  // sent as kReordered
   // The last kStaleDepth frames of each protocol id (a ring), for stale replays.
   static constexpr std::size_t kStaleDepth = 8;
   std::array<std::array<can_frame, kStaleDepth>, can::kFrameCount> history_{};

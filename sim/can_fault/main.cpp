@@ -12,6 +12,8 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "can/can_bus.hpp"
 #include "can_fault/can_fault_injector.hpp"
@@ -23,11 +25,16 @@ std::atomic<bool> stop_requested{false};
 void on_signal(int) { stop_requested.store(true); }
 
 struct Direction {
+  Direction(const char* direction, exo::can::CanBus* source, exo::can::CanBus* sink,
+            exo::sim::CanFaultInjector faults)
+      : name(direction), from(source), to(sink), injector(std::move(faults)) {}
   const char* name;
   exo::can::CanBus* from;
   exo::can::CanBus* to;
   exo::sim::CanFaultInjector injector;
   std::uint64_t send_failures = 0;
+  std::uint64_t sent = 0;  // position of the next frame in this direction's output
+  std::vector<std::pair<std::uint64_t, exo::sim::Injection>> injections;  // for --injection-log
 };
 
 // Forwards one direction until stopped; every wait is bounded so a stop is seen within 1 ms.
@@ -49,8 +56,14 @@ void forward(Direction& direction, std::uint64_t stop_at_ns) {
     }
     now = exo::rt::monotonic_ns();
     direction.injector.poll(now);
-    while (direction.injector.take_due(frame, now)) {
-      if (!direction.to->send(frame)) ++direction.send_failures;
+    exo::sim::Injection injection = exo::sim::Injection::kForwarded;
+    while (direction.injector.take_due(frame, now, &injection)) {
+      if (!direction.to->send(frame)) {
+        ++direction.send_failures;
+        continue;
+      }
+      if (injection != exo::sim::Injection::kForwarded) direction.injections.emplace_back(direction.sent, injection);
+      ++direction.sent;
     }
   }
 }
@@ -89,6 +102,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   double duration_s = 0.0;
   std::string flood_id = "0x000";
+  std::string injection_log;
   app.add_option("--nodes-bus", nodes_bus, "the node controllers' bus URI, e.g. udp://239.0.0.2:47001")
       ->required();
   app.add_option("--gateway-bus", gateway_bus, "the gateway's bus URI, e.g. udp://239.0.0.1:47000")
@@ -124,6 +138,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", seed, "RNG seed (one stream per direction: seed, seed + 1)")
       ->capture_default_str();
+  app.add_option("--injection-log", injection_log,
+                 "write '<direction> <position> <what>' for every frame it made or changed, position "
+                 "counting the frames it sent that way from 0 (written when it stops)");
   app.add_option("--duration-s", duration_s, "stop after this long (0: at SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   try {
@@ -189,5 +206,19 @@ int main(int argc, char** argv) {
   print_summary(up);
   print_summary(down);
   std::fflush(stdout);
+  if (!injection_log.empty()) {
+    std::FILE* log = std::fopen(injection_log.c_str(), "w");
+    if (log == nullptr) {
+      std::fprintf(stderr, "exo-can-fault: cannot write --injection-log %s\n", injection_log.c_str());
+      return 1;
+    }
+    for (const Direction* d : {&up, &down}) {
+      for (const auto& [position, injection] : d->injections) {
+        std::fprintf(log, "%s %llu %s\n", d->name, static_cast<unsigned long long>(position),
+                     exo::sim::to_string(injection));
+      }
+    }
+    std::fclose(log);
+  }
   return 0;
 }
