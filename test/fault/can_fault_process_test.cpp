@@ -3,13 +3,17 @@
 // fault; this test plays the controller over DDS (DDS domains 200-204) and listens on both groups
 // like any bus participant. Asserted per fault, from what the processes count and log and from
 // the frames on the wire:
-//   - every frame the stand-in corrupted, cut, replayed, duplicated, reordered or invented is
-//     rejected by its receiver with the matching reason: the counts equal the stand-in's;
+//   - every frame the stand-in corrupted, cut, replayed, duplicated, reordered or invented (its
+//     --injection-log) is rejected by its receiver with the matching reason, except a command
+//     replay that a 4-bit counter cannot tell from a new one (counted and printed; README);
+//   - each receiver rejects, by reason, exactly what a FrameDecoder rejects on what reached it;
 //   - no command frame reaching the nodes carries an enabled torque the controller did not send
 //     for that counter, and no SensorFrame carries an encoder value no node sent;
 //   - a silent node (or 50 % loss) trips the gateway's per-node watchdog: commands go out
-//     enable=false, the nodes report "disabled", forwarding resumes when the node is back;
-//   - commands lost towards the nodes for longer than 20 ms trip the nodes' own watchdog.
+//     enable=false, the nodes report "disabled", forwarding resumes when the node is back.
+// Scheduling stalls of this shared machine (no real-time priority) trip the 10 ms node watchdog
+// now and then for every node at once, fault or not: node timeouts are printed, asserted only
+// where the fault must cause them.
 // Shutdown order, so the counts are exact: the stand-in stops first (everything it forwarded has
 // been received), then the nodes and the gateway. Its stop starts one silence of every node for
 // the gateway (4 node timeouts) and of the commands for the nodes (1 command timeout): those are
