@@ -15,6 +15,15 @@ SafetySupervisorConfig with_sample_period(SafetySupervisorConfig safety, double 
   return safety;
 }
 
+// The action that, unlimited, gives the applied torque (TransitionAction::kApplied).
+std::array<double, 3> applied_action(const std::array<double, 3>& chosen, double applied_dot_demanded,
+                                     double demanded_squared) {
+  if (!(demanded_squared > 0.0) || !(applied_dot_demanded < demanded_squared)) return chosen;
+  const double s = std::max(0.0, applied_dot_demanded / demanded_squared);
+  const double amplification = s * (1.0 - 1.0 / chosen[0]);  // 1 - 1/alpha'
+  return {1.0 / (1.0 - amplification), s * chosen[1], s * chosen[2]};
+}
+
 }  // namespace
 
 ControllerCore::ControllerCore(const ControllerCoreConfig& config,
@@ -103,6 +112,10 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
       t.joint = static_cast<uint32_t>(j);
       t.state = previous_state_[jj];
       t.action = previous_action_[jj];
+      if (config_.transition_action == TransitionAction::kApplied) {
+        t.action = applied_action(previous_action_[jj], applied_dot_demanded_[jj], demanded_squared_[jj]);
+        if (t.action != previous_action_[jj]) ++counters_.limited_transitions;
+      }
       t.reward = reward_sum_[jj] / reward_count_;
       t.next_state = {s.position, s.velocity, s.acceleration};
       ++(agent_->observe(t) ? counters_.transitions_queued : counters_.transitions_dropped);
@@ -126,6 +139,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     previous_state_[jj] = {s.position, s.velocity, s.acceleration};
     previous_action_[jj] = {g.alpha, g.p, g.d};
     reward_sum_[jj] = 0.0;
+    applied_dot_demanded_[jj] = 0.0;
+    demanded_squared_[jj] = 0.0;
   }
   reward_count_ = 0;
   have_previous_ = true;
@@ -182,6 +197,12 @@ ControllerStepOutput ControllerCore::step(const JointStateInput& state, const Ga
                 gains_, out.torques);
   if (out.torques.state_invalid) ++counters_.invalid_states;
   supervisor_.limit(state, out.torques);
+  for (int j = 0; j < law_->joint_count(); ++j) {
+    const auto jj = static_cast<size_t>(j);
+    const double demanded = out.torques.sac[jj] + out.torques.pd[jj];
+    applied_dot_demanded_[jj] += out.torques.torque[jj] * demanded;
+    demanded_squared_[jj] += demanded * demanded;
+  }
   out.mode = supervisor_.mode();
   out.reason = supervisor_.reason();
   out.enable = supervisor_.enabled() && !out.torques.state_invalid;

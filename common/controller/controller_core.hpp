@@ -31,6 +31,16 @@ namespace exo::controller {
 
 enum class StabilityCheck : uint8_t { kEnforce, kReport };
 
+// Which action a transition records. kChosen: the gains the agent chose. kApplied: the gains that
+// would, unlimited, have produced the torque the joint actually got over the RL step, after the
+// law's actuator saturation and the supervisor's limits: with s the least-squares scale of the
+// applied torque on the demanded one (SAC + PD) over the step's samples, clamped to [0, 1],
+//     (1 - 1/alpha') = s (1 - 1/alpha),  P' = s P,  D' = s D
+// (SAC and PD are both linear in their gain terms, so s scales their sum). Unlimited, s = 1 and the
+// action is the chosen one exactly. The learner then learns what the applied torque did, not what
+// a limit it cannot see prevented (action bounds (1, 0, 0) stay within the box).
+enum class TransitionAction : uint8_t { kApplied, kChosen };
+
 struct ControllerCoreConfig {
   int rl_period_samples = 10;  // RL step 10 ms over the 1 ms loop
   double sample_period_s = 0.001;
@@ -43,6 +53,7 @@ struct ControllerCoreConfig {
   StabilityCheck stability_check = StabilityCheck::kEnforce;
   double stability_margin_min = 0.0;  // below: violated
   std::array<StabilityJointModel, kMaxJoints> stability_models{};  // the 1-DOF rig's by default
+  TransitionAction transition_action = TransitionAction::kApplied;
 
   static std::array<control::MultiControllerGains, kMaxJoints> uniform_gains(
       const control::MultiControllerGains& g) {
@@ -83,6 +94,8 @@ struct ControllerCounters {
   // RL steps with a passive or fault sample: the torque was not the gains' (zero), so no
   // transition goes to the agent (the data a fault loses, counted).
   uint64_t unsafe_rl_steps = 0;
+  // Joint-transitions whose recorded action was scaled down to the applied torque (kApplied).
+  uint64_t limited_transitions = 0;
   // Every joint-sample's reward term, for reporting: the mean reward is total / terms.
   double reward_total = 0.0;
   uint64_t reward_terms = 0;
@@ -126,6 +139,9 @@ class ControllerCore {
   std::array<std::array<double, 3>, kMaxJoints> previous_action_{};
   std::array<double, kMaxJoints> reward_sum_{};
   int reward_count_ = 0;
+  // Over the RL step in progress, per joint: sum of applied x demanded torque and of demanded^2.
+  std::array<double, kMaxJoints> applied_dot_demanded_{};
+  std::array<double, kMaxJoints> demanded_squared_{};
   ControllerStepOutput last_output_{};
   SafetySupervisor supervisor_;
   double stability_margin_ = 0.0;

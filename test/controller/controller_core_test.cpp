@@ -183,6 +183,52 @@ TEST(ControllerCore, TheRewardCoversTheSamplesTheStepsGainsProduced) {
   EXPECT_EQ(core.counters().fallback_rewards, 0u);
 }
 
+// The transition records the action that, unlimited, gives the torque the joint got: with the
+// supervisor's torque limit biting, the gains scaled by the step's least-squares scale s of the
+// applied on the demanded torque ((1 - 1/alpha') = s (1 - 1/alpha), P' = s P, D' = s D);
+// unlimited, the chosen gains exactly; TransitionAction::kChosen records the chosen ones always.
+TEST(ControllerCore, TransitionsRecordTheActionOfTheTorqueActuallyApplied) {
+  for (const bool limited : {true, false}) {
+    for (const auto recorded : {TransitionAction::kApplied, TransitionAction::kChosen}) {
+      RecordingSink sink(64);
+      SnapshotPolicyAgent agent(noiseless(), sink);
+      ControllerCoreConfig c;
+      c.transition_action = recorded;
+      c.safety.limits.torque_limit_nm.fill(limited ? 0.05 : 100.0);
+      c.safety.limits.torque_rate_limit_nm_per_s = 1e9;
+      ControllerCore core(c, rig_law(), &agent);
+      auto policy = make_policy(3);
+      agent.set_policy(&policy, 0.0);
+      double applied_dot_demanded = 0.0, demanded_squared = 0.0;
+      control::MultiControllerGains chosen{};
+      for (uint64_t k = 0; k <= 10; ++k) {
+        const auto out = core.step(state_at(k, 0.3, 1.0 + 0.1 * static_cast<double>(k), 5.0), {}, {}, 0.5);
+        if (k == 0) chosen = out.gains[0];
+        if (k < 10) {
+          const double demanded = out.torques.sac[0] + out.torques.pd[0];
+          applied_dot_demanded += out.torques.torque[0] * demanded;
+          demanded_squared += demanded * demanded;
+        }
+      }
+      ASSERT_EQ(sink.records.size(), 1u);
+      const auto& action = sink.records[0].action;
+      const double scale = applied_dot_demanded / demanded_squared;
+      if (limited && recorded == TransitionAction::kApplied) {
+        ASSERT_LT(scale, 0.9) << "the limit must bite for this test to say anything";
+        EXPECT_NEAR(1.0 - 1.0 / action[0], scale * (1.0 - 1.0 / chosen.alpha), 1e-12);
+        EXPECT_NEAR(action[1], scale * chosen.p, 1e-12);
+        EXPECT_NEAR(action[2], scale * chosen.d, 1e-12);
+        EXPECT_EQ(core.counters().limited_transitions, 1u);
+      } else {
+        EXPECT_EQ(action[0], chosen.alpha);
+        EXPECT_EQ(action[1], chosen.p);
+        EXPECT_EQ(action[2], chosen.d);
+        EXPECT_EQ(core.counters().limited_transitions, 0u);
+      }
+    }
+  }
+}
+
 TEST(ControllerCore, WithoutTruthTheRewardFallsBackToThePrediction) {
   RecordingSink sink(64);
   SnapshotPolicyAgent agent(noiseless(), sink);
