@@ -66,7 +66,7 @@ HualexPlant::HualexPlant(const hualex::ExoModel& identified,
   update_truth_and_sensors();
 }
 
-Eigen::Vector2d HualexPlant::acceleration(int leg, bool stance, bool double_support, double time_s,
+Eigen::Vector2d HualexPlant::acceleration(int leg, bool stance, double share, double time_s,
                                           const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
                                           const Eigen::Vector2d& actuator) {
   const HualexLegMotion pilot = pilot_.leg(leg, time_s);
@@ -97,8 +97,9 @@ Eigen::Vector2d HualexPlant::acceleration(int leg, bool stance, bool double_supp
   const Eigen::Matrix3d leg_mass = 2.0 * stance_double_ws_.mass_matrix - stance_ws_.mass_matrix;
   const Eigen::Vector3d leg_coriolis =
       (2.0 * stance_double_ws_.coriolis_matrix - stance_ws_.coriolis_matrix) * qd3;
-  const Eigen::Vector3d& gravity =
-      double_support ? stance_double_ws_.gravity_torque : stance_ws_.gravity_torque;
+  // G is linear in the backpack's mass too: the share's weight from the whole and half models.
+  const Eigen::Vector3d gravity = (2.0 - 2.0 * share) * stance_double_ws_.gravity_torque +
+                                  (2.0 * share - 1.0) * stance_ws_.gravity_torque;
   const Eigen::Matrix2d reduced_mass = a.transpose() * leg_mass * a;
   const Eigen::Vector2d rhs =
       Eigen::Vector2d(torque(1), torque(0)) - a.transpose() * (leg_coriolis + gravity);
@@ -110,7 +111,6 @@ void HualexPlant::step(const std::array<double, 4>& actuator_torque_nm, double d
   if (!(dt_s > 0.0)) throw std::invalid_argument("HUALEX plant: dt must be > 0 s");
   if (!diverged_) {
     // Each leg's model is the one of its true phase at the start of the period.
-    const bool double_support = truth_[0].pilot.stance && truth_[1].pilot.stance;
     for (int leg = 0; leg < 2; ++leg) {
       const bool stance = truth_[static_cast<size_t>(leg)].pilot.stance;
       const Eigen::Vector2d tau(actuator_torque_nm[static_cast<size_t>(2 * leg)],
@@ -118,7 +118,7 @@ void HualexPlant::step(const std::array<double, 4>& actuator_torque_nm, double d
       LegState& s = state_[static_cast<size_t>(leg)];
       const double t = time_s_, h = dt_s;
       auto f = [&](double tt, const Eigen::Vector2d& q, const Eigen::Vector2d& qd) {
-        return acceleration(leg, stance, double_support, tt, q, qd, tau);
+        return acceleration(leg, stance, backpack_share_[static_cast<size_t>(leg)], tt, q, qd, tau);
       };
       const Eigen::Vector2d k1v = s.qd, k1a = f(t, s.q, s.qd);
       const Eigen::Vector2d q2 = s.q + 0.5 * h * k1v, v2 = s.qd + 0.5 * h * k1a;
@@ -166,6 +166,13 @@ void HualexPlant::update_truth_and_sensors() {
   }
   // Plantar cells: the body weight shared by the loading weights, heel-to-toe roll-over.
   const double total_weight = load_weight[0] + load_weight[1];
+  // The backpack's weight follows the feet's loads (header comment); a stance leg with no load
+  // yet and nothing on the other foot (the very first instant) carries all of it.
+  for (size_t l = 0; l < 2; ++l) {
+    backpack_share_[l] = !truth_[l].pilot.stance ? 0.0
+                         : total_weight > 1e-9   ? load_weight[l] / total_weight
+                                                 : 1.0;
+  }
   for (int leg = 0; leg < 2; ++leg) {
     const auto l = static_cast<size_t>(leg);
     const double foot_force =

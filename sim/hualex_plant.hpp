@@ -12,7 +12,9 @@
 // constrained 2-DOF chain (A^T M A) z'' = A^T (Q - C q3' - G), z = (knee, hip). Load sharing:
 // the trunk straps also carry the backpack's inertial forces (the pilot's trunk moves the
 // backpack with it: they share their acceleration), while the backpack's WEIGHT rests on the
-// stance leg(s), the whole backpack in single support and half of it in double support. So M
+// stance leg(s) in proportion to their feet's loads (the loading weights the plantar cells sense,
+// below): the whole backpack in single support, shifting continuously from the trailing to the
+// leading leg over double support. So M
 // and C are those of the leg's own links and G adds the backpack's share. (M, C, G are linear
 // in the backpack's mass and inertia, so the leg's own M = 2 M(half) - M(whole), likewise C: a
 // chain with nothing above the hip cannot be built on its own, its hip row would be singular.) (With the backpack's
@@ -118,7 +120,7 @@ class HualexPlant {
   };
   static LegModels make_leg_models(const hualex::ExoModel& model, int leg,
                                    const HualexPlantConfig& config);
-  Eigen::Vector2d acceleration(int leg, bool stance, bool double_support, double time_s,
+  Eigen::Vector2d acceleration(int leg, bool stance, double backpack_share, double time_s,
                                const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
                                const Eigen::Vector2d& actuator);
   void update_truth_and_sensors();
@@ -133,6 +135,7 @@ class HualexPlant {
   hualex::StanceLegWorkspace stance_ws_;
   hualex::StanceLegWorkspace stance_double_ws_;
   std::array<LegState, 2> state_;
+  std::array<double, 2> backpack_share_{};  // of each stance leg, from the feet's loads
   std::array<HualexLegTruth, 2> truth_;
   NodeSensorReadings readings_;
   learning::DeterministicRng sensor_rng_;

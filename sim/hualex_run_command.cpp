@@ -132,7 +132,11 @@ int run_hualex_command(const HualexRunOptions& o) {
     j["updates"] = agent->update_count();
     j["mean_reward"] = run.mean_reward;
   }
-  j["saturated_steps"] = run.controller.saturations;
+  j["saturated_steps"] = run.controller.saturations;  // the actuators' range or rate
+  j["rate_limited_steps"] = run.controller.rate_limited;
+  j["supervisor_torque_clips"] = run.supervisor_torque_clips;
+  j["supervisor_rate_clips"] = run.supervisor_rate_clips;
+  if (agent) j["limited_transitions"] = run.limited_transitions;
   j["phase_changes"] = run.controller.phase_changes;
   j["sim_seconds"] = run.sim_seconds;
   j["steps"] = run.steps;

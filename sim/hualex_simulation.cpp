@@ -56,6 +56,8 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   auto law = std::make_unique<controller::HualexJointController>(assets, law_config);
   const controller::HualexJointController& hualex_law = *law;
   controller::ControllerCoreConfig core_config;
+  // The supervisor's torque and rate limits from the actuators, as exo-controller takes them.
+  core_config.safety.limits = controller::hualex_safety_limits(hualex_law.controller().config());
   core_config.rl_period_samples = sc.rl_period_steps;
   core_config.sample_period_s = sc.control_period_s;
   for (size_t j = 0; j < 4; ++j) core_config.default_gains[j] = sc.gains[j];
@@ -125,6 +127,7 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
       gait_input.progress[leg] = estimate.gait_progress;
       gait_input.progress_valid[leg] = estimate.progress_valid;
       gait_input.cycle_frequency_hz[leg] = estimate.cycle_frequency_hz;
+      gait_input.load_fraction[leg] = estimate.load_fraction;
       const bool true_stance = plant.truth(static_cast<int>(leg)).pilot.stance;
       const bool stance_estimated = estimate.phase == gait::LegPhase::stance;
       const bool swing_estimated = estimate.phase == gait::LegPhase::swing;
@@ -198,6 +201,9 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   result.controller = hualex_law.controller().counters();
   result.dmp_unavailable_steps = hualex_law.prediction_unavailable();
   const auto& counters = core.counters();
+  result.supervisor_torque_clips = core.safety().counters().torque_clips;
+  result.supervisor_rate_clips = core.safety().counters().rate_clips;
+  result.limited_transitions = counters.limited_transitions;
   result.mean_reward =
       counters.reward_terms ? counters.reward_total / static_cast<double>(counters.reward_terms) : 0.0;
   return result;

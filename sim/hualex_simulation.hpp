@@ -91,6 +91,10 @@ struct HualexRunResult {
   uint64_t dmp_unavailable_steps = 0;  // leg-samples without a stride period: PD held the state
   control::HualexControllerCounters controller;
   double mean_reward = 0.0;  // the controller core's reward terms, mean over joints and samples
+  // The supervisor's limits that changed a torque (joint-samples), and the transitions whose action
+  // the core scaled to the torque applied (controller_core.hpp, TransitionAction::kApplied).
+  uint64_t supervisor_torque_clips = 0, supervisor_rate_clips = 0;
+  uint64_t limited_transitions = 0;
   std::vector<HualexTraceSample> trace;
 };
 

@@ -39,8 +39,22 @@
 // (whole backpack), from the two stance models (a chain with nothing above the hip cannot be
 // built on its own).
 //
-// Load sharing in stance: a leg in stance while the other leg is in swing carries the whole
-// backpack; in double support each stance leg carries half of it (two prebuilt stance models).
+// Load sharing in stance: a stance leg carries the backpack's weight in proportion to its foot's
+// share of the plantar load, w_l / (w_left + w_right) with w the classifier's normalised foot
+// loads (gait_phase_classifier.hpp), continuously through double support (the trailing foot
+// unloads as the leading one loads); alone in stance, or without usable loads, the whole backpack
+// in single support and half of it in double support. G is linear in the backpack's mass:
+//     G(share) = (2 G_half - G_whole) + 2 share (G_whole - G_half)
+// from the two prebuilt stance models (whole and half backpack).
+//
+// The stance weight from the load. The classifier's phase is debounced (a load must persist 30 ms
+// before it counts as stance) and so lags the foot by 10-30 ms; in that window the plant is
+// already (or still) a stance chain and the swing model's torque, with the stance accelerations,
+// saturated the hip at heel strike and the knee at toe-off (measured: most of HUALEX's saturated
+// joint-steps). With the feet's normalised loads known, each leg's weight is its own load, w =
+// min(1, load / full_stance_load_fraction): the model follows the foot as it loads and unloads,
+// a 20 ms knock on a swinging foot moves it only as far as the knock loads the foot, and the
+// actuator's rate limit (hualex/hydraulic_actuator.hpp) bounds the torque's change either way.
 //
 // Bumpless switching. At a phase change the model torque would jump (the stance chain carries the
 // backpack, the swing chain only the leg). Each leg keeps a blend weight w in [0, 1] (0 swing
@@ -58,6 +72,7 @@
 #include "control/sensitivity_amplification_controller.hpp"
 #include "gait/gait_phase_classifier.hpp"
 #include "hualex/exo_model.hpp"
+#include "hualex/hydraulic_actuator.hpp"
 #include "hualex/leg_dynamics.hpp"
 
 namespace exo::control {
@@ -76,10 +91,22 @@ struct HualexControllerConfig {
   double ground_slope_rad = 0.0;         // the terrain the foot stands on (stairs: 0, step tread)
   double trunk_forward_lean_rad = 0.0;   // backpack pitch held by the pilot
   double phase_blend_s = 0.05;           // model cross-fade after a phase change (0: switch hard)
+  // With the feet's loads known (inputs.load_fraction), the stance model's weight follows the
+  // leg's own load instead of the classifier's debounced phase: w = min(1, load / this), so the
+  // model changes when the foot lands and lifts off, not 10-30 ms later (header comment).
+  bool stance_weight_from_load = true;
+  double full_stance_load_fraction = 0.1;
   // Used for a joint whose gains are invalid (NaN, alpha < 1, negative P/D): no amplification,
   // a soft PD.
   MultiControllerGains safe_gains{1.0, 20.0, 1.0};
-  // 0 entries: take the URDF effort limits of hip and knee.
+  // The joints' hydraulic actuators (hualex/hydraulic_actuator.hpp): the torque each can give at
+  // its current angle (the cylinder's force x its moment arm) and how fast that torque can change
+  // (valve flow against the oil's compressibility). The law's output is limited to both, so what
+  // it reports as its torque is what the actuator can deliver.
+  std::array<hualex::HydraulicJointActuator, kHualexJointCount> actuators =
+      hualex::hualex_hydraulic_actuators();
+  bool actuator_rate_limit = true;
+  // Non-zero entries replace the actuator's torque range by a flat +-limit (tests, comparisons).
   std::array<double, kHualexJointCount> torque_limit_nm{};
 };
 
@@ -88,11 +115,13 @@ struct HualexControllerInputs {
   std::array<DesiredMotion, kHualexJointCount> desired{};   // DMP-predicted pilot motion
   std::array<MultiControllerGains, kHualexJointCount> gains{};
   std::array<gait::LegPhase, 2> phase{gait::LegPhase::unknown, gait::LegPhase::unknown};  // L, R
+  // The classifier's normalised foot loads (L, R); negative: unknown (the phase rule then).
+  std::array<double, 2> load_fraction{-1.0, -1.0};
 };
 
 struct HualexControllerOutputs {
   std::array<double, kHualexJointCount> torque_nm{};      // limited: what the actuators get
-  std::array<double, kHualexJointCount> sac_torque_nm{};  // before limiting
+  std::array<double, kHualexJointCount> sac_torque_nm{};  // before limiting (sac + pd: demanded)
   std::array<double, kHualexJointCount> pd_torque_nm{};
   std::array<double, kHualexJointCount> model_torque_nm{};  // blended L^ (identified load)
   std::array<bool, kHualexJointCount> saturated{};
@@ -103,7 +132,8 @@ struct HualexControllerOutputs {
 };
 
 struct HualexControllerCounters {
-  std::uint64_t saturations = 0;          // joint-steps limited
+  std::uint64_t saturations = 0;          // joint-steps limited (torque range or rate)
+  std::uint64_t rate_limited = 0;         // of them, joint-steps the torque rate limited
   std::uint64_t invalid_gain_steps = 0;   // joint-steps on safe gains
   std::uint64_t invalid_state_steps = 0;  // leg-steps commanded zero for a non-finite state
   std::uint64_t invalid_desired_steps = 0;  // joint-steps with non-finite desired motion (no PD)
@@ -121,11 +151,19 @@ class HualexController {
   HualexControllerOutputs step(const HualexControllerInputs& inputs, double time_s);
 
   // The identified load L^ of one leg under one model at the given hip/knee kinematics, as
-  // (hip, knee) torques; `double_support` selects the half-backpack stance model. Allocation-free.
+  // (hip, knee) torques; `double_support` selects the half-backpack stance model, `backpack_share`
+  // carries that share of the backpack's weight (header comment). Allocation-free.
   void swing_load(int leg, const JointKinematics& hip, const JointKinematics& knee,
                   double& hip_nm, double& knee_nm);
   void stance_load(int leg, bool double_support, const JointKinematics& hip,
-                   const JointKinematics& knee, double& hip_nm, double& knee_nm);
+                   const JointKinematics& knee, double& hip_nm, double& knee_nm) {
+    stance_load_shared(leg, double_support ? 0.5 : 1.0, hip, knee, hip_nm, knee_nm);
+  }
+  void stance_load_shared(int leg, double backpack_share, const JointKinematics& hip,
+                          const JointKinematics& knee, double& hip_nm, double& knee_nm);
+  // The backpack share of each leg for these phases and loads (0 for a leg not in stance).
+  static std::array<double, 2> backpack_shares(const std::array<gait::LegPhase, 2>& phase,
+                                               const std::array<double, 2>& load_fraction);
   // The constraint's ankle angle for a leg's hip and knee angles (see the header comment).
   double stance_ankle_rad(int leg, double hip_rad, double knee_rad) const;
 
@@ -152,6 +190,7 @@ class HualexController {
   hualex::StanceLegWorkspace stance_double_ws_;
   std::array<double, 2> weight_{};
   std::array<bool, 2> previous_stance_{};
+  std::array<double, kHualexJointCount> previous_torque_{};  // the actuator's, for its rate
   bool started_ = false;
   double last_time_s_ = 0.0;
   HualexControllerCounters counters_;

@@ -1,5 +1,7 @@
 #include "controller/hualex_joint_controller.hpp"
 
+#include <algorithm>
+
 #include "hualex/pilot_scaling.hpp"
 
 namespace exo::controller {
@@ -31,6 +33,23 @@ gait::LegPhase to_leg_phase(LegPhaseInput p) {
 
 }  // namespace
 
+SafetyLimits hualex_safety_limits(const control::HualexControllerConfig& law, SafetyLimits base) {
+  const hualex::ExoModel& model = law.identified;
+  const auto& actuators = law.actuators;
+  double rate = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    const auto& leg = model.leg(j < 2 ? hualex::Side::kLeft : hualex::Side::kRight);
+    const auto& limits = (j % 2 == 0 ? leg.hip : leg.knee).limits;
+    const auto& actuator = actuators[static_cast<size_t>(j)];
+    base.torque_limit_nm[static_cast<size_t>(j)] =
+        hualex::peak_torque_nm(actuator, limits.lower_rad, limits.upper_rad);
+    rate = std::max(rate, hualex::peak_torque_rate_nm_per_s(actuator, limits.lower_rad,
+                                                            limits.upper_rad));
+  }
+  base.torque_rate_limit_nm_per_s = rate;
+  return base;
+}
+
 HualexJointController::HualexJointController(const hualex::HualexAssets& assets,
                                              const HualexJointControllerConfig& config)
     : config_(config),
@@ -56,6 +75,11 @@ void HualexJointController::compute(
     }
   }
   inputs_.gains = gains;
+  // A foot's load means something only once the classifier knows the leg's phase.
+  for (size_t leg = 0; leg < 2; ++leg) {
+    inputs_.load_fraction[leg] =
+        inputs_.phase[leg] != gait::LegPhase::unknown ? gait.load_fraction[leg] : -1.0;
+  }
   const auto o = controller_.step(inputs_, time_s);
   out = {};
   for (size_t j = 0; j < 4; ++j) {

@@ -6,6 +6,7 @@
 // prediction, counted).
 #include "control/hualex_controller.hpp"
 #include "controller/joint_space_controller.hpp"
+#include "controller/safety_supervisor.hpp"
 #include "gait/pilot_motion_predictor.hpp"
 #include "hualex/assets.hpp"
 #include "hualex/pilot.hpp"
@@ -20,6 +21,14 @@ struct HualexJointControllerConfig {
   double phase_blend_s = 0.05;                   // model cross-fade after a phase change
   double prediction_lead_s = 0.02;               // see gait/pilot_motion_predictor.hpp
 };
+
+// The supervisor's torque and torque-rate limits on HUALEX, from its hydraulic actuators over the
+// URDF's joint ranges: per joint the largest torque the actuator can reach anywhere in the range,
+// and the fastest any of them can change its torque. The law already keeps every command within
+// what the actuator can do at its angle (control/hualex_controller.hpp), so these bound only a
+// faulty law and the ramp after passive; the in-process simulator and exo-controller both take
+// them from here. The other limits are `base`'s.
+SafetyLimits hualex_safety_limits(const control::HualexControllerConfig& law, SafetyLimits base = {});
 
 class HualexJointController : public JointSpaceController {
  public:

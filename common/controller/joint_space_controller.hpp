@@ -25,6 +25,9 @@ struct GaitInput {
   std::array<double, 2> progress{};            // gait-cycle progress [0, 1)
   std::array<bool, 2> progress_valid{};        // false until a stride period is known
   std::array<double, 2> cycle_frequency_hz{};  // 0: unknown
+  // The classifier's normalised foot loads (0..~1; negative: not known): HUALEX's stance model
+  // shares the backpack's weight by them (control/hualex_controller.hpp).
+  std::array<double, 2> load_fraction{-1.0, -1.0};
 };
 
 struct ControlTorques {

@@ -4,6 +4,7 @@ exo_library(exo_hualex
   SOURCES
     assets.cpp
     exo_model.cpp
+    hydraulic_actuator.cpp
     leg_dynamics.cpp
     pilot.cpp
     pilot_scaling.cpp

@@ -18,8 +18,10 @@ reward_k2: 2.0
 # fault_persistence_ms is a fault, cleared by fault_clear_ms of good states; no gait phase for
 # gait_timeout_ms (HUALEX, realtime) is passive. The small-gain check: auto enforces it on the
 # 1-DOF rig and reports it on HUALEX (its stiff cuffs fail the sufficient condition at any alpha).
-torque_limit_nm: 100.0
-torque_rate_limit_nm_per_s: 20000.0
+# 0: the plant's limits; on HUALEX from its hydraulic actuators (README, "HUALEX": per joint the
+# largest torque its cylinder reaches over the joint range, and the fastest torque change).
+torque_limit_nm: 0.0
+torque_rate_limit_nm_per_s: 0.0
 joint_min_rad: -2.0
 joint_max_rad: 2.0
 soft_stop_margin_rad: 0.05

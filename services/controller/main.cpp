@@ -72,8 +72,10 @@ struct Settings {
   std::string deploy_dir;
   bool count_allocations = false;
   // Safety supervisor (common/controller/safety_supervisor.hpp): every joint the same limits.
-  double torque_limit_nm = 100.0;
-  double torque_rate_limit_nm_per_s = 20000.0;
+  // 0: the plant's (1dof: 100 N m, 20 N m per ms; hualex: from its hydraulic actuators,
+  // controller::hualex_safety_limits).
+  double torque_limit_nm = 0.0;
+  double torque_rate_limit_nm_per_s = 0.0;
   double joint_min_rad = -2.0, joint_max_rad = 2.0;
   double soft_stop_margin_rad = 0.05;
   double velocity_limit_rad_s = 15.0;
@@ -175,6 +177,7 @@ controller::GaitInput to_gait_input(const msg::GaitPhase& g) {
   gait.progress = {g.left_progress(), g.right_progress()};
   gait.progress_valid = {g.left_progress_valid(), g.right_progress_valid()};
   gait.cycle_frequency_hz = {g.left_cycle_frequency_hz(), g.right_cycle_frequency_hz()};
+  gait.load_fraction = {g.left_load_fraction(), g.right_load_fraction()};
   return gait;
 }
 
@@ -252,11 +255,14 @@ int exo::services::controller_main(int argc, char** argv) {
   options.add("count_allocations", s.count_allocations,
               "count heap allocations of the 1 kHz loop thread from its 1000th command on (in "
               "controller_status and the final summary; must stay 0)");
-  options.add("torque_limit_nm", s.torque_limit_nm, "safety: |torque| limit of every joint, N m")
-      ->check(service::positive());
+  options.add("torque_limit_nm", s.torque_limit_nm,
+              "safety: |torque| limit of every joint, N m (0: the plant's; hualex: per joint from "
+              "its hydraulic actuator)")
+      ->check(service::non_negative());
   options.add("torque_rate_limit_nm_per_s", s.torque_rate_limit_nm_per_s,
-              "safety: |torque change| limit, N m/s (ramps from 0 after passive)")
-      ->check(service::positive());
+              "safety: |torque change| limit, N m/s, ramps from 0 after passive (0: the plant's; "
+              "hualex: its hydraulic actuators' fastest)")
+      ->check(service::non_negative());
   options.add("joint_min_rad", s.joint_min_rad, "safety: joint range, lower end, rad");
   options.add("joint_max_rad", s.joint_max_rad, "safety: joint range, upper end, rad");
   options.add("soft_stop_margin_rad", s.soft_stop_margin_rad,
@@ -290,8 +296,9 @@ int exo::services::controller_main(int argc, char** argv) {
     core_config.reward_k1 = s.reward_k1;
     core_config.reward_k2 = s.reward_k2;
     auto& limits = core_config.safety.limits;
-    limits.torque_limit_nm.fill(s.torque_limit_nm);
-    limits.torque_rate_limit_nm_per_s = s.torque_rate_limit_nm_per_s;
+    limits.torque_limit_nm.fill(s.torque_limit_nm > 0 ? s.torque_limit_nm : 100.0);
+    limits.torque_rate_limit_nm_per_s =
+        s.torque_rate_limit_nm_per_s > 0 ? s.torque_rate_limit_nm_per_s : 20000.0;
     limits.position_min_rad.fill(s.joint_min_rad);
     limits.position_max_rad.fill(s.joint_max_rad);
     limits.soft_stop_margin_rad = s.soft_stop_margin_rad;
@@ -336,7 +343,16 @@ int exo::services::controller_main(int argc, char** argv) {
       law.hualex.terrain = gait::parse_terrain(s.terrain);
       law.deploy_dir = s.deploy_dir;
       if (s.learning) agent = std::make_unique<controller::SnapshotPolicyAgent>(agent_config, transitions);
-      core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law),
+      auto control_law = controller::make_control_law(law);
+      if (const auto* hualex_law = dynamic_cast<const controller::HualexJointController*>(control_law.get())) {
+        // What HUALEX's actuators can do, unless the configuration sets a limit itself.
+        const auto actuator = controller::hualex_safety_limits(hualex_law->controller().config());
+        if (!(s.torque_limit_nm > 0)) limits.torque_limit_nm = actuator.torque_limit_nm;
+        if (!(s.torque_rate_limit_nm_per_s > 0)) {
+          limits.torque_rate_limit_nm_per_s = actuator.torque_rate_limit_nm_per_s;
+        }
+      }
+      core = std::make_unique<controller::ControllerCore>(core_config, std::move(control_law),
                                                           agent.get());
       return controller::StateWatchdog(s.state_timeout_ms);
     });

@@ -37,6 +37,8 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   output_.right_progress_valid = estimate.right().progress_valid;
   output_.left_cycle_frequency_hz = estimate.left().progress_valid ? estimate.left().cycle_frequency_hz : 0.0;
   output_.right_cycle_frequency_hz = estimate.right().progress_valid ? estimate.right().cycle_frequency_hz : 0.0;
+  output_.left_load_fraction = estimate.left().load_fraction;
+  output_.right_load_fraction = estimate.right().load_fraction;
   output_.sample_index = index;
   counters_.left_strides = estimate.left().stride_count;
   counters_.right_strides = estimate.right().stride_count;

@@ -47,6 +47,8 @@ struct GaitPhaseSample {
   bool right_progress_valid = false;
   double left_cycle_frequency_hz = 0.0;  // 0 while the stride period is unknown
   double right_cycle_frequency_hz = 0.0;
+  double left_load_fraction = 0.0;  // the classifier's normalised foot loads (0 while unknown)
+  double right_load_fraction = 0.0;
   std::uint64_t sample_index = 0;
 };
 

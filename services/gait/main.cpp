@@ -87,6 +87,8 @@ int exo::services::gait_main(int argc, char** argv) {
           phase.right_progress_valid(out.right_progress_valid);
           phase.left_cycle_frequency_hz(out.left_cycle_frequency_hz);
           phase.right_cycle_frequency_hz(out.right_cycle_frequency_hz);
+          phase.left_load_fraction(out.left_load_fraction);
+          phase.right_load_fraction(out.right_load_fraction);
           phase.sample_index(out.sample_index);
           writer.publish(phase, frame.header().stamp_ns());
           report.write({core->counters(), out.left, out.right,

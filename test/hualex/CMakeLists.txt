@@ -1,6 +1,7 @@
 exo_test(test_hualex_urdf SOURCES urdf_model_test.cpp LIBS exo_hualex LABELS unit
          SKIPPABLE HualexUrdf.CheckUrdfAcceptsTheModel HualexUrdf.CheckUrdfRejectsABrokenCopy)
 exo_test(test_hualex_pilot SOURCES pilot_test.cpp LIBS exo_hualex LABELS unit)
+exo_test(test_hualex_actuator SOURCES hydraulic_actuator_test.cpp LIBS exo_hualex LABELS unit)
 exo_test(test_hualex_dynamics SOURCES leg_dynamics_test.cpp reference_leg.cpp
   LIBS exo_hualex urdfdom::urdfdom_model LABELS unit)
 # Its own binary: it replaces the global operator new with a counting one.

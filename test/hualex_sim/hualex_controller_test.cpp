@@ -114,7 +114,10 @@ TEST(HualexController, SacIsTheAmplifiedShareOfTheIdentifiedLoadAndLimited) {
   for (size_t j = 0; j < 4; ++j) {
     EXPECT_NEAR(out.sac_torque_nm[j], 0.5 * out.model_torque_nm[j], 1e-9);
     EXPECT_EQ(out.pd_torque_nm[j], 0.0);
-    EXPECT_LE(std::abs(out.torque_nm[j]), 100.0);  // the URDF effort limit
+    // Within what the joint's hydraulic actuator gives at its angle.
+    const auto range = hualex::torque_range(config.actuators[j], in.joints[j].position);
+    EXPECT_GE(out.torque_nm[j], range.min_nm);
+    EXPECT_LE(out.torque_nm[j], range.max_nm);
   }
   double hip = 0.0, knee = 0.0;
   controller.stance_load(0, false, in.joints[kLeftHip], in.joints[kLeftKnee], hip, knee);
@@ -129,11 +132,71 @@ TEST(HualexController, StanceAnkleFollowsTheUprightBackpackConstraint) {
   EXPECT_NEAR(controller.stance_ankle_rad(0, 0.3, 0.1), -0.2, 1e-12);
 }
 
+// With the feet's loads known the stance model's weight is the leg's own load (no debounce, no
+// blend: w = min(1, load / 0.1)), and the backpack's weight is shared by the loads: a leg whose
+// foot carries 30 % of the load gets 30 % of the backpack, between the prebuilt half and whole
+// stance models (G linear in the share).
+TEST(HualexController, WithLoadsTheStanceWeightAndTheBackpackShareFollowTheFeet) {
+  HualexController controller(config_with_blend(0.05));
+  auto in = inputs_at(0.0, gait::LegPhase::stance, gait::LegPhase::stance);
+  in.load_fraction = {0.3 * 0.2, 0.7 * 0.2};
+  auto out = controller.step(in, 0.0);
+  EXPECT_DOUBLE_EQ(out.stance_weight[0], 0.6);
+  EXPECT_DOUBLE_EQ(out.stance_weight[1], 1.0);
+  in.load_fraction = {0.0, 0.5};
+  in.phase = {gait::LegPhase::swing, gait::LegPhase::stance};
+  out = controller.step(in, 0.001);
+  EXPECT_DOUBLE_EQ(out.stance_weight[0], 0.0);  // lifted off: at once, not over 50 ms
+  const auto shares = HualexController::backpack_shares(
+      {gait::LegPhase::stance, gait::LegPhase::stance}, {0.06, 0.14});
+  EXPECT_NEAR(shares[0], 0.3, 1e-12);
+  EXPECT_NEAR(shares[1], 0.7, 1e-12);
+  // Unknown loads: the phase rule (whole backpack alone in stance, half in double support).
+  EXPECT_EQ(HualexController::backpack_shares({gait::LegPhase::stance, gait::LegPhase::swing}, {-1, -1})[0], 1.0);
+  EXPECT_EQ(HualexController::backpack_shares({gait::LegPhase::stance, gait::LegPhase::stance}, {-1, -1})[1], 0.5);
+  const JointKinematics hip{0.1, 0.0, 0.0}, knee{0.2, 0.0, 0.0};
+  double h_half, k_half, h_whole, k_whole, h_s, k_s;
+  controller.stance_load(0, true, hip, knee, h_half, k_half);
+  controller.stance_load(0, false, hip, knee, h_whole, k_whole);
+  controller.stance_load_shared(0, 0.3, hip, knee, h_s, k_s);
+  // Linear in the share through share 0.5 (half) and 1 (whole).
+  EXPECT_NEAR(h_s, h_half + (0.3 - 0.5) / 0.5 * (h_whole - h_half), 1e-9);
+  EXPECT_NEAR(k_s, k_half + (0.3 - 0.5) / 0.5 * (k_whole - k_half), 1e-9);
+}
+
+// The actuator limits what the law sends: a demand beyond the cylinder's torque at that angle is
+// cut to it (counted), and the torque moves no faster than the cylinder's rate at that angle.
+TEST(HualexController, TheHydraulicActuatorLimitsTheTorqueAndItsRate) {
+  auto config = config_with_blend(0.0);
+  config.mode = ControllerMode::kPd;
+  HualexController controller(config);
+  auto in = inputs_at(0.0, gait::LegPhase::swing, gait::LegPhase::swing);
+  for (auto& g : in.gains) g = {1.0, 20000.0, 0.0};  // a huge PD demand
+  for (auto& d : in.desired) d.velocity = 0.0;
+  in.desired[kLeftHip].position = in.joints[kLeftHip].position + 1.0;  // flexion demand
+  const auto first = controller.step(in, 0.0);
+  const auto range = hualex::torque_range(config.actuators[kLeftHip], in.joints[kLeftHip].position);
+  EXPECT_DOUBLE_EQ(first.torque_nm[kLeftHip], range.max_nm);  // first step: the range only
+  EXPECT_TRUE(first.saturated[kLeftHip]);
+  in.desired[kLeftHip].position = in.joints[kLeftHip].position - 1.0;  // now extension
+  const auto second = controller.step(in, 0.001);
+  const double step = hualex::torque_rate_limit_nm_per_s(config.actuators[kLeftHip],
+                                                         in.joints[kLeftHip].position) * 0.001;
+  EXPECT_NEAR(second.torque_nm[kLeftHip], range.max_nm - step, 1e-9);
+  EXPECT_EQ(controller.counters().rate_limited, 1u);  // only the reversed joint
+}
+
 TEST(HualexController, RejectsBadConfiguration) {
   auto config = config_with_blend(-0.01);
   EXPECT_THROW(HualexController{config}, std::invalid_argument);
   config = config_with_blend(0.05);
   config.safe_gains = {0.5, 1.0, 1.0};
+  EXPECT_THROW(HualexController{config}, std::invalid_argument);
+  config = config_with_blend(0.05);
+  config.full_stance_load_fraction = 0.0;
+  EXPECT_THROW(HualexController{config}, std::invalid_argument);
+  config = config_with_blend(0.05);
+  config.actuators[1].cylinder.rod_diameter_m = 1.0;
   EXPECT_THROW(HualexController{config}, std::invalid_argument);
 }
 
