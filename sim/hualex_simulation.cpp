@@ -1,5 +1,6 @@
 #include "hualex_simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -58,6 +59,10 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   controller::ControllerCoreConfig core_config;
   // The supervisor's torque and rate limits from the actuators, as exo-controller takes them.
   core_config.safety.limits = controller::hualex_safety_limits(hualex_law.controller().config());
+  if (sc.model_can_link) {
+    // As exo-controller does: the command frame carries at most +-kMaxTorque_Nm.
+    for (auto& limit : core_config.safety.limits.torque_limit_nm) limit = std::min(limit, can::kMaxTorque_Nm);
+  }
   core_config.rl_period_samples = sc.rl_period_steps;
   core_config.sample_period_s = sc.control_period_s;
   for (size_t j = 0; j < 4; ++j) core_config.default_gains[j] = sc.gains[j];

@@ -30,6 +30,7 @@
 #include <memory>
 #include <thread>
 
+#include "can/protocol.hpp"
 #include "controller/controller_core.hpp"
 #include "controller/law_factory.hpp"
 #include "controller/snapshot_policy_agent.hpp"
@@ -347,7 +348,14 @@ int exo::services::controller_main(int argc, char** argv) {
       if (const auto* hualex_law = dynamic_cast<const controller::HualexJointController*>(control_law.get())) {
         // What HUALEX's actuators can do, unless the configuration sets a limit itself.
         const auto actuator = controller::hualex_safety_limits(hualex_law->controller().config());
-        if (!(s.torque_limit_nm > 0)) limits.torque_limit_nm = actuator.torque_limit_nm;
+        if (!(s.torque_limit_nm > 0)) {
+          // The command frame carries at most can::kMaxTorque_Nm (+-100 N m); beyond it the
+          // gateway would disable the joint. So clip here (counted in torque_clips) until the
+          // frame's torque field is widened to the actuators' range.
+          for (size_t j = 0; j < limits.torque_limit_nm.size(); ++j) {
+            limits.torque_limit_nm[j] = std::min(actuator.torque_limit_nm[j], can::kMaxTorque_Nm);
+          }
+        }
         if (!(s.torque_rate_limit_nm_per_s > 0)) {
           limits.torque_rate_limit_nm_per_s = actuator.torque_rate_limit_nm_per_s;
         }
