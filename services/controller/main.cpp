@@ -30,6 +30,7 @@
 #include <memory>
 #include <thread>
 
+#include "can/protocol.hpp"
 #include "controller/controller_core.hpp"
 #include "controller/law_factory.hpp"
 #include "controller/snapshot_policy_agent.hpp"
@@ -72,9 +73,11 @@ struct Settings {
   std::string deploy_dir;
   bool count_allocations = false;
   // Safety supervisor (common/controller/safety_supervisor.hpp). The per-joint limits take one
-  // value (every joint) or one per joint in the order of common.idl (per_joint()).
-  std::vector<double> torque_limit_nm{100.0};
-  double torque_rate_limit_nm_per_s = 20000.0;
+  // value (every joint) or one per joint in the order of common.idl (per_joint()). 0: the
+  // plant's (1dof: 100 N m, 20 N m per ms; hualex: from its hydraulic actuators,
+  // controller::hualex_safety_limits).
+  std::vector<double> torque_limit_nm{0.0};
+  double torque_rate_limit_nm_per_s = 0.0;
   std::vector<double> joint_min_rad{-2.0}, joint_max_rad{2.0};
   double soft_stop_margin_rad = 0.05;
   std::vector<double> velocity_limit_rad_s{15.0};
@@ -225,6 +228,7 @@ controller::GaitInput to_gait_input(const msg::GaitPhase& g) {
   gait.progress = {g.left_progress(), g.right_progress()};
   gait.progress_valid = {g.left_progress_valid(), g.right_progress_valid()};
   gait.cycle_frequency_hz = {g.left_cycle_frequency_hz(), g.right_cycle_frequency_hz()};
+  gait.load_fraction = {g.left_load_fraction(), g.right_load_fraction()};
   return gait;
 }
 
@@ -304,11 +308,13 @@ int exo::services::controller_main(int argc, char** argv) {
               "controller_status and the final summary; must stay 0)");
   options.add("torque_limit_nm", s.torque_limit_nm,
               "safety: |torque| limit, N m: one value (every joint) or one per joint (hualex: left hip, "
-              "left knee, right hip, right knee)")
-      ->check(service::positive());
+              "left knee, right hip, right knee); 0: the plant's (hualex: per joint from its hydraulic "
+              "actuator)")
+      ->check(service::non_negative());
   options.add("torque_rate_limit_nm_per_s", s.torque_rate_limit_nm_per_s,
-              "safety: |torque change| limit, N m/s (ramps from 0 after passive)")
-      ->check(service::positive());
+              "safety: |torque change| limit, N m/s, ramps from 0 after passive (0: the plant's; "
+              "hualex: its hydraulic actuators' fastest)")
+      ->check(service::non_negative());
   options.add("joint_min_rad", s.joint_min_rad, "safety: joint range, lower end, rad (one value or one per joint)");
   options.add("joint_max_rad", s.joint_max_rad, "safety: joint range, upper end, rad (one value or one per joint)");
   options.add("soft_stop_margin_rad", s.soft_stop_margin_rad,
@@ -343,7 +349,8 @@ int exo::services::controller_main(int argc, char** argv) {
     core_config.reward_k1 = s.reward_k1;
     core_config.reward_k2 = s.reward_k2;
     auto& limits = core_config.safety.limits;
-    limits.torque_rate_limit_nm_per_s = s.torque_rate_limit_nm_per_s;
+    limits.torque_rate_limit_nm_per_s =
+        s.torque_rate_limit_nm_per_s > 0 ? s.torque_rate_limit_nm_per_s : 20000.0;
     limits.soft_stop_margin_rad = s.soft_stop_margin_rad;
     limits.range_fault_margin_rad = s.range_fault_margin_rad;
     service::validate_config([&] {
@@ -402,7 +409,26 @@ int exo::services::controller_main(int argc, char** argv) {
       law.hualex.terrain = gait::parse_terrain(s.terrain);
       law.deploy_dir = s.deploy_dir;
       if (s.learning) agent = std::make_unique<controller::SnapshotPolicyAgent>(agent_config, transitions);
-      core = std::make_unique<controller::ControllerCore>(core_config, controller::make_control_law(law),
+      auto control_law = controller::make_control_law(law);
+      if (const auto* hualex_law = dynamic_cast<const controller::HualexJointController*>(control_law.get())) {
+        // What HUALEX's actuators can do, unless the configuration sets a limit itself.
+        const auto actuator = controller::hualex_safety_limits(hualex_law->controller().config());
+        // The command frame carries at most can::kMaxTorque_Nm (+-100 N m); beyond it the
+        // gateway would disable the joint. So clip here (counted in torque_clips) until the
+        // frame's torque field is widened to the actuators' range.
+        for (size_t j = 0; j < limits.torque_limit_nm.size(); ++j) {
+          if (!(limits.torque_limit_nm[j] > 0)) {
+            limits.torque_limit_nm[j] = std::min(actuator.torque_limit_nm[j], can::kMaxTorque_Nm);
+          }
+        }
+        if (!(s.torque_rate_limit_nm_per_s > 0)) {
+          limits.torque_rate_limit_nm_per_s = actuator.torque_rate_limit_nm_per_s;
+        }
+      }
+      for (double& limit : limits.torque_limit_nm) {
+        if (!(limit > 0)) limit = 100.0;  // 0 on the rig (and unused joints): its 100 N m
+      }
+      core = std::make_unique<controller::ControllerCore>(core_config, std::move(control_law),
                                                           agent.get());
       return controller::StateWatchdog(s.state_timeout_ms);
     });
