@@ -195,6 +195,8 @@ if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
   exo_add_children(test)
   get_property(threaded_tests GLOBAL PROPERTY EXO_THREADED_TEST_TARGETS)
   add_custom_target(exo_threaded_tests DEPENDS ${threaded_tests})
+  # The node runtime's tests start secured participants: the build tree's credentials (below).
+  add_dependencies(exo_threaded_tests exo_security_credentials)
 endif()
 
 # systemd units: one set generated for the build tree (tests, a user manager), one for the

@@ -132,9 +132,13 @@ ReaderCore::~ReaderCore() {
 }
 
 bool ReaderCore::take_next(void* sample, SampleMeta* meta) noexcept {
+  return take_next_from(*reader_, sample, meta);
+}
+
+bool ReaderCore::take_next_from(fdds::DataReader& reader, void* sample, SampleMeta* meta) noexcept {
   if (!state_->alive.load(std::memory_order_acquire)) return false;
   fdds::SampleInfo info;
-  while (reader_->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+  while (reader.take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;  // dispose/unregister notifications carry no sample
     received_.fetch_add(1, std::memory_order_relaxed);
     SampleMeta observed;
@@ -174,9 +178,13 @@ ReaderCounters ReaderCore::counters() const noexcept {
   return counters;
 }
 
-void ReaderCore::on_data_available(fdds::DataReader*) {
+void ReaderCore::on_data_available(fdds::DataReader* reader) {
+  // The listener's own reader, not reader_: this can run before the constructor has stored it
+  // (a transient-local or intra-process sample delivered during create_datareader(); TSan found
+  // the constructor's write of reader_ racing this read).
+  if (reader == nullptr) return;
   SampleMeta meta;
-  while (take_next(scratch_, &meta)) callback_(scratch_, meta);
+  while (take_next_from(*reader, scratch_, &meta)) callback_(scratch_, meta);
 }
 
 void ReaderCore::on_subscription_matched(fdds::DataReader*,

@@ -136,6 +136,10 @@ class ReaderCore final : public eprosima::fastdds::dds::DataReaderListener {
                       const eprosima::fastdds::dds::SampleLostStatus&) override;
 
  private:
+  // take_next() from `reader`: the listener passes its own, which exists before create_datareader()
+  // returns and assigns reader_ (data can arrive, and the listener run, in between).
+  bool take_next_from(eprosima::fastdds::dds::DataReader& reader, void* sample, SampleMeta* meta) noexcept;
+
   std::shared_ptr<ParticipantState> state_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   SequenceOf sequence_of_ = nullptr;
