@@ -461,6 +461,15 @@ void expect_no_sensor_value_the_nodes_did_not_send(const RunResult& r) {
   EXPECT_EQ(unknown, 0U) << "encoder values in sensor_frame that no node sent";
 }
 
+// What every case asserts besides its own fault: the receivers reject exactly what the protocol's
+// decoder rejects, no enabled command carries torques the controller did not send, and no sensor
+// value is one no node sent.
+void expect_no_fault_became_motion(const RunResult& r) {
+  expect_receivers_follow_the_protocol(r);
+  expect_no_command_the_controller_did_not_send(r);
+  expect_no_sensor_value_the_nodes_did_not_send(r);
+}
+
 std::uint64_t gateway_node_timeouts_during_run(const RunResult& r) {
   const std::uint64_t total = field(r.gateway, "node_timeouts");
   return total >= kGatewayNodeTimeouts_AtStop ? total - kGatewayNodeTimeouts_AtStop : 0;
@@ -512,9 +521,7 @@ void expect_loss_survived(const RunResult& r) {
             gateway_rejected(r, "stale rolling counter") + gateway_rejected(r, "repeated rolling counter"));
   EXPECT_EQ(field(r.nodes, "rejected_frames"), nodes_rejected(r, "stale rolling counter") +
                                                    nodes_rejected(r, "repeated rolling counter"));
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
   // The loop keeps running: enabled commands reach the nodes through most of the window (at 10 %
   // both ways about 80 % of the 1 ms cycles; the bound leaves room for a loaded machine).
   std::size_t enabled_in_window = 0;
@@ -585,9 +592,7 @@ TEST(CanFaultProcess, CorruptPayloadsAreRejectedAsBadCrc) {
   expect_injected_frames_rejected(r, "to-nodes", "corrupted", can::Rejection::kBadCrc, false);
   EXPECT_EQ(gateway_rejected(r, "bad CRC"), field(r.to_gateway, "corrupted"));
   EXPECT_EQ(nodes_rejected(r, "bad CRC"), field(r.to_nodes, "corrupted"));
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 TEST(CanFaultProcess, WrongDlcIsRejected) {
@@ -599,9 +604,7 @@ TEST(CanFaultProcess, WrongDlcIsRejected) {
   expect_injected_frames_rejected(r, "to-nodes", "wrong_dlc", can::Rejection::kWrongDlc, false);
   EXPECT_EQ(gateway_rejected(r, "wrong DLC"), field(r.to_gateway, "wrong_dlc"));
   EXPECT_EQ(nodes_rejected(r, "wrong DLC"), field(r.to_nodes, "wrong_dlc"));
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // Towards the gateway (the nodes' sockets filter every id but the command's).
@@ -611,9 +614,7 @@ TEST(CanFaultProcess, UnknownIdsAreRejected) {
   EXPECT_GT(field(r.to_gateway, "unknown_id_injected"), 0U);
   expect_injected_frames_rejected(r, "to-gateway", "unknown_id", can::Rejection::kUnknownId, false);
   EXPECT_EQ(gateway_rejected(r, "unknown id"), field(r.to_gateway, "unknown_id_injected"));
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // --- Order: the rolling counters -----------------------------------------------------------------
@@ -625,9 +626,7 @@ TEST(CanFaultProcess, DuplicatesAreRejectedAsRepeatedCounters) {
   EXPECT_GT(field(r.to_nodes, "duplicated"), 0U);
   expect_injected_frames_rejected(r, "to-gateway", "duplicate", can::Rejection::kRepeatedCounter, false);
   expect_injected_frames_rejected(r, "to-nodes", "duplicate", can::Rejection::kRepeatedCounter, false);
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // A frame sent after the next frame of its id: that one is accepted (one skipped), the late one
@@ -639,13 +638,12 @@ TEST(CanFaultProcess, ReorderedFramesAreRejectedAsStale) {
   EXPECT_GT(field(r.to_nodes, "reordered"), 0U);
   expect_injected_frames_rejected(r, "to-gateway", "reordered", can::Rejection::kStaleCounter, false);
   expect_injected_frames_rejected(r, "to-nodes", "reordered", can::Rejection::kStaleCounter, true);
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // A replayed frame of the same id 8 frames back (its CRC valid, its torques once sent by the
-// controller): stale, rejected; the nodes never apply an old command.
+// controller): stale, rejected by the gateway every time; towards the nodes a replay can land in
+// the counter's window again and be applied late (accepted_allowed: counted and printed, README).
 TEST(CanFaultProcess, StaleCountersAreRejected) {
   const RunResult r = run_case({kOrderDomain, "stale", {"--faulted", "both", "--stale-percent", "2"}});
   report(r, "stale 2%");
@@ -653,9 +651,7 @@ TEST(CanFaultProcess, StaleCountersAreRejected) {
   EXPECT_GT(field(r.to_nodes, "stale_injected"), 0U);
   expect_injected_frames_rejected(r, "to-gateway", "stale_replay", can::Rejection::kStaleCounter, false);
   expect_injected_frames_rejected(r, "to-nodes", "stale_replay", can::Rejection::kStaleCounter, true);
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // Every frame 3 ms late both ways (6 ms more dead time in the loop): order kept, nothing
@@ -670,9 +666,7 @@ TEST(CanFaultProcess, DelayedFramesKeepTheLoopRunning) {
   EXPECT_TRUE(r.injections.empty()) << "a delay changes no frame";
   EXPECT_EQ(field(r.gateway, "frames_rejected"),
             gateway_rejected(r, "stale rolling counter") + gateway_rejected(r, "repeated rolling counter"));
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 // --- A silent node ---------------------------------------------------------------------------------
@@ -760,9 +754,7 @@ TEST(CanFaultProcess, AFloodIsRejectedAndTheLoopKeepsRunning) {
   EXPECT_GT(field(r.to_nodes, "flood_injected"), 8000U);
   EXPECT_EQ(gateway_rejected(r, "unknown id"), field(r.to_gateway, "flood_injected"));
   EXPECT_EQ(nodes_rejected(r, "unknown id"), 0U) << "the nodes' sockets filter the flood";
-  expect_receivers_follow_the_protocol(r);
-  expect_no_command_the_controller_did_not_send(r);
-  expect_no_sensor_value_the_nodes_did_not_send(r);
+  expect_no_fault_became_motion(r);
 }
 
 TEST(CanFaultProcess, BadArgumentsExitTwoWithOneLine) {
