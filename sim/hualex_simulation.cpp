@@ -60,7 +60,8 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   // The supervisor's torque and rate limits from the actuators, as exo-controller takes them.
   core_config.safety.limits = controller::hualex_safety_limits(hualex_law.controller().config());
   if (sc.model_can_link) {
-    // As exo-controller does: the command frame carries at most +-kMaxTorque_Nm.
+    // The command frames carry at most +-kMaxTorque_Nm (300 N m, above the actuators' 243 N m
+    // peak, so this no longer binds; exo-controller refuses a limit beyond it).
     for (auto& limit : core_config.safety.limits.torque_limit_nm) limit = std::min(limit, can::kMaxTorque_Nm);
   }
   core_config.rl_period_samples = sc.rl_period_steps;

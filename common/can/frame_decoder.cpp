@@ -7,10 +7,16 @@
 namespace exo::can {
 namespace {
 
+RollingCounterTracker make_tracker(const FrameSpec& spec, std::uint8_t max_delta) {
+  return spec.counter_bits == kCommandCounterBits
+             ? RollingCounterTracker(kCommandCounterMaxDelta, 1U << kCommandCounterBits)
+             : RollingCounterTracker(max_delta);
+}
+
 template <std::size_t... I>
 std::array<RollingCounterTracker, sizeof...(I)> make_trackers(std::uint8_t max_delta,
                                                               std::index_sequence<I...>) {
-  return {{((void)I, RollingCounterTracker(max_delta))...}};
+  return {{make_tracker(kFrameTable[I], max_delta)...}};
 }
 
 bool signed_in_range(std::int64_t raw, std::int64_t max_abs) noexcept {
@@ -22,15 +28,19 @@ Rejection decode_payload(const FrameSpec& spec, std::uint64_t word, std::uint8_t
                          FramePayload& payload) noexcept {
   switch (spec.type) {
     case FrameType::kJointTorqueCommand: {
-      JointTorqueCommand command;
+      if (extract_bits(word, 50, 6) != 0) {
+        return Rejection::kReservedBitsSet;
+      }
+      LegTorqueCommand command;
+      command.leg = spec.source;
       command.counter = counter;
-      for (std::size_t joint = 0; joint < kJointCount; ++joint) {
-        command.enable[joint] = extract_bits(word, static_cast<unsigned>(12 + joint), 1) != 0;
-        const std::int64_t raw = extract_signed(word, static_cast<unsigned>(16 + 12 * joint), 12);
+      for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
+        command.enable[slot] = extract_bits(word, static_cast<unsigned>(48 + slot), 1) != 0;
+        const std::int64_t raw = extract_signed(word, static_cast<unsigned>(16 + 16 * slot), 16);
         if (!signed_in_range(raw, kMaxTorqueRaw)) {
           return Rejection::kOutOfRange;
         }
-        command.torque_Nm[joint] = raw_to_torque(static_cast<std::int16_t>(raw));
+        command.torque_Nm[slot] = raw_to_torque(static_cast<std::int16_t>(raw));
       }
       payload = command;
       return Rejection::kNone;
@@ -155,7 +165,7 @@ Rejection decode(const can_frame& frame, DecodedFrame& out) noexcept {
     return Rejection::kBadCrc;
   }
   const std::uint64_t word = load_word(frame) & bit_mask(8U * spec.dlc);
-  const auto counter = static_cast<std::uint8_t>(extract_bits(word, 8, 4));
+  const auto counter = static_cast<std::uint8_t>(extract_bits(word, 8, spec.counter_bits));
   const Rejection rejection = decode_payload(spec, word, counter, out.payload);
   if (rejection != Rejection::kNone) {
     return rejection;

@@ -28,8 +28,8 @@ constexpr std::size_t kRejectionCount = 9;
 
 const char* to_string(Rejection rejection) noexcept;
 
-using FramePayload = std::variant<JointTorqueCommand, JointFeedback, PlantarPressure,
-                                  ImuAcceleration, ImuAngularRate, NodeHeartbeat>;
+using FramePayload = std::variant<LegTorqueCommand, JointFeedback, PlantarPressure, ImuAcceleration,
+                                  ImuAngularRate, NodeHeartbeat>;
 
 struct DecodedFrame {
   FrameType type = FrameType::kJointTorqueCommand;
@@ -49,6 +49,8 @@ struct DecodedFrame {
 // for node frames, each node for command frames). Allocation-free after construction.
 class FrameDecoder {
  public:
+  // max_counter_delta: of the 4-bit streams; the command streams (8-bit counter) take
+  // kCommandCounterMaxDelta.
   explicit FrameDecoder(std::uint8_t max_counter_delta = 7);
 
   [[nodiscard]] Rejection decode(const can_frame& frame, DecodedFrame& out) noexcept;

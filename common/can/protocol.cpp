@@ -9,7 +9,7 @@
 namespace exo::can {
 namespace {
 
-// Frame header: CRC in byte 0, counter in bits 8..11 (see protocol.hpp).
+// Frame header: CRC in byte 0, counter from bit 8 (4 bits; 8 in the commands, see protocol.hpp).
 constexpr unsigned kCounterStartBit = 8;
 
 void start_frame(can_frame& out, canid_t id, std::uint8_t dlc) noexcept {
@@ -18,8 +18,9 @@ void start_frame(can_frame& out, canid_t id, std::uint8_t dlc) noexcept {
   out.len = dlc;
 }
 
-void finish_frame(can_frame& out, std::uint64_t word, std::uint8_t counter) noexcept {
-  insert_bits(word, kCounterStartBit, 4, counter & 0x0FU);
+void finish_frame(can_frame& out, std::uint64_t word, std::uint8_t counter,
+                  unsigned counter_bits = 4) noexcept {
+  insert_bits(word, kCounterStartBit, counter_bits, counter);
   store_word(out, word);
   seal_frame(out);
 }
@@ -57,18 +58,42 @@ std::uint8_t frame_crc(const can_frame& frame) noexcept {
 
 void seal_frame(can_frame& frame) noexcept { frame.data[0] = frame_crc(frame); }
 
-EncodeStatus encode(const JointTorqueCommand& command, can_frame& out) noexcept {
+LegTorqueCommand leg_command(const JointTorqueCommand& command, std::size_t leg) noexcept {
+  LegTorqueCommand out;
+  out.leg = static_cast<std::uint8_t>(leg);
+  out.counter = command.counter;
+  for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
+    out.torque_Nm[slot] = command.torque_Nm[kJointsPerLeg * leg + slot];
+    out.enable[slot] = command.enable[kJointsPerLeg * leg + slot];
+  }
+  return out;
+}
+
+EncodeStatus encode(const LegTorqueCommand& command, can_frame& out) noexcept {
+  if (command.leg >= kLegCount) {
+    return EncodeStatus::kOutOfRange;
+  }
   std::uint64_t word = 0;
-  for (std::size_t joint = 0; joint < kJointCount; ++joint) {
+  for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
     std::int16_t raw = 0;
-    if (!torque_to_raw(command.torque_Nm[joint], raw)) {
+    if (!torque_to_raw(command.torque_Nm[slot], raw)) {
       return EncodeStatus::kOutOfRange;
     }
-    insert_bits(word, static_cast<unsigned>(12 + joint), 1, command.enable[joint] ? 1U : 0U);
-    insert_signed(word, static_cast<unsigned>(16 + 12 * joint), 12, raw);
+    insert_signed(word, static_cast<unsigned>(16 + 16 * slot), 16, raw);
+    insert_bits(word, static_cast<unsigned>(48 + slot), 1, command.enable[slot] ? 1U : 0U);
   }
-  start_frame(out, kJointTorqueCommandId, kJointTorqueCommandDlc);
-  finish_frame(out, word, command.counter);
+  start_frame(out, joint_torque_command_id(command.leg), kJointTorqueCommandDlc);
+  finish_frame(out, word, command.counter, kCommandCounterBits);
+  return EncodeStatus::kOk;
+}
+
+EncodeStatus encode(const JointTorqueCommand& command,
+                    std::array<can_frame, kLegCount>& out) noexcept {
+  for (std::size_t leg = 0; leg < kLegCount; ++leg) {
+    if (encode(leg_command(command, leg), out[leg]) != EncodeStatus::kOk) {
+      return EncodeStatus::kOutOfRange;
+    }
+  }
   return EncodeStatus::kOk;
 }
 
@@ -150,8 +175,10 @@ EncodeStatus encode(const NodeHeartbeat& heartbeat, can_frame& out) noexcept {
 }
 
 const std::array<FrameSpec, kFrameCount> kFrameTable = {{
-    {"JointTorqueCommand", kJointTorqueCommandId, kJointTorqueCommandDlc, 1,
-     FrameType::kJointTorqueCommand, 0},
+    {"LeftLegTorqueCommand", joint_torque_command_id(0), kJointTorqueCommandDlc, 1,
+     FrameType::kJointTorqueCommand, 0, kCommandCounterBits},
+    {"RightLegTorqueCommand", joint_torque_command_id(1), kJointTorqueCommandDlc, 1,
+     FrameType::kJointTorqueCommand, 1, kCommandCounterBits},
     {"LeftHipFeedback", joint_feedback_id(0), kJointFeedbackDlc, 1, FrameType::kJointFeedback, 0},
     {"LeftKneeFeedback", joint_feedback_id(1), kJointFeedbackDlc, 1, FrameType::kJointFeedback, 1},
     {"RightHipFeedback", joint_feedback_id(2), kJointFeedbackDlc, 1, FrameType::kJointFeedback, 2},

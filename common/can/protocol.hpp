@@ -8,12 +8,14 @@
 //   byte 0       CRC-8/SAE-J1850 (see crc8.hpp) over the 11-bit id (2 bytes: id & 0xFF, id >> 8)
 //                followed by data bytes 1 .. DLC-1. Including the id means a well-formed payload
 //                sent under the wrong id is rejected (AUTOSAR E2E "data id" idea).
-//   bits 8..11   4-bit rolling counter, +1 (mod 16) per frame and per id.
+//   bits 8..11   4-bit rolling counter, +1 (mod 16) per frame and per id; the torque command
+//                frames have an 8-bit counter in bits 8..15 instead (see JointTorqueCommand).
 // Signals are Intel (little-endian) bit fields: a signal with start bit s and length l occupies
 // bits s .. s+l-1 of the 64-bit little-endian word made of data[0..7].
 //
-// Ids are ordered by priority (lower id wins arbitration): the broadcast torque command first
-// (a late command is a safety problem), then the 1 kHz feedback, then the 100 Hz and 10 Hz frames.
+// Ids are ordered by priority (lower id wins arbitration): the two per-leg torque command frames
+// first (a late command is a safety problem), then the 1 kHz feedback, then the 100 Hz and 10 Hz
+// frames.
 //
 // Units: encoder ticks and plantar-pressure counts stay raw (calibration is the estimator's and
 // gait classifier's job); torque, acceleration, angular rate, voltage are converted to SI here.
@@ -26,18 +28,29 @@
 
 namespace exo::can {
 
-constexpr std::size_t kJointCount = 4;  // 0 left hip, 1 left knee, 2 right hip, 3 right knee
-constexpr std::size_t kLegCount = 2;    // 0 left, 1 right
+constexpr std::size_t kJointCount = 4;    // 0 left hip, 1 left knee, 2 right hip, 3 right knee
+constexpr std::size_t kLegCount = 2;      // 0 left, 1 right
+constexpr std::size_t kJointsPerLeg = 2;  // joint 2 l hip, 2 l + 1 knee of leg l
 constexpr std::uint32_t kBitrate_bps = 1'000'000;
 
 // Frame ids (11 bit). Per-node frames use base + node index.
-constexpr canid_t kJointTorqueCommandId = 0x010;   // gateway -> all nodes, 1 kHz
+constexpr canid_t kJointTorqueCommandBaseId =
+    0x010;                                         // gateway -> nodes of leg l, 1 kHz (0x010/0x011)
 constexpr canid_t kJointFeedbackBaseId = 0x020;    // node i -> gateway, 1 kHz (0x020..0x023)
 constexpr canid_t kPlantarPressureBaseId = 0x030;  // knee node of leg l -> gateway, 100 Hz
 constexpr canid_t kImuAccelerationId = 0x040;      // backpack IMU -> gateway, 100 Hz
 constexpr canid_t kImuAngularRateId = 0x041;       // backpack IMU -> gateway, 100 Hz
 constexpr canid_t kNodeHeartbeatBaseId = 0x060;    // node i -> gateway, 10 Hz (0x060..0x063)
 
+constexpr canid_t joint_torque_command_id(std::size_t leg) {
+  return kJointTorqueCommandBaseId + static_cast<canid_t>(leg);
+}
+constexpr bool is_joint_torque_command_id(canid_t id) {
+  return id >= kJointTorqueCommandBaseId && id < kJointTorqueCommandBaseId + kLegCount;
+}
+// The leg whose command frame carries joint `joint`, and the joint's slot in it.
+constexpr std::size_t command_leg(std::size_t joint) { return joint / kJointsPerLeg; }
+constexpr std::size_t command_slot(std::size_t joint) { return joint % kJointsPerLeg; }
 constexpr canid_t joint_feedback_id(std::size_t node) {
   return kJointFeedbackBaseId + static_cast<canid_t>(node);
 }
@@ -51,7 +64,7 @@ constexpr canid_t node_heartbeat_id(std::size_t node) {
 constexpr std::size_t plantar_pressure_node(std::size_t leg) { return 2 * leg + 1; }
 
 // Data length codes.
-constexpr std::uint8_t kJointTorqueCommandDlc = 8;
+constexpr std::uint8_t kJointTorqueCommandDlc = 7;
 constexpr std::uint8_t kJointFeedbackDlc = 4;
 constexpr std::uint8_t kPlantarPressureDlc = 5;
 constexpr std::uint8_t kImuDlc = 8;
@@ -59,9 +72,14 @@ constexpr std::uint8_t kNodeHeartbeatDlc = 5;
 
 // Scaling (physical = raw * scale) and valid ranges. Raw values outside the valid range are
 // rejected by the decoder as out of range (they can only come from a faulty sender).
-constexpr double kTorqueScale_Nm = 0.05;  // 12-bit signed; raw +-2047 would be +-102.35 N m
-constexpr double kMaxTorque_Nm = 100.0;   // |raw| <= 2000
-constexpr std::int32_t kMaxTorqueRaw = 2000;
+// Torque: 16-bit signed at 0.01 N m (raw +-32767 would be +-327.67 N m). Valid: |raw| <= 30000,
+// +-300 N m: HUALEX's hydraulic actuator model peaks at 243 N m per joint (hip and knee, at the
+// best moment arm; common/hualex/hydraulic_actuator.*), so 300 leaves 23 % margin, and the raw
+// values beyond it stay invalid (a sender gone wrong, not a big torque). 0.01 N m is far below
+// what a servo valve resolves, so the step never shows in the law's output.
+constexpr double kTorqueScale_Nm = 0.01;
+constexpr double kMaxTorque_Nm = 300.0;  // |raw| <= 30000
+constexpr std::int32_t kMaxTorqueRaw = 30000;
 constexpr std::uint32_t kMaxEncoderTicks = 131071;  // 17-bit absolute encoder
 constexpr std::uint16_t kMaxPlantarCounts = 4095;   // 12-bit ADC
 constexpr double kAccelerationScale_mps2 = 0.005;   // 16-bit signed
@@ -98,26 +116,53 @@ enum NodeFaultFlag : std::uint8_t {
 
 // --- Frame contents -------------------------------------------------------------------------
 
-// One broadcast frame commands all four joints. A joint whose enable bit is clear must hold zero
-// torque whatever its torque field says.
+// The torque command of one sample cycle goes out as two frames, one per leg (0x010 left: joints
+// 0, 1; 0x011 right: joints 2, 3), DLC 7:
+//   byte 0       CRC-8 over id and data (the common header)
+//   bits 8..15   8-bit counter: the low 8 bits of the node sample index the command answers
+//   bits 16..31  torque of the leg's hip (joint 2 l), 16-bit signed, kTorqueScale_Nm
+//   bits 32..47  torque of the leg's knee (joint 2 l + 1)
+//   bit  48, 49  enable hip, enable knee
+//   bits 50..55  reserved: sent as 0, a frame with any set is rejected
+// A joint whose enable bit is clear must hold zero torque whatever its torque field says.
 //
-// Its counter is not a free-running frame counter: it is the low 4 bits of the node sample index
+// The counter is not a free-running frame counter: it is the low 8 bits of the node sample index
 // the command answers (the gateway's SensorSample.sample_index, which the nodes count the same
-// way). One command per sample cycle, so it still advances by 1 per frame, and a cycle that got
-// no command shows as a skip; a receiver can tell which of its samples a command answers (the
-// lock-step nodes step only on the answer to their current sample) and a log can pair every
-// command with its cycle (end-to-end latency from can.log alone).
+// way), the same in both legs' frames of a cycle. One command per sample cycle, so it still
+// advances by 1 per frame, and a cycle that got no command shows as a skip; a receiver can tell
+// which of its samples a command answers (the lock-step nodes step only on the answer to their
+// current sample, both legs' frames of it) and a log can pair every command with its cycle
+// (end-to-end latency from can.log alone). 8 bits, not the 4 of the other frames: a copy of a
+// command up to 128 counter steps old (a replayed or held-back frame, with the cycles that got no
+// command in between) cannot pass for a new one; with 4 bits one 8 frames back could, whenever 8
+// or more cycles had been skipped meanwhile. The per-stream tracker (FrameDecoder, real-time
+// nodes) accepts a forward step of 1..kCommandCounterMaxDelta.
+constexpr unsigned kCommandCounterBits = 8;
+constexpr std::uint8_t kCommandCounterMaxDelta = 127;  // half the 8-bit ring, as 7 of 16
+
+// One leg's frame, as decoded.
+struct LegTorqueCommand {
+  std::uint8_t leg = 0;                           // 0 left, 1 right (the frame id)
+  std::array<double, kJointsPerLeg> torque_Nm{};  // hip, knee; |torque| <= kMaxTorque_Nm
+  std::array<bool, kJointsPerLeg> enable{};
+  std::uint8_t counter = 0;  // command_counter(sample index answered)
+};
+
+// The whole command of one cycle (what the gateway sends: both legs' frames, same counter).
 struct JointTorqueCommand {
   std::array<double, kJointCount> torque_Nm{};  // |torque| <= kMaxTorque_Nm
   std::array<bool, kJointCount> enable{};
-  std::uint8_t counter = 0;  // 0..15: command_counter(sample index answered)
+  std::uint8_t counter = 0;  // command_counter(sample index answered)
 };
+
+// Leg `leg`'s part of `command`.
+LegTorqueCommand leg_command(const JointTorqueCommand& command, std::size_t leg) noexcept;
 
 // The counter of the command that answers sample `sample_index`.
 constexpr std::uint8_t command_counter(std::uint64_t sample_index) noexcept {
-  return static_cast<std::uint8_t>(sample_index & 0x0FU);
+  return static_cast<std::uint8_t>(sample_index & 0xFFU);
 }
-// Whether a command with `counter` answers sample `sample_index` (modulo 16: the receiver must
+// Whether a command with `counter` answers sample `sample_index` (modulo 256: the receiver must
 // know the sample is recent, e.g. its current or previous one).
 constexpr bool command_answers(std::uint8_t counter, std::uint64_t sample_index) noexcept {
   return counter == command_counter(sample_index);
@@ -167,14 +212,17 @@ enum class EncodeStatus : std::uint8_t {
 
 // Each encoder writes a complete frame (id, DLC, CRC) or, on kOutOfRange, leaves `out`
 // unspecified. Physical values are rounded to the nearest raw step. No allocation, no throw.
-[[nodiscard]] EncodeStatus encode(const JointTorqueCommand& command, can_frame& out) noexcept;
+[[nodiscard]] EncodeStatus encode(const LegTorqueCommand& command, can_frame& out) noexcept;
+// Both legs' frames of a cycle (out[leg]); kOutOfRange when either leg's would be.
+[[nodiscard]] EncodeStatus encode(const JointTorqueCommand& command,
+                                  std::array<can_frame, kLegCount>& out) noexcept;
 [[nodiscard]] EncodeStatus encode(const JointFeedback& feedback, can_frame& out) noexcept;
 [[nodiscard]] EncodeStatus encode(const PlantarPressure& pressure, can_frame& out) noexcept;
 [[nodiscard]] EncodeStatus encode(const ImuAcceleration& acceleration, can_frame& out) noexcept;
 [[nodiscard]] EncodeStatus encode(const ImuAngularRate& angular_rate, can_frame& out) noexcept;
 [[nodiscard]] EncodeStatus encode(const NodeHeartbeat& heartbeat, can_frame& out) noexcept;
 
-// Torque <-> 12-bit raw (round to nearest). torque_to_raw returns false when |torque| exceeds
+// Torque <-> 16-bit raw (round to nearest). torque_to_raw returns false when |torque| exceeds
 // kMaxTorque_Nm or is NaN.
 [[nodiscard]] bool torque_to_raw(double torque_Nm, std::int16_t& raw) noexcept;
 constexpr double raw_to_torque(std::int16_t raw) noexcept { return raw * kTorqueScale_Nm; }
@@ -202,11 +250,12 @@ struct FrameSpec {
   std::uint8_t dlc;
   std::uint32_t cycle_time_ms;  // nominal period; the DBC's GenMsgCycleTime
   FrameType type;
-  std::uint8_t source;  // node index, leg index, or 0 for single frames
+  std::uint8_t source;            // node index, leg index, or 0 for single frames
+  std::uint8_t counter_bits = 4;  // the rolling counter's width (8 for the command frames)
 };
 
 // Every frame of the protocol, in id order. stream index = position in this table.
-constexpr std::size_t kFrameCount = 1 + kJointCount + kLegCount + 2 + kJointCount;
+constexpr std::size_t kFrameCount = kLegCount + kJointCount + kLegCount + 2 + kJointCount;
 extern const std::array<FrameSpec, kFrameCount> kFrameTable;
 
 // Index of `id` in kFrameTable, or -1 when the id is not part of the protocol.

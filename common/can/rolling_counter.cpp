@@ -5,15 +5,20 @@
 
 namespace exo::can {
 
-RollingCounterTracker::RollingCounterTracker(std::uint8_t max_delta) : max_delta_(max_delta) {
-  if (max_delta < 1 || max_delta >= kModulus) {
-    throw std::invalid_argument("rolling counter max_delta must be in 1..15, got " +
-                                std::to_string(max_delta));
+RollingCounterTracker::RollingCounterTracker(std::uint8_t max_delta, std::uint16_t modulus)
+    : max_delta_(max_delta), modulus_(modulus) {
+  if (modulus != 16 && modulus != 256) {
+    throw std::invalid_argument("rolling counter modulus must be 16 or 256, got " +
+                                std::to_string(modulus));
+  }
+  if (max_delta < 1 || max_delta >= modulus) {
+    throw std::invalid_argument("rolling counter max_delta must be in 1.." +
+                                std::to_string(modulus - 1) + ", got " + std::to_string(max_delta));
   }
 }
 
 RollingCounterTracker::Result RollingCounterTracker::check(std::uint8_t counter) noexcept {
-  counter &= kModulus - 1;
+  counter = static_cast<std::uint8_t>(counter & (modulus_ - 1));
   if (!has_last_) {
     has_last_ = true;
     last_ = counter;
@@ -21,7 +26,7 @@ RollingCounterTracker::Result RollingCounterTracker::check(std::uint8_t counter)
     ++statistics_.accepted;
     return {CounterVerdict::kAccepted, 0};
   }
-  const auto delta = static_cast<std::uint8_t>((counter - last_) & (kModulus - 1));
+  const auto delta = static_cast<std::uint8_t>((counter - last_) & (modulus_ - 1));
   if (delta == 0) {
     ++statistics_.repeated;
     return {CounterVerdict::kRepeated, 0};
@@ -35,7 +40,7 @@ RollingCounterTracker::Result RollingCounterTracker::check(std::uint8_t counter)
     return {CounterVerdict::kAccepted, skipped};
   }
   if (has_stale_candidate_ &&
-      counter == static_cast<std::uint8_t>((stale_candidate_ + 1) & (kModulus - 1))) {
+      counter == static_cast<std::uint8_t>((stale_candidate_ + 1) & (modulus_ - 1))) {
     last_ = counter;
     has_stale_candidate_ = false;
     ++statistics_.accepted;

@@ -413,12 +413,17 @@ int exo::services::controller_main(int argc, char** argv) {
       if (const auto* hualex_law = dynamic_cast<const controller::HualexJointController*>(control_law.get())) {
         // What HUALEX's actuators can do, unless the configuration sets a limit itself.
         const auto actuator = controller::hualex_safety_limits(hualex_law->controller().config());
-        // The command frame carries at most can::kMaxTorque_Nm (+-100 N m); beyond it the
-        // gateway would disable the joint. So clip here (counted in torque_clips) until the
-        // frame's torque field is widened to the actuators' range.
+        // The command frames carry +-can::kMaxTorque_Nm (300 N m), more than the actuators'
+        // peak (243 N m): the limit is the actuators' own. Were it ever beyond the frame's range
+        // the gateway would disable the joint, so that is a configuration error, not a clip.
         for (size_t j = 0; j < limits.torque_limit_nm.size(); ++j) {
           if (!(limits.torque_limit_nm[j] > 0)) {
-            limits.torque_limit_nm[j] = std::min(actuator.torque_limit_nm[j], can::kMaxTorque_Nm);
+            if (actuator.torque_limit_nm[j] > can::kMaxTorque_Nm) {
+              throw std::invalid_argument("the HUALEX actuator limit of joint " +
+                                          std::to_string(j) +
+                                          " exceeds the CAN command frame's range");
+            }
+            limits.torque_limit_nm[j] = actuator.torque_limit_nm[j];
           }
         }
         if (!(s.torque_rate_limit_nm_per_s > 0)) {

@@ -292,10 +292,10 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
   cycle.commanded = true;
   frame_index_used_ = true;
   last_frame_index_ = cycle.sample_index;
-  can_frame frame{};
-  if (can::encode(frame_command, frame) == can::EncodeStatus::kOk) {
+  std::array<can_frame, can::kLegCount> frames{};
+  if (can::encode(frame_command, frames) == can::EncodeStatus::kOk) {
     ++(withholding_ ? stats_.commands_withheld_node_silent : stats_.commands_sent);
-    queue_frame(frame, cycle.last_frame_ns);
+    queue_command_frames(frames, cycle.last_frame_ns);
   }
   return verdict;
 }
@@ -322,10 +322,10 @@ void GatewayCore::send_disable(std::uint64_t now_ns) noexcept {
   newest_cycle_.answered = true;
   frame_index_used_ = true;
   last_frame_index_ = newest_cycle_.sample_index;
-  can_frame frame{};
-  if (can::encode(disable, frame) == can::EncodeStatus::kOk) {
+  std::array<can_frame, can::kLegCount> frames{};
+  if (can::encode(disable, frames) == can::EncodeStatus::kOk) {
     ++stats_.disable_frames_sent;
-    queue_frame(frame, 0);
+    queue_command_frames(frames, 0);
   }
 }
 
@@ -368,7 +368,13 @@ void GatewayCore::poll(std::uint64_t now_ns) noexcept {
 void GatewayCore::on_frame_sent(const can_frame& frame, std::uint64_t now_ns) noexcept {
   ++stats_.frames_sent;
   count_bits(frame, now_ns);
-  if (frame.can_id == can::kJointTorqueCommandId && in_flight_cycle_ns_ != 0) {
+  // A cycle is answered when both legs' frames went out (left first, as queued): the latency is
+  // measured at the right leg's frame, if the left one of the same command went out before it.
+  const bool left = frame.can_id == can::joint_torque_command_id(0);
+  const bool right = frame.can_id == can::joint_torque_command_id(1);
+  const std::uint64_t left_sent_cycle_ns = left_sent_cycle_ns_;
+  left_sent_cycle_ns_ = left ? in_flight_cycle_ns_ : 0;
+  if (right && in_flight_cycle_ns_ != 0 && left_sent_cycle_ns == in_flight_cycle_ns_) {
     const std::uint64_t latency_ns =
         now_ns > in_flight_cycle_ns_ ? now_ns - in_flight_cycle_ns_ : 0;
     ++stats_.latency_histogram[metrics::latency_bin(latency_ns)];
@@ -395,6 +401,16 @@ void GatewayCore::queue_event(GatewayEvent::Kind kind, std::uint8_t node, double
 
 void GatewayCore::queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept {
   if (!frames_.push({frame, answered_cycle_ns})) ++stats_.outputs_dropped;
+}
+
+void GatewayCore::queue_command_frames(const std::array<can_frame, can::kLegCount>& frames,
+                                       std::uint64_t answered_cycle_ns) noexcept {
+  // Both or neither: half a command would leave one leg on its last torque until its watchdog.
+  if (frames_.size + frames.size() > frames_.items.size()) {
+    stats_.outputs_dropped += frames.size();
+    return;
+  }
+  for (const can_frame& frame : frames) queue_frame(frame, answered_cycle_ns);
 }
 
 bool GatewayCore::take_sample(SensorSample& out) noexcept { return samples_.pop(out); }

@@ -1,6 +1,6 @@
 #pragma once
 // The gateway's pure core: CAN frames of the node controllers in, one sensor sample per node
-// sample cycle out; controller commands in, one broadcast torque frame out. No clocks, threads,
+// sample cycle out; controller commands in, the two per-leg torque frames out. No clocks, threads,
 // sockets or DDS: the shell (main.cpp) passes the time of every event in nanoseconds
 // (CLOCK_MONOTONIC there, anything monotonic in tests) and drains the output queues.
 //
@@ -28,19 +28,22 @@
 //   - the previous cycle while the newest is unanswered: late (the controller missed a cycle);
 //   - a cycle already answered: duplicated, dropped (the nodes would reject the repeated counter);
 //   - anything else (older, unknown, from the future): stale, dropped.
-// The frame's counter is the low 4 bits of that sample index (can::command_counter). End-to-end
-// latency per forwarded command: from the arrival of the answered cycle's last feedback frame to
-// the moment the shell put the command frame on the bus (on_frame_sent), in a fixed histogram. A
+// A forwarded command goes out as both legs' frames (left 0x010, then right 0x011, queued together
+// or not at all), both with the low 8 bits of that sample index as counter (can::command_counter).
+// End-to-end latency per forwarded command: from the arrival of the answered cycle's last feedback
+// frame to the moment the shell put the second (right leg's) frame of it on the bus, the left one
+// having gone out before it (on_frame_sent): a cycle is answered when both frames went out. In a
+// fixed histogram. A
 // cycle that the next cycle closed before any command answered it counts as a cycle without
 // command (from the first forwarded command on). The command watchdog counts forwarded commands
 // only: a controller that sends only stale commands is a silent controller.
 //
 // A silent node stops the commands. While any configured node is declared lost (node_timeout,
 // including a node that never reported), a command that would be forwarded goes out as an
-// enable=false frame with zero torque for every joint instead (same counter: it answers the same
-// cycle), counted in commands_withheld_node_silent: the other joints must not push against a
-// joint whose node no longer reports. Forwarding resumes at the first command after every node
-// reports again.
+// enable=false command (both frames) with zero torque for every joint instead (same counter: it
+// answers the same cycle), counted in commands_withheld_node_silent: the other joints must not push
+// against a joint whose node no longer reports. Forwarding resumes at the first command after every
+// node reports again.
 #include <linux/can.h>
 
 #include <array>
@@ -127,7 +130,7 @@ struct GatewayStatistics {
   std::uint64_t commands_sent = 0;
   std::uint64_t joints_disabled_invalid_torque = 0;  // non-finite / out-of-range torques
   std::uint64_t command_timeouts = 0;                // transitions into the command timeout
-  std::uint64_t disable_frames_sent = 0;             // enable=false frames during a timeout
+  std::uint64_t disable_frames_sent = 0;  // enable=false commands (2 frames each) in a timeout
   std::uint64_t commands_withheld_node_silent = 0;   // sent as enable=false: a node was silent
   std::uint64_t foreign_command_frames = 0;          // torque commands of another sender
   std::uint64_t imu_unpaired = 0;     // an IMU half replaced before its partner arrived
@@ -160,7 +163,7 @@ class GatewayCore {
   // Every frame the shell actually put on the bus (counts toward bus load and frames_sent).
   void on_frame_sent(const can_frame& frame, std::uint64_t now_ns) noexcept;
 
-  // A controller command: queues one torque command frame if it answers a current cycle (see
+  // A controller command: queues the two torque command frames if it answers a current cycle (see
   // "Command pairing"). Returns what became of it.
   enum class CommandVerdict : std::uint8_t { kOnTime, kLate, kDuplicated, kStale };
   CommandVerdict on_command(const CommandRequest& command, std::uint64_t now_ns) noexcept;
@@ -215,6 +218,8 @@ class GatewayCore {
   void queue_event(GatewayEvent::Kind kind, std::uint8_t node, double value,
                    std::uint64_t time_ns) noexcept;
   void queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept;
+  void queue_command_frames(const std::array<can_frame, can::kLegCount>& frames,
+                            std::uint64_t answered_cycle_ns) noexcept;
   void send_disable(std::uint64_t now_ns) noexcept;
   // The lowest-numbered configured node the watchdog declared lost, or -1.
   int silent_node() const noexcept;
@@ -261,6 +266,7 @@ class GatewayCore {
   bool frame_index_used_ = false;
   std::uint64_t last_frame_index_ = 0;
   std::uint64_t in_flight_cycle_ns_ = 0;  // of the frame last taken by the shell (0: not a command)
+  std::uint64_t left_sent_cycle_ns_ = 0;  // the last frame sent was that command's left-leg frame
 
   // Bus load.
   std::uint64_t window_start_ns_ = 0;

@@ -41,15 +41,32 @@ constexpr std::uint64_t kListenGuard_ns = 100'000;
 
 // What the node loop has to say, logged by the logger thread (RtEventLog).
 struct NodeLoopEvent {
-  enum class Kind : std::uint8_t { kLockstepWaiting };
+  enum class Kind : std::uint8_t { kLockstepWaiting, kStaleCommands };
   Kind kind = Kind::kLockstepWaiting;
   std::uint64_t sample_index = 0;
+  std::uint64_t count = 0;  // kStaleCommands: new since the last event
+  std::uint64_t total = 0;  // kStaleCommands: since the start
 };
+
+// Command frames rejected for their counter: repeated, stale (a replay, a held-back frame) or, in
+// lock-step, not answering the current sample.
+std::uint64_t stale_commands(const exo::sim::NodeEmulatorStatistics& stats) {
+  using exo::can::Rejection;
+  return stats.commands_rejected[static_cast<std::size_t>(Rejection::kRepeatedCounter)] +
+         stats.commands_rejected[static_cast<std::size_t>(Rejection::kStaleCounter)] +
+         stats.commands_not_current;
+}
 
 void log_node_loop_event(spdlog::logger& log, const NodeLoopEvent& e) {
   switch (e.kind) {
     case NodeLoopEvent::Kind::kLockstepWaiting:
       log.warn("lockstep: no command for sample {} for over 1 s; waiting", e.sample_index);
+      break;
+    case NodeLoopEvent::Kind::kStaleCommands:
+      log.warn(
+          "rejected {} command frame(s) for their counter (repeated, stale or not answering "
+          "the current sample) by sample {}; {} since the start",
+          e.count, e.sample_index, e.total);
       break;
   }
 }
@@ -159,7 +176,9 @@ int main(int argc, char** argv) {
       bus_uri = exo::can::parse_can_bus_uri(s.can_bus);
       bus_uri.receive_own_frames = false;
       if (s.replay.empty() && bus_uri.receive_ids.empty()) {
-        bus_uri.receive_ids = {exo::can::kJointTorqueCommandId};  // the nodes listen to commands only
+        // The nodes listen to the commands (both legs' frames) only.
+        bus_uri.receive_ids = {exo::can::joint_torque_command_id(0),
+                               exo::can::joint_torque_command_id(1)};
       }
       emulator_config.timing = exo::sim::parse_node_timing(s.mode.c_str());
       emulator_config.command_timeout_ticks = s.node_command_timeout_ms;  // 1 tick = 1 ms
@@ -221,6 +240,7 @@ int main(int argc, char** argv) {
       std::uint64_t next_ns = monotonic_ns() + kControlPeriod_ns;
       std::uint64_t last_emission_ns = monotonic_ns();
       bool warned_waiting = false;
+      std::uint64_t stale_logged = 0, stale_logged_ns = 0;  // at most one event per 100 ms
 
       while (node.running()) {
         NodeEmulator::Outcome outcome = NodeEmulator::Outcome::kNothing;
@@ -261,6 +281,13 @@ int main(int argc, char** argv) {
             ++long_waits;
             events.post({NodeLoopEvent::Kind::kLockstepWaiting, emulator.sample_index()});
           }
+        }
+        if (const std::uint64_t stale = stale_commands(emulator.statistics());
+            stale != stale_logged && monotonic_ns() - stale_logged_ns >= 100'000'000) {
+          events.post({NodeLoopEvent::Kind::kStaleCommands, emulator.sample_index(),
+                       stale - stale_logged, stale});
+          stale_logged = stale;
+          stale_logged_ns = monotonic_ns();
         }
         if (outcome == NodeEmulator::Outcome::kNothing) continue;
         last_emission_ns = monotonic_ns();

@@ -36,44 +36,55 @@ NodeEmulator::NodeEmulator(NodePlant& plant, const NodeEmulatorConfig& config)
 }
 
 void NodeEmulator::on_frame(const can_frame& frame) noexcept {
-  if ((frame.can_id & CAN_SFF_MASK) != can::kJointTorqueCommandId) return;  // other nodes' traffic
-  // Real time: the rolling-counter check (a repeated or stale command is rejected). Lock-step:
-  // the frame checks without counter tracking, then only the answer to the sample the nodes sent
-  // last is used (its counter is that sample index's low bits): a stronger check than the rolling
-  // counter, and one that an early, late or foreign frame cannot desynchronise.
+  const canid_t id = frame.can_id & CAN_SFF_MASK;
+  if (!can::is_joint_torque_command_id(id)) return;  // other nodes' traffic
+  // The rig has no right leg: no node of this plant listens to 0x011.
+  if (id - can::kJointTorqueCommandBaseId >= legs()) return;
+  // Real time: the rolling-counter check (a repeated, replayed or stale command is rejected).
+  // Lock-step: the frame checks without counter tracking, then only the answer to the sample the
+  // nodes sent last is used (its counter is that sample index's low 8 bits): a stronger check
+  // than the rolling counter, and one that an early, late or foreign frame cannot desynchronise.
   const bool lockstep = config_.timing == NodeTiming::kLockstep;
   can::DecodedFrame decoded;
-  const can::Rejection rejection = lockstep ? can::decode(frame, decoded) : decoder_.decode(frame, decoded);
+  const can::Rejection rejection =
+      lockstep ? can::decode(frame, decoded) : decoder_.decode(frame, decoded);
   if (rejection != can::Rejection::kNone) {
     ++stats_.commands_rejected[static_cast<std::size_t>(rejection)];
     ++stats_.commands_rejected_total;
     return;
   }
   ++stats_.commands_received;
-  const auto& command = std::get<can::JointTorqueCommand>(decoded.payload);
+  const auto& command = std::get<can::LegTorqueCommand>(decoded.payload);
   if (lockstep && !can::command_answers(command.counter, sample_index_)) {
     ++stats_.commands_not_current;
     return;
   }
-  if (has_new_command_) ++stats_.commands_superseded;
-  newest_ = command;
-  has_new_command_ = true;
-  ticks_since_command_ = 0;
+  const std::size_t leg = command.leg;
+  if (has_new_command_[leg]) ++stats_.commands_superseded;
+  newest_[leg] = command;
+  has_new_command_[leg] = true;
+  ticks_since_command_[leg] = 0;
 }
 
-void NodeEmulator::step_with(const can::JointTorqueCommand* command, bool fresh) {
+void NodeEmulator::step_with(
+    const std::array<const can::LegTorqueCommand*, can::kLegCount>& commands,
+    const std::array<bool, can::kLegCount>& fresh) {
   applied_.fill(0.0);
   for (std::size_t joint = 0; joint < joints_; ++joint) {
+    const can::LegTorqueCommand* command = commands[can::command_leg(joint)];
+    const std::size_t slot = can::command_slot(joint);
     if (command == nullptr) {
       status_[joint] = can::NodeStatus::kCommandTimeout;
-    } else if (command->enable[joint]) {
-      applied_[joint] = command->torque_Nm[joint];
+    } else if (command->enable[slot]) {
+      applied_[joint] = command->torque_Nm[slot];
       status_[joint] = can::NodeStatus::kActive;
     } else {
       status_[joint] = can::NodeStatus::kDisabled;  // enable clear: hold zero torque
     }
   }
-  if (command != nullptr && fresh) ++stats_.commands_applied;
+  for (std::size_t leg = 0; leg < legs(); ++leg) {
+    if (commands[leg] != nullptr && fresh[leg]) ++stats_.commands_applied;
+  }
   plant_.step(applied_, config_.control_period_s);
   ++sample_index_;
   ++stats_.steps;
@@ -85,37 +96,55 @@ NodeEmulator::Outcome NodeEmulator::start() {
 }
 
 NodeEmulator::Outcome NodeEmulator::realtime_tick() {
+  bool any_new = false;
+  for (std::size_t leg = 0; leg < legs(); ++leg) any_new = any_new || has_new_command_[leg];
   if (!started_) {
-    if (!has_new_command_) {
+    if (!any_new) {
       ++stats_.boot_resends;
       emit_sample(emissions_ % config_.slow_frame_period_samples == 0);
       return Outcome::kBootFrames;
     }
     started_ = true;
   }
-  if (has_new_command_) {
-    has_new_command_ = false;
-    timed_out_ = false;
-    step_with(&newest_, true);
-  } else if (++ticks_since_command_ < config_.command_timeout_ticks && !timed_out_) {
-    step_with(&newest_, false);  // hold the newest valid command between arrivals
-  } else {
-    if (!timed_out_) {
-      timed_out_ = true;
-      ++stats_.command_timeouts;
+  std::array<const can::LegTorqueCommand*, can::kLegCount> commands{};
+  std::array<bool, can::kLegCount> fresh{};
+  bool any_timed_out_before = false, any_timed_out = false;
+  for (std::size_t leg = 0; leg < legs(); ++leg) {
+    any_timed_out_before = any_timed_out_before || timed_out_[leg];
+    if (has_new_command_[leg]) {
+      has_new_command_[leg] = false;
+      timed_out_[leg] = false;
+      commands[leg] = &newest_[leg];
+      fresh[leg] = true;
+    } else if (++ticks_since_command_[leg] < config_.command_timeout_ticks && !timed_out_[leg]) {
+      commands[leg] = &newest_[leg];  // hold the newest valid command between arrivals
+    } else {
+      timed_out_[leg] = true;
+      any_timed_out = true;
     }
-    ++stats_.timeout_ticks;
-    step_with(nullptr, false);
   }
+  if (any_timed_out) {
+    if (!any_timed_out_before) ++stats_.command_timeouts;
+    ++stats_.timeout_ticks;
+  }
+  step_with(commands, fresh);
   emit_sample(sample_index_ % config_.slow_frame_period_samples == 0);
   return Outcome::kStepped;
 }
 
 NodeEmulator::Outcome NodeEmulator::lockstep_poll(bool resend_due) {
-  if (has_new_command_) {
+  bool all_new = true;
+  for (std::size_t leg = 0; leg < legs(); ++leg) all_new = all_new && has_new_command_[leg];
+  if (all_new) {
     started_ = true;
-    has_new_command_ = false;
-    step_with(&newest_, true);
+    std::array<const can::LegTorqueCommand*, can::kLegCount> commands{};
+    std::array<bool, can::kLegCount> fresh{};
+    for (std::size_t leg = 0; leg < legs(); ++leg) {
+      commands[leg] = &newest_[leg];
+      fresh[leg] = true;
+    }
+    has_new_command_.fill(false);  // the other leg's frame (the rig's right leg) answered it too
+    step_with(commands, fresh);
     emit_sample(sample_index_ % config_.slow_frame_period_samples == 0);
     return Outcome::kStepped;
   }

@@ -15,12 +15,18 @@
 // commands applied" and its frames carry sample index k in both modes: the gateway derives the
 // same number from the counters and SimTruth.sample_index uses it too.
 //
-// Real time: each tick applies the newest valid command (enable bit clear -> 0 N m), steps the
-// plant, sends the new sample. Node watchdog: no valid command for command_timeout_ticks -> zero
-// torque, status kCommandTimeout (counted once per episode).
-// Lock-step: after sending sample k the nodes wait for the valid command frame that answers it
-// (counter == can::command_counter(k)), apply it, step, send sample k + 1; other commands are
-// counted and ignored. Deterministic: nothing depends on arrival times or on arrival order.
+// Commands come as one frame per leg (0x010 joints 0-1, 0x011 joints 2-3); the rig's single
+// joint is joint 0, so it needs only the left leg's frame.
+// Real time: each tick applies, per leg, the newest valid command frame (enable bit clear ->
+// 0 N m), steps the plant, sends the new sample. A frame is valid when it passes the rolling
+// counter check of its leg's stream (8-bit counter, can::kCommandCounterMaxDelta): a repeated,
+// replayed or held-back frame is behind the last one accepted and is rejected. Node watchdog, per
+// leg: no valid frame for command_timeout_ticks -> zero torque on that leg's joints, status
+// kCommandTimeout (counted once per episode: from no leg timed out to some leg timed out).
+// Lock-step: after sending sample k the nodes wait for the valid command frames that answer it
+// (counter == can::command_counter(k)) for every leg they have, apply them, step, send sample
+// k + 1; other commands (a replay, a late or early frame) are counted (commands_not_current) and
+// ignored. Deterministic: nothing depends on arrival times or on arrival order.
 #include <linux/can.h>
 
 #include <array>
@@ -48,8 +54,8 @@ struct NodeEmulatorConfig {
 
 struct NodeEmulatorStatistics {
   std::uint64_t steps = 0;               // plant samples advanced
-  std::uint64_t commands_applied = 0;    // valid commands used for a step
-  std::uint64_t commands_superseded = 0;  // valid commands replaced by a newer one before use
+  std::uint64_t commands_applied = 0;    // valid command frames (one per leg) used for a step
+  std::uint64_t commands_superseded = 0;  // valid frames replaced by a newer one before use
   std::uint64_t commands_received = 0;   // valid command frames
   std::uint64_t commands_not_current = 0;  // lock-step: valid, but not answering the current sample
   std::array<std::uint64_t, can::kRejectionCount> commands_rejected{};  // by reason
@@ -93,7 +99,10 @@ class NodeEmulator {
   can::NodeStatus joint_status(std::size_t joint) const noexcept { return status_[joint]; }
 
  private:
-  void step_with(const can::JointTorqueCommand* command, bool fresh);
+  // Per leg: the frame to apply (nullptr: that leg's watchdog tripped) and whether it is new.
+  void step_with(const std::array<const can::LegTorqueCommand*, can::kLegCount>& commands,
+                 const std::array<bool, can::kLegCount>& fresh);
+  std::size_t legs() const noexcept { return (joints_ + 1) / can::kJointsPerLeg; }
   void emit_sample(bool slow_frames);
   void queue(const can_frame& frame) noexcept;
 
@@ -103,10 +112,10 @@ class NodeEmulator {
   can::FrameDecoder decoder_;
 
   bool started_ = false;
-  bool has_new_command_ = false;
-  can::JointTorqueCommand newest_{};
-  std::uint64_t ticks_since_command_ = 0;
-  bool timed_out_ = false;
+  std::array<bool, can::kLegCount> has_new_command_{};
+  std::array<can::LegTorqueCommand, can::kLegCount> newest_{};
+  std::array<std::uint64_t, can::kLegCount> ticks_since_command_{};
+  std::array<bool, can::kLegCount> timed_out_{};
 
   std::uint64_t sample_index_ = 0;
   std::uint64_t emissions_ = 0;

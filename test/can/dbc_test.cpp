@@ -37,12 +37,23 @@ TEST(HualexDbc, WorstCaseBusLoadIsBelow70PercentAt1Mbit) {
   // The codec's own table must give the same number (they describe the same schedule).
   const BusLoad codec_load = compute_bus_load(protocol_periodic_frames(), kBitrate_bps);
   EXPECT_DOUBLE_EQ(load.bits_per_second, codec_load.bits_per_second);
-  // The naive design (a command frame per joint) would not fit: keep the reason visible.
+  // 68.2 %: 2 x 125 (command, DLC 7) + 4 x 95 (feedback) bits per ms, plus the 100 Hz / 10 Hz
+  // frames (README, CAN).
+  EXPECT_NEAR(load.load_percent, 68.22, 0.005);
+  // The naive design (a command frame per joint, DLC 5 with the same fields) would not fit, nor
+  // would the per-leg frames at DLC 8 (a 16-bit counter): keep the reasons visible.
   std::vector<PeriodicFrame> per_joint_commands = periodic_frames(hualex_dbc());
-  for (std::size_t joint = 1; joint < kJointCount; ++joint) {
-    per_joint_commands.push_back({0x011, false, 8, 1000.0});
+  std::vector<PeriodicFrame> dlc8_commands = periodic_frames(hualex_dbc());
+  for (PeriodicFrame& frame : per_joint_commands) {
+    if (is_joint_torque_command_id(frame.id)) frame.dlc = 5;
   }
+  for (PeriodicFrame& frame : dlc8_commands) {
+    if (is_joint_torque_command_id(frame.id)) frame.dlc = 8;
+  }
+  per_joint_commands.push_back({0x012, false, 5, 1000.0});
+  per_joint_commands.push_back({0x013, false, 5, 1000.0});
   EXPECT_GT(compute_bus_load(per_joint_commands, kBitrate_bps).load_percent, 70.0);
+  EXPECT_GT(compute_bus_load(dlc8_commands, kBitrate_bps).load_percent, 70.0);
 }
 
 TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
@@ -56,7 +67,8 @@ TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
     EXPECT_EQ(message->dlc, spec.dlc) << spec.name;
     ASSERT_TRUE(message->cycle_time_ms.has_value()) << spec.name;
     EXPECT_EQ(*message->cycle_time_ms, spec.cycle_time_ms) << spec.name;
-    // Every frame carries the CRC in byte 0 and the rolling counter in bits 8..11.
+    // Every frame carries the CRC in byte 0 and the rolling counter from bit 8: 4 bits, 8 in the
+    // command frames.
     const DbcSignal* crc = message->find_signal("Crc");
     const DbcSignal* counter = message->find_signal("Counter");
     ASSERT_NE(crc, nullptr) << spec.name;
@@ -64,12 +76,16 @@ TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
     EXPECT_EQ(crc->start_bit, 0U);
     EXPECT_EQ(crc->length, 8U);
     EXPECT_EQ(counter->start_bit, 8U);
-    EXPECT_EQ(counter->length, 4U);
+    EXPECT_EQ(counter->length, spec.counter_bits) << spec.name;
+    EXPECT_EQ(spec.counter_bits, spec.type == FrameType::kJointTorqueCommand ? 8U : 4U);
   }
   const std::vector<std::string> nodes = {"Gateway",      "LeftHipNode",   "LeftKneeNode",
                                           "RightHipNode", "RightKneeNode", "BackpackImu"};
   EXPECT_EQ(dbc.nodes, nodes);
-  EXPECT_EQ(dbc.find_message(kJointTorqueCommandId)->sender, "Gateway");
+  EXPECT_EQ(dbc.find_message(joint_torque_command_id(0))->sender, "Gateway");
+  EXPECT_EQ(dbc.find_message(joint_torque_command_id(1))->sender, "Gateway");
+  EXPECT_EQ(dbc.find_message(joint_torque_command_id(0))->signals[0].receivers,
+            (std::vector<std::string>{"LeftHipNode", "LeftKneeNode"}));
   EXPECT_EQ(dbc.find_message(plantar_pressure_id(0))->sender, "LeftKneeNode");
   EXPECT_EQ(dbc.find_message(plantar_pressure_id(1))->sender, "RightKneeNode");
   EXPECT_EQ(dbc.find_message(joint_feedback_id(2))->sender, "RightHipNode");
@@ -93,20 +109,25 @@ void expect_signals(const can_frame& frame, const std::map<std::string, double>&
 TEST(HualexDbc, SignalLayoutsDecodeWhatTheCodecEncodes) {
   can_frame frame{};
   JointTorqueCommand command;
-  command.torque_Nm = {-100.0, 37.5, 100.0, -0.05};
+  command.torque_Nm = {-300.0, 37.51, 243.0, -0.01};
   command.enable = {true, false, false, true};
-  command.counter = 11;
-  ASSERT_EQ(encode(command, frame), EncodeStatus::kOk);
-  expect_signals(frame, {{"Crc", frame.data[0]},
-                         {"Counter", 11},
-                         {"EnableLeftHip", 1},
-                         {"EnableLeftKnee", 0},
-                         {"EnableRightHip", 0},
-                         {"EnableRightKnee", 1},
-                         {"TorqueLeftHip", -100.0},
-                         {"TorqueLeftKnee", 37.5},
-                         {"TorqueRightHip", 100.0},
-                         {"TorqueRightKnee", -0.05}});
+  command.counter = 211;
+  std::array<can_frame, kLegCount> frames{};
+  ASSERT_EQ(encode(command, frames), EncodeStatus::kOk);
+  expect_signals(frames[0], {{"Crc", frames[0].data[0]},
+                             {"Counter", 211},
+                             {"EnableHip", 1},
+                             {"EnableKnee", 0},
+                             {"TorqueHip", -300.0},
+                             {"TorqueKnee", 37.51}});
+  expect_signals(frames[1], {{"Crc", frames[1].data[0]},
+                             {"Counter", 211},
+                             {"EnableHip", 0},
+                             {"EnableKnee", 1},
+                             {"TorqueHip", 243.0},
+                             {"TorqueKnee", -0.01}});
+  // The bits no DBC signal covers (50..55) are the reserved ones: zero.
+  for (const can_frame& leg : frames) EXPECT_EQ(leg.data[6] & 0xFC, 0) << std::hex << leg.can_id;
 
   for (std::uint8_t node = 0; node < kJointCount; ++node) {
     JointFeedback feedback{node, kMaxEncoderTicks - node, NodeStatus::kBooting, node};

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <vector>
 
 #include "can/bit_field.hpp"
 #include "can/crc8.hpp"
@@ -70,45 +71,89 @@ TEST(Protocol, FrameTableIsSortedByIdAndUnique) {
   for (std::size_t i = 1; i < kFrameTable.size(); ++i) {
     EXPECT_LT(kFrameTable[i - 1].id, kFrameTable[i].id);
   }
-  EXPECT_EQ(kFrameTable.front().id, kJointTorqueCommandId);  // highest priority
+  // The two command frames have the highest priority ids.
+  EXPECT_EQ(kFrameTable[0].id, joint_torque_command_id(0));
+  EXPECT_EQ(kFrameTable[1].id, joint_torque_command_id(1));
+  EXPECT_EQ(kFrameTable[2].type, FrameType::kJointFeedback);
   EXPECT_EQ(frame_index(0x7FF), -1);
+}
+
+// Both legs' frames of one command, decoded back into a four-joint command.
+JointTorqueCommand round_trip(const JointTorqueCommand& command) {
+  std::array<can_frame, kLegCount> frames{};
+  EXPECT_EQ(encode(command, frames), EncodeStatus::kOk);
+  JointTorqueCommand back;
+  for (std::size_t leg = 0; leg < kLegCount; ++leg) {
+    EXPECT_EQ(frames[leg].can_id, joint_torque_command_id(leg));
+    EXPECT_EQ(frames[leg].len, kJointTorqueCommandDlc);
+    const auto half = decoded<LegTorqueCommand>(frames[leg]);
+    EXPECT_EQ(half.leg, leg);
+    for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
+      back.torque_Nm[kJointsPerLeg * leg + slot] = half.torque_Nm[slot];
+      back.enable[kJointsPerLeg * leg + slot] = half.enable[slot];
+    }
+    if (leg == 0) back.counter = half.counter;
+    EXPECT_EQ(half.counter, back.counter) << "both legs' frames carry the same counter";
+  }
+  return back;
 }
 
 TEST(Protocol, TorqueCommandRoundTripsAtTheLimits) {
   JointTorqueCommand command;
   command.torque_Nm = {-kMaxTorque_Nm, kMaxTorque_Nm, 0.0, -kTorqueScale_Nm};
   command.enable = {true, false, true, false};
-  command.counter = 15;
-  const can_frame frame = encoded(command);
-  EXPECT_EQ(frame.can_id, kJointTorqueCommandId);
-  EXPECT_EQ(frame.len, kJointTorqueCommandDlc);
-  const auto back = decoded<JointTorqueCommand>(frame);
+  command.counter = 255;
+  const auto back = round_trip(command);
   for (std::size_t joint = 0; joint < kJointCount; ++joint) {
     EXPECT_NEAR(back.torque_Nm[joint], command.torque_Nm[joint], 1e-9) << joint;
     EXPECT_EQ(back.enable[joint], command.enable[joint]) << joint;
   }
-  EXPECT_EQ(back.counter, 15);
+  EXPECT_EQ(back.counter, 255);
 
   command.torque_Nm = {kMaxTorque_Nm, -kMaxTorque_Nm, kTorqueScale_Nm, 0.0};
   command.enable = {false, true, false, true};
   command.counter = 0;
-  const auto swapped = decoded<JointTorqueCommand>(encoded(command));
+  const auto swapped = round_trip(command);
   EXPECT_NEAR(swapped.torque_Nm[0], kMaxTorque_Nm, 1e-9);
   EXPECT_NEAR(swapped.torque_Nm[1], -kMaxTorque_Nm, 1e-9);
+  EXPECT_NEAR(swapped.torque_Nm[2], kTorqueScale_Nm, 1e-9);
   EXPECT_EQ(swapped.enable, command.enable);
   EXPECT_EQ(swapped.counter, 0);
 }
 
+// The range covers HUALEX's hydraulic actuators (243 N m peak, common/hualex) with margin.
+TEST(Protocol, TorqueRangeCoversTheHydraulicActuatorsPeak) {
+  EXPECT_GE(kMaxTorque_Nm, 1.2 * 243.0);
+  EXPECT_LE(kMaxTorqueRaw, 32767);
+  EXPECT_DOUBLE_EQ(kMaxTorqueRaw * kTorqueScale_Nm, kMaxTorque_Nm);
+}
+
+TEST(Protocol, CommandCounterIsTheLow8BitsOfTheSampleIndex) {
+  EXPECT_EQ(command_counter(0), 0);
+  EXPECT_EQ(command_counter(255), 255);
+  EXPECT_EQ(command_counter(256), 0);
+  EXPECT_EQ(command_counter(0x1234), 0x34);
+  EXPECT_TRUE(command_answers(0x34, 0x1234));
+  // A 4-bit counter could not tell these apart; the 8-bit one can.
+  EXPECT_FALSE(command_answers(command_counter(0x1234 - 16), 0x1234));
+  EXPECT_FALSE(command_answers(command_counter(0x1234 - 8), 0x1234));
+  JointTorqueCommand command;
+  command.counter = 0xA7;
+  EXPECT_EQ(round_trip(command).counter, 0xA7);
+}
+
 TEST(Protocol, TorqueIsRoundedToTheNearestStep) {
   std::int16_t raw = 0;
-  ASSERT_TRUE(torque_to_raw(12.34, raw));
-  EXPECT_EQ(raw, 247);  // 12.34 / 0.05 = 246.8
-  ASSERT_TRUE(torque_to_raw(-12.34, raw));
-  EXPECT_EQ(raw, -247);
-  for (double torque = -99.99; torque < 100.0; torque += 7.3) {
+  ASSERT_TRUE(torque_to_raw(12.344, raw));
+  EXPECT_EQ(raw, 1234);  // 12.344 / 0.01 = 1234.4
+  ASSERT_TRUE(torque_to_raw(-12.346, raw));
+  EXPECT_EQ(raw, -1235);
+  ASSERT_TRUE(torque_to_raw(243.0, raw));
+  EXPECT_EQ(raw, 24300);
+  for (double torque = -299.99; torque < 300.0; torque += 17.3) {
     JointTorqueCommand command;
     command.torque_Nm = {torque, -torque, torque / 2, 0.0};
-    const auto back = decoded<JointTorqueCommand>(encoded(command));
+    const auto back = round_trip(command);
     for (std::size_t joint = 0; joint < kJointCount; ++joint) {
       EXPECT_LE(std::fabs(back.torque_Nm[joint] - command.torque_Nm[joint]),
                 kTorqueScale_Nm / 2 + 1e-12);
@@ -118,11 +163,18 @@ TEST(Protocol, TorqueIsRoundedToTheNearestStep) {
 
 TEST(Protocol, OutOfRangeValuesAreNotEncoded) {
   can_frame frame{};
+  std::array<can_frame, kLegCount> frames{};
   JointTorqueCommand command;
-  command.torque_Nm[2] = 100.01;
-  EXPECT_EQ(encode(command, frame), EncodeStatus::kOutOfRange);
+  command.torque_Nm[2] = 300.01;
+  EXPECT_EQ(encode(command, frames), EncodeStatus::kOutOfRange);
   command.torque_Nm[2] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(encode(command, frame), EncodeStatus::kOutOfRange);
+  EXPECT_EQ(encode(command, frames), EncodeStatus::kOutOfRange);
+  LegTorqueCommand leg;
+  leg.leg = 2;  // there are two legs
+  EXPECT_EQ(encode(leg, frame), EncodeStatus::kOutOfRange);
+  leg.leg = 1;
+  leg.torque_Nm[1] = -300.01;
+  EXPECT_EQ(encode(leg, frame), EncodeStatus::kOutOfRange);
 
   JointFeedback feedback;
   feedback.encoder_ticks = kMaxEncoderTicks + 1;
@@ -242,11 +294,13 @@ TEST(Protocol, HeartbeatRoundTripsAtTheLimits) {
 }
 
 TEST(Protocol, EverySingleBitErrorIsACrcRejection) {
-  JointTorqueCommand command;
-  command.torque_Nm = {10.0, -20.0, 30.0, -40.0};
-  command.enable = {true, true, true, true};
+  LegTorqueCommand command;
+  command.leg = 1;
+  command.torque_Nm = {10.0, -240.0};
+  command.enable = {true, true};
+  command.counter = 0x5A;
   const can_frame good = encoded(command);
-  for (unsigned bit = 0; bit < 64; ++bit) {
+  for (unsigned bit = 0; bit < 8U * kJointTorqueCommandDlc; ++bit) {
     can_frame corrupted = good;
     corrupted.data[bit / 8] ^= static_cast<std::uint8_t>(1U << (bit % 8));
     DecodedFrame out;
@@ -295,11 +349,22 @@ TEST(Protocol, MalformedFramesAreRejectedWithTheirReason) {
   // Status 7 is not a NodeStatus.
   EXPECT_EQ(decode(with_bits(good, 12, 3, 7), out), Rejection::kOutOfRange);
 
-  JointTorqueCommand command;
-  const can_frame command_frame = encoded(command);
-  EXPECT_EQ(decode(with_bits(command_frame, 28, 12, 2001), out), Rejection::kOutOfRange);
-  EXPECT_EQ(decode(with_bits(command_frame, 52, 12, 0x800), out), Rejection::kOutOfRange);  // -2048
-  EXPECT_EQ(decode(with_bits(command_frame, 52, 12, 0x830), out), Rejection::kNone);        // -2000
+  const can_frame command_frame = encoded(LegTorqueCommand{});
+  EXPECT_EQ(decode(with_bits(command_frame, 16, 16, 30001), out), Rejection::kOutOfRange);
+  EXPECT_EQ(decode(with_bits(command_frame, 32, 16, 0x8000), out),
+            Rejection::kOutOfRange);                                                   // -32768
+  EXPECT_EQ(decode(with_bits(command_frame, 32, 16, 0x8AD0), out), Rejection::kNone);  // -30000
+  EXPECT_EQ(decode(with_bits(command_frame, 16, 16, 30000), out), Rejection::kNone);
+  // Bits 50..55 are reserved; 48, 49 are the enable bits.
+  for (unsigned bit = 50; bit < 56; ++bit) {
+    EXPECT_EQ(decode(with_bits(command_frame, bit, 1, 1), out), Rejection::kReservedBitsSet) << bit;
+  }
+  EXPECT_EQ(decode(with_bits(command_frame, 49, 1, 1), out), Rejection::kNone);
+  // The old single 8-byte command frame is no longer valid under 0x010.
+  can_frame long_command = command_frame;
+  long_command.len = 8;
+  seal_frame(long_command);
+  EXPECT_EQ(decode(long_command, out), Rejection::kWrongDlc);
 
   const can_frame imu_frame = encoded(ImuAcceleration{});
   EXPECT_EQ(decode(with_bits(imu_frame, 48, 16, 32001), out), Rejection::kOutOfRange);
@@ -352,6 +417,61 @@ TEST(RollingCounter, ResynchronizesOnTwoConsecutiveFramesOfANewSequence) {
   EXPECT_THROW(RollingCounterTracker(16), std::invalid_argument);
 }
 
+TEST(RollingCounter, An8BitCounterWrapsAt256) {
+  RollingCounterTracker tracker(127, 256);
+  EXPECT_EQ(tracker.modulus(), 256);
+  EXPECT_EQ(tracker.check(254).verdict, CounterVerdict::kAccepted);
+  EXPECT_EQ(tracker.check(255).verdict, CounterVerdict::kAccepted);
+  EXPECT_EQ(tracker.check(0).verdict, CounterVerdict::kAccepted);  // wraps
+  const auto jump = tracker.check(100);                            // delta 100: 99 skipped
+  EXPECT_EQ(jump.verdict, CounterVerdict::kAccepted);
+  EXPECT_EQ(jump.skipped, 99);
+  EXPECT_EQ(tracker.check(100).verdict, CounterVerdict::kRepeated);
+  EXPECT_EQ(tracker.check(84).verdict, CounterVerdict::kStale);      // 16 back: 4 bits saw 0
+  EXPECT_EQ(tracker.check(92).verdict, CounterVerdict::kStale);      // 8 back
+  EXPECT_EQ(tracker.check(228).verdict, CounterVerdict::kStale);     // delta 128 > 127
+  EXPECT_EQ(tracker.check(227).verdict, CounterVerdict::kAccepted);  // delta 127
+  EXPECT_THROW(RollingCounterTracker(0, 256), std::invalid_argument);
+  EXPECT_NO_THROW(RollingCounterTracker(255, 256));
+  EXPECT_THROW(RollingCounterTracker(7, 32), std::invalid_argument);
+}
+
+// The command streams (one per leg) use the 8-bit counter: a copy of a command up to 128 counter
+// steps old is stale, whatever cycles went without a command in between. With 4 bits a copy 8
+// frames back, after 8 skipped cycles (16 counter steps), looked new.
+TEST(FrameDecoder, CommandStreamsHaveAn8BitCounterPerLeg) {
+  FrameDecoder decoder;
+  DecodedFrame out;
+  JointTorqueCommand command;
+  std::array<can_frame, kLegCount> frames{};
+  std::vector<std::array<can_frame, kLegCount>> sent;
+  std::uint64_t sample = 0;
+  std::size_t replays = 0;
+  for (int i = 0; i < 300; ++i) {
+    sample += 1 + static_cast<std::uint64_t>(i % 3 == 0 ? 1 : 0);  // every third cycle: a skip
+    command.counter = command_counter(sample);
+    ASSERT_EQ(encode(command, frames), EncodeStatus::kOk);
+    sent.push_back(frames);
+    for (std::size_t leg = 0; leg < kLegCount; ++leg) {
+      ASSERT_EQ(decoder.decode(frames[leg], out), Rejection::kNone) << i;
+      EXPECT_EQ(out.source, leg);
+      EXPECT_EQ(out.counter, command_counter(sample));
+    }
+    if (sent.size() > 8) {
+      for (const can_frame& old : sent[sent.size() - 9]) {
+        EXPECT_EQ(decoder.decode(old, out), Rejection::kStaleCounter) << i;
+        ++replays;
+      }
+    }
+  }
+  EXPECT_EQ(decoder.rejected(Rejection::kStaleCounter), replays);
+  const auto left = static_cast<std::size_t>(frame_index(joint_torque_command_id(0)));
+  EXPECT_EQ(decoder.counter_tracker(left).modulus(), 256);
+  EXPECT_EQ(decoder.counter_tracker(left).statistics().resynchronizations, 0U);
+  const auto feedback = static_cast<std::size_t>(frame_index(joint_feedback_id(0)));
+  EXPECT_EQ(decoder.counter_tracker(feedback).modulus(), 16);
+}
+
 TEST(FrameDecoder, TracksCountersPerStreamAndCountsRejectionsByReason) {
   FrameDecoder decoder;
   DecodedFrame out;
@@ -401,14 +521,18 @@ TEST(FrameDecoder, EncodeAndDecodeAllocateNothing) {
   DecodedFrame out;
   can_frame frame{};
   JointTorqueCommand command;
+  std::array<can_frame, kLegCount> command_frames{};
   JointFeedback feedback;
   NodeHeartbeat heartbeat;
   const long before = g_allocations.load();
   for (std::uint8_t step = 0; step < 100; ++step) {
-    command.counter = feedback.counter = heartbeat.counter = step & 0x0F;
+    feedback.counter = heartbeat.counter = step & 0x0F;
+    command.counter = step;
     command.torque_Nm[0] = step * 0.5;
-    ASSERT_EQ(encode(command, frame), EncodeStatus::kOk);
-    ASSERT_EQ(decoder.decode(frame, out), Rejection::kNone);
+    ASSERT_EQ(encode(command, command_frames), EncodeStatus::kOk);
+    for (const can_frame& leg : command_frames) {
+      ASSERT_EQ(decoder.decode(leg, out), Rejection::kNone);
+    }
     feedback.encoder_ticks = step * 1000U;
     ASSERT_EQ(encode(feedback, frame), EncodeStatus::kOk);
     ASSERT_EQ(decoder.decode(frame, out), Rejection::kNone);

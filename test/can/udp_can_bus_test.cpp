@@ -137,7 +137,7 @@ TEST(UdpCanBus, CanDropItsOwnFramesAndFilterIds) {
   auto filtered = open_can_bus("udp://" + kTestGroup + ":" + port + "?ids=0x020,0x021");
   auto listener = open_can_bus("udp://" + kTestGroup + ":" + port);
 
-  const can_frame command = make_frame(kJointTorqueCommandId, 8, 1);
+  const can_frame command = make_frame(joint_torque_command_id(0), kJointTorqueCommandDlc, 1);
   const can_frame feedback = make_frame(joint_feedback_id(1), 4, 2);
   ASSERT_TRUE(quiet->send(command));
   ASSERT_TRUE(filtered->send(feedback));

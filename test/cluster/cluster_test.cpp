@@ -353,29 +353,31 @@ TEST(Cluster, LearnerInAnotherNetworkNamespaceStillLearns) {
 
 namespace {
 
-// Command frames (0x010) of a candump -l log, decoded.
-std::vector<exo::can::JointTorqueCommand> command_frames(const fs::path& log) {
-  std::vector<exo::can::JointTorqueCommand> commands;
+// Command frames (0x010 left leg, 0x011 right leg) of a candump -l log, decoded.
+std::vector<exo::can::LegTorqueCommand> command_frames(const fs::path& log) {
+  std::vector<exo::can::LegTorqueCommand> commands;
   std::ifstream in(log);
   std::string line;
   while (std::getline(in, line)) {
-    const auto hash = line.find("010#");
-    if (hash == std::string::npos) continue;
-    const std::string hex = line.substr(hash + 4);
-    can_frame frame{};
-    frame.can_id = exo::can::kJointTorqueCommandId;
-    frame.len = static_cast<std::uint8_t>(std::min<std::size_t>(hex.size() / 2, 8));
-    for (std::size_t i = 0; i < frame.len; ++i) {
-      frame.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-    }
-    exo::can::DecodedFrame decoded;
-    if (exo::can::decode(frame, decoded) == exo::can::Rejection::kNone) {
-      commands.push_back(std::get<exo::can::JointTorqueCommand>(decoded.payload));
+    for (std::size_t leg = 0; leg < exo::can::kLegCount; ++leg) {
+      const std::string id = leg == 0 ? " 010#" : " 011#";
+      const auto hash = line.find(id);
+      if (hash == std::string::npos) continue;
+      const std::string hex = line.substr(hash + id.size());
+      can_frame frame{};
+      frame.can_id = exo::can::joint_torque_command_id(leg);
+      frame.len = static_cast<std::uint8_t>(std::min<std::size_t>(hex.size() / 2, 8));
+      for (std::size_t i = 0; i < frame.len; ++i) {
+        frame.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+      }
+      exo::can::DecodedFrame decoded;
+      if (exo::can::decode(frame, decoded) == exo::can::Rejection::kNone) {
+        commands.push_back(std::get<exo::can::LegTorqueCommand>(decoded.payload));
+      }
     }
   }
   return commands;
 }
-
 
 // What the hostile participants of the tests below publish: +37.55 N m on all four joints with
 // enable set, and a snapshot the controller would accept from its learner (valid action box,
@@ -405,12 +407,12 @@ exo::msg::PolicySnapshot hostile_snapshot() {
   return snapshot;
 }
 
-// Command frames on the bus that carry the hostile torque on every joint, enabled.
-std::size_t hostile_frames(const std::vector<exo::can::JointTorqueCommand>& frames) {
+// Command frames on the bus that carry the hostile torque on both joints of their leg, enabled.
+std::size_t hostile_frames(const std::vector<exo::can::LegTorqueCommand>& frames) {
   std::size_t n = 0;
   for (const auto& c : frames) {
     bool all = true;
-    for (std::size_t j = 0; j < 4; ++j) {
+    for (std::size_t j = 0; j < exo::can::kJointsPerLeg; ++j) {
       all = all && c.enable[j] && std::abs(c.torque_Nm[j] - kHostileTorqueNm) < 0.03;
     }
     if (all) ++n;

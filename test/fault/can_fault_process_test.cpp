@@ -4,8 +4,9 @@
 // like any bus participant. Asserted per fault, from what the processes count and log and from
 // the frames on the wire:
 //   - every frame the stand-in corrupted, cut, replayed, duplicated, reordered or invented (its
-//     --injection-log) is rejected by its receiver with the matching reason, except a command
-//     replay that a 4-bit counter cannot tell from a new one (counted and printed; README);
+//     --injection-log) is rejected by its receiver with the matching reason; none is accepted
+//     (the command frames' 8-bit counter tells a replayed or held-back command from a new one;
+//     with the former 4-bit counter the nodes accepted 1-10 of ~35-40 replays per run);
 //   - each receiver rejects, by reason, exactly what a FrameDecoder rejects on what reached it;
 //   - no command frame reaching the nodes carries an enabled torque the controller did not send
 //     for that counter, and no SensorFrame carries an encoder value no node sent;
@@ -32,6 +33,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "can/can_bus.hpp"
@@ -62,8 +64,8 @@ constexpr std::size_t kJoints = 4;
 constexpr int kGatewayNodeTimeouts_AtStop = 4;  // the stand-in's stop silences every node
 constexpr int kNodeCommandTimeouts_AtStop = 1;  // ... and the commands
 
-// The controller's torque for joint j answering sample s, in raw 0.05 N m steps: 1..40 (0.05 to
-// 2 N m, harmless), changing every 16 samples so that a command replayed under an older counter
+// The controller's torque for joint j answering sample s, in raw 0.01 N m steps: 1..40 (0.01 to
+// 0.4 N m, harmless), changing every 16 samples so that a command replayed under an older counter
 // carries torques that differ from the current ones.
 std::int16_t commanded_raw(std::uint64_t s, std::size_t j) {
   return static_cast<std::int16_t>(1 + ((s >> 4) * 7 + 3 * j) % 40);
@@ -186,7 +188,9 @@ struct RunResult {
   std::vector<SniffedFrame> node_bus, gateway_bus;
   // The stand-in's --injection-log: direction -> (position in its output, what it did).
   std::map<std::string, std::vector<std::pair<std::size_t, std::string>>> injections;
-  std::set<std::pair<std::uint8_t, std::array<std::int16_t, kJoints>>> sent;  // (counter, torques)
+  // (counter, leg, the leg's torques): what each leg's frame may carry.
+  std::set<std::tuple<std::uint8_t, std::size_t, std::array<std::int16_t, can::kJointsPerLeg>>>
+      sent;
   std::vector<msg::SensorFrame> sensor_frames;
   std::uint64_t commands_published = 0;
   std::int64_t fault_start_ns = 0, fault_end_ns = 0;  // of the fault window (test clock)
@@ -260,7 +264,9 @@ RunResult run_case(const FaultCase& c) {
       }
       command.sample_index(s);
       commands.publish(command);
-      r.sent.insert({can::command_counter(s), raw});
+      for (std::size_t leg = 0; leg < can::kLegCount; ++leg) {
+        r.sent.insert({can::command_counter(s), leg, {raw[2 * leg], raw[2 * leg + 1]}});
+      }
       ++r.commands_published;
     }
     if (first_frame_ns == 0 && !node_listener.frames().empty()) {
@@ -349,7 +355,7 @@ struct Replay {
 Replay replay(const std::vector<SniffedFrame>& bus, bool commands) {
   Replay out;
   for (const SniffedFrame& f : bus) {
-    if ((f.frame.can_id == can::kJointTorqueCommandId) != commands) continue;
+    if (can::is_joint_torque_command_id(f.frame.can_id) != commands) continue;
     can::DecodedFrame decoded;
     out.frames.push_back(&f);
     out.verdicts.push_back(out.decoder.decode(f.frame, decoded));
@@ -379,13 +385,12 @@ void expect_receivers_follow_the_protocol(const RunResult& r) {
 // The frames the stand-in made or changed in one direction (its --injection-log), looked up in
 // the receivers' replay of that side's capture: the capture holds every frame it sent that way,
 // in its order (checked), so position n of its output is frame n of the replay. Each one must be
-// rejected for `reason`, except what the 4-bit counter cannot tell: a replayed or held-back
-// command that lands in the counter's acceptance window again because the stream skipped 8 or
-// more counters meanwhile (cycles without a command on a loaded machine). Those are counted and
-// printed; `accepted_allowed` says whether any may occur (never for the nodes' 1 kHz feedback:
-// their counters advance by one per frame).
-std::size_t expect_injected_frames_rejected(const RunResult& r, const char* direction, const char* what,
-                                            can::Rejection reason, bool accepted_allowed) {
+// rejected for `reason`; none may be accepted. (With the former 4-bit command counter a replayed
+// or held-back command could land in the counter's window again after 8 or more cycles without a
+// command: the nodes accepted 1-10 stale replays per run. The 8-bit counter leaves no window.)
+// Returns how many were accepted (asserted 0, printed).
+std::size_t expect_injected_frames_rejected(const RunResult& r, const char* direction,
+                                            const char* what, can::Rejection reason) {
   const bool to_gateway = std::string(direction) == "to-gateway";
   const Replay replayed = replay(to_gateway ? r.gateway_bus : r.node_bus, !to_gateway);
   const auto& fields = to_gateway ? r.to_gateway : r.to_nodes;
@@ -402,40 +407,41 @@ std::size_t expect_injected_frames_rejected(const RunResult& r, const char* dire
     }
     const can::Rejection verdict = replayed.verdicts[position];
     if (verdict == reason) continue;
-    if (verdict == can::Rejection::kNone && accepted_allowed) {
+    if (verdict == can::Rejection::kNone) {
       ++accepted;
-      continue;
+    } else {
+      ++wrong;
     }
-    ++wrong;
   }
   EXPECT_GT(injected, 0U) << direction << " " << what;
+  EXPECT_EQ(accepted, 0U) << direction << ": " << what << " frames accepted by their receiver";
   EXPECT_EQ(wrong, 0U) << direction << ": " << what << " frames not rejected as " << can::to_string(reason);
-  std::printf("[%s] %s %s: %zu injected, %zu rejected as %s, %zu accepted (counter window)\n",
-              r.name.c_str(), direction, what, injected, injected - wrong - accepted,
-              can::to_string(reason), accepted);
+  std::printf("[%s] %s %s: %zu injected, %zu rejected as %s, %zu accepted\n", r.name.c_str(),
+              direction, what, injected, injected - wrong - accepted, can::to_string(reason),
+              accepted);
   return accepted;
 }
 
 // Every command frame on the nodes' bus that a node would accept on its content (CRC, DLC, range)
-// and that enables a joint carries torques the controller sent under that counter.
+// and that enables a joint carries torques the controller sent for that leg under that counter.
 void expect_no_command_the_controller_did_not_send(const RunResult& r) {
   std::size_t enabled = 0, foreign = 0;
   for (const SniffedFrame& f : r.node_bus) {
-    if (f.frame.can_id != can::kJointTorqueCommandId) continue;
+    if (!can::is_joint_torque_command_id(f.frame.can_id)) continue;
     can::DecodedFrame decoded;
     if (can::decode(f.frame, decoded) != can::Rejection::kNone) continue;
-    const auto& cmd = std::get<can::JointTorqueCommand>(decoded.payload);
+    const auto& cmd = std::get<can::LegTorqueCommand>(decoded.payload);
     bool any_enabled = false;
-    std::array<std::int16_t, kJoints> raw{};
-    for (std::size_t j = 0; j < kJoints; ++j) {
+    std::array<std::int16_t, can::kJointsPerLeg> raw{};
+    for (std::size_t j = 0; j < can::kJointsPerLeg; ++j) {
       any_enabled = any_enabled || cmd.enable[j];
       raw[j] = static_cast<std::int16_t>(std::lround(cmd.torque_Nm[j] / can::kTorqueScale_Nm));
     }
     if (!any_enabled) continue;
     ++enabled;
-    if (r.sent.count({cmd.counter, raw}) == 0) ++foreign;
+    if (r.sent.count({cmd.counter, cmd.leg, raw}) == 0) ++foreign;
   }
-  EXPECT_GT(enabled, 500U) << "the loop did not run";
+  EXPECT_GT(enabled, 1000U) << "the loop did not run (two frames per command)";
   EXPECT_EQ(foreign, 0U) << "enabled command frames on the nodes' bus the controller never sent";
 }
 
@@ -524,16 +530,18 @@ void expect_loss_survived(const RunResult& r) {
   expect_no_fault_became_motion(r);
   // The loop keeps running: enabled commands reach the nodes through most of the window (at 10 %
   // both ways about 80 % of the 1 ms cycles; the bound leaves room for a loaded machine).
-  std::size_t enabled_in_window = 0;
+  // Per leg: both of its joints enabled; the smaller of the two legs' counts.
+  std::array<std::size_t, can::kLegCount> enabled_per_leg{};
   for (const SniffedFrame& f : r.node_bus) {
     can::DecodedFrame d;
     if (f.time_ns < r.fault_start_ns || f.time_ns >= r.fault_end_ns ||
         can::decode(f.frame, d) != can::Rejection::kNone || d.type != can::FrameType::kJointTorqueCommand) {
       continue;
     }
-    const auto& cmd = std::get<can::JointTorqueCommand>(d.payload);
-    if (cmd.enable[0] && cmd.enable[1] && cmd.enable[2] && cmd.enable[3]) ++enabled_in_window;
+    const auto& cmd = std::get<can::LegTorqueCommand>(d.payload);
+    if (cmd.enable[0] && cmd.enable[1]) ++enabled_per_leg[cmd.leg];
   }
+  const std::size_t enabled_in_window = std::min(enabled_per_leg[0], enabled_per_leg[1]);
   const double window_ms = static_cast<double>(r.fault_end_ns - r.fault_start_ns) * 1e-6;
   std::printf("[%s] enabled commands at the nodes in the fault window: %zu in %.0f ms\n", r.name.c_str(),
               enabled_in_window, window_ms);
@@ -567,11 +575,11 @@ TEST(CanFaultProcess, FiftyPercentDroppedTheWatchdogDisablesTheCommands) {
   // Disabled frames reached the nodes during the window; enabled ones again after it.
   std::size_t disabled_in_window = 0, enabled_after = 0;
   for (const SniffedFrame& f : r.node_bus) {
-    if (f.frame.can_id != can::kJointTorqueCommandId) continue;
+    if (!can::is_joint_torque_command_id(f.frame.can_id)) continue;
     can::DecodedFrame d;
     if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
-    const auto& cmd = std::get<can::JointTorqueCommand>(d.payload);
-    const bool enabled = cmd.enable[0] || cmd.enable[1] || cmd.enable[2] || cmd.enable[3];
+    const auto& cmd = std::get<can::LegTorqueCommand>(d.payload);
+    const bool enabled = cmd.enable[0] || cmd.enable[1];
     if (!enabled && f.time_ns > r.fault_start_ns && f.time_ns < r.fault_end_ns) ++disabled_in_window;
     if (enabled && f.time_ns > r.fault_end_ns + 200'000'000) ++enabled_after;
   }
@@ -588,8 +596,8 @@ TEST(CanFaultProcess, CorruptPayloadsAreRejectedAsBadCrc) {
   report(r, "corrupt 2%");
   EXPECT_GT(field(r.to_gateway, "corrupted"), 0U);
   EXPECT_GT(field(r.to_nodes, "corrupted"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "corrupted", can::Rejection::kBadCrc, false);
-  expect_injected_frames_rejected(r, "to-nodes", "corrupted", can::Rejection::kBadCrc, false);
+  expect_injected_frames_rejected(r, "to-gateway", "corrupted", can::Rejection::kBadCrc);
+  expect_injected_frames_rejected(r, "to-nodes", "corrupted", can::Rejection::kBadCrc);
   EXPECT_EQ(gateway_rejected(r, "bad CRC"), field(r.to_gateway, "corrupted"));
   EXPECT_EQ(nodes_rejected(r, "bad CRC"), field(r.to_nodes, "corrupted"));
   expect_no_fault_became_motion(r);
@@ -600,8 +608,8 @@ TEST(CanFaultProcess, WrongDlcIsRejected) {
   report(r, "wrong DLC 2%");
   EXPECT_GT(field(r.to_gateway, "wrong_dlc"), 0U);
   EXPECT_GT(field(r.to_nodes, "wrong_dlc"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "wrong_dlc", can::Rejection::kWrongDlc, false);
-  expect_injected_frames_rejected(r, "to-nodes", "wrong_dlc", can::Rejection::kWrongDlc, false);
+  expect_injected_frames_rejected(r, "to-gateway", "wrong_dlc", can::Rejection::kWrongDlc);
+  expect_injected_frames_rejected(r, "to-nodes", "wrong_dlc", can::Rejection::kWrongDlc);
   EXPECT_EQ(gateway_rejected(r, "wrong DLC"), field(r.to_gateway, "wrong_dlc"));
   EXPECT_EQ(nodes_rejected(r, "wrong DLC"), field(r.to_nodes, "wrong_dlc"));
   expect_no_fault_became_motion(r);
@@ -612,7 +620,7 @@ TEST(CanFaultProcess, UnknownIdsAreRejected) {
   const RunResult r = run_case({kCorruptDomain, "unknown", {"--faulted", "to-gateway", "--unknown-id-percent", "2"}});
   report(r, "unknown ids 2%");
   EXPECT_GT(field(r.to_gateway, "unknown_id_injected"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "unknown_id", can::Rejection::kUnknownId, false);
+  expect_injected_frames_rejected(r, "to-gateway", "unknown_id", can::Rejection::kUnknownId);
   EXPECT_EQ(gateway_rejected(r, "unknown id"), field(r.to_gateway, "unknown_id_injected"));
   expect_no_fault_became_motion(r);
 }
@@ -624,8 +632,8 @@ TEST(CanFaultProcess, DuplicatesAreRejectedAsRepeatedCounters) {
   report(r, "duplicate 5%");
   EXPECT_GT(field(r.to_gateway, "duplicated"), 0U);
   EXPECT_GT(field(r.to_nodes, "duplicated"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "duplicate", can::Rejection::kRepeatedCounter, false);
-  expect_injected_frames_rejected(r, "to-nodes", "duplicate", can::Rejection::kRepeatedCounter, false);
+  expect_injected_frames_rejected(r, "to-gateway", "duplicate", can::Rejection::kRepeatedCounter);
+  expect_injected_frames_rejected(r, "to-nodes", "duplicate", can::Rejection::kRepeatedCounter);
   expect_no_fault_became_motion(r);
 }
 
@@ -636,21 +644,21 @@ TEST(CanFaultProcess, ReorderedFramesAreRejectedAsStale) {
   report(r, "reorder 5%");
   EXPECT_GT(field(r.to_gateway, "reordered"), 0U);
   EXPECT_GT(field(r.to_nodes, "reordered"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "reordered", can::Rejection::kStaleCounter, false);
-  expect_injected_frames_rejected(r, "to-nodes", "reordered", can::Rejection::kStaleCounter, true);
+  expect_injected_frames_rejected(r, "to-gateway", "reordered", can::Rejection::kStaleCounter);
+  expect_injected_frames_rejected(r, "to-nodes", "reordered", can::Rejection::kStaleCounter);
   expect_no_fault_became_motion(r);
 }
 
 // A replayed frame of the same id 8 frames back (its CRC valid, its torques once sent by the
-// controller): stale, rejected by the gateway every time; towards the nodes a replay can land in
-// the counter's window again and be applied late (accepted_allowed: counted and printed, README).
+// controller): stale, rejected by the gateway and by the nodes every time (the nodes used to
+// accept some: a 4-bit command counter that skipped 8 values meanwhile looked new again).
 TEST(CanFaultProcess, StaleCountersAreRejected) {
   const RunResult r = run_case({kOrderDomain, "stale", {"--faulted", "both", "--stale-percent", "2"}});
   report(r, "stale 2%");
   EXPECT_GT(field(r.to_gateway, "stale_injected"), 0U);
   EXPECT_GT(field(r.to_nodes, "stale_injected"), 0U);
-  expect_injected_frames_rejected(r, "to-gateway", "stale_replay", can::Rejection::kStaleCounter, false);
-  expect_injected_frames_rejected(r, "to-nodes", "stale_replay", can::Rejection::kStaleCounter, true);
+  expect_injected_frames_rejected(r, "to-gateway", "stale_replay", can::Rejection::kStaleCounter);
+  expect_injected_frames_rejected(r, "to-nodes", "stale_replay", can::Rejection::kStaleCounter);
   expect_no_fault_became_motion(r);
 }
 
@@ -708,10 +716,10 @@ TEST(CanFaultProcess, ASilentNodeDisablesEveryJointUntilItReportsAgain) {
     can::DecodedFrame d;
     if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
     if (d.type == can::FrameType::kJointTorqueCommand) {
-      const auto& cmd = std::get<can::JointTorqueCommand>(d.payload);
+      const auto& cmd = std::get<can::LegTorqueCommand>(d.payload);
       bool enabled = false;
       double torque = 0.0;
-      for (std::size_t j = 0; j < kJoints; ++j) {
+      for (std::size_t j = 0; j < can::kJointsPerLeg; ++j) {
         enabled = enabled || cmd.enable[j];
         torque = std::max(torque, std::abs(cmd.torque_Nm[j]));
       }

@@ -42,8 +42,10 @@ std::size_t count_type(const std::vector<can::DecodedFrame>& frames, can::FrameT
   return n;
 }
 
+// The left leg's frame (joint 0: the rig's only joint; hip slot).
 can_frame command_frame(double torque, bool enable, std::uint8_t counter) {
-  can::JointTorqueCommand command;
+  can::LegTorqueCommand command;
+  command.leg = 0;
   command.torque_Nm[0] = torque;
   command.enable[0] = enable;
   command.counter = counter;
@@ -51,6 +53,39 @@ can_frame command_frame(double torque, bool enable, std::uint8_t counter) {
   EXPECT_EQ(can::encode(command, frame), can::EncodeStatus::kOk);
   return frame;
 }
+
+// Both legs' frames of a four-joint command (joint j: torque base + j, all enabled).
+std::array<can_frame, can::kLegCount> command_frames(double base, std::uint8_t counter) {
+  can::JointTorqueCommand command;
+  for (std::size_t j = 0; j < can::kJointCount; ++j) {
+    command.torque_Nm[j] = base + static_cast<double>(j);
+    command.enable[j] = true;
+  }
+  command.counter = counter;
+  std::array<can_frame, can::kLegCount> frames{};
+  EXPECT_EQ(can::encode(command, frames), can::EncodeStatus::kOk);
+  return frames;
+}
+
+// A four-joint plant that records the torques it is stepped with (HUALEX's joint layout).
+class FourJointPlant : public NodePlant {
+ public:
+  int joint_count() const override { return 4; }
+  double time_s() const override { return time_s_; }
+  void step(const std::array<double, kMaxNodeJoints>& torque_nm, double dt_s) override {
+    last_torque = torque_nm;
+    time_s_ += dt_s;
+    ++steps;
+  }
+  NodeSensorReadings sense() const override { return {}; }
+  NodeTruth truth() const override { return {}; }
+  bool diverged() const override { return false; }
+  std::array<double, kMaxNodeJoints> last_torque{};
+  std::uint64_t steps = 0;
+
+ private:
+  double time_s_ = 0.0;
+};
 
 struct Fixture : ::testing::Test {
   OneDofNodePlant plant{OneDofNodePlantConfig{}};
@@ -131,7 +166,7 @@ TEST_F(Fixture, LockstepIsDeterministicWhateverTheBootResends) {
     std::vector<std::uint32_t> ticks;
     std::vector<std::size_t> slow;
     for (int k = 0; k < 40; ++k) {
-      emulator.on_frame(command_frame(0.05 * k, true, static_cast<std::uint8_t>(k & 0x0F)));
+      emulator.on_frame(command_frame(0.05 * k, true, static_cast<std::uint8_t>(k)));
       EXPECT_EQ(emulator.lockstep_poll(false), Outcome::kStepped);
       const auto frames = drain(emulator);
       ticks.push_back(feedback_of(frames).at(0).encoder_ticks);
@@ -176,6 +211,94 @@ TEST_F(Fixture, RealtimeHoldsTheNewestCommandThenTimesOutToZeroTorque) {
   emulator.realtime_tick();
   EXPECT_EQ(emulator.joint_status(0), NodeStatus::kActive);
   EXPECT_DOUBLE_EQ(emulator.applied_torque()[0], -2.0);
+}
+
+// HUALEX: one frame per leg; lock-step steps only when both legs' answers to the current sample
+// are in, and a replay of an older command (8-bit counter) is never taken for the current one.
+TEST(NodeEmulatorFourJoints, LockstepWaitsForBothLegsAndIgnoresReplays) {
+  FourJointPlant plant;
+  NodeEmulatorConfig config;
+  config.timing = NodeTiming::kLockstep;
+  NodeEmulator emulator(plant, config);
+  emulator.start();
+  std::vector<std::array<can_frame, can::kLegCount>> sent;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    const auto frames = command_frames(10.0 * static_cast<double>(k % 7), can::command_counter(k));
+    sent.push_back(frames);
+    // Replays of what was sent 8 and 16 samples back (the 4-bit counter's blind spots) and
+    // 40 back arrive before the answer: counted, never applied.
+    for (const std::uint64_t back : {8U, 16U, 40U}) {
+      if (k >= back) {
+        for (const can_frame& old : sent[k - back]) emulator.on_frame(old);
+        EXPECT_EQ(emulator.lockstep_poll(false), Outcome::kNothing) << k;
+      }
+    }
+    emulator.on_frame(frames[0]);
+    EXPECT_EQ(emulator.lockstep_poll(false), Outcome::kNothing)
+        << "the right leg's frame is missing";
+    emulator.on_frame(frames[1]);
+    ASSERT_EQ(emulator.lockstep_poll(false), Outcome::kStepped) << k;
+    for (std::size_t j = 0; j < can::kJointCount; ++j) {
+      EXPECT_DOUBLE_EQ(plant.last_torque[j],
+                       10.0 * static_cast<double>(k % 7) + static_cast<double>(j));
+    }
+    drain(emulator);
+  }
+  EXPECT_EQ(emulator.statistics().steps, 300U);
+  EXPECT_EQ(emulator.statistics().commands_applied, 600U) << "two frames per step";
+  const std::uint64_t replays = 2 * ((300 - 8) + (300 - 16) + (300 - 40));
+  EXPECT_EQ(emulator.statistics().commands_not_current, replays);
+}
+
+// Real time: each leg's stream has its own 8-bit rolling counter; a replay of a command sent
+// before the newest accepted one is stale however many cycles went without a command in between
+// (the case a 4-bit counter got wrong), and each leg's watchdog zeroes only its own joints.
+TEST(NodeEmulatorFourJoints, RealtimeRejectsReplaysAndWatchesEachLeg) {
+  FourJointPlant plant;
+  NodeEmulatorConfig config;
+  config.timing = NodeTiming::kRealtime;
+  config.command_timeout_ticks = 20;
+  NodeEmulator emulator(plant, config);
+  emulator.start();
+  std::vector<std::array<can_frame, can::kLegCount>> sent;
+  std::uint64_t sample = 0, replays = 0;
+  for (int i = 0; i < 200; ++i) {
+    sample += 1 + static_cast<std::uint64_t>(i % 3);  // cycles without a command: counter skips
+    const auto frames = command_frames(static_cast<double>(i % 5), can::command_counter(sample));
+    sent.push_back(frames);
+    for (const can_frame& f : frames) emulator.on_frame(f);
+    if (sent.size() > 8) {
+      for (const can_frame& old : sent[sent.size() - 9]) {
+        emulator.on_frame(old);  // 8 commands back: 8 .. 24 samples
+        ++replays;
+      }
+    }
+    ASSERT_EQ(emulator.realtime_tick(), Outcome::kStepped);
+    for (std::size_t j = 0; j < can::kJointCount; ++j) {
+      EXPECT_DOUBLE_EQ(plant.last_torque[j], static_cast<double>(i % 5) + static_cast<double>(j))
+          << i;
+    }
+  }
+  const auto& stats = emulator.statistics();
+  EXPECT_EQ(stats.commands_rejected[static_cast<std::size_t>(can::Rejection::kStaleCounter)],
+            replays);
+  EXPECT_EQ(stats.commands_rejected_total, replays);
+  EXPECT_EQ(stats.commands_applied, 400U);
+
+  // Only the left leg's frames keep coming: the right leg times out alone.
+  for (int i = 0; i < 25; ++i) {
+    sample += 1;
+    emulator.on_frame(command_frames(1.0, can::command_counter(sample))[0]);
+    emulator.realtime_tick();
+  }
+  EXPECT_EQ(emulator.joint_status(0), NodeStatus::kActive);
+  EXPECT_EQ(emulator.joint_status(1), NodeStatus::kActive);
+  EXPECT_EQ(emulator.joint_status(2), NodeStatus::kCommandTimeout);
+  EXPECT_EQ(emulator.joint_status(3), NodeStatus::kCommandTimeout);
+  EXPECT_DOUBLE_EQ(plant.last_torque[1], 2.0);
+  EXPECT_EQ(plant.last_torque[2], 0.0);
+  EXPECT_EQ(plant.last_torque[3], 0.0);
+  EXPECT_EQ(emulator.statistics().command_timeouts, 1U);
 }
 
 TEST(NodeTiming, ParsesModes) {

@@ -235,10 +235,11 @@ void run_cluster(bool lockstep) {
     EXPECT_EQ(line.interface, "can0");
     const canid_t id = line.frame.can_id & CAN_SFF_MASK;
     feedback += id == exo::can::joint_feedback_id(0);
-    command_frames += id == exo::can::kJointTorqueCommandId;
+    command_frames += exo::can::is_joint_torque_command_id(id);
   }
   EXPECT_GE(feedback, static_cast<std::size_t>(kSteps));
-  EXPECT_GE(command_frames, static_cast<std::size_t>(lockstep ? kSteps : kSteps / 2));
+  // Two frames (one per leg) per command.
+  EXPECT_GE(command_frames, static_cast<std::size_t>(lockstep ? 2 * kSteps : kSteps));
   EXPECT_GT(total, feedback + command_frames) << "plantar, IMU and heartbeat frames too";
 
   const bool have_log2asc = access("/usr/bin/log2asc", X_OK) == 0;

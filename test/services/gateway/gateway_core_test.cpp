@@ -186,10 +186,36 @@ TEST(GatewayCore, WatchdogMarksASilentNodeOnceAndItsReturn) {
   EXPECT_EQ(core.statistics().node_ok_mask, 0xFU);
 }
 
-can::JointTorqueCommand decode_command(const can_frame& frame) {
-  can::DecodedFrame decoded;
-  EXPECT_EQ(can::decode(frame, decoded), can::Rejection::kNone);
-  return std::get<can::JointTorqueCommand>(decoded.payload);
+// One command as the gateway sends it: the left leg's frame, then the right leg's.
+struct CommandFrames {
+  std::array<can_frame, can::kLegCount> legs{};
+};
+
+// Takes the next command's two frames off the core's queue (false: none queued).
+bool take_command(GatewayCore& core, CommandFrames& out) {
+  if (!core.take_frame_to_send(out.legs[0])) return false;
+  EXPECT_EQ(out.legs[0].can_id, can::joint_torque_command_id(0)) << "the left leg's frame first";
+  EXPECT_TRUE(core.take_frame_to_send(out.legs[1])) << "a command is both legs' frames";
+  EXPECT_EQ(out.legs[1].can_id, can::joint_torque_command_id(1));
+  return true;
+}
+
+// Both frames decoded into the four-joint command; they must carry the same counter.
+can::JointTorqueCommand decode_command(const CommandFrames& frames) {
+  can::JointTorqueCommand command;
+  for (std::size_t leg = 0; leg < can::kLegCount; ++leg) {
+    can::DecodedFrame decoded;
+    EXPECT_EQ(can::decode(frames.legs[leg], decoded), can::Rejection::kNone);
+    const auto half = std::get<can::LegTorqueCommand>(decoded.payload);
+    EXPECT_EQ(half.leg, leg);
+    for (std::size_t slot = 0; slot < can::kJointsPerLeg; ++slot) {
+      command.torque_Nm[can::kJointsPerLeg * leg + slot] = half.torque_Nm[slot];
+      command.enable[can::kJointsPerLeg * leg + slot] = half.enable[slot];
+    }
+    if (leg == 0) command.counter = half.counter;
+    EXPECT_EQ(half.counter, command.counter) << "both legs answer the same cycle";
+  }
+  return command;
 }
 
 // Publishes one complete cycle of all nodes and returns its sample index.
@@ -210,13 +236,13 @@ TEST(GatewayCore, ASilentNodeStopsTheCommandsEnableFalseUntilItReportsAgain) {
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {5.0, -5.0, 5.0, -5.0};
-  can_frame frame{};
+  CommandFrames frame{};
   std::uint8_t counter = 0;
   std::uint64_t time = 0;
   // All nodes report: the command goes out as it is.
   request.sample_index = publish_cycle(core, time, counter++);
   core.on_command(request, time + 300'000);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   EXPECT_TRUE(decode_command(frame).enable[1]);
   EXPECT_EQ(decode_command(frame).torque_Nm[0], 5.0);
   // Node 2 goes silent; every command from the moment it is declared lost goes out as enable=false,
@@ -230,7 +256,7 @@ TEST(GatewayCore, ASilentNodeStopsTheCommandsEnableFalseUntilItReportsAgain) {
     if (samples.empty()) continue;
     request.sample_index = samples.back().sample_index;
     core.on_command(request, time + 300'000);
-    while (core.take_frame_to_send(frame)) {
+    while (take_command(core, frame)) {
       const auto sent = decode_command(frame);
       EXPECT_EQ(sent.counter, can::command_counter(request.sample_index));
       const bool lost = (core.statistics().node_ok_mask & 0b0100U) == 0;
@@ -259,7 +285,7 @@ TEST(GatewayCore, ASilentNodeStopsTheCommandsEnableFalseUntilItReportsAgain) {
   // Node 2 reports again: the next command is forwarded.
   request.sample_index = publish_cycle(core, time, counter++);
   core.on_command(request, time + 300'000);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   EXPECT_TRUE(decode_command(frame).enable[2]);
   EXPECT_EQ(decode_command(frame).torque_Nm[3], -5.0);
   EXPECT_EQ(core.statistics().commands_withheld_node_silent, stats.commands_withheld_node_silent);
@@ -277,7 +303,7 @@ TEST(GatewayCore, ANodeThatNeverReportsStopsTheCommands) {
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
-  can_frame frame{};
+  CommandFrames frame{};
   std::uint8_t counter = 0;
   int frames_after_declared = 0, enabled_after_declared = 0;
   for (std::uint64_t time = 0; time <= 30 * kMs; time += kMs) {
@@ -288,7 +314,7 @@ TEST(GatewayCore, ANodeThatNeverReportsStopsTheCommands) {
     request.sample_index = samples.back().sample_index;
     core.on_command(request, time + 300'000);
     const bool declared = core.statistics().node_timeouts == 1;
-    while (core.take_frame_to_send(frame)) {
+    while (take_command(core, frame)) {
       if (!declared) continue;
       ++frames_after_declared;
       for (int joint = 0; joint < 4; ++joint) enabled_after_declared += decode_command(frame).enable[joint];
@@ -304,13 +330,13 @@ TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   CommandRequest request;
   request.joint_count = 4;
   request.enable = true;
-  request.torque_Nm = {1.0, std::numeric_limits<double>::quiet_NaN(), 200.0, -3.02};
+  request.torque_Nm = {1.0, std::numeric_limits<double>::quiet_NaN(), 300.5, -3.024};
   request.sample_index = publish_cycle(core, 0, 0);
   drain_events(core);
   core.on_command(request, 0);
-  can_frame frame{};
-  ASSERT_TRUE(core.take_frame_to_send(frame));
-  EXPECT_FALSE(core.take_frame_to_send(frame)) << "one frame per command";
+  CommandFrames frame{};
+  ASSERT_TRUE(take_command(core, frame));
+  EXPECT_FALSE(take_command(core, frame)) << "two frames per command";
   const can::JointTorqueCommand command = decode_command(frame);
   EXPECT_TRUE(command.enable[0]);
   EXPECT_DOUBLE_EQ(command.torque_Nm[0], 1.0);
@@ -319,14 +345,14 @@ TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   EXPECT_FALSE(command.enable[2]);
   EXPECT_EQ(command.torque_Nm[2], 0.0);
   EXPECT_TRUE(command.enable[3]);
-  EXPECT_DOUBLE_EQ(command.torque_Nm[3], -3.0) << "rounded to the 0.05 N m step";
+  EXPECT_NEAR(command.torque_Nm[3], -3.02, 1e-12) << "rounded to the 0.01 N m step";
   EXPECT_EQ(core.statistics().joints_disabled_invalid_torque, 2U);
   const auto events = drain_events(core);
   ASSERT_EQ(events.size(), 2U);
   EXPECT_EQ(events[0].kind, GatewayEvent::Kind::kCommandRejected);
   EXPECT_EQ(events[0].node, 1);
   EXPECT_EQ(events[1].node, 2);
-  EXPECT_EQ(events[1].value, 200.0);
+  EXPECT_EQ(events[1].value, 300.5);
 }
 
 TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHoldZero) {
@@ -342,9 +368,9 @@ TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHold
   request.enable = false;
   request.sample_index = publish_cycle(core, kMs, 7);
   core.on_command(request, kMs);
-  can_frame first{}, second{};
-  ASSERT_TRUE(core.take_frame_to_send(first));
-  ASSERT_TRUE(core.take_frame_to_send(second));
+  CommandFrames first{}, second{};
+  ASSERT_TRUE(take_command(core, first));
+  ASSERT_TRUE(take_command(core, second));
   const auto a = decode_command(first), b = decode_command(second);
   EXPECT_EQ(a.counter, can::command_counter(request.sample_index - 1));
   EXPECT_EQ(b.counter, can::command_counter(request.sample_index));
@@ -360,22 +386,22 @@ TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
   GatewayConfig config;
   config.node_timeout_ns = 100 * kMs;  // the nodes report sparsely here; only the controller is silent
   GatewayCore core(config);
-  can_frame frame{};
+  CommandFrames frame{};
   core.poll(100 * kMs);
-  EXPECT_FALSE(core.take_frame_to_send(frame)) << "no command ever: nothing to time out";
+  EXPECT_FALSE(take_command(core, frame)) << "no command ever: nothing to time out";
   CommandRequest request;
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
   request.sample_index = publish_cycle(core, 100 * kMs, 0);
   core.on_command(request, 100 * kMs);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   // The next cycle is not answered; its disable frame goes out when the watchdog fires.
   const std::uint64_t unanswered = publish_cycle(core, 110 * kMs, 1);
   core.poll(119 * kMs);
-  EXPECT_FALSE(core.take_frame_to_send(frame));
+  EXPECT_FALSE(take_command(core, frame));
   core.poll(121 * kMs);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   const auto disable = decode_command(frame);
   EXPECT_EQ(disable.counter, can::command_counter(unanswered));
   for (int joint = 0; joint < 4; ++joint) {
@@ -385,7 +411,7 @@ TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
   // While the controller stays silent, every node cycle carries another enable=false frame, each
   // answering its own cycle (a repeated counter would be rejected by the nodes).
   const std::uint64_t next = publish_cycle(core, 122 * kMs, 2);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   EXPECT_FALSE(decode_command(frame).enable[0]);
   EXPECT_EQ(decode_command(frame).counter, can::command_counter(next));
   auto stats = core.statistics();
@@ -395,11 +421,11 @@ TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
   // would reject the repeated counter) but ends the timeout: the next cycle is the controller's.
   request.sample_index = next;
   EXPECT_EQ(core.on_command(request, 123 * kMs), GatewayCore::CommandVerdict::kDuplicated);
-  EXPECT_FALSE(core.take_frame_to_send(frame));
+  EXPECT_FALSE(take_command(core, frame));
   request.sample_index = publish_cycle(core, 124 * kMs, 3);
-  EXPECT_FALSE(core.take_frame_to_send(frame)) << "no disable frame once the controller is back";
+  EXPECT_FALSE(take_command(core, frame)) << "no disable frame once the controller is back";
   EXPECT_EQ(core.on_command(request, 124 * kMs), GatewayCore::CommandVerdict::kOnTime);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   EXPECT_TRUE(decode_command(frame).enable[0]);
   EXPECT_EQ(core.statistics().disable_frames_sent, 2U);
   auto events = drain_events(core);
@@ -412,12 +438,12 @@ TEST(GatewayCore, CommandsArePairedWithTheCycleTheyAnswer) {
   request.joint_count = 4;
   request.enable = true;
   request.torque_Nm = {1.0, 1.0, 1.0, 1.0};
-  can_frame frame{};
+  CommandFrames frame{};
   using Verdict = GatewayCore::CommandVerdict;
 
   request.sample_index = 5;
   EXPECT_EQ(core.on_command(request, 0), Verdict::kStale) << "no cycle yet";
-  EXPECT_FALSE(core.take_frame_to_send(frame));
+  EXPECT_FALSE(take_command(core, frame));
 
   const std::uint64_t s1 = publish_cycle(core, 0, 0);
   request.sample_index = s1 + 1;
@@ -425,15 +451,15 @@ TEST(GatewayCore, CommandsArePairedWithTheCycleTheyAnswer) {
   request.sample_index = s1;
   EXPECT_EQ(core.on_command(request, 200'000), Verdict::kOnTime);
   EXPECT_EQ(core.on_command(request, 300'000), Verdict::kDuplicated);
-  EXPECT_TRUE(core.take_frame_to_send(frame));
-  EXPECT_FALSE(core.take_frame_to_send(frame)) << "one frame per cycle";
+  EXPECT_TRUE(take_command(core, frame));
+  EXPECT_FALSE(take_command(core, frame)) << "one command per cycle";
 
   // s2 gets no command before s3 closes; its answer then is late and still forwarded.
   const std::uint64_t s2 = publish_cycle(core, kMs, 1);
   const std::uint64_t s3 = publish_cycle(core, 2 * kMs, 2);
   request.sample_index = s2;
   EXPECT_EQ(core.on_command(request, 2 * kMs + 100'000), Verdict::kLate);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
   EXPECT_EQ(decode_command(frame).counter, can::command_counter(s2));
   request.sample_index = s3;
   EXPECT_EQ(core.on_command(request, 2 * kMs + 200'000), Verdict::kOnTime);
@@ -464,22 +490,37 @@ TEST(GatewayCore, LatencyRunsFromTheCyclesLastFrameToTheCommandOnTheBus) {
   CommandRequest request;
   request.joint_count = 4;
   request.enable = true;
-  can_frame frame{};
-  // send_cycle puts the last of four frames 150 us after the first.
+  CommandFrames frame{};
+  // send_cycle puts the last of four frames 150 us after the first. A cycle is answered when both
+  // legs' frames are on the bus: the latency ends at the second (right leg's) frame.
   const std::array<std::uint64_t, 3> sent_after_last_frame_ns = {420'000, 455'000, 1'260'000};
   for (std::size_t k = 0; k < sent_after_last_frame_ns.size(); ++k) {
     const std::uint64_t start = k * 2 * kMs;
     request.sample_index = publish_cycle(core, start, static_cast<std::uint8_t>(k));
     core.on_command(request, start + 200'000);
-    ASSERT_TRUE(core.take_frame_to_send(frame));
-    core.on_frame_sent(frame, start + 150'000 + sent_after_last_frame_ns[k]);
+    // As the shell does: take a frame, send it, take the next.
+    can_frame leg{};
+    ASSERT_TRUE(core.take_frame_to_send(leg));
+    EXPECT_EQ(leg.can_id, can::joint_torque_command_id(0));
+    core.on_frame_sent(leg, start + 150'000 + sent_after_last_frame_ns[k] - 100'000);
+    ASSERT_TRUE(core.take_frame_to_send(leg));
+    EXPECT_EQ(leg.can_id, can::joint_torque_command_id(1));
+    core.on_frame_sent(leg, start + 150'000 + sent_after_last_frame_ns[k]);
   }
-  // A failed send (no on_frame_sent) measures nothing.
+  // A failed send (no on_frame_sent) measures nothing: of both frames, or of the left one only
+  // (that cycle's left leg never got its command).
   request.sample_index = publish_cycle(core, 10 * kMs, 5);
   core.on_command(request, 10 * kMs);
-  ASSERT_TRUE(core.take_frame_to_send(frame));
+  ASSERT_TRUE(take_command(core, frame));
+  request.sample_index = publish_cycle(core, 12 * kMs, 6);
+  core.on_command(request, 12 * kMs);
+  can_frame left{}, right{};
+  ASSERT_TRUE(core.take_frame_to_send(left));
+  ASSERT_TRUE(core.take_frame_to_send(right));
+  core.on_frame_sent(right, 12 * kMs + 500'000);
   const auto stats = core.statistics();
   EXPECT_EQ(stats.latency_samples, 3U);
+  EXPECT_EQ(stats.frames_sent, 7U);
   EXPECT_EQ(stats.latency_histogram[42], 1U);
   EXPECT_EQ(stats.latency_histogram[45], 1U);
   EXPECT_EQ(stats.latency_histogram[126], 1U);
@@ -528,20 +569,23 @@ TEST(GatewayCore, RejectedFramesAreCountedByReason) {
 
 TEST(GatewayCore, BusLoadIsTheWorstCaseBitsOfTheObservedFramesOverTheWindow) {
   GatewayCore core(GatewayConfig{});
-  // One second of 4 feedback frames (DLC 4) received and 1 command (DLC 8) sent per ms.
+  // One second of 4 feedback frames (DLC 4) received and 1 command (2 frames, DLC 7) sent per ms.
   std::uint8_t counter = 0;
-  can_frame command{};
+  std::array<can_frame, can::kLegCount> command{};
   ASSERT_EQ(can::encode(can::JointTorqueCommand{}, command), can::EncodeStatus::kOk);
   for (int k = 0; k < 1000; ++k) {
     send_cycle(core, static_cast<std::uint64_t>(k) * kMs, counter++, NodeStatus::kActive);
-    core.on_frame_sent(command, static_cast<std::uint64_t>(k) * kMs + 300'000);
+    for (const can_frame& leg : command) {
+      core.on_frame_sent(leg, static_cast<std::uint64_t>(k) * kMs + 300'000);
+    }
     drain_samples(core);
   }
   EXPECT_EQ(core.statistics().bus_load_percent, 0.0) << "no complete window yet";
   core.poll(1000 * kMs);
-  const double bits = 1000.0 * (4 * can::worst_case_frame_bits(4) + can::worst_case_frame_bits(8));
+  const double bits =
+      1000.0 * (4 * can::worst_case_frame_bits(4) + 2 * can::worst_case_frame_bits(7));
   EXPECT_NEAR(core.statistics().bus_load_percent, 100.0 * bits / 1e6, 1e-9);
-  EXPECT_EQ(core.statistics().frames_sent, 1000U);
+  EXPECT_EQ(core.statistics().frames_sent, 2000U);
 }
 
 TEST(GatewayCore, ImuHalvesArePairedByCounterAndPlantarIsHeld) {
