@@ -28,7 +28,8 @@ struct OneDofScenario {
   double reward_k2 = 2.0;
   double score_window_s = 10.0;   // metrics are also reported over the last this-many seconds
   // > 0: the actuator gets the torque rounded to this resolution, as the CAN command frame
-  // carries it (0.05 N m); used to compare the in-process run with the distributed one.
+  // carries it (can::kTorqueScale_Nm, 0.01 N m); used to compare the in-process run with the
+  // distributed one.
   double command_resolution_nm = 0.0;
 };
 

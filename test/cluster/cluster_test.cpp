@@ -221,8 +221,9 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
 }
 
 // Lock-step over DDS and the CAN bus reproduces the in-process run of the same seed bit for bit:
-// same cores, same order, the torque rounded to the CAN frame's 0.05 N m as in the in-process run
-// with command_resolution_nm = 0.05, fixed gains (a learner's timing would make it nondeterministic).
+// same cores, same order, the torque rounded to the CAN frame's 0.01 N m as in the in-process run
+// with command_resolution_nm = can::kTorqueScale_Nm, fixed gains (a learner's timing would make it
+// nondeterministic).
 TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   const uint32_t domain = domain_for(1);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/lockstep";
@@ -234,7 +235,7 @@ TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   sc.gains = {2.0, 10.0, 0.5};  // the controller's default gains
   sc.pilot.seed = 5;
   sc.duration_s = 3.0;
-  sc.command_resolution_nm = 0.05;
+  sc.command_resolution_nm = exo::can::kTorqueScale_Nm;
   const auto in_process = exo::sim::run_one_dof(sc, nullptr, true);
 
   ASSERT_GT(truth.size(), 2700u) << "recorded too few SimTruth samples: " << truth.size();

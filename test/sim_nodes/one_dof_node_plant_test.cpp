@@ -49,7 +49,7 @@ TEST(OneDofNodePlant, EqualsRunOneDofWithModelErrorAndVariablePilot) {
   scenario.model_error = 0.2;
   scenario.pilot.pattern = PilotPattern::kVariable;
   scenario.pilot.seed = 7;
-  scenario.command_resolution_nm = 0.05;  // what the CAN frame carries
+  scenario.command_resolution_nm = 0.05;  // a rounded torque (the CAN frames carry 0.01 N m)
   expect_same_trajectory(scenario);
 }
 
