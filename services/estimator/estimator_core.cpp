@@ -1,10 +1,16 @@
 #include "estimator_core.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace exo::estimator {
 namespace {
+
+// The CAN protocol's ranges (common/can/protocol.hpp; the core does not link the CAN library).
+constexpr std::uint8_t kMaxNodeStatus = 6;     // can::kMaxNodeStatus (kBooting)
+constexpr double kMaxImuAcceleration = 160.0;  // can::kMaxAcceleration_mps2
+constexpr double kMaxImuAngularRate = 32.0;    // can::kMaxAngularRate_radps
 
 EstimatorConfig validated(EstimatorConfig config) {
   if (config.joint_count != 1 && config.joint_count != kMaxJoints) {
@@ -38,6 +44,23 @@ void EstimatorCore::predict_all() {
 
 const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   ++counters_.frames;
+  rejected_ = true;
+  if (frame.joint_count != config_.joint_count) {
+    ++counters_.joint_count_mismatches;
+    return output_;
+  }
+  for (const std::uint8_t status : frame.node_status) {
+    if (status > kMaxNodeStatus) {
+      ++counters_.node_status_invalid;
+      return output_;
+    }
+  }
+  if (frame.received_ns != 0 && frame.stamp_ns > frame.received_ns &&
+      frame.stamp_ns - frame.received_ns > config_.max_future_stamp_ns) {
+    ++counters_.future_stamps;
+    return output_;
+  }
+  rejected_ = false;
   const std::uint64_t index = frame.sample_index;
   if (started_ && index <= last_index_) {
     if (last_index_ - index > config_.restart_backstep_samples) {
@@ -63,9 +86,8 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   started_ = true;
   last_index_ = index;
 
-  if (frame.joint_count != config_.joint_count) ++counters_.joint_count_mismatches;
   for (std::size_t j = 0; j < config_.joint_count; ++j) {
-    const bool present = j < frame.joint_count && ((frame.node_ok_mask >> j) & 1U) != 0;
+    const bool present = ((frame.node_ok_mask >> j) & 1U) != 0;
     if (present) {
       joints_[j].step(frame.encoder_ticks[j]);
     } else {
@@ -78,7 +100,17 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
                              frame.imu_acceleration_mps2[2]};
     const double rate[3] = {frame.imu_angular_rate_radps[0], frame.imu_angular_rate_radps[1],
                             frame.imu_angular_rate_radps[2]};
-    walking_speed_.step(force, rate, joints_[0].estimate().position);
+    bool imu_ok = true;
+    for (int axis = 0; axis < 3; ++axis) {
+      imu_ok = imu_ok && std::isfinite(force[axis]) &&
+               std::abs(force[axis]) <= kMaxImuAcceleration && std::isfinite(rate[axis]) &&
+               std::abs(rate[axis]) <= kMaxImuAngularRate;
+    }
+    if (imu_ok) {
+      walking_speed_.step(force, rate, joints_[0].estimate().position);
+    } else {
+      ++counters_.imu_rejected;
+    }
   }
   write_output(index);
   return output_;

@@ -13,6 +13,16 @@
 //    with the frame's index (the controller answers every frame);
 //  - index far behind (more than restart_backstep_samples): the gateway or the nodes restarted;
 //    everything is reset.
+//
+// Input checks (a buggy or compromised gateway; the shell logs the counters when they grow):
+//  - a frame whose joint_count is not the configured one, whose node_status holds a value no
+//    node sends (> can::NodeStatus::kBooting = 6), or stamped more than max_future_stamp_ns
+//    after it was received (when the shell passes both times) is rejected whole: no filter
+//    step, the sample clock does not move, nothing to publish (rejected() is true);
+//  - an encoder reading outside the 17-bit range or an implausible jump is rejected per joint by
+//    the joint filter (rejected_readings; the joint is predicted);
+//  - a non-finite IMU value or one beyond the protocol's range (|a| <= 160 m/s^2, |w| <= 32
+//    rad/s) is not given to the walking-speed estimator (imu_rejected; the speed is held).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +40,7 @@ struct EstimatorConfig {
   WalkingSpeedConfig walking_speed{};              // used only with 4 joints
   std::uint64_t max_predicted_gap_samples = 50;
   std::uint64_t restart_backstep_samples = 1000;
+  std::uint64_t max_future_stamp_ns = 1'000'000'000;  // stamp - received beyond this: rejected
 };
 
 // What the core reads of a SensorFrame.
@@ -40,6 +51,9 @@ struct SensorSample {
   std::array<double, 3> imu_acceleration_mps2{};  // specific force, backpack frame
   std::array<double, 3> imu_angular_rate_radps{};
   std::uint64_t sample_index = 0;
+  std::array<std::uint8_t, kMaxJoints> node_status{};  // can::NodeStatus values (0..6)
+  std::uint64_t stamp_ns = 0;                          // the frame's header stamp (CLOCK_MONOTONIC)
+  std::uint64_t received_ns = 0;  // when it arrived (0: the future-stamp check is off)
 };
 
 // What goes into a JointState.
@@ -59,8 +73,13 @@ struct EstimatorCounters {
   std::uint64_t long_gaps = 0;           // gaps > max_predicted_gap_samples (filters restarted)
   std::uint64_t repeated_frames = 0;     // index not advanced (no filter step)
   std::uint64_t restarts = 0;            // index went far back: full reset
-  std::uint64_t joint_count_mismatches = 0;  // frame joint_count != configured (missing joints
-                                             // treated as not ok)
+  std::uint64_t joint_count_mismatches = 0;  // frame joint_count != configured: rejected
+  std::uint64_t node_status_invalid = 0;     // a node_status value > 6: rejected
+  std::uint64_t future_stamps = 0;           // stamped beyond max_future_stamp_ns: rejected
+  std::uint64_t imu_rejected = 0;            // non-finite / out-of-range IMU: speed not stepped
+  std::uint64_t rejected_frames() const {
+    return joint_count_mismatches + node_status_invalid + future_stamps;
+  }
 };
 
 class EstimatorCore {
@@ -68,8 +87,10 @@ class EstimatorCore {
   // Throws std::invalid_argument for joint_count other than 1 or 4 or a bad filter config.
   explicit EstimatorCore(const EstimatorConfig& config);
 
-  // One SensorFrame. Allocation-free.
+  // One SensorFrame. Allocation-free. A rejected frame (see "Input checks") changes nothing and
+  // returns the previous output; rejected() tells.
   const JointStateSample& step(const SensorSample& frame);
+  bool rejected() const { return rejected_; }
 
   const JointStateSample& output() const { return output_; }
   const EstimatorCounters& counters() const { return counters_; }
@@ -88,6 +109,7 @@ class EstimatorCore {
   std::array<estimation::JointStateEstimator, kMaxJoints> joints_;
   WalkingSpeedEstimator walking_speed_;
   bool started_ = false;
+  bool rejected_ = false;
   std::uint64_t last_index_ = 0;
   JointStateSample output_{};
   EstimatorCounters counters_{};

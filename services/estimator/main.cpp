@@ -22,6 +22,7 @@ namespace topics = exo::dds::topics;
 struct EstimatorReport {
   exo::estimator::EstimatorCounters counters;
   double walking_speed_mps = 0.0;
+  std::uint64_t rejected_readings = 0;  // encoder readings, every joint
 };
 
 exo::estimator::SensorSample to_sample(const exo::msg::SensorFrame& frame) {
@@ -36,6 +37,9 @@ exo::estimator::SensorSample to_sample(const exo::msg::SensorFrame& frame) {
     s.imu_angular_rate_radps[i] = frame.imu_angular_rate()[i];
   }
   s.sample_index = frame.sample_index();
+  for (std::size_t j = 0; j < exo::estimator::kMaxJoints; ++j)
+    s.node_status[j] = frame.node_status()[j];
+  s.stamp_ns = frame.header().stamp_ns();
   return s;
 }
 
@@ -78,12 +82,18 @@ int exo::services::estimator_main(int argc, char** argv) {
     exo::dds::Writer writer(node.dds(), topics::kJointState);
     exo::rt::Mailbox<EstimatorReport> report;  // the callback steps the core; main reports
     exo::msg::JointState state;
-    exo::dds::Reader reader(node.dds(), topics::kSensorFrame,
-                            [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
-                              to_message(core->step(to_sample(frame)), state);
-                              writer.publish(state, frame.header().stamp_ns());
-                              report.write({core->counters(), core->output().walking_speed_mps});
-                            });
+    exo::dds::Reader reader(
+        node.dds(), topics::kSensorFrame,
+        [&](const exo::msg::SensorFrame& frame, const exo::dds::SampleMeta&) {
+          exo::estimator::SensorSample sample = to_sample(frame);
+          sample.received_ns = exo::rt::monotonic_ns();
+          to_message(core->step(sample), state);
+          // A rejected frame (input checks, estimator_core.hpp): nothing out.
+          if (!core->rejected()) writer.publish(state, frame.header().stamp_ns());
+          std::uint64_t readings = 0;
+          for (std::size_t j = 0; j < joints; ++j) readings += core->rejected_readings(j);
+          report.write({core->counters(), core->output().walking_speed_mps, readings});
+        });
 
     // The 1 kHz path is the reader's callback on Fast DDS's receive thread, which inherited the
     // real-time policy run_node gave this thread; this one only reports: SCHED_OTHER from here.
@@ -93,12 +103,27 @@ int exo::services::estimator_main(int argc, char** argv) {
              node.common().domain_id, node.common().topic_prefix);
     node.ready("estimating");
     EstimatorReport last;
+    std::uint64_t logged_rejections = 0;
+    // A rejection is logged when the counters grew (at most every 50 ms, with the totals).
+    auto log_rejections = [&] {
+      const auto& c = last.counters;
+      const std::uint64_t readings = last.rejected_readings;
+      const std::uint64_t total = c.rejected_frames() + c.imu_rejected + readings;
+      if (total == logged_rejections) return;
+      logged_rejections = total;
+      log.warn(
+          "sensor_frame input rejected: frames joint_count={} node_status={} future_stamp={}; "
+          "imu_values={} encoder_readings={}",
+          c.joint_count_mismatches, c.node_status_invalid, c.future_stamps, c.imu_rejected,
+          readings);
+    };
     exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
     while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       node.watchdog();
-      if (!every_10s.due()) continue;
       report.take(last);
+      log_rejections();
+      if (!every_10s.due()) continue;
       const auto& c = last.counters;
       log.info("frames={} skipped_samples={} repeated={} node_not_ok=[{},{},{},{}] lost_in={} "
                "speed_mps={:.2f}",
@@ -108,11 +133,15 @@ int exo::services::estimator_main(int argc, char** argv) {
     }
     node.stopping();
     report.take(last);
+    log_rejections();
     const auto& c = last.counters;
-    log.info("stopped frames={} published={} skipped_samples={} long_gaps={} repeated={} "
-             "restarts={} joint_count_mismatches={} sensor_frames_lost={}",
-             c.frames, writer.counters().written, c.skipped_samples, c.long_gaps,
-             c.repeated_frames, c.restarts, c.joint_count_mismatches, reader.counters().lost);
+    log.info(
+        "stopped frames={} published={} skipped_samples={} long_gaps={} repeated={} "
+        "restarts={} rejected_frames={} joint_count_mismatches={} node_status_invalid={} "
+        "future_stamps={} imu_rejected={} sensor_frames_lost={}",
+        c.frames, writer.counters().written, c.skipped_samples, c.long_gaps, c.repeated_frames,
+        c.restarts, c.rejected_frames(), c.joint_count_mismatches, c.node_status_invalid,
+        c.future_stamps, c.imu_rejected, reader.counters().lost);
     return exo::service::kExitOk;
   });
 }

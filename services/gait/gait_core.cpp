@@ -1,5 +1,7 @@
 #include "gait_core.hpp"
 
+#include <cmath>
+
 namespace exo::gait {
 
 GaitCore::GaitCore(const GaitCoreConfig& config)
@@ -7,6 +9,29 @@ GaitCore::GaitCore(const GaitCoreConfig& config)
 
 const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   ++counters_.frames;
+  rejected_ = true;
+  for (const double p : frame.pressure) {
+    if (!std::isfinite(p) || p < 0.0 || p > config_.max_pressure_counts) {
+      ++counters_.pressure_invalid;
+      return output_;
+    }
+  }
+  if (frame.joint_count != 4) {
+    ++counters_.joint_count_mismatches;
+    return output_;
+  }
+  for (const std::uint8_t status : frame.node_status) {
+    if (status > 6) {  // can::kMaxNodeStatus
+      ++counters_.node_status_invalid;
+      return output_;
+    }
+  }
+  if (frame.received_ns != 0 && frame.stamp_ns > frame.received_ns &&
+      frame.stamp_ns - frame.received_ns > config_.max_future_stamp_ns) {
+    ++counters_.future_stamps;
+    return output_;
+  }
+  rejected_ = false;
   const std::uint64_t index = frame.sample_index;
   if (started_ && index <= last_index_) {
     if (last_index_ - index > config_.restart_backstep_samples) {

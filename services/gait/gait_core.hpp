@@ -12,6 +12,12 @@
 // starts afresh.
 //
 // The 1-DOF rig has no feet: exo-gait is not needed there (it exits at startup, see main.cpp).
+//
+// Input checks (a buggy or compromised gateway; the shell logs the counters when they grow): a
+// frame with a plantar value that is non-finite or outside the 12-bit ADC's 0..4095 counts, a
+// joint_count other than 4, a node_status value no node sends (> 6), or stamped more than
+// max_future_stamp_ns after it was received (when the shell passes both) is rejected whole: not
+// classified, the sample clock does not move, nothing to publish (rejected() is true).
 #include <array>
 #include <cstdint>
 
@@ -23,6 +29,8 @@ struct GaitCoreConfig {
   gait::GaitPhaseClassifierConfig classifier = default_classifier_config();
   double sample_period_s = 0.001;
   std::uint64_t restart_backstep_samples = 1000;
+  std::uint64_t max_future_stamp_ns = 1'000'000'000;
+  double max_pressure_counts = 4095.0;  // can::kMaxPlantarCounts
 
   static gait::GaitPhaseClassifierConfig default_classifier_config() {
     gait::GaitPhaseClassifierConfig c;
@@ -36,6 +44,10 @@ struct GaitCoreConfig {
 struct PlantarSample {
   std::array<double, 4> pressure{};  // left heel, left toe, right heel, right toe; sensor units
   std::uint64_t sample_index = 0;
+  std::uint32_t joint_count = 4;
+  std::array<std::uint8_t, 4> node_status{};  // can::NodeStatus values (0..6)
+  std::uint64_t stamp_ns = 0;                 // the frame's header stamp (CLOCK_MONOTONIC)
+  std::uint64_t received_ns = 0;              // when it arrived (0: the future-stamp check is off)
 };
 
 struct GaitPhaseSample {
@@ -58,6 +70,14 @@ struct GaitCoreCounters {
   std::uint64_t restarts = 0;
   std::uint64_t left_strides = 0;
   std::uint64_t right_strides = 0;
+  // Rejected frames by reason (see "Input checks").
+  std::uint64_t pressure_invalid = 0;
+  std::uint64_t joint_count_mismatches = 0;
+  std::uint64_t node_status_invalid = 0;
+  std::uint64_t future_stamps = 0;
+  std::uint64_t rejected_frames() const {
+    return pressure_invalid + joint_count_mismatches + node_status_invalid + future_stamps;
+  }
 };
 
 class GaitCore {
@@ -65,8 +85,10 @@ class GaitCore {
   // Throws std::invalid_argument for an inconsistent classifier configuration.
   explicit GaitCore(const GaitCoreConfig& config = {});
 
-  // One SensorFrame. Allocation-free.
+  // One SensorFrame. Allocation-free. A rejected frame changes nothing and returns the previous
+  // output; rejected() tells.
   const GaitPhaseSample& step(const PlantarSample& frame);
+  bool rejected() const { return rejected_; }
 
   const GaitPhaseSample& output() const { return output_; }
   const GaitCoreCounters& counters() const { return counters_; }
@@ -76,6 +98,7 @@ class GaitCore {
   GaitCoreConfig config_;
   gait::GaitPhaseClassifier classifier_;
   bool started_ = false;
+  bool rejected_ = false;
   std::uint64_t last_index_ = 0;
   GaitPhaseSample output_{};
   GaitCoreCounters counters_{};

@@ -78,7 +78,17 @@ int exo::services::gait_main(int argc, char** argv) {
           exo::gait::PlantarSample sample;
           for (std::size_t i = 0; i < 4; ++i) sample.pressure[i] = frame.plantar_pressure()[i];
           sample.sample_index = frame.sample_index();
+          sample.joint_count = frame.joint_count();
+          for (std::size_t i = 0; i < 4; ++i) sample.node_status[i] = frame.node_status()[i];
+          sample.stamp_ns = frame.header().stamp_ns();
+          sample.received_ns = exo::rt::monotonic_ns();
           const auto& out = core->step(sample);
+          if (core->rejected()) {  // input checks (gait_core.hpp): nothing out, counted
+            report.write({core->counters(), out.left, out.right,
+                          core->classifier().counters(exo::gait::Foot::left),
+                          core->classifier().counters(exo::gait::Foot::right)});
+            return;
+          }
           phase.left(to_message(out.left));
           phase.right(to_message(out.right));
           phase.left_progress(out.left_progress);
@@ -103,12 +113,24 @@ int exo::services::gait_main(int argc, char** argv) {
              node.common().topic_prefix);
     node.ready("classifying");
     GaitReport last;
+    std::uint64_t logged_rejections = 0;
+    // A rejection is logged when the counters grew (at most every 50 ms, with the totals).
+    auto log_rejections = [&] {
+      const auto& c = last.counters;
+      if (c.rejected_frames() == logged_rejections) return;
+      logged_rejections = c.rejected_frames();
+      log.warn(
+          "sensor_frame rejected: plantar_pressure={} joint_count={} node_status={} "
+          "future_stamp={}",
+          c.pressure_invalid, c.joint_count_mismatches, c.node_status_invalid, c.future_stamps);
+    };
     exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
     while (node.running()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       node.watchdog();
-      if (!every_10s.due()) continue;
       report.take(last);
+      log_rejections();
+      if (!every_10s.due()) continue;
       const auto& c = last.counters;
       log.info("frames={} repeated={} strides left={} right={} phase left={} right={}", c.frames,
                c.repeated_frames, c.left_strides, c.right_strides, exo::gait::to_string(last.left),
@@ -116,12 +138,14 @@ int exo::services::gait_main(int argc, char** argv) {
     }
     node.stopping();
     report.take(last);
+    log_rejections();
     const auto& c = last.counters;
-    log.info("stopped frames={} published={} repeated={} restarts={} strides left={} right={} "
-             "rejected_knocks left={} right={} sensor_frames_lost={}",
-             c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.left_strides,
-             c.right_strides, last.left_classifier.rejected_knocks,
-             last.right_classifier.rejected_knocks, reader.counters().lost);
+    log.info(
+        "stopped frames={} published={} repeated={} restarts={} rejected_frames={} strides "
+        "left={} right={} rejected_knocks left={} right={} sensor_frames_lost={}",
+        c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.rejected_frames(),
+        c.left_strides, c.right_strides, last.left_classifier.rejected_knocks,
+        last.right_classifier.rejected_knocks, reader.counters().lost);
     return exo::service::kExitOk;
   });
 }

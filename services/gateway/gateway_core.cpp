@@ -236,6 +236,12 @@ GatewayCore::CommandVerdict GatewayCore::classify(std::uint64_t index) const noe
 GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& command,
                                                    std::uint64_t now_ns) noexcept {
   ++stats_.commands_received;
+  if (command.joint_count != config_.joint_count) {
+    ++stats_.commands_rejected_joint_count;
+    queue_event(GatewayEvent::Kind::kCommandJointCountRejected, 0,
+                static_cast<double>(command.joint_count), now_ns);
+    return CommandVerdict::kRejected;
+  }
   const CommandVerdict verdict = classify(command.sample_index);
   if (verdict == CommandVerdict::kDuplicated) {
     ++stats_.commands_duplicated;
@@ -273,7 +279,7 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
   }
   can::JointTorqueCommand frame_command;
   for (std::size_t joint = 0; joint < kMaxJoints; ++joint) {
-    const bool joint_present = joint < config_.joint_count && joint < command.joint_count;
+    const bool joint_present = joint < config_.joint_count;
     if (!joint_present || !command.enable || withholding_) continue;  // torque 0, enable clear
     const double torque = command.torque_Nm[joint];
     std::int16_t raw = 0;
@@ -444,6 +450,8 @@ const char* to_string(GatewayEvent::Kind kind) noexcept {
              "controller writer only, until it is gone";
     case GatewayEvent::Kind::kCommandWriterRebound:
       return "the bound controller writer is gone: joint_command now bound to writer";
+    case GatewayEvent::Kind::kCommandJointCountRejected:
+      return "command rejected: joint_count is not the rig's, not forwarded";
   }
   return "unknown event";
 }

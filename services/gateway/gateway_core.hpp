@@ -41,6 +41,16 @@
 // cycle), counted in commands_withheld_node_silent: the other joints must not push against a
 // joint whose node no longer reports. Forwarding resumes at the first command after every node
 // reports again.
+//
+// Command validation (a buggy or compromised controller). A command whose joint_count is not
+// the rig's (0, above it, or below it) is rejected whole: counted in
+// commands_rejected_joint_count, logged (kCommandJointCountRejected), nothing is queued and the
+// cycle stays unanswered (the nodes get no frame for it; the command watchdog counts forwarded
+// commands only, so a controller sending only such commands is a silent one: enable=false after
+// command_timeout). A joint whose torque is NaN, infinite or beyond the protocol's range goes out
+// disabled with zero torque (the other joints are forwarded; joints_disabled_invalid_torque,
+// kCommandRejected). Commands answering no current cycle are stale or duplicated (see "Command
+// pairing").
 #include <linux/can.h>
 
 #include <array>
@@ -104,6 +114,7 @@ struct GatewayEvent {
     kCommandWriterBound,    // the first controller writer heard
     kCommandWriterForeign,  // the first command of another writer (rejected)
     kCommandWriterRebound,  // the bound writer was gone: this one is bound now
+    kCommandJointCountRejected,  // a command's joint_count is not the rig's (value: it): dropped
   };
   Kind kind = Kind::kNodeOnline;
   std::uint8_t node = 0;   // node / joint index where it applies
@@ -147,6 +158,8 @@ struct GatewayStatistics {
   metrics::LatencyHistogram latency_histogram{};  // metrics/latency_histogram.hpp
   std::uint64_t latency_samples = 0;
   std::uint64_t latency_max_ns = 0;
+
+  std::uint64_t commands_rejected_joint_count = 0;  // joint_count not the rig's: dropped
 };
 
 
@@ -162,7 +175,8 @@ class GatewayCore {
 
   // A controller command: queues one torque command frame if it answers a current cycle (see
   // "Command pairing"). Returns what became of it.
-  enum class CommandVerdict : std::uint8_t { kOnTime, kLate, kDuplicated, kStale };
+  // kRejected: malformed (joint_count not the rig's), dropped before pairing.
+  enum class CommandVerdict : std::uint8_t { kOnTime, kLate, kDuplicated, kStale, kRejected };
   CommandVerdict on_command(const CommandRequest& command, std::uint64_t now_ns) noexcept;
 
   // Timeouts: open cycle, node watchdog, command watchdog, bus-load window. Call it at least

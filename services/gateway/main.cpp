@@ -131,6 +131,9 @@ void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
       log.error("{} joint={} torque_Nm={}", exo::gateway::to_string(event.kind), event.node,
                 event.value);
       break;
+    case Kind::kCommandJointCountRejected:
+      log.error("{} joint_count={}", exo::gateway::to_string(event.kind), event.value);
+      break;
     case Kind::kForeignCommand:
       log.warn("{}", exo::gateway::to_string(event.kind));
       break;
@@ -346,6 +349,9 @@ int exo::services::gateway_main(int argc, char** argv) {
           status_message.rt_priority(loop_priority);
           status_message.allocation_counting(allocations_counted);
           status_message.rt_thread_allocations(exo::rt::allocation_counter::allocations());
+          status_message.commands_received(stats.commands_received);
+          status_message.commands_rejected_joint_count(stats.commands_rejected_joint_count);
+          status_message.torques_rejected(stats.joints_disabled_invalid_torque);
           status_writer.publish(status_message);
           status_lines.write({stats.frames_received, stats.frames_sent, stats.frames_rejected,
                               stats.cycles_published, stats.bus_load_percent,
@@ -382,6 +388,7 @@ int exo::services::gateway_main(int argc, char** argv) {
                command_binding.foreign_writers());
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
+                "rejected_joint_count={} "
                 "command_timeouts={} disable_frames={} withheld_node_silent={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
                 "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
@@ -389,7 +396,8 @@ int exo::services::gateway_main(int argc, char** argv) {
                 stats.frames_received, stats.frames_sent, stats.frames_rejected,
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
                 stats.cycles_incomplete, stats.node_timeouts, stats.commands_sent,
-                stats.joints_disabled_invalid_torque, stats.command_timeouts,
+                stats.joints_disabled_invalid_torque, stats.commands_rejected_joint_count,
+                stats.command_timeouts,
                 stats.disable_frames_sent, stats.commands_withheld_node_silent, send_failures,
                 recorder ? recorder->frames_written() : 0,
                 recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index(),

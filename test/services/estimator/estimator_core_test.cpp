@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "estimation/absolute_encoder.hpp"
@@ -181,6 +182,129 @@ TEST(WalkingSpeedEstimator, ForwardAccelerationIsIntegratedThenLeaksToTheCadence
   // No strides: it decays back towards 0 with the 2 s fusion time constant.
   for (int k = 0; k < 10000; ++k) speed.step(still, rate, 0.0);
   EXPECT_LT(std::abs(speed.speed_mps()), 0.05);
+}
+
+// A buggy or compromised gateway: frames with a wrong joint_count, a node status no node sends
+// or a stamp from the future are rejected whole (nothing changes, nothing to publish); NaN / Inf
+// or out-of-range IMU values never reach the walking speed; encoder ticks outside the 17-bit range
+// are rejected per joint. No output value is non-finite or derived from the bad input.
+TEST(EstimatorCore, HostileFramesAreRejectedCountedAndLeaveNoTrace) {
+  EstimatorCore core(EstimatorConfig{});
+  EstimatorCore clean(EstimatorConfig{});  // the same good frames only
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const std::uint64_t now = 5'000'000'000ULL;
+  std::uint64_t whole = 0, wrong_count = 0, imu = 0, readings = 0;
+  for (std::uint64_t k = 0; k < 3000; ++k) {
+    SensorSample good = frame_at(k, ramp);
+    good.stamp_ns = now;
+    good.received_ns = now;
+    clean.step(good);
+    core.step(good);
+    ASSERT_FALSE(core.rejected());
+    if (k < 1000 || k % 5 != 0) continue;
+    // A hostile frame after good frame k, with the next index (or the same one).
+    SensorSample bad = frame_at(k + 1, ramp);
+    bad.stamp_ns = now;
+    bad.received_ns = now;
+    bool rejected_whole = true;
+    switch ((k / 5) % 10) {
+      case 0:
+        bad.joint_count = 0;
+        ++wrong_count;
+        break;
+      case 1:
+        bad.joint_count = 5;
+        ++wrong_count;
+        break;
+      case 2:
+        bad.joint_count = 1;
+        ++wrong_count;
+        break;
+      case 3:
+        bad.node_status[1] = 7;
+        break;
+      case 4:
+        bad.node_status[3] = 255;
+        break;
+      case 5:
+        bad.stamp_ns = now + 10'000'000'000ULL;
+        break;
+      case 6:
+        bad.stamp_ns = std::numeric_limits<std::uint64_t>::max();
+        break;
+      default:
+        rejected_whole = false;
+        break;
+    }
+    if (rejected_whole) {
+      const JointStateSample before = core.output();
+      const JointStateSample& out = core.step(bad);
+      EXPECT_TRUE(core.rejected()) << k;
+      ++whole;
+      EXPECT_EQ(out.sample_index, before.sample_index) << "the sample clock must not move";
+      for (std::size_t j = 0; j < 4; ++j) EXPECT_EQ(out.position_rad[j], before.position_rad[j]);
+      continue;
+    }
+  }
+  EXPECT_EQ(core.counters().rejected_frames(), whole);
+  EXPECT_EQ(core.counters().joint_count_mismatches, wrong_count);
+  EXPECT_EQ(core.counters().future_stamps, 2 * wrong_count / 3);
+  for (std::size_t j = 0; j < 4; ++j) {
+    EXPECT_EQ(core.output().position_rad[j], clean.output().position_rad[j]) << "joint " << j;
+  }
+
+  // Per-field: NaN / Inf / out-of-range IMU and encoder ticks, in frames that are otherwise good.
+  for (std::uint64_t k = 3000; k < 4000; ++k) {
+    SensorSample s = frame_at(k, ramp);
+    switch (k % 8) {
+      case 0:
+        s.imu_acceleration_mps2[0] = kNan;
+        ++imu;
+        break;
+      case 1:
+        s.imu_angular_rate_radps[2] = kInf;
+        ++imu;
+        break;
+      case 2:
+        s.imu_acceleration_mps2[2] = -kInf;
+        ++imu;
+        break;
+      case 3:
+        s.imu_acceleration_mps2[1] = 1e9;
+        ++imu;
+        break;
+      case 4:
+        s.encoder_ticks[0] = -1;
+        ++readings;
+        break;
+      case 5:
+        s.encoder_ticks[2] = 131072;
+        ++readings;
+        break;
+      case 6:
+        s.encoder_ticks[3] = std::numeric_limits<std::int32_t>::max();
+        ++readings;
+        break;
+      default:
+        break;
+    }
+    const JointStateSample& out = core.step(s);
+    ASSERT_FALSE(core.rejected());
+    ASSERT_TRUE(std::isfinite(out.walking_speed_mps)) << k;
+    for (std::size_t j = 0; j < 4; ++j) {
+      ASSERT_TRUE(std::isfinite(out.position_rad[j]) && std::isfinite(out.velocity_radps[j]) &&
+                  std::isfinite(out.acceleration_radps2[j]))
+          << k;
+      // The predicted joint follows the ramp: the bad reading left no mark.
+      EXPECT_NEAR(out.position_rad[j], ramp(j, 0.001 * static_cast<double>(k)), 2e-3)
+          << k << " " << j;
+    }
+  }
+  EXPECT_EQ(core.counters().imu_rejected, imu);
+  std::uint64_t rejected_readings = 0;
+  for (std::size_t j = 0; j < 4; ++j) rejected_readings += core.rejected_readings(j);
+  EXPECT_EQ(rejected_readings, readings);
 }
 
 TEST(WalkingSpeedEstimator, RejectsNonPositiveSettings) {

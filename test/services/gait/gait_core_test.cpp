@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "gait_core.hpp"
 
@@ -111,6 +112,78 @@ TEST(GaitCore, IndexFarBehindRestartsTheClassifier) {
   EXPECT_NO_THROW(core.step(sample_at(0)));
   EXPECT_EQ(core.counters().restarts, 1U);
   EXPECT_EQ(core.counters().left_strides, 0U);  // a fresh classifier
+}
+
+// A buggy or compromised gateway: NaN / Inf / negative / beyond-12-bit plantar values, a wrong
+// joint_count, a node status no node sends, a stamp from the future: rejected whole, counted, the
+// classification and its sample clock exactly as without them.
+TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
+  GaitCore core, clean;
+  const std::uint64_t now = 7'000'000'000ULL;
+  std::uint64_t sent = 0, pressure = 0;
+  for (std::uint64_t k = 0; k < 8000; ++k) {
+    PlantarSample good = sample_at(k);
+    good.stamp_ns = now;
+    good.received_ns = now;
+    const GaitPhaseSample expected = clean.step(good);
+    const GaitPhaseSample& out = core.step(good);
+    ASSERT_FALSE(core.rejected());
+    ASSERT_EQ(out.left, expected.left) << k;
+    ASSERT_EQ(out.right, expected.right) << k;
+    ASSERT_EQ(out.left_progress, expected.left_progress) << k;
+    ASSERT_EQ(out.right_cycle_frequency_hz, expected.right_cycle_frequency_hz) << k;
+    if (k % 3 != 0) continue;
+    PlantarSample bad = sample_at(k + 1);
+    bad.stamp_ns = now;
+    bad.received_ns = now;
+    switch ((k / 3) % 10) {
+      case 0:
+        bad.pressure[0] = std::numeric_limits<double>::quiet_NaN();
+        break;
+      case 1:
+        bad.pressure[1] = std::numeric_limits<double>::infinity();
+        break;
+      case 2:
+        bad.pressure[2] = -1.0;
+        break;
+      case 3:
+        bad.pressure[3] = 4096.0;
+        break;
+      case 4:
+        bad.pressure[0] = 1e30;
+        break;
+      case 5:
+        bad.joint_count = 0;
+        break;
+      case 6:
+        bad.joint_count = 1;
+        break;
+      case 7:
+        bad.node_status[2] = 7;
+        break;
+      case 8:
+        bad.stamp_ns = now + 5'000'000'000ULL;
+        break;
+      default:
+        bad.stamp_ns = std::numeric_limits<std::uint64_t>::max();
+        break;
+    }
+    pressure += (k / 3) % 10 < 5;
+    const GaitPhaseSample before = core.output();
+    const GaitPhaseSample& after = core.step(bad);
+    ++sent;
+    ASSERT_TRUE(core.rejected()) << k;
+    ASSERT_EQ(after.sample_index, before.sample_index);
+    ASSERT_EQ(after.left_load_fraction, before.left_load_fraction);
+  }
+  const auto& c = core.counters();
+  EXPECT_EQ(c.rejected_frames(), sent);
+  EXPECT_EQ(c.pressure_invalid, pressure);
+  EXPECT_GT(c.joint_count_mismatches, 0U);
+  EXPECT_GT(c.node_status_invalid, 0U);
+  EXPECT_GT(c.future_stamps, 0U);
+  EXPECT_EQ(c.left_strides, clean.counters().left_strides);
+  EXPECT_GT(c.left_strides, 3U);
 }
 
 }  // namespace

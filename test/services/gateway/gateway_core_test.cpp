@@ -334,7 +334,7 @@ TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHold
   config.joint_count = 1;
   GatewayCore core(config);
   CommandRequest request;
-  request.joint_count = 4;
+  request.joint_count = 1;
   request.enable = true;
   request.torque_Nm = {2.0, 5.0, 5.0, 5.0};
   request.sample_index = publish_cycle(core, 0, 6);
@@ -354,6 +354,40 @@ TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHold
     EXPECT_EQ(a.torque_Nm[joint], 0.0);
   }
   for (int joint = 0; joint < 4; ++joint) EXPECT_FALSE(b.enable[joint]);
+}
+
+TEST(GatewayCore, ACommandWhoseJointCountIsNotTheRigsIsRejectedCountedAndNotForwarded) {
+  for (const std::size_t rig : {std::size_t{1}, std::size_t{4}}) {
+    GatewayConfig config;
+    config.joint_count = rig;
+    GatewayCore core(config);
+    std::uint8_t cycle = 0;
+    for (const std::uint32_t count : {0U, 2U, 5U, 0xFFFFFFFFU, rig == 1 ? 4U : 1U}) {
+      const std::uint64_t now = cycle * kMs;
+      SCOPED_TRACE("rig " + std::to_string(rig) + ", joint_count " + std::to_string(count));
+      const std::uint64_t before = core.statistics().commands_rejected_joint_count;
+      CommandRequest request;
+      request.joint_count = count;
+      request.enable = true;
+      request.torque_Nm = {5.0, 5.0, 5.0, 5.0};
+      request.sample_index = publish_cycle(core, now, cycle++);
+      drain_events(core);
+      EXPECT_EQ(core.on_command(request, now), GatewayCore::CommandVerdict::kRejected);
+      can_frame frame{};
+      EXPECT_FALSE(core.take_frame_to_send(frame)) << "a rejected command is not forwarded";
+      EXPECT_EQ(core.statistics().commands_rejected_joint_count, before + 1);
+      const auto events = drain_events(core);
+      ASSERT_EQ(events.size(), 1U);
+      EXPECT_EQ(events[0].kind, GatewayEvent::Kind::kCommandJointCountRejected);
+      EXPECT_EQ(events[0].value, static_cast<double>(count));
+      // The cycle stays unanswered: the rig's command for it still goes out.
+      request.joint_count = static_cast<std::uint32_t>(rig);
+      EXPECT_EQ(core.on_command(request, now), GatewayCore::CommandVerdict::kOnTime);
+      ASSERT_TRUE(core.take_frame_to_send(frame));
+      EXPECT_TRUE(decode_command(frame).enable[0]);
+    }
+    EXPECT_EQ(core.statistics().commands_sent, 5U);
+  }
 }
 
 TEST(GatewayCore, ControllerSilenceSendsEnableFalseOnlyAfterItsFirstCommand) {
