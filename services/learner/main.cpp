@@ -179,6 +179,7 @@ int main(int argc, char** argv) {
         st.policy_version(last_published_version);
         st.actor_loss(actor);
         st.critic_loss(critic);
+        st.transitions_rejected(core->counters().transitions_rejected);
         status_writer.publish(st);
         node.status("updates " + std::to_string(core->counters().updates));
       }

@@ -231,7 +231,8 @@ int main(int argc, char** argv) {
       while (learner_reader.take_next(learner_status)) {
         core->add_learner_status({now, learner_status.transitions_received(),
                                   learner_status.updates(), learner_status.policy_version(),
-                                  learner_status.actor_loss(), learner_status.critic_loss()});
+                                  learner_status.actor_loss(), learner_status.critic_loss(),
+                                  learner_status.transitions_rejected()});
       }
       while (gateway_reader.take_next(gateway_status)) core->add_gateway_status(to_sample(gateway_status, now));
       while (policy_reader.take_next(policy)) {

@@ -122,6 +122,7 @@ struct LearnerStatusSample {
   std::uint64_t policy_version = 0;
   double actor_loss = 0.0;
   double critic_loss = 0.0;
+  std::uint64_t transitions_rejected = 0;
 };
 
 struct GatewayStatusSample {

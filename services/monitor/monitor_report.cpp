@@ -213,6 +213,7 @@ json summary_json(const MonitorCore& core, double duration_s) {
   if (const auto& learner = core.last_learner_status()) {
     s["learner"] = {{"updates", learner->updates},
                     {"transitions_received", learner->transitions_received},
+                    {"transitions_rejected", learner->transitions_rejected},
                     {"policy_version", learner->policy_version},
                     {"actor_loss", number(learner->actor_loss)},
                     {"critic_loss", number(learner->critic_loss)}};

@@ -30,7 +30,8 @@
 //   participants_rejected}: DDS-Security as the monitor's participant saw it (the demo adds mode),
 //   messages_received / messages_lost / messages_reordered / monitor_dropped: {topic: count},
 //   sim_truth_samples, sim_truth_repeated, joint_commands,
-//   learner: {updates, transitions_received, policy_version, actor_loss, critic_loss} | null.
+//   learner: {updates, transitions_received, transitions_rejected, policy_version, actor_loss,
+//   critic_loss} | null.
 // A "processes" key is left to the launcher (deploy/exo), which merges it in.
 #include <memory>
 #include <string>
