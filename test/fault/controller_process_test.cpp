@@ -138,46 +138,24 @@ class StateStream {
   std::thread thread_;
 };
 
+CommandRecord to_command_record(const msg::JointCommand& c) {
+  CommandRecord r;
+  r.sample_index = c.sample_index();
+  r.enable = c.enable();
+  for (std::size_t j = 0; j < 4; ++j) {
+    r.max_abs_torque = std::max({r.max_abs_torque, std::abs(c.torque()[j]),
+                                 std::abs(c.sac_torque()[j]), std::abs(c.pd_torque()[j])});
+  }
+  return r;
+}
+
 // Every joint_command the controller publishes, as CommandRecords (what the gateway would get).
-class CommandLog {
+class CommandLog
+    : public RecordingReader<msg::JointCommand, msg::JointCommandPubSubType, CommandRecord> {
  public:
   explicit CommandLog(dds::DdsContext& context)
-      : reader_(context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
-                [this](const msg::JointCommand& c, const dds::SampleMeta&) {
-                  CommandRecord r;
-                  r.sample_index = c.sample_index();
-                  r.enable = c.enable();
-                  for (std::size_t j = 0; j < 4; ++j) {
-                    r.max_abs_torque = std::max({r.max_abs_torque, std::abs(c.torque()[j]),
-                                                 std::abs(c.sac_torque()[j]), std::abs(c.pd_torque()[j])});
-                  }
-                  r.received = Clock::now();
-                  std::lock_guard<std::mutex> lock(mutex_);
-                  records_.push_back(r);
-                }) {}
-  bool matched() { return dds::wait_for_matched(reader_, 1, 10s); }
-  std::vector<CommandRecord> copy() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return records_;
-  }
-  // Waits until a command received after `after` satisfies `condition`.
-  template <class Condition>
-  bool wait_for(Clock::time_point after, Condition&& condition, std::chrono::milliseconds timeout) {
-    return wait_until(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex_);
-          for (auto it = records_.rbegin(); it != records_.rend() && it->received >= after; ++it) {
-            if (condition(*it)) return true;
-          }
-          return false;
-        },
-        timeout);
-  }
-
- private:
-  dds::Reader<msg::JointCommand, msg::JointCommandPubSubType> reader_;
-  std::mutex mutex_;
-  std::vector<CommandRecord> records_;
+      : RecordingReader(context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
+                        &to_command_record) {}
 };
 
 // The gateway's side: sensor frames at ~1 kHz from a thread (1 or 4 joints moving slowly, every
@@ -223,42 +201,11 @@ class SensorStream {
   std::thread thread_;
 };
 
-// The newest controller_status, with the time it arrived.
-class StatusWatch {
+// The newest controller_status (fault_process.hpp).
+class StatusWatch : public LatestReader<msg::ControllerStatus, msg::ControllerStatusPubSubType> {
  public:
   explicit StatusWatch(dds::DdsContext& context)
-      : reader_(context, topics::kControllerStatus, [this](const msg::ControllerStatus& st, const dds::SampleMeta&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          latest_ = st;
-          ++count_;
-        }) {}
-  std::optional<msg::ControllerStatus> latest() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return latest_;
-  }
-  void forget() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    latest_.reset();
-  }
-  // Waits for a status satisfying `condition`; returns it (nullopt on timeout).
-  template <class Condition>
-  std::optional<msg::ControllerStatus> wait_for(Condition&& condition, std::chrono::milliseconds timeout) {
-    std::optional<msg::ControllerStatus> found;
-    wait_until(
-        [&] {
-          const auto st = latest();
-          if (st && condition(*st)) found = st;
-          return found.has_value();
-        },
-        timeout);
-    return found;
-  }
-
- private:
-  dds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> reader_;
-  std::mutex mutex_;
-  std::optional<msg::ControllerStatus> latest_;
-  std::uint64_t count_ = 0;
+      : LatestReader(context, topics::kControllerStatus) {}
 };
 
 void publish_snapshot(dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType>& writer,

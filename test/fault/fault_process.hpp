@@ -1,17 +1,24 @@
 #pragma once
 // Service executables as child processes for the fault tests (label fault): on a DDS domain the
-// test names (170-179 and 195-209: the fault tests' own ranges), a topic prefix of this test process, the
-// repository's QoS file (deploy/qos/exo_qos.xml, profile exo_localhost: loopback only), no
-// systemd and no real-time scheduling. The test itself joins the same domain and plays the
-// missing peers.
+// test names (170-179 and 195-214: the fault tests' own ranges), a topic prefix of this test
+// process, the repository's QoS file (deploy/qos/exo_qos.xml, profile exo_localhost: loopback
+// only), no systemd and no real-time scheduling. The test itself joins the same domain and plays
+// the missing peers.
 #include <sys/types.h>
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dds/context.hpp"
+#include "dds/reader.hpp"
+#include "dds/topic_spec.hpp"
+#include "dds/wait.hpp"
 
 namespace exo::fault_test {
 
@@ -19,7 +26,7 @@ namespace exo::fault_test {
 std::string qos_file();
 // "fault<pid>_<suite>": topics of this process never meet another's.
 std::string topic_prefix(const std::string& suite);
-// A participant of the test on `domain` (170..179, 195..209) with topic_prefix(suite).
+// A participant of the test on `domain` (170..179, 195..214) with topic_prefix(suite).
 dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& suite, const std::string& name);
 // A fresh directory for one test's files: <build>/test-output/fault/<name>.
 std::string output_directory(const std::string& name);
@@ -63,5 +70,86 @@ bool wait_until(Condition&& condition, std::chrono::milliseconds timeout) {
   }
   return true;
 }
+
+// Every sample of a topic the test reads, as a Record (the test's conversion of the message),
+// stamped on arrival: Record has a `std::chrono::steady_clock::time_point received`.
+template <class T, class TPubSub, class Record>
+class RecordingReader {
+ public:
+  using Convert = std::function<Record(const T&)>;
+  RecordingReader(dds::DdsContext& context, const dds::TopicSpec<T, TPubSub>& topic,
+                  Convert convert)
+      : convert_(std::move(convert)),
+        reader_(context, topic, [this](const T& message, const dds::SampleMeta&) {
+          Record record = convert_(message);
+          record.received = std::chrono::steady_clock::now();
+          std::lock_guard<std::mutex> lock(mutex_);
+          records_.push_back(record);
+        }) {}
+  bool matched(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    return dds::wait_for_matched(reader_, 1, timeout);
+  }
+  std::vector<Record> copy() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return records_;
+  }
+  // Waits until a record received at or after `after` satisfies `condition`.
+  template <class Condition>
+  bool wait_for(std::chrono::steady_clock::time_point after, Condition&& condition,
+                std::chrono::milliseconds timeout) {
+    return wait_until(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (auto it = records_.rbegin(); it != records_.rend() && it->received >= after; ++it) {
+            if (condition(*it)) return true;
+          }
+          return false;
+        },
+        timeout);
+  }
+
+ private:
+  Convert convert_;  // before reader_: its callback uses it
+  std::mutex mutex_;
+  std::vector<Record> records_;
+  dds::Reader<T, TPubSub> reader_;  // last: destroyed first, no callback into a dead member
+};
+
+// The newest sample of a topic (e.g. a service's status).
+template <class T, class TPubSub>
+class LatestReader {
+ public:
+  LatestReader(dds::DdsContext& context, const dds::TopicSpec<T, TPubSub>& topic)
+      : reader_(context, topic, [this](const T& message, const dds::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          latest_ = message;
+        }) {}
+  std::optional<T> latest() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_;
+  }
+  void forget() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_.reset();
+  }
+  // Waits for a sample satisfying `condition`; returns it (nullopt on timeout).
+  template <class Condition>
+  std::optional<T> wait_for(Condition&& condition, std::chrono::milliseconds timeout) {
+    std::optional<T> found;
+    wait_until(
+        [&] {
+          const auto sample = latest();
+          if (sample && condition(*sample)) found = sample;
+          return found.has_value();
+        },
+        timeout);
+    return found;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::optional<T> latest_;
+  dds::Reader<T, TPubSub> reader_;  // last: destroyed first
+};
 
 }  // namespace exo::fault_test

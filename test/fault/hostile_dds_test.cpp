@@ -97,82 +97,31 @@ struct Command {
   }
 };
 
-class CommandLog {
+Command to_command(const msg::JointCommand& c) {
+  Command r;
+  r.sample_index = c.sample_index();
+  r.enable = c.enable();
+  for (std::size_t j = 0; j < 4; ++j) {
+    r.torque[j] = c.torque()[j];
+    r.sac[j] = c.sac_torque()[j];
+    r.pd[j] = c.pd_torque()[j];
+    r.gains[j] = {c.gains()[j].alpha(), c.gains()[j].p(), c.gains()[j].d()};
+  }
+  return r;
+}
+
+// Every joint_command the controller publishes (fault_process.hpp's recording reader).
+class CommandLog : public RecordingReader<msg::JointCommand, msg::JointCommandPubSubType, Command> {
  public:
   explicit CommandLog(dds::DdsContext& context)
-      : reader_(context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
-                [this](const msg::JointCommand& c, const dds::SampleMeta&) {
-                  Command r;
-                  r.sample_index = c.sample_index();
-                  r.enable = c.enable();
-                  for (std::size_t j = 0; j < 4; ++j) {
-                    r.torque[j] = c.torque()[j];
-                    r.sac[j] = c.sac_torque()[j];
-                    r.pd[j] = c.pd_torque()[j];
-                    r.gains[j] = {c.gains()[j].alpha(), c.gains()[j].p(), c.gains()[j].d()};
-                  }
-                  r.received = Clock::now();
-                  std::lock_guard<std::mutex> lock(mutex_);
-                  records_.push_back(r);
-                }) {}
-  bool matched() { return dds::wait_for_matched(reader_, 1, 10s); }
-  std::vector<Command> copy() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return records_;
-  }
-  template <class Condition>
-  bool wait_for(Clock::time_point after, Condition&& condition, std::chrono::milliseconds timeout) {
-    return wait_until(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex_);
-          for (auto it = records_.rbegin(); it != records_.rend() && it->received >= after; ++it) {
-            if (condition(*it)) return true;
-          }
-          return false;
-        },
-        timeout);
-  }
-
- private:
-  dds::Reader<msg::JointCommand, msg::JointCommandPubSubType> reader_;
-  std::mutex mutex_;
-  std::vector<Command> records_;
+      : RecordingReader(context, topics::kJointCommand.with_profile(dds::qos::kStream1kHzLog),
+                        &to_command) {}
 };
 
-class StatusWatch {
+class StatusWatch : public LatestReader<msg::ControllerStatus, msg::ControllerStatusPubSubType> {
  public:
   explicit StatusWatch(dds::DdsContext& context)
-      : reader_(context, topics::kControllerStatus,
-                [this](const msg::ControllerStatus& st, const dds::SampleMeta&) {
-                  std::lock_guard<std::mutex> lock(mutex_);
-                  latest_ = st;
-                }) {}
-  std::optional<msg::ControllerStatus> latest() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return latest_;
-  }
-  void forget() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    latest_.reset();
-  }
-  template <class Condition>
-  std::optional<msg::ControllerStatus> wait_for(Condition&& condition,
-                                                std::chrono::milliseconds timeout) {
-    std::optional<msg::ControllerStatus> found;
-    wait_until(
-        [&] {
-          const auto st = latest();
-          if (st && condition(*st)) found = st;
-          return found.has_value();
-        },
-        timeout);
-    return found;
-  }
-
- private:
-  dds::Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType> reader_;
-  std::mutex mutex_;
-  std::optional<msg::ControllerStatus> latest_;
+      : LatestReader(context, topics::kControllerStatus) {}
 };
 
 // Joint states (and, when `gait` is set, gait phases) at ~1 kHz from a thread. `shape(k, state,
@@ -966,16 +915,29 @@ TEST(HostileDds, BadTransitionsAreRejectedByTheLearnerCountedAndLogged) {
       },
       10s))
       << learner.stderr_text();
+  // learner_status.transitions_rejected (appended to LearnerStatus) counts the bad ones.
+  EXPECT_TRUE(wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return latest && latest->transitions_rejected() >= rejected;
+      },
+      5s))
+      << learner.stderr_text();
   std::this_thread::sleep_for(300ms);
+  std::uint64_t status_rejected = 0;
   {
     std::lock_guard<std::mutex> lock(mutex);
     EXPECT_EQ(latest->transitions_received(), good) << "a bad transition was taken";
+    EXPECT_EQ(latest->transitions_rejected(), rejected) << "learner_status.transitions_rejected";
+    status_rejected = latest->transitions_rejected();
   }
   EXPECT_EQ(learner.signal_and_wait(SIGTERM, 10s), 0) << learner.stderr_text();
   const std::string log = learner.stderr_text();
-  std::printf("hostile transitions: %llu good and %llu bad sent; the learner took %llu\n",
-              static_cast<unsigned long long>(good), static_cast<unsigned long long>(rejected),
-              static_cast<unsigned long long>(good));
+  std::printf(
+      "hostile transitions: %llu good and %llu bad sent; the learner took %llu, learner_status "
+      "says %llu rejected\n",
+      static_cast<unsigned long long>(good), static_cast<unsigned long long>(rejected),
+      static_cast<unsigned long long>(good), static_cast<unsigned long long>(status_rejected));
   EXPECT_TRUE(has(log, "transitions rejected")) << log;
   EXPECT_TRUE(
       has(log, std::to_string(good) + " transitions (" + std::to_string(rejected) + " rejected"))
