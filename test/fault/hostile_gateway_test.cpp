@@ -445,8 +445,11 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
     SCOPED_TRACE(kKindNames[k]);
     EXPECT_GT(o.commands, 0U);
     EXPECT_EQ(o.wrong, 0U);
-    // Late answers and stalls happen (no real-time priority here); most must make it.
-    EXPECT_GE(o.as_expected, (o.commands * 7) / 10);
+    // Late answers and stalls happen (no real-time priority here); most must make it. (The
+    // duplicate kind's own command goes 0.6 ms late by design, see above: not counted.)
+    if (static_cast<Kind>(k) != Kind::kDuplicate) {
+      EXPECT_GE(o.as_expected, (o.commands * 7) / 10);
+    }
   }
 
   // Counted (gateway_status, appended fields) and logged.
@@ -490,6 +493,7 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   EXPECT_LE(st->torques_rejected(), torque_sent);
   EXPECT_GE(st->commands_stale() + lost, index_sent);
   EXPECT_GE(st->commands_duplicated() + lost, duplicates_sent);
+  EXPECT_GT(st->commands_duplicated(), 0U) << "no duplicate reached the gateway";
   EXPECT_TRUE(
       has(log, "command rejected: joint_count is not the rig's, not forwarded joint_count=0"))
       << log;
