@@ -409,8 +409,9 @@ TEST(GatewayCore, ACommandWhoseJointCountIsNotTheRigsIsRejectedCountedAndNotForw
       // The cycle stays unanswered: the rig's command for it still goes out.
       request.joint_count = static_cast<std::uint32_t>(rig);
       EXPECT_EQ(core.on_command(request, now), GatewayCore::CommandVerdict::kOnTime);
-      ASSERT_TRUE(core.take_frame_to_send(frame));
-      EXPECT_TRUE(decode_command(frame).enable[0]);
+      CommandFrames answer;
+      ASSERT_TRUE(take_command(core, answer));
+      EXPECT_TRUE(decode_command(answer).enable[0]);
     }
     EXPECT_EQ(core.statistics().commands_sent, 5U);
   }
