@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
   options.add("plant", s.plant, "1dof | hualex: the learner preset (network, scales, bounds)")
       ->check(CLI::IsMember({"1dof", "hualex"}));
   options.add("joints", s.joints, "joints whose transitions are learned (1 rig, 4 HUALEX)")->check(CLI::Range(1, 4));
-  options.add("updates_per_second", s.updates_per_second, "training updates per second (< 0: preset)");
+  options.add("updates_per_second", s.updates_per_second,
+              "training updates per second (< 0: preset; 0: frozen, the initial actor published "
+              "and never updated)");
   options.add("policy_period_ms", s.policy_period_ms, "policy snapshot period")->check(CLI::Range(10, 3600000));
   options.add("status_period_ms", s.status_period_ms, "status period")->check(CLI::Range(10, 3600000));
   options.add("checkpoint", s.checkpoint, "checkpoint file (resumed from when it exists)");
@@ -114,7 +116,9 @@ int main(int argc, char** argv) {
     });
     dds::Writer policy_writer(node.dds(), topics::kPolicySnapshot);
     dds::Writer status_writer(node.dds(), topics::kLearnerStatus);
-    log.info("running: {} joint(s), {} updates/s, snapshot every {} ms{}", s.joints, s.updates_per_second,
+    log.info("running: {} joint(s), {} updates/s{}, snapshot every {} ms{}", s.joints,
+             s.updates_per_second,
+             s.updates_per_second == 0 ? " (frozen: the initial actor, never updated)" : "",
              s.policy_period_ms, s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
     node.ready("waiting for transitions");
 
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
     double update_credit = 0;
     auto last = start;
     uint64_t last_published_version = 0;
+    const bool frozen = s.updates_per_second == 0;
     msg::PolicySnapshot snapshot_msg;
     auto save_checkpoint = [&] {
       if (s.checkpoint.empty()) return;
@@ -161,7 +166,15 @@ int main(int argc, char** argv) {
       }
       if (now >= next_policy) {
         next_policy += std::chrono::milliseconds(s.policy_period_ms);
-        if (core->policy_version() != last_published_version && core->counters().updates > 0) {
+        // Learning: each new version after updates. Frozen (--updates-per-second 0, the control run
+        // of a learning claim): the initial actor, from when a learning run would publish its first
+        // snapshot (the replay holds min_replay_size transitions, so updates could start), every
+        // period like a learning run's (a snapshot not refreshed goes stale in the controller);
+        // the controller explores around it with the same noise schedule as around a learned one.
+        const bool frozen_ready = frozen && core->counters().transitions_received >=
+                                                static_cast<uint64_t>(config.min_replay_size);
+        if (frozen_ready ||
+            (core->policy_version() != last_published_version && core->counters().updates > 0)) {
           const auto blob = core->snapshot();
           snapshot_msg.version(core->policy_version());
           snapshot_msg.blob(blob);

@@ -142,6 +142,10 @@ json summary_json(const MonitorCore& core, double duration_s) {
   s["rms_interaction_torque_nm"] = per_joint(core, [&](std::size_t j) {
     return core.tracking(j).samples ? core.tracking(j).rms_interaction_torque_nm : std::nan("");
   });
+  s["rms_interaction_torque_nm_first_half"] =
+      per_joint(core, [&](std::size_t j) { return core.first_half(j).rms_interaction(); });
+  s["rms_interaction_torque_nm_second_half"] =
+      per_joint(core, [&](std::size_t j) { return core.second_half(j).rms_interaction(); });
   s["max_abs_command_torque_nm"] = per_joint(core, [&](std::size_t j) {
     return core.commands() ? core.max_abs_command_torque_nm(j) : std::nan("");
   });

@@ -321,6 +321,9 @@ TEST(MonitorReport, SummaryJsonHasTheClusterFields) {
   const double var_rk = 0.8 * 0.8 / 2;
   EXPECT_NEAR(j["nmse_first_half"]["right_knee"].get<double>(), 0.02 * 0.02 / var_rk, 1e-12);
   EXPECT_NEAR(j["nmse_second_half"]["right_knee"].get<double>(), 0.005 * 0.005 / var_rk, 1e-12);
+  // RMS interaction torque per half (core_with_truth: a constant 3 (j + 1) N m).
+  EXPECT_NEAR(j["rms_interaction_torque_nm_first_half"]["left_hip"].get<double>(), 3.0, 1e-12);
+  EXPECT_NEAR(j["rms_interaction_torque_nm_second_half"]["right_knee"].get<double>(), 12.0, 1e-12);
   EXPECT_EQ(j["nmse"].size(), 4U);
   EXPECT_EQ(j["messages_lost"]["gait_phase"].get<std::uint64_t>(), 3U);
   EXPECT_EQ(j["messages_lost"].size(), monitored_topics().size());
