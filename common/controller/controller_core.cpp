@@ -68,6 +68,10 @@ const ControllerStepOutput& ControllerCore::on_state_timeout() {
 }
 
 void ControllerCore::accumulate_reward(const JointStateInput& state, const TruthInput& truth) {
+  if (!truth.valid && config_.reward_without_truth == RewardWithoutTruth::kSkip) {
+    ++counters_.skipped_rewards;
+    return;
+  }
   const int n = law_->joint_count();
   for (int j = 0; j < n; ++j) {
     const auto jj = static_cast<size_t>(j);
@@ -104,6 +108,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     return;
   }
   if (step_unsafe_ && have_previous_) ++counters_.unsafe_rl_steps;
+  if (agent_ != nullptr && have_previous_ && reward_count_ == 0 && !step_unsafe_)
+    ++counters_.rewardless_rl_steps;
   if (agent_ != nullptr && have_previous_ && reward_count_ > 0 && !step_unsafe_) {
     for (int j = 0; j < n; ++j) {
       const auto jj = static_cast<size_t>(j);

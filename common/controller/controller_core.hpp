@@ -41,6 +41,13 @@ enum class StabilityCheck : uint8_t { kEnforce, kReport };
 // a limit it cannot see prevented (action bounds (1, 0, 0) stay within the box).
 enum class TransitionAction : uint8_t { kApplied, kChosen };
 
+// A sample whose truth (TruthInput) is missing: its reward term from the prediction (th_d - th_e,
+// where no pilot-side measurement exists at all), or skipped (where the truth exists but can arrive
+// late, the simulated cluster: mixing the two errors within and across RL steps gives the critic
+// rewards that jump between two different functions at random). An RL step without any term gets
+// no transition (counted in rewardless_rl_steps).
+enum class RewardWithoutTruth : uint8_t { kPrediction, kSkip };
+
 struct ControllerCoreConfig {
   int rl_period_samples = 10;  // RL step 10 ms over the 1 ms loop
   double sample_period_s = 0.001;
@@ -54,6 +61,7 @@ struct ControllerCoreConfig {
   double stability_margin_min = 0.0;  // below: violated
   std::array<StabilityJointModel, kMaxJoints> stability_models{};  // the 1-DOF rig's by default
   TransitionAction transition_action = TransitionAction::kApplied;
+  RewardWithoutTruth reward_without_truth = RewardWithoutTruth::kPrediction;
 
   static std::array<control::MultiControllerGains, kMaxJoints> uniform_gains(
       const control::MultiControllerGains& g) {
@@ -89,6 +97,8 @@ struct ControllerCounters {
   uint64_t transitions_queued = 0;
   uint64_t transitions_dropped = 0;  // the agent (its queue) refused them
   uint64_t truth_rewards = 0, fallback_rewards = 0;
+  uint64_t skipped_rewards = 0;       // samples without truth left out (RewardWithoutTruth::kSkip)
+  uint64_t rewardless_rl_steps = 0;   // RL steps with no reward term: no transition
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
   uint64_t stability_violations = 0;  // RL steps whose chosen gains failed the small-gain check
   // RL steps with a passive or fault sample: the torque was not the gains' (zero), so no
@@ -118,6 +128,8 @@ class ControllerCore {
 
   const ControllerCounters& counters() const { return counters_; }
   const ControllerCoreConfig& config() const { return config_; }
+  // E.g. once the shell knows the truth exists (the first sample arrived). Between steps.
+  void set_reward_without_truth(RewardWithoutTruth r) { config_.reward_without_truth = r; }
   int joint_count() const { return law_->joint_count(); }
   const JointSpaceController& law() const { return *law_; }
   bool learning() const { return agent_ != nullptr; }

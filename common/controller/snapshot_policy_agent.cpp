@@ -31,6 +31,8 @@ SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config
     throw std::invalid_argument(
         "controller: exploration noise must be >= 0 and its decay > 0 steps");
   }
+  if (!(config_.exploration_correlation >= 0.0 && config_.exploration_correlation < 1.0))
+    throw std::invalid_argument("controller: exploration correlation must be in [0, 1)");
   if (!(config_.policy_timeout_s > 0.0))
     throw std::invalid_argument("controller: policy timeout must be > 0 s");
 }
@@ -41,7 +43,7 @@ void SnapshotPolicyAgent::set_policy(learning::Policy* policy, double received_a
 }
 
 double SnapshotPolicyAgent::exploration_std() const {
-  const double k = static_cast<double>(rl_steps_);
+  const double k = static_cast<double>(exploration_steps_);
   return config_.exploration_std_final +
          (config_.exploration_std_initial - config_.exploration_std_final) *
              std::exp(-k / config_.exploration_decay_steps);
@@ -70,16 +72,20 @@ bool SnapshotPolicyAgent::act(int, const control::JointKinematics& s,
     high = policy_->action_high();
   }
   const double noise_std = exploration_std();
-  if (noise_std > 0) {
-    // Noise in the unit box of the bounds, clipped to the bounds.
-    for (int i = 0; i < 3; ++i) {
-      const double span = high(i) - low(i);
-      if (span <= 0) continue;
-      double u = std::clamp(2.0 * (action(i) - low(i)) / span - 1.0, -1.0, 1.0);
-      u = std::clamp(u + noise_std * rng_.standard_normal(), -1.0, 1.0);
-      action(i) = low(i) + 0.5 * (u + 1.0) * span;
-    }
+  const double c = config_.exploration_correlation;
+  const double innovation_gain = std::sqrt(1.0 - c * c) * noise_std;
+  // Noise in the unit box of the bounds, clipped to the bounds; drawn whatever the policy state,
+  // so a run's noise sequence does not depend on when (or whether) snapshots arrive.
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<size_t>(i);
+    exploration_noise_[k] = c * exploration_noise_[k] + innovation_gain * rng_.standard_normal();
+    const double span = high(i) - low(i);
+    if (span <= 0 || exploration_noise_[k] == 0.0) continue;  // no noise: the action exactly
+    double u = std::clamp(2.0 * (action(i) - low(i)) / span - 1.0, -1.0, 1.0);
+    u = std::clamp(u + exploration_noise_[k], -1.0, 1.0);
+    action(i) = low(i) + 0.5 * (u + 1.0) * span;
   }
+  ++exploration_steps_;
   gains = {action(0), action(1), action(2)};
   return true;
 }

@@ -20,11 +20,16 @@ struct SnapshotPolicyAgentConfig {
   // The learner's action box (alpha, P, D): exploration before the first snapshot stays in it.
   std::array<double, 3> action_low{1.0, 0.0, 0.0};
   std::array<double, 3> action_high{10.0, 100.0, 10.0};
-  // Exploration in the unit action box [-1, 1], decaying with the RL steps taken:
-  // std(k) = final + (initial - final) exp(-k / decay_steps).
+  // Exploration in the unit action box [-1, 1], the in-process learner's (learning::DdpgAgent):
+  // k = explorative act() calls so far (one per joint per RL step), one AR(1) process
+  //   n_k = c n_{k-1} + sqrt(1 - c^2) std(k) N(0, 1),
+  //   std(k) = final + (initial - final) exp(-k / decay_steps),
+  // c = exploration_correlation (0: white noise). The controller service takes all four from the
+  // learner preset (learning::ddpg_preset), so a cluster run explores as the in-process one does.
   double exploration_std_initial = 0.3;
   double exploration_std_final = 0.05;
   double exploration_decay_steps = 2000.0;
+  double exploration_correlation = 0.0;
   uint64_t seed = 1;
 };
 
@@ -33,7 +38,8 @@ const char* to_string(PolicyState state);
 
 class SnapshotPolicyAgent final : public RlAgent {
  public:
-  // Throws std::invalid_argument for an empty action box, a negative noise or a timeout <= 0.
+  // Throws std::invalid_argument for an empty action box, a negative noise, a correlation outside
+  // [0, 1) or a timeout <= 0.
   SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config, TransitionSink& sink);
 
   // Hands over a decoded policy (null: none). Called on the control thread between steps.
@@ -60,6 +66,8 @@ class SnapshotPolicyAgent final : public RlAgent {
   PolicyState policy_state_ = PolicyState::kMissing;
   learning::DeterministicRng rng_;  // exploration noise, identical on every standard library
   uint64_t rl_steps_ = 0;
+  uint64_t exploration_steps_ = 0;             // explorative act() calls (k above)
+  std::array<double, 3> exploration_noise_{};  // n_k
   uint64_t invalid_policy_actions_ = 0;  // a policy produced a non-finite action: default gains
 };
 

@@ -66,7 +66,10 @@ struct Settings {
   int status_period_ms = 1000;
   std::string mode = "realtime";  // realtime | lockstep (timing statistics only in realtime)
   double reward_k1 = 1.0, reward_k2 = 2.0;
-  double exploration_std = 0.3;
+  // prediction | skip | auto. Default prediction: in the simulated cluster most samples' truth can
+  // fail to match (README, "HUALEX"), and skip then leaves the learner almost no transitions.
+  std::string reward_without_truth = "prediction";
+  double exploration_std = -1;  // < 0: the learner preset's (learning::ddpg_preset)
   uint64_t seed = 1;
   std::string hualex_pilot = "B";
   std::string terrain = "flat";
@@ -295,8 +298,15 @@ int exo::services::controller_main(int argc, char** argv) {
   options.add("mode", s.mode, "realtime | lockstep")->check(CLI::IsMember({"realtime", "lockstep"}));
   options.add("reward_k1", s.reward_k1, "reward weight of e^2")->check(service::non_negative());
   options.add("reward_k2", s.reward_k2, "reward weight of e'^2")->check(service::non_negative());
-  options.add("exploration_std", s.exploration_std, "initial exploration noise (unit action box)")
-      ->check(service::non_negative());
+  options
+      .add("reward_without_truth", s.reward_without_truth,
+           "a sample without truth (sim_truth): prediction (reward from th_d - th_e) | skip (left "
+           "out of the RL step's reward) | auto (skip once any truth arrived)")
+      ->check(CLI::IsMember({"auto", "prediction", "skip"}));
+  options.add(
+      "exploration_std", s.exploration_std,
+      "initial exploration noise (unit action box; < 0: the learner preset's, whose decay and "
+      "correlation are always used)");
   options.add("seed", s.seed, "exploration seed");
   options.add("hualex_pilot", s.hualex_pilot, "HUALEX pilot A | B | C (sets the adjustable links)")
       ->check(CLI::IsMember({"A", "B", "C"}));
@@ -376,12 +386,13 @@ int exo::services::controller_main(int argc, char** argv) {
     core_config.safety.gait_timeout_s =
         s.plant == "hualex" && s.mode == "realtime" ? s.gait_timeout_ms * 1e-3 : 0.0;
     const bool enforce = s.stability_check == "enforce" || (s.stability_check == "auto" && s.plant == "1dof");
+    if (s.reward_without_truth == "skip")
+      core_config.reward_without_truth = controller::RewardWithoutTruth::kSkip;
     core_config.stability_check = enforce ? controller::StabilityCheck::kEnforce : controller::StabilityCheck::kReport;
     core_config.stability_margin_min = s.stability_margin_min;
     core_config.stability_models = controller::stability_models_for(s.plant.c_str());
     controller::SnapshotPolicyAgentConfig agent_config;
     agent_config.policy_timeout_s = s.policy_timeout_s;
-    agent_config.exploration_std_initial = s.exploration_std;
     agent_config.seed = s.seed;
 
     controller::TransitionQueue transitions(8192);
@@ -400,6 +411,15 @@ int exo::services::controller_main(int argc, char** argv) {
         agent_config.action_low[static_cast<size_t>(i)] = preset.action_low(i);
         agent_config.action_high[static_cast<size_t>(i)] = preset.action_high(i);
       }
+      // The in-process learner's exploration schedule (std, decay per act() call, AR(1)
+      // correlation): white noise with its own decay here made the cluster explore unlike the
+      // runs the preset was tuned on (presets.cpp: white exploration gives the critic almost no
+      // action signal).
+      agent_config.exploration_std_initial =
+          s.exploration_std >= 0 ? s.exploration_std : preset.exploration_std_initial;
+      agent_config.exploration_std_final = preset.exploration_std_final;
+      agent_config.exploration_decay_steps = preset.exploration_decay_steps;
+      agent_config.exploration_correlation = preset.exploration_correlation;
       controller::LawSettings law;
       law.plant = s.plant;
       law.reference.pattern = rig::parse_motion_pattern(s.pilot);
@@ -443,6 +463,11 @@ int exo::services::controller_main(int argc, char** argv) {
     rt::SampleIndexRing<controller::GaitInput> gaits_by_sample(64);
     uint64_t gait_mismatches = 0;
     rt::SampleIndexRing<controller::TruthInput> truths(64);  // recent truth by sample (reward only)
+    // --reward_without_truth auto: once a truth sample arrived this is a simulation (or an
+    // instrumented rig), and a sample whose truth is missing is left out of the reward instead of
+    // scored against the prediction (controller_core.hpp, RewardWithoutTruth).
+    std::atomic<bool> truth_seen{false};
+    bool reward_skip_set = false;
     controller::PolicyHandover policies;
 
     // The learner's box: a snapshot with wider action bounds is rejected (policy_handover.hpp).
@@ -477,6 +502,7 @@ int exo::services::controller_main(int argc, char** argv) {
     });
     dds::Reader truth_reader(ctx, topics::kSimTruth, [&](const msg::SimTruth& t, const dds::SampleMeta&) {
       truths.push(t.sample_index(), to_truth_input(t));
+      truth_seen.store(true, std::memory_order_relaxed);
     });
     // One learner at a time (dds/writer_binding.hpp): a second writer's snapshots are never used.
     dds::WriterBinding policy_binding;
@@ -673,6 +699,11 @@ int exo::services::controller_main(int argc, char** argv) {
           events.post({ControlLoopEvent::Kind::kGaitNotMatched, state.input.sample_index, 0.0});
         }
       }
+      if (!reward_skip_set && s.reward_without_truth == "auto" &&
+          truth_seen.load(std::memory_order_relaxed)) {
+        core->set_reward_without_truth(controller::RewardWithoutTruth::kSkip);
+        reward_skip_set = true;
+      }
       const controller::TruthInput* t = truths.find(state.input.sample_index);
       truth = t != nullptr ? *t : controller::TruthInput{};
 
@@ -705,23 +736,32 @@ int exo::services::controller_main(int argc, char** argv) {
     publisher.join();
     events.drain();  // the publisher is gone: this thread is the ring's consumer now
     const auto& c = core->counters();
-    log.info("stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} dropped), "
-             "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} rejected), "
-             "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
-             "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
-             "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
-             "transition (passive or fault samples), {} stability violations, cuts: {} soft stop {} velocity "
-             "{} torque {} rate, rejected inputs: {} joint states, {} gait phases, {} snapshots outside the action box",
-             commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps, c.transitions_queued,
-             c.transitions_dropped, deadline_misses.load(), period_mean_us.load(), period_jitter_us.load(),
-             policy_version.load(), policies.received(), policies.rejected(), c.invalid_states, gait_mismatches,
-             loop_fifo.load(), loop_priority.load(), allocations_counted.load(),
-             rt::allocation_counter::allocations(), rt::allocation_counter::deallocations(), events.dropped(),
-             policy_foreign.load(), policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
-             core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
-             core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
-             core->safety().counters().torque_clips, core->safety().counters().rate_clips, states_rejected.load(),
-             gaits_rejected.load(), policies.out_of_box());
+    log.info(
+        "stopped: {} commands ({} disabled), {} samples, {} RL steps, {} transitions queued ({} "
+        "dropped), "
+        "{} deadline misses, period {:.1f} us jitter {:.1f} us, policy v{} ({} snapshots, {} "
+        "rejected), "
+        "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
+        "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
+        "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
+        "transition (passive or fault samples), {} stability violations, cuts: {} soft stop {} "
+        "velocity "
+        "{} torque {} rate, rejected inputs: {} joint states, {} gait phases, {} snapshots outside "
+        "the action box, "
+        "rewards: {} samples from the truth, {} from the prediction, {} without truth skipped, {} "
+        "RL steps without a reward",
+        commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps,
+        c.transitions_queued, c.transitions_dropped, deadline_misses.load(), period_mean_us.load(),
+        period_jitter_us.load(), policy_version.load(), policies.received(), policies.rejected(),
+        c.invalid_states, gait_mismatches, loop_fifo.load(), loop_priority.load(),
+        allocations_counted.load(), rt::allocation_counter::allocations(),
+        rt::allocation_counter::deallocations(), events.dropped(), policy_foreign.load(),
+        policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
+        core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
+        core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
+        core->safety().counters().torque_clips, core->safety().counters().rate_clips,
+        states_rejected.load(), gaits_rejected.load(), policies.out_of_box(), c.truth_rewards,
+        c.fallback_rewards, c.skipped_rewards, c.rewardless_rl_steps);
     if (rt::allocation_counter::backtraces_recorded() > 0) {
       log.flush();
       rt::allocation_counter::print_backtraces(STDERR_FILENO);

@@ -239,6 +239,36 @@ TEST(ControllerCore, WithoutTruthTheRewardFallsBackToThePrediction) {
   EXPECT_LT(sink.records[0].reward, 0.0);
 }
 
+// RewardWithoutTruth::kSkip (the simulated cluster, where the truth can arrive after the state): a
+// sample without truth is left out of the step's reward, never scored against the prediction; a
+// step with no truth at all gives no transition.
+TEST(ControllerCore, WithSkipASampleWithoutTruthIsLeftOutOfTheReward) {
+  RecordingSink sink(64);
+  SnapshotPolicyAgent agent(noiseless(), sink);
+  ControllerCoreConfig c;
+  c.reward_without_truth = RewardWithoutTruth::kSkip;
+  ControllerCore core(c, rig_law(), &agent);
+  TruthInput truth;
+  truth.valid = true;
+  // Step 0 (rewarded over samples 1..10): truth only at the odd samples, e = 1e-3 k there.
+  // Step 1 (samples 11..20): no truth at all.
+  for (uint64_t k = 0; k <= 20; ++k) {
+    truth.sample_index = k;
+    truth.pilot_position[0] = 1e-3 * static_cast<double>(k);
+    const bool has_truth = k >= 1 && k <= 10 && k % 2 == 1;
+    core.step(state_at(k, 0.05 * static_cast<double>(k)), {}, has_truth ? truth : TruthInput{},
+              0.0);
+  }
+  ASSERT_EQ(sink.records.size(), 1u);  // step 1 had no reward term: no transition
+  double expected = 0.0;
+  for (int k = 1; k <= 9; k += 2) expected += -(1e-3 * k) * (1e-3 * k) / 5.0;
+  EXPECT_NEAR(sink.records[0].reward, expected, 1e-15);
+  EXPECT_EQ(core.counters().truth_rewards, 5u);
+  EXPECT_EQ(core.counters().fallback_rewards, 0u);
+  EXPECT_EQ(core.counters().skipped_rewards, 15u);  // samples 2, 4, .., 10 and 11..20
+  EXPECT_EQ(core.counters().rewardless_rl_steps, 1u);
+}
+
 TEST(ControllerCore, RepeatedSamplesGetTheSameAnswerWithoutRunningTheLaw) {
   // HUALEX's law needs increasing time: a repeated sample (a lock-step re-send) must not reach it.
   const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
