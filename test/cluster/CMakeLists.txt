@@ -12,3 +12,21 @@ exo_test(test_cluster
 foreach(exe exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-monitor exo-sim-nodes exo-sim)
   add_dependencies(test_cluster ${exe})
 endforeach()
+
+# Learning on the demo's default path against its frozen-actor control run (issue 12, item 2): two
+# HUALEX demos of 60 s with the same seed (~2.5 min), labels cluster and learning, serial. The claim
+# does NOT hold on this path yet (README, "HUALEX learning on the cluster"): the test fails, so it
+# is kept out of the default set until the lead decides; -DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON
+# builds and registers it.
+option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (fails today)" OFF)
+if(EXO_HUALEX_CLUSTER_LEARNING_TEST)
+  exo_test(test_cluster_hualex_learning
+    SOURCES hualex_learning_cluster_test.cpp
+    LIBS nlohmann_json::nlohmann_json
+    LABELS cluster learning
+    TIMEOUT 600
+    RUN_SERIAL)
+  foreach(exe exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-monitor exo-sim-nodes)
+    add_dependencies(test_cluster_hualex_learning ${exe})
+  endforeach()
+endif()
