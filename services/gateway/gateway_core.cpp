@@ -110,6 +110,8 @@ void GatewayCore::handle_feedback(const can::DecodedFrame& decoded, std::uint64_
   NodeState& state = nodes_[node];
   state.last_feedback_ns = now_ns;
   if (!state.seen || state.lost) {
+    // Back while others report: its count is checked against theirs (header comment).
+    state.resync = state.lost && (alive_mask() & ~(1U << node)) != 0;
     state.seen = true;
     state.lost = false;
     queue_event(GatewayEvent::Kind::kNodeOnline, static_cast<std::uint8_t>(node), 0.0, now_ns);
@@ -121,23 +123,59 @@ void GatewayCore::handle_feedback(const can::DecodedFrame& decoded, std::uint64_
   }
 
   const std::uint32_t bit = 1U << node;
-  if (cycle_open_ && (cycle_mask_ & bit) != 0) {
+  const std::uint64_t index = frame_sample_index(node, decoded, feedback.status);
+  if (index != 0 && (index <= published_index_ || (cycle_open_ && index < cycle_index_))) {
+    ++stats_.feedback_frames_late;  // its sample is published (or passed): not a new one
+    return;
+  }
+  if (cycle_open_ && ((cycle_mask_ & bit) != 0 || index != cycle_index_)) {
     close_cycle(false);  // the node's next sample: the open cycle will not complete
   }
   if (!cycle_open_) {
     cycle_open_ = true;
     cycle_start_ns_ = now_ns;
     cycle_mask_ = 0;
+    cycle_index_ = index;
     current_.stamp_ns = now_ns;
   }
   cycle_mask_ |= bit;
   cycle_last_frame_ns_ = now_ns;
-  state.skipped_in_cycle = decoded.skipped;
   current_.encoder_ticks[node] = static_cast<std::int32_t>(feedback.encoder_ticks);
   current_.node_status[node] = static_cast<std::uint8_t>(feedback.status);
 
   const std::uint32_t expected = expected_mask();
   if ((cycle_mask_ & expected) == expected) close_cycle(false);
+}
+
+std::uint64_t GatewayCore::frame_sample_index(std::size_t node, const can::DecodedFrame& decoded,
+                                              can::NodeStatus status) noexcept {
+  NodeState& state = nodes_[node];
+  const std::uint8_t counter = decoded.counter;
+  if (!counting_ && status == can::NodeStatus::kBooting) {
+    state.last_counter = counter;
+    return 0;
+  }
+  // The others' sample: the one they are assembling, else the next one.
+  const std::uint64_t others =
+      cycle_open_ && cycle_index_ > published_index_ ? cycle_index_ : published_index_ + 1;
+  std::uint64_t index = 1;  // the first sample after boot
+  if (state.indexed) {
+    const unsigned delta = (counter - state.last_counter) & 0x0FU;
+    index = state.index + (delta == 0 ? 16U : delta);
+    if (state.resync && others > index + 8) {
+      // Back from a silence in which the others went on: it lost whole counter turns.
+      index += 16 * ((others - index + 8) / 16);
+      ++stats_.sample_index_realignments;
+    }
+  } else if (counting_) {
+    index = others;  // a node first heard after the others left kBooting
+  }
+  counting_ = true;
+  state.indexed = true;
+  state.resync = false;
+  state.index = index;
+  state.last_counter = counter;
+  return index;
 }
 
 std::uint32_t GatewayCore::expected_mask() const noexcept {
@@ -156,48 +194,15 @@ std::uint32_t GatewayCore::alive_mask() const noexcept {
   return mask;
 }
 
-int GatewayCore::reference_node() const noexcept {
-  for (std::size_t node = 0; node < config_.joint_count; ++node) {
-    if (nodes_[node].seen && !nodes_[node].lost) return static_cast<int>(node);
-  }
-  return -1;
-}
-
 void GatewayCore::close_cycle(bool timed_out) noexcept {
   cycle_open_ = false;
   if (timed_out) ++stats_.cycles_timed_out;
   if ((cycle_mask_ & expected_mask()) != expected_mask()) ++stats_.cycles_incomplete;
 
-  bool all_booting = true;
-  for (std::size_t node = 0; node < config_.joint_count; ++node) {
-    if ((cycle_mask_ & (1U << node)) != 0 && nodes_[node].status != can::NodeStatus::kBooting) {
-      all_booting = false;
-    }
-  }
-
-  const int reference = reference_node();
-  if (reference != reference_) {
-    reference_ = reference;  // new reference: its deltas start from its next frame
-    provisional_steps_ = 0;
-  }
-  if (counting_ || !all_booting) {
-    std::uint64_t delta = 1;
-    if (reference >= 0 && (cycle_mask_ & (1U << reference)) != 0) {
-      const std::int64_t raw = 1 + static_cast<std::int64_t>(nodes_[reference].skipped_in_cycle) -
-                               static_cast<std::int64_t>(provisional_steps_);
-      if (raw < 1) ++stats_.sample_index_adjustments;
-      delta = raw < 1 ? 1 : static_cast<std::uint64_t>(raw);
-      provisional_steps_ = 0;
-    } else {
-      ++provisional_steps_;
-    }
-    sample_index_ += delta;
-    counting_ = true;
-  }
-
   SensorSample sample = current_;
   sample.node_ok_mask = cycle_mask_;
-  sample.sample_index = counting_ ? sample_index_ : 0;
+  sample.sample_index = cycle_index_;
+  if (cycle_index_ > published_index_) published_index_ = cycle_index_;
   if (samples_.push(sample)) {
     ++stats_.cycles_published;
   } else {

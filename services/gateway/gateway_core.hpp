@@ -12,14 +12,26 @@
 //   - cycle_timeout has passed since it opened (a frame was lost or is late).
 // The sample carries the nodes that contributed in node_ok_mask; others keep their last values.
 //
-// sample_index. The node sample period count since the nodes left kBooting, derived from the
-// 4-bit rolling counters, not from arrival times, so it is the nodes' clock in real-time and
-// lock-step runs alike. Cycles whose nodes all still boot carry 0. A reference node (the
-// lowest-numbered node that reports and is not lost) advances the index by 1 + the frames it
-// skipped (counter delta). A cycle without the reference advances it by 1 (the other nodes prove a
-// period passed) and that provisional step is taken back from the reference's next delta, so a
-// lost reference frame neither stalls nor double-counts the index. Every published cycle advances
-// the index by at least 1 (a late frame that opened a cycle of its own does not repeat an index).
+// sample_index. The node sample period count since the nodes left kBooting, from the 4-bit rolling
+// counters, not from arrival times, so it is the nodes' clock in real-time and lock-step runs
+// alike (and the index exo-sim-nodes puts in SimTruth). Cycles whose nodes all still boot carry 0.
+// Every node keeps its own index: its first frame that is not kBooting is sample 1 (the nodes
+// leave kBooting together, at the first command), and each later frame adds its counter delta
+// to the node's last frame (mod 16, 0 taken as 16), across a gateway stall and a watchdog timeout
+// alike: frames the gateway reads late in a burst still step by 1, lost frames by 1 + the lost.
+// A cycle holds the frames of one index: a frame of a later index closes the open cycle, a frame
+// of an index already published (or older than the open cycle's) is late: counted in
+// feedback_frames_late and dropped (the watchdog still sees it), so no index is published twice
+// and the published index only grows. A node that comes back from a watchdog timeout while other
+// nodes reported keeps its counter delta unless that leaves it 9 or more samples behind the
+// others (the open cycle's index, else the next one): then whole counter turns are added, the
+// nearest to theirs (counted in sample_index_realignments); its counter alone cannot tell 16
+// lost frames from none. A node first heard after the others left kBooting takes their index.
+// Limits: a gap of 16 or more frames in which every node is silent (a bus outage, not a stall:
+// a stall loses nothing) is counted as its counter delta, short by a multiple of 16; a gateway
+// started (or restarted) after the nodes left kBooting counts from its own first frame. Neither
+// can be seen from a 4-bit counter; arrival times cannot tell them either, because a stalled
+// gateway reads frames of many periods at once and emulated nodes do not sample while stalled.
 //
 // Command pairing. Every controller command names the sample it answers (JointCommand.sample_index,
 // the cycle's sample_index). The core keeps the newest two published cycles and forwards a command
@@ -121,7 +133,8 @@ struct GatewayStatistics {
   std::uint64_t cycles_published = 0;
   std::uint64_t cycles_incomplete = 0;  // published with at least one alive node missing
   std::uint64_t cycles_timed_out = 0;   // closed by cycle_timeout
-  std::uint64_t sample_index_adjustments = 0;  // a delta had to be raised to 1 (late frame)
+  std::uint64_t feedback_frames_late = 0;       // of a sample already published: dropped
+  std::uint64_t sample_index_realignments = 0;  // a node came back 9+ behind: turns added
   std::uint64_t node_timeouts = 0;             // transitions to not ok
   std::uint64_t commands_received = 0;
   std::uint64_t commands_sent = 0;
@@ -204,14 +217,19 @@ class GatewayCore {
     bool lost = false;  // the watchdog declared it silent (never-seen nodes too)
     std::uint64_t last_feedback_ns = 0;
     can::NodeStatus status = can::NodeStatus::kBooting;
-    std::uint8_t skipped_in_cycle = 0;  // counter delta - 1 of its frame in the open cycle
+    bool indexed = false;           // index counts from this node's frames (see "sample_index")
+    std::uint64_t index = 0;        // sample index of its last accepted feedback frame
+    std::uint8_t last_counter = 0;  // rolling counter of that frame
+    bool resync = false;  // back from a timeout while others reported: check against theirs
   };
 
   void handle_feedback(const can::DecodedFrame& decoded, std::uint64_t now_ns) noexcept;
   void close_cycle(bool timed_out) noexcept;
   std::uint32_t expected_mask() const noexcept;  // nodes a cycle waits for: not lost
   std::uint32_t alive_mask() const noexcept;     // seen and not lost (node_ok_mask)
-  int reference_node() const noexcept;
+  // The sample index of a feedback frame of `node` (0 while booting); updates the node's count.
+  std::uint64_t frame_sample_index(std::size_t node, const can::DecodedFrame& decoded,
+                                   can::NodeStatus status) noexcept;
   void queue_event(GatewayEvent::Kind kind, std::uint8_t node, double value,
                    std::uint64_t time_ns) noexcept;
   void queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept;
@@ -232,10 +250,9 @@ class GatewayCore {
   SensorSample current_{};  // held values: ticks, plantar, IMU, status
 
   // sample_index bookkeeping (see the header comment).
-  bool counting_ = false;
-  std::uint64_t sample_index_ = 0;
-  std::uint32_t provisional_steps_ = 0;
-  int reference_ = -1;
+  bool counting_ = false;              // a node left kBooting
+  std::uint64_t cycle_index_ = 0;      // of the open cycle
+  std::uint64_t published_index_ = 0;  // the highest published
 
   // IMU halves waiting for their partner (same counter).
   bool acceleration_pending_ = false, rate_pending_ = false;

@@ -381,14 +381,16 @@ int exo::services::gateway_main(int argc, char** argv) {
                command_binding.rebinds(), command_binding.rejected_samples(),
                command_binding.foreign_writers());
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
-                "incomplete_cycles={} node_timeouts={} commands={} invalid_torques={} "
+                "incomplete_cycles={} late_feedback_frames={} sample_index_realignments={} "
+                "node_timeouts={} commands={} invalid_torques={} "
                 "command_timeouts={} disable_frames={} withheld_node_silent={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
                 "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
                 "events_dropped={}",
                 stats.frames_received, stats.frames_sent, stats.frames_rejected,
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
-                stats.cycles_incomplete, stats.node_timeouts, stats.commands_sent,
+                stats.cycles_incomplete, stats.feedback_frames_late,
+                stats.sample_index_realignments, stats.node_timeouts, stats.commands_sent,
                 stats.joints_disabled_invalid_torque, stats.command_timeouts,
                 stats.disable_frames_sent, stats.commands_withheld_node_silent, send_failures,
                 recorder ? recorder->frames_written() : 0,

@@ -140,6 +140,162 @@ TEST(GatewayCore, SampleIndexSurvivesALostReferenceFrameAndCounterWrap) {
   EXPECT_EQ(samples[20].node_ok_mask, 0b1110U);
 }
 
+// The nodes' sample k: every node's frame carries counter k mod 16 and ticks that name (node, k),
+// so a published sample shows whether each node's values are of the index it carries.
+std::uint32_t ticks_of(std::uint8_t node, std::uint64_t k) {
+  return 1000U * (node + 1U) + static_cast<std::uint32_t>(k);
+}
+
+void send_sample(GatewayCore& core, std::uint64_t time, std::uint64_t k, std::uint32_t mask = 0xF,
+                 NodeStatus status = NodeStatus::kActive, std::uint64_t spacing_ns = 50'000) {
+  for (std::uint8_t node = 0; node < 4; ++node) {
+    if ((mask & (1U << node)) == 0) continue;
+    core.on_frame_received(
+        feedback_frame(node, ticks_of(node, k), status, static_cast<std::uint8_t>(k & 0x0F)),
+        time + node * spacing_ns);
+  }
+}
+
+// Every published sample's index grows, and every node it marks ok carries that sample's values.
+void expect_samples_name_the_nodes_sample(const std::vector<SensorSample>& samples) {
+  std::uint64_t previous = 0;
+  for (const SensorSample& sample : samples) {
+    EXPECT_GT(sample.sample_index, previous) << "indices must grow";
+    previous = sample.sample_index;
+    for (std::uint8_t node = 0; node < 4; ++node) {
+      if ((sample.node_ok_mask & (1U << node)) == 0) continue;
+      EXPECT_EQ(static_cast<std::uint32_t>(sample.encoder_ticks[node]),
+                ticks_of(node, sample.sample_index))
+          << "node " << int(node) << " in sample " << sample.sample_index;
+    }
+  }
+}
+
+// A gateway stall longer than the node timeout and than a counter turn (25 ms): the watchdog
+// declares every node lost, then the shell reads the 25 buffered samples in one burst. The nodes
+// come back one by one; the index must still be the nodes' (the bug this replaced: every such
+// return split one sample into two cycles, +1 to the index for the rest of the run).
+TEST(GatewayCore, AGatewayStallKeepsTheNodesSampleIndex) {
+  GatewayCore core(GatewayConfig{});
+  std::vector<SensorSample> samples;
+  auto collect = [&] {
+    for (const auto& sample : drain_samples(core)) samples.push_back(sample);
+  };
+  std::uint64_t k = 1;
+  for (; k <= 20; ++k) {
+    send_sample(core, k * kMs, k);
+    core.poll(k * kMs + 500'000);
+    collect();
+  }
+  const std::uint64_t stall_end = (k + 25) * kMs;
+  core.poll(stall_end);  // the shell wakes up: the watchdog fires first
+  EXPECT_EQ(core.statistics().node_timeouts, 4U);
+  for (std::uint64_t burst = 0; burst < 25; ++burst, ++k) {
+    send_sample(core, stall_end + burst * 1'000, k, 0xF, NodeStatus::kActive, 100);
+    core.poll(stall_end + burst * 1'000 + 500);
+    collect();
+  }
+  for (std::uint64_t end = k + 5; k < end; ++k) {
+    send_sample(core, k * kMs, k);
+    collect();
+  }
+  ASSERT_FALSE(samples.empty());
+  expect_samples_name_the_nodes_sample(samples);
+  EXPECT_EQ(samples.back().sample_index, k - 1);
+  EXPECT_EQ(samples.back().node_ok_mask, 0xFU);
+  EXPECT_GE(samples.size(), 48U) << "at most the sample of the return is split";
+}
+
+// Emulated nodes stall (exo-sim-nodes skips the periods it missed without sampling them): 30 ms
+// of silence, then the next sample with the next counter. A stall loses no sample: +1, not +30.
+TEST(GatewayCore, ANodeStallLongerThanACounterTurnStepsTheIndexByOne) {
+  GatewayCore core(GatewayConfig{});
+  std::vector<SensorSample> samples;
+  std::uint64_t time = 0;
+  for (std::uint64_t k = 1; k <= 40; ++k) {
+    time += k == 21 ? 30 * kMs : kMs;
+    send_sample(core, time, k);
+    core.poll(time + 500'000);
+    for (const auto& sample : drain_samples(core)) samples.push_back(sample);
+  }
+  expect_samples_name_the_nodes_sample(samples);
+  EXPECT_EQ(samples.back().sample_index, 40U);
+}
+
+// Lost frames: one node loses 3 (counter delta 4), every node loses 5 (the index jumps by 6),
+// one node loses 8 (beyond the decoder's counter window: two stale frames, then it resyncs),
+// one node is silent 20 samples (declared lost, its counter turned once: 16 are added from the
+// others' index) and a late frame of a cycle that timed out without it is dropped.
+TEST(GatewayCore, LostFramesKeepEveryNodeOnTheNodesSampleIndex) {
+  GatewayCore core(GatewayConfig{});
+  std::vector<SensorSample> samples;
+  std::uint64_t k = 1;
+  auto step = [&](std::uint32_t mask) {
+    send_sample(core, k * kMs, k, mask);
+    core.poll(k * kMs + 900'000);
+    core.poll(k * kMs + 990'000);
+    for (const auto& sample : drain_samples(core)) samples.push_back(sample);
+    ++k;
+  };
+  for (int i = 0; i < 10; ++i) step(0xF);
+  for (int i = 0; i < 3; ++i) step(0b1101);  // node 1 loses 3
+  for (int i = 0; i < 5; ++i) step(0xF);
+  k += 5;  // every node loses 5
+  for (int i = 0; i < 5; ++i) step(0xF);
+  for (int i = 0; i < 8; ++i) step(0b1011);  // node 2 loses 8 (< node_timeout)
+  for (int i = 0; i < 5; ++i) step(0xF);
+  for (int i = 0; i < 20; ++i) step(0b0111);  // node 3 silent 20: declared lost
+  for (int i = 0; i < 5; ++i) step(0xF);
+  // Node 0's frame of sample k is late: the cycle times out without it, then it arrives.
+  send_sample(core, k * kMs, k, 0b1110);
+  core.poll(k * kMs + 1'600'000);
+  send_sample(core, k * kMs + 1'700'000, k, 0b0001);
+  for (const auto& sample : drain_samples(core)) samples.push_back(sample);
+  ++k;
+  for (int i = 0; i < 5; ++i) step(0xF);
+
+  expect_samples_name_the_nodes_sample(samples);
+  EXPECT_EQ(samples.back().sample_index, k - 1);
+  EXPECT_EQ(samples.back().node_ok_mask, 0xFU);
+  const auto stats = core.statistics();
+  EXPECT_EQ(stats.node_timeouts, 1U);
+  EXPECT_EQ(stats.sample_index_realignments, 1U);
+  // Late: node 3's first frame back (its sample was complete without the lost node) and node 0's.
+  EXPECT_EQ(stats.feedback_frames_late, 2U);
+  // Complete: 10, 5 after node 1, 5 after all, 4 after node 2 (its first frame back is stale),
+  // 4 after node 3 (its first frame back is late), 5 at the end.
+  std::size_t complete = 0;
+  for (const auto& sample : samples) complete += sample.node_ok_mask == 0xFU;
+  EXPECT_EQ(complete, 10U + 5 + 5 + 4 + 4 + 5);
+}
+
+// A gateway that starts while the nodes boot (their counters already running, not at 0): the
+// first sample after kBooting is 1 whatever the counter. One that starts after they left
+// kBooting cannot know their count from 4 bits and counts from its first frame (the documented
+// limit).
+TEST(GatewayCore, AGatewayStartedWhileTheNodesBootCountsFromTheirFirstActiveSample) {
+  GatewayCore core(GatewayConfig{});
+  std::vector<std::uint64_t> indices;
+  std::uint8_t counter = 11;
+  std::uint64_t time = 0;
+  for (int i = 0; i < 27; ++i, time += kMs) {
+    send_cycle(core, time, counter++, i < 7 ? NodeStatus::kBooting : NodeStatus::kActive);
+    for (const auto& sample : drain_samples(core)) indices.push_back(sample.sample_index);
+  }
+  ASSERT_EQ(indices.size(), 27U);
+  for (std::size_t i = 0; i < indices.size(); ++i) EXPECT_EQ(indices[i], i < 7 ? 0 : i - 6) << i;
+
+  GatewayCore late(GatewayConfig{});
+  std::vector<SensorSample> samples;
+  for (std::uint64_t k = 500; k < 520; ++k) {
+    send_sample(late, k * kMs, k);
+    for (const auto& sample : drain_samples(late)) samples.push_back(sample);
+  }
+  ASSERT_EQ(samples.size(), 20U);
+  EXPECT_EQ(samples.front().sample_index, 1U);
+  EXPECT_EQ(samples.back().sample_index, 20U);
+}
+
 TEST(GatewayCore, WatchdogMarksASilentNodeOnceAndItsReturn) {
   GatewayConfig config;
   config.node_timeout_ns = 10 * kMs;
