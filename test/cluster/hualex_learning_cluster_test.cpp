@@ -29,9 +29,9 @@ namespace {
 const std::string kRoot = EXO_SOURCE_DIR;
 const std::string kBuild = EXO_BINARY_DIR;
 
-// The demo's default duration. The claim did not hold at 60 s on any of seeds 1-3 when measured
-// (README, "HUALEX learning on the cluster"), so no shorter run was tried; one seed keeps the test
-// near 2.5 minutes on two cores.
+// The demo's default duration. The claim held at 60 s only on seed 1 when measured, by 0.2 % in
+// nMSE (README, "HUALEX learning on the cluster"), so no shorter run was tried; one seed keeps the
+// test near 2.5 minutes on two cores.
 constexpr int kDurationS = 60;
 constexpr int kSeed = 1;
 
@@ -100,6 +100,46 @@ Score score(const json& s, const std::string& half) {
   return r;
 }
 
+// A "key=<unsigned>" field of the last line of a process's log that has it; -1: none.
+long long log_field(const fs::path& out, const char* process, const std::string& key) {
+  const std::string log = slurp(out / "logs" / (std::string(process) + ".log"));
+  const std::size_t at = log.rfind(" " + key + "=");
+  if (at == std::string::npos) return -1;
+  return std::atoll(log.c_str() + at + key.size() + 2);
+}
+
+// The fraction of the controller's commands that were enable=false (its stopped line: "stopped: N
+// commands (M disabled)"); -1: no such line.
+double disabled_fraction(const fs::path& out) {
+  const std::string log = slurp(out / "logs" / "exo-controller.log");
+  const std::size_t at = log.rfind("stopped: ");
+  unsigned long long commands = 0, disabled = 0;
+  if (at == std::string::npos ||
+      std::sscanf(log.c_str() + at, "stopped: %llu commands (%llu disabled)", &commands,
+                  &disabled) != 2 ||
+      commands == 0) {
+    return -1;
+  }
+  return static_cast<double>(disabled) / static_cast<double>(commands);
+}
+
+// The controller's stopped line: "rewards: T samples from the truth, P from the prediction, ...".
+// The fraction of the rewarded samples whose truth (SimTruth, by sample index) the controller had:
+// the in-process learning this path must match is scored on the truth only. -1: no such line.
+double truth_fraction(const fs::path& out) {
+  const std::string log = slurp(out / "logs" / "exo-controller.log");
+  const std::size_t at = log.rfind("rewards: ");
+  if (at == std::string::npos) return -1;
+  unsigned long long truth = 0, prediction = 0;
+  if (std::sscanf(log.c_str() + at,
+                  "rewards: %llu samples from the truth, %llu from the prediction", &truth,
+                  &prediction) != 2 ||
+      truth + prediction == 0) {
+    return -1;
+  }
+  return static_cast<double>(truth) / static_cast<double>(truth + prediction);
+}
+
 void print_joints(const char* label, const json& s) {
   std::printf("  %s:", label);
   for (const char* joint : {"left_hip", "left_knee", "right_hip", "right_knee"}) {
@@ -134,6 +174,30 @@ TEST(ClusterHualexLearning, SecondHalfBeatsTheFirstAndTheFrozenActorRun) {
   EXPECT_GT(f["learner"]["transitions_received"].get<double>(), 0);  // it was fed, it only did not learn
   EXPECT_EQ(l["policy_source_last"], "learned");
   EXPECT_EQ(f["policy_source_last"], "learned");  // the frozen initial actor, not the default gains
+
+  // The reward is the in-process one. The gateway's sample index is the simulation's: its last
+  // published index is the nodes' last step (before the fix it ran 4-18 ahead per 60 s run, one per
+  // watchdog episode, and the controller found the truth of 2-22 of ~58 000 samples); and the
+  // controller found the truth of nearly every sample. Measured with the fix: 98.0-98.95 %; the
+  // rest are truths that were not in the controller's ring when its state was used (README).
+  for (const DemoRun* run : {&learning, &frozen}) {
+    const long long steps = log_field(run->out, "exo-sim-nodes", "steps");
+    const long long last_index = log_field(run->out, "exo-gateway", "last_sample_index");
+    const double truth = truth_fraction(run->out);
+    std::printf(
+        "%s: nodes' steps %lld, gateway's last sample index %lld, rewards from the truth %.2f %%\n",
+        run->out.filename().c_str(), steps, last_index, 100 * truth);
+    ASSERT_GT(steps, 0) << diagnostics(run->out);
+    EXPECT_LE(std::llabs(last_index - steps), 1) << diagnostics(run->out);
+    EXPECT_GE(truth, 0.95) << diagnostics(run->out);
+    // A comparison, not a safety test: a run whose controller spent more than 5 % of its commands
+    // disabled (a latched safety fault, e.g. "joint velocity above the fault limit" after a stall
+    // of the loaded machine) did not run its policy, and proves nothing either way.
+    const double disabled = disabled_fraction(run->out);
+    std::printf("  commands disabled %.2f %%\n", 100 * disabled);
+    EXPECT_GE(disabled, 0.0) << diagnostics(run->out);
+    EXPECT_LE(disabled, 0.05) << "the controller did not run its policy: " << diagnostics(run->out);
+  }
 
   const Score l1 = score(l, "first_half"), l2 = score(l, "second_half");
   const Score f1 = score(f, "first_half"), f2 = score(f, "second_half");
