@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -24,7 +25,8 @@ can_frame make_frame(canid_t id, std::vector<std::uint8_t> bytes) {
   can_frame frame{};
   frame.can_id = id;
   frame.len = static_cast<std::uint8_t>(bytes.size());
-  std::memcpy(frame.data, bytes.data(), bytes.size());
+  // std::copy, not memcpy: an empty vector's data() may be null (UB for memcpy, UBSan says so).
+  std::copy(bytes.begin(), bytes.end(), frame.data);
   return frame;
 }
 
