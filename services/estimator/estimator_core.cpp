@@ -7,10 +7,9 @@
 namespace exo::estimator {
 namespace {
 
-// The CAN protocol's ranges (common/can/protocol.hpp; the core does not link the CAN library).
-constexpr std::uint8_t kMaxNodeStatus = 6;     // can::kMaxNodeStatus (kBooting)
-constexpr double kMaxImuAcceleration = 160.0;  // can::kMaxAcceleration_mps2
-constexpr double kMaxImuAngularRate = 32.0;    // can::kMaxAngularRate_radps
+// The CAN protocol's ranges (common/can/protocol.hpp).
+constexpr double kMaxImuAcceleration = can::kMaxAcceleration_mps2;
+constexpr double kMaxImuAngularRate = can::kMaxAngularRate_radps;
 
 EstimatorConfig validated(EstimatorConfig config) {
   if (config.joint_count != 1 && config.joint_count != kMaxJoints) {
@@ -45,19 +44,9 @@ void EstimatorCore::predict_all() {
 const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   ++counters_.frames;
   rejected_ = true;
-  if (frame.joint_count != config_.joint_count) {
-    ++counters_.joint_count_mismatches;
-    return output_;
-  }
-  for (const std::uint8_t status : frame.node_status) {
-    if (status > kMaxNodeStatus) {
-      ++counters_.node_status_invalid;
-      return output_;
-    }
-  }
-  if (frame.received_ns != 0 && frame.stamp_ns > frame.received_ns &&
-      frame.stamp_ns - frame.received_ns > config_.max_future_stamp_ns) {
-    ++counters_.future_stamps;
+  if (can::reject_sensor_frame(frame.joint_count, config_.joint_count, frame.node_status,
+                               frame.stamp_ns, frame.received_ns, config_.max_future_stamp_ns,
+                               counters_)) {
     return output_;
   }
   rejected_ = false;

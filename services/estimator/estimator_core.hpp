@@ -27,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "can/sensor_frame_checks.hpp"
 #include "estimation/joint_state_estimator.hpp"
 #include "walking_speed_estimator.hpp"
 
@@ -66,16 +67,15 @@ struct JointStateSample {
   std::uint64_t sample_index = 0;
 };
 
-struct EstimatorCounters {
+// Frames rejected whole by reason: can::SensorFrameRejections (joint_count, node_status, future
+// stamp).
+struct EstimatorCounters : can::SensorFrameRejections {
   std::uint64_t frames = 0;
   std::array<std::uint64_t, kMaxJoints> node_not_ok_samples{};  // predicted: node not ok
   std::uint64_t skipped_samples = 0;     // sample indices never received (predicted)
   std::uint64_t long_gaps = 0;           // gaps > max_predicted_gap_samples (filters restarted)
   std::uint64_t repeated_frames = 0;     // index not advanced (no filter step)
   std::uint64_t restarts = 0;            // index went far back: full reset
-  std::uint64_t joint_count_mismatches = 0;  // frame joint_count != configured: rejected
-  std::uint64_t node_status_invalid = 0;     // a node_status value > 6: rejected
-  std::uint64_t future_stamps = 0;           // stamped beyond max_future_stamp_ns: rejected
   std::uint64_t imu_rejected = 0;            // non-finite / out-of-range IMU: speed not stepped
   std::uint64_t rejected_frames() const {
     return joint_count_mismatches + node_status_invalid + future_stamps;

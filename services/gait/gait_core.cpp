@@ -16,19 +16,9 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
       return output_;
     }
   }
-  if (frame.joint_count != 4) {
-    ++counters_.joint_count_mismatches;
-    return output_;
-  }
-  for (const std::uint8_t status : frame.node_status) {
-    if (status > 6) {  // can::kMaxNodeStatus
-      ++counters_.node_status_invalid;
-      return output_;
-    }
-  }
-  if (frame.received_ns != 0 && frame.stamp_ns > frame.received_ns &&
-      frame.stamp_ns - frame.received_ns > config_.max_future_stamp_ns) {
-    ++counters_.future_stamps;
+  if (can::reject_sensor_frame(frame.joint_count, can::kJointCount, frame.node_status,
+                               frame.stamp_ns, frame.received_ns, config_.max_future_stamp_ns,
+                               counters_)) {
     return output_;
   }
   rejected_ = false;

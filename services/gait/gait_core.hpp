@@ -21,6 +21,7 @@
 #include <array>
 #include <cstdint>
 
+#include "can/sensor_frame_checks.hpp"
 #include "gait/gait_phase_classifier.hpp"
 
 namespace exo::gait {
@@ -64,17 +65,14 @@ struct GaitPhaseSample {
   std::uint64_t sample_index = 0;
 };
 
-struct GaitCoreCounters {
+struct GaitCoreCounters : can::SensorFrameRejections {
   std::uint64_t frames = 0;
   std::uint64_t repeated_frames = 0;  // index not advanced: not classified
   std::uint64_t restarts = 0;
   std::uint64_t left_strides = 0;
   std::uint64_t right_strides = 0;
-  // Rejected frames by reason (see "Input checks").
+  // Rejected frames by reason (see "Input checks"): these and can::SensorFrameRejections'.
   std::uint64_t pressure_invalid = 0;
-  std::uint64_t joint_count_mismatches = 0;
-  std::uint64_t node_status_invalid = 0;
-  std::uint64_t future_stamps = 0;
   std::uint64_t rejected_frames() const {
     return pressure_invalid + joint_count_mismatches + node_status_invalid + future_stamps;
   }
