@@ -256,21 +256,28 @@ TEST(Cluster, LockStepRunEqualsTheInProcessRunBitForBit) {
   EXPECT_EQ(different, 0u) << "of " << compared << " samples";
 }
 
-// The same for HUALEX (the demo's default plant) with the controller's fixed default gains: four
-// joints, the gait classifier on the plantar frames, the DMP prediction, the phase-switched law.
+// The same for HUALEX (the demo's default plant, here with a 20 % model error: --model-error) with
+// the controller's fixed default gains: four joints, the gait classifier on the plantar frames,
+// the DMP prediction, the phase-switched law.
 // The in-process run models the CAN link (HualexScenario::model_can_link): plantar frames at
 // 100 Hz held by the gateway, the torque quantised as the command frame carries it.
 TEST(Cluster, HualexLockStepRunEqualsTheInProcessRunBitForBit) {
   const uint32_t domain = domain_for(4);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/lockstep_hualex";
   int rc = -1;
-  const auto truth = record_lockstep_truth(domain, out, "--plant hualex --duration 3 --seed 5", rc);
+  // With a model error (the plant 20 % heavier than the controller's model): the demo's
+  // --model-error reaches the simulated plant and nothing else.
+  const auto truth =
+      record_lockstep_truth(domain, out, "--plant hualex --duration 3 --seed 5 --model-error 0.2", rc);
   ASSERT_EQ(rc, 0) << diagnostics(out);
+  const json s = summary(out);
+  EXPECT_EQ(s.value("plant", json::object()).value("name", ""), "hualex") << s.dump();
+  EXPECT_EQ(s.value("plant", json::object()).value("model_error", -1.0), 0.2) << s.dump();
 
   const auto assets = exo::sim::HualexAssets::load(kRoot + "/deploy");
   exo::sim::HualexScenario sc;  // pilot B on flat ground, multi-controller: the demo's defaults
   sc.gains.fill({2.0, 10.0, 0.5});  // the controller's default gains
-  sc.plant.model_error = 0.0;       // exo-sim-nodes' default
+  sc.plant.model_error = 0.2;       // the demo's --model-error
   sc.plant.pilot_motion.seed = 5;
   sc.plant.sensor_seed = 5;
   sc.duration_s = 3.0;
