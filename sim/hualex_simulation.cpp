@@ -28,6 +28,11 @@ estimation::JointStateEstimatorConfig HualexScenario::default_estimator() {
 
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
                            learning::DdpgAgent* agent, bool record_trace) {
+  return run_hualex(assets, sc, HualexLearners{agent, agent}, record_trace);
+}
+
+HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
+                           const HualexLearners& learners, bool record_trace) {
   if (!(sc.duration_s > 0.0) || !std::isfinite(sc.duration_s) || !(sc.control_period_s > 0.0) ||
       sc.rl_period_steps < 1 || sc.updates_per_rl_step < 0 || !(sc.prediction_lead_s >= 0.0) ||
       sc.plantar_period_steps < 1) {
@@ -35,9 +40,33 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
         "HUALEX run: duration and control period must be > 0, RL period >= 1 step, updates >= 0, "
         "prediction lead >= 0 s, plantar period >= 1 step");
   }
-  std::unique_ptr<controller::DdpgRlAgent> rl_agent;
-  if (agent != nullptr) {
-    rl_agent = std::make_unique<controller::DdpgRlAgent>(*agent, sc.updates_per_rl_step, sc.explore);
+  if ((learners.hip == nullptr) != (learners.knee == nullptr)) {
+    throw std::invalid_argument("HUALEX run: a learner for the hips needs one for the knees (or the same)");
+  }
+  // The joints' identities, for a learner that sees them (4 states).
+  controller::DdpgRlAgent::JointFeature identity{};
+  for (int leg = 0; leg < 2; ++leg) {
+    identity[static_cast<size_t>(control::hualex_hip_index(leg))] = kHualexHipFeature;
+    identity[static_cast<size_t>(control::hualex_knee_index(leg))] = kHualexKneeFeature;
+  }
+  std::unique_ptr<controller::DdpgRlAgent> hip_agent, knee_agent;
+  std::unique_ptr<controller::JointRoutedRlAgent> per_kind;
+  controller::RlAgent* rl_agent = nullptr;
+  if (learners.hip != nullptr) {
+    hip_agent = std::make_unique<controller::DdpgRlAgent>(*learners.hip, sc.updates_per_rl_step,
+                                                          sc.explore, identity);
+    rl_agent = hip_agent.get();
+    if (learners.knee != learners.hip) {
+      knee_agent = std::make_unique<controller::DdpgRlAgent>(*learners.knee, sc.updates_per_rl_step,
+                                                             sc.explore, identity);
+      std::array<controller::RlAgent*, 4> of_joint{};
+      for (int leg = 0; leg < 2; ++leg) {
+        of_joint[static_cast<size_t>(control::hualex_hip_index(leg))] = hip_agent.get();
+        of_joint[static_cast<size_t>(control::hualex_knee_index(leg))] = knee_agent.get();
+      }
+      per_kind = std::make_unique<controller::JointRoutedRlAgent>(of_joint);
+      rl_agent = per_kind.get();
+    }
   }
   const hualex::PilotAnthropometrics pilot = hualex::standard_pilot(sc.pilot);
   const hualex::ExoModel identified = hualex::scale_to_pilot(assets.nominal_exo, pilot);
@@ -73,7 +102,7 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   // >= 2, stability_margin.hpp); the rest of the supervisor runs as in the controller service.
   core_config.stability_check = controller::StabilityCheck::kReport;
   core_config.stability_models = controller::stability_models_for("hualex");
-  controller::ControllerCore core(core_config, std::move(law), rl_agent.get());
+  controller::ControllerCore core(core_config, std::move(law), rl_agent);
 
   auto estimator_config = sc.estimator;
   estimator_config.sample_period_s = sc.control_period_s;
@@ -218,11 +247,12 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
 namespace {
 
 std::vector<learning::LossSample> loss_series(const learning::DdpgAgent& agent,
-                                              double rl_period_s, bool actor) {
+                                              double rl_period_s, int joints_served, bool actor) {
+  if (joints_served < 1) throw std::invalid_argument("loss series: joints served must be >= 1");
   std::vector<learning::LossSample> out;
   out.reserve(agent.loss_history().size());
   for (const auto& r : agent.loss_history()) {
-    out.push_back({static_cast<double>(r.transitions_observed) / 4.0 * rl_period_s,
+    out.push_back({static_cast<double>(r.transitions_observed) / joints_served * rl_period_s,
                    actor ? r.actor_loss : r.critic_loss});
   }
   return out;
@@ -231,13 +261,13 @@ std::vector<learning::LossSample> loss_series(const learning::DdpgAgent& agent,
 }  // namespace
 
 std::vector<learning::LossSample> hualex_actor_loss(const learning::DdpgAgent& agent,
-                                                    double rl_period_s) {
-  return loss_series(agent, rl_period_s, true);
+                                                    double rl_period_s, int joints_served) {
+  return loss_series(agent, rl_period_s, joints_served, true);
 }
 
 std::vector<learning::LossSample> hualex_critic_loss(const learning::DdpgAgent& agent,
-                                                     double rl_period_s) {
-  return loss_series(agent, rl_period_s, false);
+                                                     double rl_period_s, int joints_served) {
+  return loss_series(agent, rl_period_s, joints_served, false);
 }
 
 }  // namespace exo::sim

@@ -104,11 +104,24 @@ struct HualexRunResult {
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& scenario,
                            learning::DdpgAgent* agent = nullptr, bool record_trace = false);
 
-// The agent's loss histories as time series: four transitions per 10 ms RL step, so
-// time = transitions_observed / 4 x 10 ms.
+// The learners of a run: `hip` chooses both hips' gains and `knee` both knees'; the same agent
+// for both is the shared learner above, two agents are per-kind actor-critics (each learns from
+// its two joints' transitions only). An agent with 4 states sees the joint's identity beside its
+// state: (theta, theta', theta'', -1 for a hip, +1 for a knee).
+struct HualexLearners {
+  learning::DdpgAgent* hip = nullptr;
+  learning::DdpgAgent* knee = nullptr;
+};
+inline constexpr double kHualexHipFeature = -1.0, kHualexKneeFeature = 1.0;
+HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& scenario,
+                           const HualexLearners& learners, bool record_trace = false);
+
+// The agent's loss histories as time series: `joints_served` transitions per 10 ms RL step (4
+// for the shared learner, 2 for a per-kind one), so time = transitions_observed / joints_served x
+// 10 ms.
 std::vector<learning::LossSample> hualex_actor_loss(const learning::DdpgAgent& agent,
-                                                    double rl_period_s = 0.01);
+                                                    double rl_period_s = 0.01, int joints_served = 4);
 std::vector<learning::LossSample> hualex_critic_loss(const learning::DdpgAgent& agent,
-                                                     double rl_period_s = 0.01);
+                                                     double rl_period_s = 0.01, int joints_served = 4);
 
 }  // namespace exo::sim

@@ -117,6 +117,7 @@ int table_c1_command(int argc, char** argv) {
   int updates_per_step = kHualexUpdatesPerRlStep;
   double model_error = 0.1;
   uint64_t seed_base = 1;
+  std::string learners = "shared";
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -133,8 +134,25 @@ int table_c1_command(int argc, char** argv) {
                  "seed of pilot A's learner and walks (B: seed + 1, C: seed + 2); results depend on it")
       ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
       ->default_str("1");
+  app.add_option("--learners", learners,
+                 "shared: one actor-critic for the four joints on (theta, theta', theta''); "
+                 "joint-identity: the same with the joint's kind as a 4th state (-1 hip, +1 knee); "
+                 "per-kind: one actor-critic for the hips and one for the knees (the curves and "
+                 "convergence times are the hips' learner's)")
+      ->check(CLI::IsMember({"shared", "joint-identity", "per-kind"}))
+      ->default_str("shared");
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
+  const bool per_kind = learners == "per-kind";
+  const auto learner_config = [&](uint64_t seed) {
+    learning::DdpgConfig c = hualex_ddpg_config(seed);
+    if (learners == "joint-identity") {
+      c.state_dim = 4;
+      c.state_scale.conservativeResize(4);
+      c.state_scale(3) = 1.0;  // the feature is already +-1
+    }
+    return c;
+  };
 
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
@@ -146,7 +164,13 @@ int table_c1_command(int argc, char** argv) {
   for (size_t p = 0; p < kPilots.size(); ++p) {
     pilot_jobs.push_back([&, p] {
       const uint64_t seed = seed_base + p;
-      learning::DdpgAgent agent(hualex_ddpg_config(seed));
+      learning::DdpgAgent agent(learner_config(seed));
+      // Per-kind: the knees' learner from its own seed (so its initial weights and noise differ
+      // from the hips'), 1'000'003 away from every pilot's.
+      std::optional<learning::DdpgAgent> knee_agent;
+      if (per_kind) knee_agent.emplace(learner_config(seed + 1'000'003));
+      const HualexLearners learners_of_run{&agent, per_kind ? &*knee_agent : &agent};
+      const int joints_served = per_kind ? 2 : 4;
       PilotOutcome& out = outcomes[p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
         HualexScenario sc;
@@ -161,7 +185,7 @@ int table_c1_command(int argc, char** argv) {
         sc.updates_per_rl_step = updates_per_step;
         out.environment_starts_s.push_back(static_cast<double>(e) * duration_s);
         const bool record = kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
-        out.runs[e] = run_hualex(assets, sc, &agent, record);
+        out.runs[e] = run_hualex(assets, sc, learners_of_run, record);
         progress.advance();
         // The reference: the same pilot, seeds and terrain with the default fixed gains.
         for (int j = 0; j < 4; ++j) {
@@ -170,8 +194,8 @@ int table_c1_command(int argc, char** argv) {
         out.fixed[e] = run_hualex(assets, sc);
         progress.advance();
       }
-      out.actor_loss = hualex_actor_loss(agent);
-      out.critic_loss = hualex_critic_loss(agent);
+      out.actor_loss = hualex_actor_loss(agent, 0.01, joints_served);
+      out.critic_loss = hualex_critic_loss(agent, 0.01, joints_served);
       out.actor_s = learning::convergence_time_s(until(out.actor_loss, duration_s));
       out.critic_s = learning::convergence_time_s(until(out.critic_loss, duration_s));
       out.actor_whole_run_s = learning::convergence_time_s(out.actor_loss);
@@ -237,6 +261,7 @@ int table_c1_command(int argc, char** argv) {
     j["updates_per_rl_step"] = updates_per_step;
     j["seconds_per_environment"] = duration_s;
     j["model_error"] = model_error;
+    j["learners"] = learners;
     j["wall_seconds"] = wall;
     std::cout << j.dump() << std::endl;
   } else {
@@ -245,9 +270,9 @@ int table_c1_command(int argc, char** argv) {
       if (v) std::snprintf(b, sizeof b, "%.1f", *v); else std::snprintf(b, sizeof b, "n/c");
       return std::string(b);
     };
-    std::printf("HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%; nMSE and "
-                "RMS tau_h over the last 10 s of each environment, averaged\n\n",
-                duration_s, 100 * model_error);
+    std::printf("HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%, learners "
+                "%s; nMSE and RMS tau_h over the last 10 s of each environment, averaged\n\n",
+                duration_s, 100 * model_error, learners.c_str());
     std::printf("| pilot | actor (s) [paper] | critic (s) [paper] | nMSE right hip | right knee | "
                 "left hip | left knee | RMS tau_h (N m) |\n|---|---|---|---|---|---|---|---|\n");
     for (size_t p = 0; p < kPilots.size(); ++p) {

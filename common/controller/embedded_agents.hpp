@@ -4,6 +4,8 @@
 // They see exactly what the distributed learner sees: the core's transitions.
 #include <Eigen/Core>
 
+#include <array>
+
 #include "controller/rl_agent.hpp"
 #include "learning/ddpg_agent.hpp"
 #include "learning/discrete_q.hpp"
@@ -14,9 +16,15 @@ namespace exo::controller {
 // own state and contributes its transition to the same replay buffer; `updates_per_rl_step`
 // training updates run after each RL step's transitions. `explore` adds the agent's own
 // (correlated, decaying) exploration noise.
+//
+// Joint identity: an agent with 4 states sees (theta, theta', theta'', f_j), f_j the joint's entry
+// of `joint_feature` (e.g. -1 for a hip, +1 for a knee), so one policy can act differently for
+// the joints it serves; an agent with 3 states ignores `joint_feature`.
 class DdpgRlAgent final : public RlAgent {
  public:
-  DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore = true);
+  using JointFeature = std::array<double, 4>;
+  DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore = true,
+              const JointFeature& joint_feature = {});
   bool observe(const TransitionRecord& transition) override;
   void end_of_transitions() override;
   bool act(int joint, const control::JointKinematics& state,
@@ -27,8 +35,26 @@ class DdpgRlAgent final : public RlAgent {
   learning::DdpgAgent& agent_;
   int updates_per_rl_step_;
   bool explore_;
-  Eigen::VectorXd state_ = Eigen::VectorXd::Zero(3), action_ = Eigen::VectorXd::Zero(3),
-                  next_state_ = Eigen::VectorXd::Zero(3);
+  JointFeature joint_feature_;
+  Eigen::VectorXd state_, action_ = Eigen::VectorXd::Zero(3), next_state_;
+};
+
+// Several learners, each serving some of the joints (e.g. one actor-critic for the hips, one for
+// the knees): act() and observe() go to the joint's agent, end_of_transitions() to each agent
+// once. Joints without an agent (nullptr) get no action: the core holds their defaults and drops
+// their transitions (counted by the core).
+class JointRoutedRlAgent final : public RlAgent {
+ public:
+  explicit JointRoutedRlAgent(const std::array<RlAgent*, 4>& agent_of_joint);
+  bool observe(const TransitionRecord& transition) override;
+  void end_of_transitions() override;
+  bool act(int joint, const control::JointKinematics& state,
+           const control::MultiControllerGains& defaults, double now_s,
+           control::MultiControllerGains& gains) override;
+
+ private:
+  std::array<RlAgent*, 4> agent_of_joint_;
+  std::array<RlAgent*, 4> distinct_{};  // each agent once, in joint order
 };
 
 // The paper's discrete comparator: tabular Q-learning of alpha (P, D fixed by its config).

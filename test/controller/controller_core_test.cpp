@@ -325,6 +325,74 @@ TEST(ControllerCore, TheEmbeddedDdpgAgentTrainsOncePerRlStepOnEveryJointsTransit
   EXPECT_EQ(learner.loss_history().back().transitions_observed, 12);
 }
 
+// Joint identity: a 4-state learner acts on (theta, theta', theta'', the joint's feature), so the
+// same kinematics give a hip and a knee different gains; a 3-state learner cannot tell them apart.
+TEST(ControllerCore, AJointIdentityLearnerSeesEachJointsFeature) {
+  learning::DdpgConfig ac;
+  ac.state_dim = 4;
+  ac.state_scale = (Eigen::VectorXd(4) << 0.6, 5.0, 50.0, 1.0).finished();
+  ac.output_layer_init_limit = 1.0;  // an untrained actor whose output visibly depends on its input
+  ac.seed = 7;
+  learning::DdpgAgent learner(ac);
+  DdpgRlAgent agent(learner, 0, false, {-1.0, 1.0, -1.0, 1.0});
+  const control::JointKinematics s{0.2, -0.5, 3.0};
+  control::MultiControllerGains hip{}, knee{}, other_hip{};
+  ASSERT_TRUE(agent.act(0, s, {}, 0.0, hip));
+  ASSERT_TRUE(agent.act(1, s, {}, 0.0, knee));
+  ASSERT_TRUE(agent.act(2, s, {}, 0.0, other_hip));
+  const Eigen::VectorXd expected_hip = learner.act((Eigen::VectorXd(4) << 0.2, -0.5, 3.0, -1.0).finished(), false);
+  const Eigen::VectorXd expected_knee = learner.act((Eigen::VectorXd(4) << 0.2, -0.5, 3.0, 1.0).finished(), false);
+  EXPECT_EQ(hip.alpha, expected_hip(0));
+  EXPECT_EQ(hip.p, expected_hip(1));
+  EXPECT_EQ(knee.alpha, expected_knee(0));
+  EXPECT_EQ(knee.d, expected_knee(2));
+  EXPECT_NE(hip.alpha, knee.alpha);
+  EXPECT_EQ(other_hip.alpha, hip.alpha);
+  EXPECT_FALSE(agent.act(4, s, {}, 0.0, hip));  // no such joint
+
+  learning::DdpgConfig three;
+  three.output_layer_init_limit = 1.0;
+  learning::DdpgAgent shared(three);
+  DdpgRlAgent agnostic(shared, 0, false, {-1.0, 1.0, -1.0, 1.0});
+  ASSERT_TRUE(agnostic.act(0, s, {}, 0.0, hip));
+  ASSERT_TRUE(agnostic.act(1, s, {}, 0.0, knee));
+  EXPECT_EQ(hip.alpha, knee.alpha);
+
+  learning::DdpgConfig five = ac;
+  five.state_dim = 5;
+  five.state_scale = Eigen::VectorXd::Ones(5);
+  learning::DdpgAgent wrong(five);
+  EXPECT_THROW(DdpgRlAgent(wrong, 0), std::invalid_argument);
+  EXPECT_THROW(DdpgRlAgent(learner, 0, false, {0.0, NAN, 0.0, 0.0}), std::invalid_argument);
+}
+
+// Per-kind learners: the hips' learner gets the hips' transitions only and the knees' the knees',
+// each trains once per RL step.
+TEST(ControllerCore, PerKindLearnersLearnOnlyFromTheirOwnJoints) {
+  learning::DdpgConfig ac;
+  ac.min_replay_size = 1;
+  learning::DdpgAgent hips(ac), knees(ac);
+  DdpgRlAgent hip_agent(hips, 1), knee_agent(knees, 1);
+  JointRoutedRlAgent agent({&hip_agent, &knee_agent, &hip_agent, &knee_agent});
+  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
+  ControllerCore core(
+      ControllerCoreConfig{},
+      std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
+  JointStateInput s;
+  s.joint_count = 4;
+  for (uint64_t k = 0; k <= 30; ++k) {
+    s.sample_index = k;
+    for (auto& j : s.joints) j = {0.2 * std::sin(0.01 * static_cast<double>(k)), 0.1, 0.0};
+    core.step(s, {}, {}, 0.0);
+  }
+  EXPECT_EQ(core.counters().transitions_queued, 12u);  // 3 steps ended x 4 joints
+  ASSERT_EQ(hips.loss_history().size(), 3u);  // one update per RL step, once per step
+  ASSERT_EQ(knees.loss_history().size(), 3u);
+  EXPECT_EQ(hips.loss_history().back().transitions_observed, 6);
+  EXPECT_EQ(knees.loss_history().back().transitions_observed, 6);
+  EXPECT_THROW(JointRoutedRlAgent({nullptr, nullptr, nullptr, nullptr}), std::invalid_argument);
+}
+
 TEST(ControllerCore, StepAllocatesNothing) {
   RecordingSink sink(4096);
   SnapshotPolicyAgent agent(SnapshotPolicyAgentConfig{}, sink);
