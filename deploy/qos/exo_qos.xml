@@ -259,13 +259,25 @@
          on this host the bounded 1 kHz types are written straight into the writer's shared
          history, and write() allocates nothing; with data sharing OFF every write goes through
          the SHM transport, which allocates about 3 times per write (SharedMemTransport::
-         copy_to_shared_buffer; measured with exo-controller and exo-gateway with count_allocations). -->
+         copy_to_shared_buffer; measured with exo-controller and exo-gateway with count_allocations).
+         extra_samples 64: with data sharing the writer's shared pool is depth + extra_samples
+         payloads (Fast DDS's default extra 1: a ring of 2), and a reader more than that behind is
+         "overtaken". On that path Fast DDS 2.9.1 (Debian 12) can index past the writer's shared
+         history and SIGSEGV the reading process (ReaderPool/DataSharingPayloadPool::advance, fixed
+         upstream by eProsima/Fast-DDS#4321, not in 2.9.x): exo-gait died that way in
+         test_gait_service under load, a reader of a 4 kHz burst lagging 2 samples. 64 more
+         preallocated payloads (a few tens of KiB of shared memory per writer, nothing allocated
+         per write) make overtaking need a reader 65 samples behind, 65 ms at 1 kHz. KEEP_LAST 1 is
+         unchanged: the writer keeps one sample, the pool only delays the reuse of its payloads. -->
     <data_writer profile_name="stream_1khz">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
           <depth>1</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <extra_samples>64</extra_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>

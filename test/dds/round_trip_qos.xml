@@ -39,6 +39,9 @@
           <kind>KEEP_LAST</kind>
           <depth>1</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <extra_samples>64</extra_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>

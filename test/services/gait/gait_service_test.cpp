@@ -71,7 +71,9 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
   }
   // Best effort may drop the very last frame (or the service's answer to it, while its writer's
   // side of the match with our reader is still being set up): the last frame is re-sent until its
-  // answer is in; re-sends of the same index are answered too.
+  // answer is in; re-sends of the same index are answered too. A service that died on the way
+  // (Fast DDS 2.9.1's data-sharing reader crashed when this burst overtook it: the stream_1khz
+  // writer's extra_samples in deploy/qos/exo_qos.xml) is named as such.
   ASSERT_TRUE(dds::wait_until(
       [&] {
         writer.publish(frame);
@@ -79,6 +81,7 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
         return !received.empty() && received.rbegin()->first == kSamples - 1;
       },
       5s))
+      << (service.running() ? "exo-gait runs but did not answer\n" : "exo-gait died\n")
       << service.stderr_text();
 
   std::lock_guard<std::mutex> lock(mutex);
