@@ -47,13 +47,17 @@ inline constexpr TopicSpec<msg::TransitionBatch, msg::TransitionBatchPubSubType>
 // learner -> controller, monitor
 inline constexpr TopicSpec<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> kPolicySnapshot{
     "policy_snapshot", qos::kPolicy};
-// status of the controller, learner, gateway -> monitor
+// status of the controller, learner, gateway, estimator, gait classifier -> monitor
 inline constexpr TopicSpec<msg::ControllerStatus, msg::ControllerStatusPubSubType>
     kControllerStatus{"controller_status", qos::kStatus};
 inline constexpr TopicSpec<msg::LearnerStatus, msg::LearnerStatusPubSubType> kLearnerStatus{
     "learner_status", qos::kStatus};
 inline constexpr TopicSpec<msg::GatewayStatus, msg::GatewayStatusPubSubType> kGatewayStatus{
     "gateway_status", qos::kStatus};
+inline constexpr TopicSpec<msg::EstimatorStatus, msg::EstimatorStatusPubSubType> kEstimatorStatus{
+    "estimator_status", qos::kStatus};
+inline constexpr TopicSpec<msg::GaitStatus, msg::GaitStatusPubSubType> kGaitStatus{
+    "gait_status", qos::kStatus};
 }  // namespace topics
 
 }  // namespace exo::dds

@@ -2,6 +2,7 @@
 joints: 4
 jerk_density: 100000
 leg_length_m: 0.9
+status_period_ms: 1000
 domain: 0
 topic_prefix: exo
 log_level: info

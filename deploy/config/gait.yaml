@@ -2,6 +2,7 @@
 joints: 4
 load_on_fraction: 0.15
 load_off_fraction: 0.08
+status_period_ms: 1000
 domain: 0
 topic_prefix: exo
 log_level: info

@@ -46,7 +46,7 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   rejected_ = true;
   if (can::reject_sensor_frame(frame.joint_count, config_.joint_count, frame.node_status,
                                frame.stamp_ns, frame.received_ns, config_.max_future_stamp_ns,
-                               counters_)) {
+                               frame.sample_index, counters_)) {
     return output_;
   }
   rejected_ = false;
@@ -78,7 +78,11 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   for (std::size_t j = 0; j < config_.joint_count; ++j) {
     const bool present = ((frame.node_ok_mask >> j) & 1U) != 0;
     if (present) {
+      const std::uint64_t rejected_before = joints_[j].rejected_readings();
       joints_[j].step(frame.encoder_ticks[j]);
+      if (joints_[j].rejected_readings() != rejected_before) {
+        counters_.note_rejection(can::SensorFrameRejection::encoder_reading, index);
+      }
     } else {
       joints_[j].predict_only();
       ++counters_.node_not_ok_samples[j];
@@ -99,6 +103,7 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
       walking_speed_.step(force, rate, joints_[0].estimate().position);
     } else {
       ++counters_.imu_rejected;
+      counters_.note_rejection(can::SensorFrameRejection::imu, index);
     }
   }
   write_output(index);

@@ -23,6 +23,8 @@
 //    the joint filter (rejected_readings; the joint is predicted);
 //  - a non-finite IMU value or one beyond the protocol's range (|a| <= 160 m/s^2, |w| <= 32
 //    rad/s) is not given to the walking-speed estimator (imu_rejected; the speed is held).
+// Every rejection, whole frame or value, is also noted as counters().last_rejection with its
+// frame's sample index (EstimatorStatus carries both).
 #include <array>
 #include <cstddef>
 #include <cstdint>

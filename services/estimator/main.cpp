@@ -2,10 +2,15 @@
 // IMU + hips -> walking speed). Event-driven: the core runs in the sensor_frame reader's
 // callback (a few hundred flops, allocation-free), and the JointState goes out in the same call,
 // so the estimator adds no queueing delay. The stamp is the SensorFrame's (sensing time).
+// The input checks' counters go out as EstimatorStatus every status_period_ms from the main
+// thread (off the 1 kHz path, like the gateway's GatewayStatus), and are logged as they grow.
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <thread>
 
+#include "can/sensor_frame_status.hpp"
 #include "dds/topics.hpp"
 #include "estimator_core.hpp"
 #include "estimator_main.hpp"
@@ -54,6 +59,22 @@ void to_message(const exo::estimator::JointStateSample& s, exo::msg::JointState&
   msg.sample_index(s.sample_index);
 }
 
+// The report as EstimatorStatus (counters since start-up; idl/status.idl).
+void to_status(const EstimatorReport& report, std::uint64_t frames_lost,
+               exo::msg::EstimatorStatus& out) {
+  const auto& c = report.counters;
+  out.frames_received(c.frames);
+  out.frames_accepted(c.frames - c.rejected_frames());
+  out.frames_rejected(c.rejected_frames());
+  exo::can::fill_sensor_frame_rejections(c, out);
+  out.imu_rejected(c.imu_rejected);
+  out.encoder_readings_rejected(report.rejected_readings);
+  out.repeated_frames(c.repeated_frames);
+  out.skipped_samples(c.skipped_samples);
+  out.restarts(c.restarts);
+  out.sensor_frames_lost(frames_lost);
+}
+
 }  // namespace
 
 int exo::services::estimator_main(int argc, char** argv) {
@@ -64,6 +85,7 @@ int exo::services::estimator_main(int argc, char** argv) {
   std::size_t joints = 4;
   double jerk_density = exo::estimation::JointStateEstimatorConfig{}.jerk_density;
   double leg_length_m = exo::estimator::WalkingSpeedConfig{}.leg_length_m;
+  int status_period_ms = 1000;
   options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig; walking speed 0)")
       ->check(CLI::IsMember({1, 4}));
   options.add("jerk_density", jerk_density,
@@ -71,6 +93,8 @@ int exo::services::estimator_main(int argc, char** argv) {
       ->check(exo::service::positive());
   options.add("leg_length_m", leg_length_m, "hip-to-floor leg length for the cadence speed, m")
       ->check(exo::service::positive());
+  options.add("status_period_ms", status_period_ms, "EstimatorStatus period")
+      ->check(CLI::Range(10, 3600000));
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     exo::estimator::EstimatorConfig config;
     config.joint_count = joints;
@@ -80,6 +104,7 @@ int exo::services::estimator_main(int argc, char** argv) {
         [&] { return std::make_unique<exo::estimator::EstimatorCore>(config); });
 
     exo::dds::Writer writer(node.dds(), topics::kJointState);
+    exo::dds::Writer status_writer(node.dds(), topics::kEstimatorStatus);
     exo::rt::Mailbox<EstimatorReport> report;  // the callback steps the core; main reports
     exo::msg::JointState state;
     exo::dds::Reader reader(
@@ -117,12 +142,20 @@ int exo::services::estimator_main(int argc, char** argv) {
           c.joint_count_mismatches, c.node_status_invalid, c.future_stamps, c.imu_rejected,
           readings);
     };
+    exo::msg::EstimatorStatus status;
+    exo::service::PeriodicSchedule status_due(static_cast<std::uint64_t>(status_period_ms) *
+                                              1'000'000ULL);
+    const auto poll = std::chrono::milliseconds(std::min(50, status_period_ms));
     exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
     while (node.running()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::this_thread::sleep_for(poll);
       node.watchdog();
       report.take(last);
       log_rejections();
+      if (status_due.due()) {
+        to_status(last, reader.counters().lost, status);
+        status_writer.publish(status);
+      }
       if (!every_10s.due()) continue;
       const auto& c = last.counters;
       log.info("frames={} skipped_samples={} repeated={} node_not_ok=[{},{},{},{}] lost_in={} "

@@ -13,12 +13,13 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   for (const double p : frame.pressure) {
     if (!std::isfinite(p) || p < 0.0 || p > config_.max_pressure_counts) {
       ++counters_.pressure_invalid;
+      counters_.note_rejection(can::SensorFrameRejection::plantar_pressure, frame.sample_index);
       return output_;
     }
   }
   if (can::reject_sensor_frame(frame.joint_count, can::kJointCount, frame.node_status,
                                frame.stamp_ns, frame.received_ns, config_.max_future_stamp_ns,
-                               counters_)) {
+                               frame.sample_index, counters_)) {
     return output_;
   }
   rejected_ = false;

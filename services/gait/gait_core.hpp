@@ -18,6 +18,7 @@
 // joint_count other than 4, a node_status value no node sends (> 6), or stamped more than
 // max_future_stamp_ns after it was received (when the shell passes both) is rejected whole: not
 // classified, the sample clock does not move, nothing to publish (rejected() is true).
+// The newest rejection's reason and frame index: counters().last_rejection (GaitStatus).
 #include <array>
 #include <cstdint>
 

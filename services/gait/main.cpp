@@ -1,13 +1,18 @@
 // exo-gait: SensorFrame plantar pressures -> GaitPhase (per-leg stance/swing and gait-cycle
 // progress). Event-driven: the classifier runs in the sensor_frame reader's callback
 // (allocation-free, microseconds) and the GaitPhase goes out in the same call, stamped with the
-// SensorFrame's sensing time and carrying its sample_index.
+// SensorFrame's sensing time and carrying its sample_index. The input checks' counters go out as
+// GaitStatus every status_period_ms from the main thread (off the 1 kHz path, like the gateway's
+// GatewayStatus), and are logged as they grow.
 //
 // With --joints 1 (the 1-DOF rig: no feet, no plantar sensors) there is nothing to classify: the
 // service logs that and exits 0 without joining DDS, so a launcher may start it for either plant.
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <thread>
 
+#include "can/sensor_frame_status.hpp"
 #include "dds/topics.hpp"
 #include "gait_core.hpp"
 #include "gait_main.hpp"
@@ -35,6 +40,21 @@ exo::msg::LegPhase to_message(exo::gait::LegPhase phase) {
   return exo::msg::PHASE_UNKNOWN;
 }
 
+// The report as GaitStatus (counters since start-up; idl/status.idl).
+void to_status(const GaitReport& report, std::uint64_t frames_lost, exo::msg::GaitStatus& out) {
+  const auto& c = report.counters;
+  out.frames_received(c.frames);
+  out.frames_accepted(c.frames - c.rejected_frames());
+  out.frames_rejected(c.rejected_frames());
+  exo::can::fill_sensor_frame_rejections(c, out);
+  out.plantar_pressure_invalid(c.pressure_invalid);
+  out.repeated_frames(c.repeated_frames);
+  out.restarts(c.restarts);
+  out.left_strides(c.left_strides);
+  out.right_strides(c.right_strides);
+  out.sensor_frames_lost(frames_lost);
+}
+
 }  // namespace
 
 int exo::services::gait_main(int argc, char** argv) {
@@ -45,6 +65,7 @@ int exo::services::gait_main(int argc, char** argv) {
   std::size_t joints = 4;
   double load_on_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_on_fraction;
   double load_off_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_off_fraction;
+  int status_period_ms = 1000;
   options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig: nothing to classify, "
                                 "exits 0)")
       ->check(CLI::IsMember({1, 4}));
@@ -54,6 +75,8 @@ int exo::services::gait_main(int argc, char** argv) {
   options.add("load_off_fraction", load_off_fraction,
               "foot load fraction that ends a stance (hysteresis: < load_on_fraction)")
       ->check(CLI::Range(0.0, 1.0));
+  options.add("status_period_ms", status_period_ms, "GaitStatus period")
+      ->check(CLI::Range(10, 3600000));
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
     auto& log = node.log();
     if (joints != 1 && joints != 4) {
@@ -70,6 +93,7 @@ int exo::services::gait_main(int argc, char** argv) {
         [&] { return std::make_unique<exo::gait::GaitCore>(config); });
 
     exo::dds::Writer writer(node.dds(), topics::kGaitPhase);
+    exo::dds::Writer status_writer(node.dds(), topics::kGaitStatus);
     exo::rt::Mailbox<GaitReport> report;  // the callback steps the core; main reports
     exo::msg::GaitPhase phase;
     exo::dds::Reader reader(
@@ -124,12 +148,20 @@ int exo::services::gait_main(int argc, char** argv) {
           "future_stamp={}",
           c.pressure_invalid, c.joint_count_mismatches, c.node_status_invalid, c.future_stamps);
     };
+    exo::msg::GaitStatus status;
+    exo::service::PeriodicSchedule status_due(static_cast<std::uint64_t>(status_period_ms) *
+                                              1'000'000ULL);
+    const auto poll = std::chrono::milliseconds(std::min(50, status_period_ms));
     exo::service::PeriodicSchedule every_10s(10'000'000'000ULL);
     while (node.running()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::this_thread::sleep_for(poll);
       node.watchdog();
       report.take(last);
       log_rejections();
+      if (status_due.due()) {
+        to_status(last, reader.counters().lost, status);
+        status_writer.publish(status);
+      }
       if (!every_10s.due()) continue;
       const auto& c = last.counters;
       log.info("frames={} repeated={} strides left={} right={} phase left={} right={}", c.frames,

@@ -40,6 +40,59 @@ monitor::TopicCounters counters_of(const dds::ReaderCounters& c, std::uint64_t d
   return {c.received, c.lost, c.reordered, dropped};
 }
 
+const char* to_string(msg::SensorFrameRejection reason) {
+  switch (reason) {
+    case msg::SENSOR_FRAME_REJECTION_NONE: return "none";
+    case msg::SENSOR_FRAME_REJECTION_JOINT_COUNT: return "joint_count";
+    case msg::SENSOR_FRAME_REJECTION_NODE_STATUS: return "node_status";
+    case msg::SENSOR_FRAME_REJECTION_FUTURE_STAMP: return "future_stamp";
+    case msg::SENSOR_FRAME_REJECTION_PLANTAR_PRESSURE: return "plantar_pressure";
+    case msg::SENSOR_FRAME_REJECTION_IMU: return "imu";
+    case msg::SENSOR_FRAME_REJECTION_ENCODER_READING: return "encoder_reading";
+  }
+  return "unknown";  // a newer peer's reason
+}
+
+monitor::EstimatorStatusSample to_sample(const msg::EstimatorStatus& in, double now) {
+  monitor::EstimatorStatusSample s;
+  s.time_s = now;
+  s.frames_received = in.frames_received();
+  s.frames_accepted = in.frames_accepted();
+  s.frames_rejected = in.frames_rejected();
+  s.joint_count_mismatches = in.joint_count_mismatches();
+  s.node_status_invalid = in.node_status_invalid();
+  s.future_stamps = in.future_stamps();
+  s.imu_rejected = in.imu_rejected();
+  s.encoder_readings_rejected = in.encoder_readings_rejected();
+  s.repeated_frames = in.repeated_frames();
+  s.skipped_samples = in.skipped_samples();
+  s.restarts = in.restarts();
+  s.sensor_frames_lost = in.sensor_frames_lost();
+  s.last_rejection = to_string(in.last_rejection());
+  s.last_rejection_sample_index = in.last_rejection_sample_index();
+  return s;
+}
+
+monitor::GaitStatusSample to_sample(const msg::GaitStatus& in, double now) {
+  monitor::GaitStatusSample s;
+  s.time_s = now;
+  s.frames_received = in.frames_received();
+  s.frames_accepted = in.frames_accepted();
+  s.frames_rejected = in.frames_rejected();
+  s.joint_count_mismatches = in.joint_count_mismatches();
+  s.node_status_invalid = in.node_status_invalid();
+  s.future_stamps = in.future_stamps();
+  s.plantar_pressure_invalid = in.plantar_pressure_invalid();
+  s.repeated_frames = in.repeated_frames();
+  s.restarts = in.restarts();
+  s.left_strides = in.left_strides();
+  s.right_strides = in.right_strides();
+  s.sensor_frames_lost = in.sensor_frames_lost();
+  s.last_rejection = to_string(in.last_rejection());
+  s.last_rejection_sample_index = in.last_rejection_sample_index();
+  return s;
+}
+
 monitor::GatewayStatusSample to_sample(const msg::GatewayStatus& in, double now) {
   static_assert(std::tuple_size<std::decay_t<decltype(in.e2e_latency_histogram())>>::value ==
                     metrics::kLatencyBins,
@@ -184,6 +237,8 @@ int main(int argc, char** argv) {
     dds::Reader controller_reader(context, topics::kControllerStatus);
     dds::Reader learner_reader(context, topics::kLearnerStatus);
     dds::Reader gateway_reader(context, topics::kGatewayStatus);
+    dds::Reader estimator_status_reader(context, topics::kEstimatorStatus);
+    dds::Reader gait_status_reader(context, topics::kGaitStatus);
     dds::Reader policy_reader(context, topics::kPolicySnapshot);
 
     std::vector<monitor::SimTruthSample> truths;
@@ -195,6 +250,8 @@ int main(int argc, char** argv) {
     msg::ControllerStatus controller_status;
     msg::LearnerStatus learner_status;
     msg::GatewayStatus gateway_status;
+    msg::EstimatorStatus estimator_status;
+    msg::GaitStatus gait_status;
     msg::PolicySnapshot policy;
 
     const auto process = [&] {
@@ -235,6 +292,12 @@ int main(int argc, char** argv) {
                                   learner_status.transitions_rejected()});
       }
       while (gateway_reader.take_next(gateway_status)) core->add_gateway_status(to_sample(gateway_status, now));
+      while (estimator_status_reader.take_next(estimator_status)) {
+        core->add_estimator_status(to_sample(estimator_status, now));
+      }
+      while (gait_status_reader.take_next(gait_status)) {
+        core->add_gait_status(to_sample(gait_status, now));
+      }
       while (policy_reader.take_next(policy)) {
         core->add_policy_snapshot({now, policy.version(), policy.blob().size()});
       }
@@ -252,6 +315,8 @@ int main(int argc, char** argv) {
       set("controller_status", controller_reader.counters(), 0);
       set("learner_status", learner_reader.counters(), 0);
       set("gateway_status", gateway_reader.counters(), 0);
+      set("estimator_status", estimator_status_reader.counters(), 0);
+      set("gait_status", gait_status_reader.counters(), 0);
       set("policy_snapshot", policy_reader.counters(), 0);
       const auto security = context.discovery().security_counters();
       core->set_security({context.config().security.enabled, security.authenticated,

@@ -24,7 +24,7 @@ const std::vector<std::string>& monitored_topics() {
   static const std::vector<std::string> topics = {
       "sensor_frame",    "joint_state",       "gait_phase",    "joint_command",
       "transition_batch", "policy_snapshot",  "controller_status", "learner_status",
-      "gateway_status",  "sim_truth"};
+      "gateway_status",  "estimator_status", "gait_status",   "sim_truth"};
   return topics;
 }
 

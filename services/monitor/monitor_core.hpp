@@ -150,6 +150,45 @@ struct GatewayStatusSample {
   std::uint64_t rt_thread_allocations = 0;
 };
 
+// EstimatorStatus and GaitStatus: the input checks of the two sensor_frame readers, cumulative
+// since the service started. last_rejection: the reason's name ("none", "joint_count",
+// "node_status", "future_stamp", "plantar_pressure", "imu", "encoder_reading").
+struct EstimatorStatusSample {
+  double time_s = 0.0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t frames_accepted = 0;
+  std::uint64_t frames_rejected = 0;  // whole: joint_count + node_status + future_stamp
+  std::uint64_t joint_count_mismatches = 0;
+  std::uint64_t node_status_invalid = 0;
+  std::uint64_t future_stamps = 0;
+  std::uint64_t imu_rejected = 0;               // IMU values of accepted frames
+  std::uint64_t encoder_readings_rejected = 0;  // joint readings of accepted frames
+  std::uint64_t repeated_frames = 0;
+  std::uint64_t skipped_samples = 0;
+  std::uint64_t restarts = 0;
+  std::uint64_t sensor_frames_lost = 0;
+  std::string last_rejection = "none";
+  std::uint64_t last_rejection_sample_index = 0;
+};
+
+struct GaitStatusSample {
+  double time_s = 0.0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t frames_accepted = 0;
+  std::uint64_t frames_rejected = 0;  // whole: joint_count + node_status + future_stamp + plantar
+  std::uint64_t joint_count_mismatches = 0;
+  std::uint64_t node_status_invalid = 0;
+  std::uint64_t future_stamps = 0;
+  std::uint64_t plantar_pressure_invalid = 0;
+  std::uint64_t repeated_frames = 0;
+  std::uint64_t restarts = 0;
+  std::uint64_t left_strides = 0;
+  std::uint64_t right_strides = 0;
+  std::uint64_t sensor_frames_lost = 0;
+  std::string last_rejection = "none";
+  std::uint64_t last_rejection_sample_index = 0;
+};
+
 struct PolicySnapshotSample {
   double time_s = 0.0;
   std::uint64_t version = 0;
@@ -229,6 +268,8 @@ class MonitorCore {
   void add_controller_status(const ControllerStatusSample& status);
   void add_learner_status(const LearnerStatusSample& status);
   void add_gateway_status(const GatewayStatusSample& status);
+  void add_estimator_status(const EstimatorStatusSample& status) { last_estimator_ = status; }
+  void add_gait_status(const GaitStatusSample& status) { last_gait_ = status; }
   void add_policy_snapshot(const PolicySnapshotSample& snapshot);
   void set_topic_counters(const std::string& topic, const TopicCounters& counters);
   // The same, and notes time_s as the topic's last sign of life when its received count grew.
@@ -269,6 +310,10 @@ class MonitorCore {
   std::uint64_t controller_statuses() const { return controller_statuses_; }
   const std::optional<LearnerStatusSample>& last_learner_status() const { return last_learner_; }
   const std::optional<GatewayStatusSample>& last_gateway_status() const { return last_gateway_; }
+  const std::optional<EstimatorStatusSample>& last_estimator_status() const {
+    return last_estimator_;
+  }
+  const std::optional<GaitStatusSample>& last_gait_status() const { return last_gait_; }
   double mean_bus_load_percent() const;  // over the gateway statuses; NaN without any
   double max_bus_load_percent() const { return max_bus_load_; }
   // Whole run, from the last GatewayStatus: NaN without one (or before the first command).
@@ -361,6 +406,8 @@ class MonitorCore {
   std::optional<LearnerStatusSample> last_learner_;
   std::optional<GatewayStatusSample> last_gateway_;
   std::optional<GatewayStatusSample> gateway_at_last_point_;  // for the per-interval figures
+  std::optional<EstimatorStatusSample> last_estimator_;
+  std::optional<GaitStatusSample> last_gait_;
   double bus_load_sum_ = 0.0;
   std::uint64_t bus_load_count_ = 0;
   double max_bus_load_ = std::numeric_limits<double>::quiet_NaN();

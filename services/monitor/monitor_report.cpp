@@ -214,6 +214,44 @@ json summary_json(const MonitorCore& core, double duration_s) {
   s["sim_truth_samples"] = core.truth_samples();
   s["sim_truth_repeated"] = core.truth_repeated();
   s["joint_commands"] = core.commands();
+  // The input checks of the sensor_frame readers (EstimatorStatus, GaitStatus), as last reported.
+  if (const auto& e = core.last_estimator_status()) {
+    s["estimator"] = {{"frames_received", e->frames_received},
+                      {"frames_accepted", e->frames_accepted},
+                      {"frames_rejected", e->frames_rejected},
+                      {"rejected",
+                       {{"joint_count", e->joint_count_mismatches},
+                        {"node_status", e->node_status_invalid},
+                        {"future_stamp", e->future_stamps},
+                        {"imu", e->imu_rejected},
+                        {"encoder_reading", e->encoder_readings_rejected}}},
+                      {"repeated_frames", e->repeated_frames},
+                      {"skipped_samples", e->skipped_samples},
+                      {"restarts", e->restarts},
+                      {"sensor_frames_lost", e->sensor_frames_lost},
+                      {"last_rejection", e->last_rejection},
+                      {"last_rejection_sample_index", e->last_rejection_sample_index}};
+  } else {
+    s["estimator"] = nullptr;
+  }
+  if (const auto& g = core.last_gait_status()) {
+    s["gait"] = {{"frames_received", g->frames_received},
+                 {"frames_accepted", g->frames_accepted},
+                 {"frames_rejected", g->frames_rejected},
+                 {"rejected",
+                  {{"joint_count", g->joint_count_mismatches},
+                   {"node_status", g->node_status_invalid},
+                   {"future_stamp", g->future_stamps},
+                   {"plantar_pressure", g->plantar_pressure_invalid}}},
+                 {"repeated_frames", g->repeated_frames},
+                 {"restarts", g->restarts},
+                 {"strides", {{"left", g->left_strides}, {"right", g->right_strides}}},
+                 {"sensor_frames_lost", g->sensor_frames_lost},
+                 {"last_rejection", g->last_rejection},
+                 {"last_rejection_sample_index", g->last_rejection_sample_index}};
+  } else {
+    s["gait"] = nullptr;
+  }
   if (const auto& learner = core.last_learner_status()) {
     s["learner"] = {{"updates", learner->updates},
                     {"transitions_received", learner->transitions_received},

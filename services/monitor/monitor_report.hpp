@@ -31,7 +31,15 @@
 //   messages_received / messages_lost / messages_reordered / monitor_dropped: {topic: count},
 //   sim_truth_samples, sim_truth_repeated, joint_commands,
 //   learner: {updates, transitions_received, transitions_rejected, policy_version, actor_loss,
-//   critic_loss} | null.
+//   critic_loss} | null,
+//   estimator: {frames_received, frames_accepted, frames_rejected, rejected: {joint_count,
+//   node_status, future_stamp, imu, encoder_reading}, repeated_frames, skipped_samples, restarts,
+//   sensor_frames_lost, last_rejection, last_rejection_sample_index} | null (EstimatorStatus),
+//   gait: {frames_received, frames_accepted, frames_rejected, rejected: {joint_count, node_status,
+//   future_stamp, plantar_pressure}, repeated_frames, restarts, strides: {left, right},
+//   sensor_frames_lost, last_rejection, last_rejection_sample_index} | null (GaitStatus): the last
+//   status of each sensor_frame reader; imu and encoder_reading are values of accepted frames
+//   left unused, the other reasons frames rejected whole.
 // A "processes" key is left to the launcher (deploy/exo), which merges it in.
 #include <memory>
 #include <string>

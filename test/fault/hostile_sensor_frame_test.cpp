@@ -12,7 +12,10 @@
 //     plantar values too) is answered by nothing (no output carries its index); a frame behind
 //     the last one is answered with the previous estimate again (its values exactly);
 //   - the rejections are counted, by reason, in both summaries (exactly what was sent minus the
-//     frames the reader lost) and logged as they happen.
+//     frames the reader lost) and logged as they happen;
+//   - the same counters reach the operator on the status topics (EstimatorStatus, GaitStatus): the
+//     last status after the run equals the summary, counter by counter, and its last rejection
+//     names a reason and the index of a frame that was sent with that fault.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -174,9 +177,10 @@ bool has(const std::string& text, const std::string& part) {
 
 TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointStateOrGaitPhase) {
   const std::string dir = output_directory("hostile_sensor_frame");
-  ServiceProcess estimator(EXO_ESTIMATOR_EXE, {"--joints", "4"}, kDomain, "hostile_sf",
-                           dir + "/estimator");
-  ServiceProcess gait(EXO_GAIT_EXE, {"--joints", "4"}, kDomain, "hostile_sf", dir + "/gait");
+  ServiceProcess estimator(EXO_ESTIMATOR_EXE, {"--joints", "4", "--status-period-ms", "200"},
+                           kDomain, "hostile_sf", dir + "/estimator");
+  ServiceProcess gait(EXO_GAIT_EXE, {"--joints", "4", "--status-period-ms", "200"}, kDomain,
+                      "hostile_sf", dir + "/gait");
   dds::DdsContext context(context_config(kDomain, "hostile_sf", "gateway-peer"));
   dds::Writer frames(context, topics::kSensorFrame);
   std::mutex mutex;
@@ -205,6 +209,8 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
                           g.right_cycle_frequency_hz(), g.left_load_fraction(),
                           g.right_load_fraction()});
       });
+  LatestReader estimator_status(context, topics::kEstimatorStatus);
+  LatestReader gait_status(context, topics::kGaitStatus);
   ASSERT_TRUE(dds::wait_for_matched(frames, 2, 15s))
       << estimator.stderr_text() << gait.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(state_reader, 1, 15s)) << estimator.stderr_text();
@@ -292,6 +298,13 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
                 static_cast<unsigned long long>(sent[static_cast<std::size_t>(k)]));
   std::printf("\n");
   std::this_thread::sleep_for(300ms);  // the last outputs; the logs' 50 ms rejection lines
+  // A status published from now on counts every frame the services got (none is in flight: the
+  // last was sent 300 ms ago; they publish every 200 ms).
+  const std::uint64_t settled_ns = monotonic_ns();
+  const auto e_status = estimator_status.wait_for(
+      [&](const msg::EstimatorStatus& st) { return st.header().stamp_ns() > settled_ns; }, 5s);
+  const auto g_status = gait_status.wait_for(
+      [&](const msg::GaitStatus& st) { return st.header().stamp_ns() > settled_ns; }, 5s);
   EXPECT_EQ(estimator.signal_and_wait(SIGTERM, 10s), 0) << estimator.stderr_text();
   EXPECT_EQ(gait.signal_and_wait(SIGTERM, 10s), 0) << gait.stderr_text();
   std::vector<StateRecord> st;
@@ -470,6 +483,87 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
   EXPECT_TRUE(has(elog, "sensor_frame input rejected: frames joint_count=")) << elog;
   EXPECT_TRUE(has(elog, "encoder_readings=" + std::to_string(ticks)) || e_lost > 0) << elog;
   EXPECT_TRUE(has(glog, "sensor_frame rejected: plantar_pressure=")) << glog;
+
+  // The status topics: what an operator (exo-monitor's summary.json) reads while it runs.
+  ASSERT_TRUE(e_status.has_value()) << "no estimator_status after the run\n" << elog;
+  ASSERT_TRUE(g_status.has_value()) << "no gait_status after the run\n" << glog;
+  const msg::EstimatorStatus& es = *e_status;
+  const msg::GaitStatus& gs = *g_status;
+  std::printf(
+      "estimator_status: received %llu accepted %llu rejected %llu (joint_count %llu node_status "
+      "%llu future_stamp %llu) imu %llu encoder_readings %llu lost %llu, last %d at %llu\n",
+      static_cast<unsigned long long>(es.frames_received()),
+      static_cast<unsigned long long>(es.frames_accepted()),
+      static_cast<unsigned long long>(es.frames_rejected()),
+      static_cast<unsigned long long>(es.joint_count_mismatches()),
+      static_cast<unsigned long long>(es.node_status_invalid()),
+      static_cast<unsigned long long>(es.future_stamps()),
+      static_cast<unsigned long long>(es.imu_rejected()),
+      static_cast<unsigned long long>(es.encoder_readings_rejected()),
+      static_cast<unsigned long long>(es.sensor_frames_lost()),
+      static_cast<int>(es.last_rejection()),
+      static_cast<unsigned long long>(es.last_rejection_sample_index()));
+  std::printf(
+      "gait_status: received %llu accepted %llu rejected %llu (plantar %llu joint_count %llu "
+      "node_status %llu future_stamp %llu) lost %llu, last %d at %llu\n",
+      static_cast<unsigned long long>(gs.frames_received()),
+      static_cast<unsigned long long>(gs.frames_accepted()),
+      static_cast<unsigned long long>(gs.frames_rejected()),
+      static_cast<unsigned long long>(gs.plantar_pressure_invalid()),
+      static_cast<unsigned long long>(gs.joint_count_mismatches()),
+      static_cast<unsigned long long>(gs.node_status_invalid()),
+      static_cast<unsigned long long>(gs.future_stamps()),
+      static_cast<unsigned long long>(gs.sensor_frames_lost()),
+      static_cast<int>(gs.last_rejection()),
+      static_cast<unsigned long long>(gs.last_rejection_sample_index()));
+  // The status and the summary count the same frames.
+  EXPECT_EQ(es.frames_received(), e.at("frames"));
+  EXPECT_EQ(es.frames_rejected(), e.at("rejected_frames"));
+  EXPECT_EQ(es.frames_accepted() + es.frames_rejected(), es.frames_received());
+  EXPECT_EQ(es.joint_count_mismatches(), e.at("joint_count_mismatches"));
+  EXPECT_EQ(es.node_status_invalid(), e.at("node_status_invalid"));
+  EXPECT_EQ(es.future_stamps(), e.at("future_stamps"));
+  EXPECT_EQ(es.imu_rejected(), e.at("imu_rejected"));
+  EXPECT_EQ(es.sensor_frames_lost(), e_lost);
+  EXPECT_EQ(es.repeated_frames(), e.at("repeated"));
+  EXPECT_EQ(gs.frames_received(), g.at("frames"));
+  EXPECT_EQ(gs.frames_rejected(), g.at("rejected_frames"));
+  EXPECT_EQ(gs.frames_accepted() + gs.frames_rejected(), gs.frames_received());
+  EXPECT_EQ(gs.sensor_frames_lost(), g_lost);
+  EXPECT_EQ(gs.repeated_frames(), g.at("repeated"));
+  EXPECT_EQ(gs.plantar_pressure_invalid() + gs.joint_count_mismatches() +
+                gs.node_status_invalid() + gs.future_stamps(),
+            gs.frames_rejected());
+  // By reason, against what was sent (less what the reader lost): gait's reasons one by one too.
+  expect_count(es.encoder_readings_rejected(), ticks, e_lost, "estimator_status encoder readings");
+  expect_count(gs.plantar_pressure_invalid(), plantar, g_lost, "gait_status plantar");
+  expect_count(gs.joint_count_mismatches(), shape, g_lost, "gait_status joint_count");
+  expect_count(gs.node_status_invalid(), status, g_lost, "gait_status node_status");
+  expect_count(gs.future_stamps(), stamps, g_lost, "gait_status future stamps");
+  // The last rejection: a reason, and the index of a frame sent with that very fault, among the
+  // last hostile frames (15 of the last 20 are rejected by the estimator, 13 by exo-gait: the
+  // reader would have to lose all of them).
+  const auto estimator_reason = [](Kind k) {
+    return shape_bad(k)    ? msg::SENSOR_FRAME_REJECTION_JOINT_COUNT
+           : status_bad(k) ? msg::SENSOR_FRAME_REJECTION_NODE_STATUS
+           : stamp_bad(k)  ? msg::SENSOR_FRAME_REJECTION_FUTURE_STAMP
+           : imu_bad(k)    ? msg::SENSOR_FRAME_REJECTION_IMU
+           : ticks_bad(k)  ? msg::SENSOR_FRAME_REJECTION_ENCODER_READING
+                           : msg::SENSOR_FRAME_REJECTION_NONE;
+  };
+  const auto gait_reason = [](Kind k) {
+    return plantar_bad(k)  ? msg::SENSOR_FRAME_REJECTION_PLANTAR_PRESSURE
+           : shape_bad(k)  ? msg::SENSOR_FRAME_REJECTION_JOINT_COUNT
+           : status_bad(k) ? msg::SENSOR_FRAME_REJECTION_NODE_STATUS
+           : stamp_bad(k)  ? msg::SENSOR_FRAME_REJECTION_FUTURE_STAMP
+                           : msg::SENSOR_FRAME_REJECTION_NONE;
+  };
+  EXPECT_NE(es.last_rejection(), msg::SENSOR_FRAME_REJECTION_NONE);
+  EXPECT_EQ(es.last_rejection(), estimator_reason(kind_of(es.last_rejection_sample_index())));
+  EXPECT_GE(es.last_rejection_sample_index(), kLast - 200);
+  EXPECT_NE(gs.last_rejection(), msg::SENSOR_FRAME_REJECTION_NONE);
+  EXPECT_EQ(gs.last_rejection(), gait_reason(kind_of(gs.last_rejection_sample_index())));
+  EXPECT_GE(gs.last_rejection_sample_index(), kLast - 200);
 }
 
 }  // namespace

@@ -3,6 +3,9 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <utility>
+
+#include "can/sensor_frame_status.hpp"
 #include "exo_msgs/jointPubSubTypes.h"
 #include "exo_msgs/learningPubSubTypes.h"
 #include "exo_msgs/sensorsPubSubTypes.h"
@@ -148,4 +151,51 @@ TEST(IdlRoundTrip, StatusMessages) {
   l.actor_loss(0.5);
   l.critic_loss(0.25);
   EXPECT_EQ((round_trip<exo::msg::LearnerStatus, exo::msg::LearnerStatusPubSubType>(l)), l);
+}
+
+TEST(IdlRoundTrip, SensorFrameReaderStatus) {
+  exo::msg::EstimatorStatus e;
+  e.header(header(5, 5));
+  e.frames_received(1000);
+  e.frames_accepted(990);
+  e.encoder_readings_rejected(3);
+  e.last_rejection(exo::msg::SENSOR_FRAME_REJECTION_ENCODER_READING);
+  e.last_rejection_sample_index(998);
+  EXPECT_EQ((round_trip<exo::msg::EstimatorStatus, exo::msg::EstimatorStatusPubSubType>(e)), e);
+
+  exo::msg::GaitStatus g;
+  g.header(header(6, 6));
+  g.plantar_pressure_invalid(4);
+  g.left_strides(12);
+  g.last_rejection(exo::msg::SENSOR_FRAME_REJECTION_PLANTAR_PRESSURE);
+  g.last_rejection_sample_index(77);
+  EXPECT_EQ((round_trip<exo::msg::GaitStatus, exo::msg::GaitStatusPubSubType>(g)), g);
+}
+
+// The cores' reasons (can::SensorFrameRejection) reach the message as the value of the same name.
+TEST(IdlRoundTrip, SensorFrameRejectionReasonsMapByName) {
+  using exo::can::SensorFrameRejection;
+  const std::pair<SensorFrameRejection, exo::msg::SensorFrameRejection> pairs[] = {
+      {SensorFrameRejection::none, exo::msg::SENSOR_FRAME_REJECTION_NONE},
+      {SensorFrameRejection::joint_count, exo::msg::SENSOR_FRAME_REJECTION_JOINT_COUNT},
+      {SensorFrameRejection::node_status, exo::msg::SENSOR_FRAME_REJECTION_NODE_STATUS},
+      {SensorFrameRejection::future_stamp, exo::msg::SENSOR_FRAME_REJECTION_FUTURE_STAMP},
+      {SensorFrameRejection::plantar_pressure, exo::msg::SENSOR_FRAME_REJECTION_PLANTAR_PRESSURE},
+      {SensorFrameRejection::imu, exo::msg::SENSOR_FRAME_REJECTION_IMU},
+      {SensorFrameRejection::encoder_reading, exo::msg::SENSOR_FRAME_REJECTION_ENCODER_READING},
+  };
+  for (const auto& [reason, expected] : pairs) {
+    exo::can::SensorFrameRejections rejections;
+    rejections.joint_count_mismatches = 1;
+    rejections.node_status_invalid = 2;
+    rejections.future_stamps = 3;
+    rejections.note_rejection(reason, 42);
+    exo::msg::GaitStatus g;
+    exo::can::fill_sensor_frame_rejections(rejections, g);
+    EXPECT_EQ(g.last_rejection(), expected) << static_cast<int>(reason);
+    EXPECT_EQ(g.last_rejection_sample_index(), 42U);
+    EXPECT_EQ(g.joint_count_mismatches(), 1U);
+    EXPECT_EQ(g.node_status_invalid(), 2U);
+    EXPECT_EQ(g.future_stamps(), 3U);
+  }
 }

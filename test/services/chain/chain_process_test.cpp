@@ -232,6 +232,13 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
   }
   EXPECT_GT(s["messages_received"]["joint_command"].get<double>(), 1000.0);
   EXPECT_GT(s["messages_received"]["sensor_frame"].get<double>(), 1000.0);
+  // The estimator component's input checks reach the monitor (EstimatorStatus from inside the
+  // container); the gait component had nothing to classify and published none.
+  ASSERT_TRUE(s["estimator"].is_object()) << s.dump();
+  EXPECT_GT(s["messages_received"]["estimator_status"].get<double>(), 0.0);
+  EXPECT_GT(s["estimator"]["frames_received"].get<double>(), 1000.0);
+  EXPECT_EQ(s["estimator"]["frames_rejected"].get<double>(), 0.0);  // a real gateway's frames
+  EXPECT_TRUE(s["gait"].is_null()) << s["gait"].dump();
   ASSERT_TRUE(s.contains("e2e_latency_us")) << s.dump();
   EXPECT_GT(s["e2e_latency_us"]["median"].get<double>(), 0.0);
   ASSERT_TRUE(s.contains("cycles_without_command_percent"));

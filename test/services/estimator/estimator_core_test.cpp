@@ -307,6 +307,42 @@ TEST(EstimatorCore, HostileFramesAreRejectedCountedAndLeaveNoTrace) {
   EXPECT_EQ(rejected_readings, readings);
 }
 
+// The newest rejection and its frame's index, whole frames and single values alike
+// (EstimatorStatus.last_rejection).
+TEST(EstimatorCore, NotesTheLastRejectionAndItsSampleIndex) {
+  using can::SensorFrameRejection;
+  EstimatorCore core(EstimatorConfig{});
+  const std::uint64_t now = 5'000'000'000ULL;
+  std::uint64_t index = 0;
+  const auto step = [&](auto&& spoil) {
+    SensorSample s = frame_at(++index, ramp);
+    s.stamp_ns = s.received_ns = now;
+    spoil(s);
+    core.step(s);
+  };
+  for (int k = 0; k < 100; ++k) step([](SensorSample&) {});
+  EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::none);
+  const auto expect_last = [&](SensorFrameRejection reason, bool whole) {
+    EXPECT_EQ(core.rejected(), whole) << index;
+    EXPECT_EQ(core.counters().last_rejection, reason) << index;
+    EXPECT_EQ(core.counters().last_rejection_sample_index, index);
+  };
+  step([](SensorSample& s) { s.joint_count = 1; });
+  expect_last(SensorFrameRejection::joint_count, true);
+  step([](SensorSample& s) { s.node_status[2] = 200; });
+  expect_last(SensorFrameRejection::node_status, true);
+  step([&](SensorSample& s) { s.stamp_ns = now + 3'000'000'000ULL; });
+  expect_last(SensorFrameRejection::future_stamp, true);
+  step([](SensorSample& s) { s.encoder_ticks[1] = -5; });
+  expect_last(SensorFrameRejection::encoder_reading, false);
+  step([](SensorSample& s) { s.imu_angular_rate_radps[0] = std::nan(""); });
+  expect_last(SensorFrameRejection::imu, false);
+  const std::uint64_t last = index;
+  step([](SensorSample&) {});  // accepted: the last rejection stays
+  EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::imu);
+  EXPECT_EQ(core.counters().last_rejection_sample_index, last);
+}
+
 TEST(WalkingSpeedEstimator, RejectsNonPositiveSettings) {
   WalkingSpeedConfig config;
   config.leg_length_m = 0.0;

@@ -186,5 +186,39 @@ TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
   EXPECT_GT(c.left_strides, 3U);
 }
 
+// The newest rejection and its frame's index, whatever the reason (GaitStatus.last_rejection).
+TEST(GaitCore, NotesTheLastRejectionAndItsSampleIndex) {
+  using can::SensorFrameRejection;
+  GaitCore core;
+  EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::none);
+  const std::uint64_t now = 7'000'000'000ULL;
+  PlantarSample s = sample_at(10);
+  s.stamp_ns = s.received_ns = now;
+  core.step(s);
+  EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::none);
+  const auto expect_last = [&](std::uint64_t index, SensorFrameRejection reason,
+                               auto&& spoil) {
+    PlantarSample bad = sample_at(index);
+    bad.stamp_ns = bad.received_ns = now;
+    spoil(bad);
+    core.step(bad);
+    EXPECT_TRUE(core.rejected()) << index;
+    EXPECT_EQ(core.counters().last_rejection, reason) << index;
+    EXPECT_EQ(core.counters().last_rejection_sample_index, index);
+  };
+  expect_last(11, SensorFrameRejection::plantar_pressure, [](PlantarSample& f) { f.pressure[1] = -2.0; });
+  expect_last(12, SensorFrameRejection::joint_count, [](PlantarSample& f) { f.joint_count = 5; });
+  expect_last(13, SensorFrameRejection::node_status, [](PlantarSample& f) { f.node_status[0] = 9; });
+  expect_last(14, SensorFrameRejection::future_stamp,
+              [&](PlantarSample& f) { f.stamp_ns = now + 2'000'000'000ULL; });
+  // An accepted frame leaves it as it was.
+  PlantarSample good = sample_at(15);
+  good.stamp_ns = good.received_ns = now;
+  core.step(good);
+  EXPECT_FALSE(core.rejected());
+  EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::future_stamp);
+  EXPECT_EQ(core.counters().last_rejection_sample_index, 14U);
+}
+
 }  // namespace
 }  // namespace exo::gait

@@ -330,6 +330,61 @@ TEST(MonitorReport, SummaryJsonHasTheClusterFields) {
   EXPECT_EQ(j["policy_source_last"].get<std::string>(), "default_gains");
 }
 
+// The sensor_frame readers' input checks: null until their status arrived, then the last one.
+TEST(MonitorReport, SummaryJsonHasTheEstimatorAndGaitInputChecks) {
+  MonitorCore core = core_with_truth(0.02, 0.005);
+  nlohmann::json j = summary_json(core, 1.0);
+  EXPECT_TRUE(j["estimator"].is_null());
+  EXPECT_TRUE(j["gait"].is_null());
+
+  EstimatorStatusSample e;
+  e.frames_received = 100;
+  e.frames_accepted = 94;
+  e.frames_rejected = 6;
+  e.joint_count_mismatches = 1;
+  e.node_status_invalid = 2;
+  e.future_stamps = 3;
+  e.imu_rejected = 4;
+  e.encoder_readings_rejected = 5;
+  e.sensor_frames_lost = 7;
+  e.last_rejection = "imu";
+  e.last_rejection_sample_index = 99;
+  core.add_estimator_status(e);
+  e.frames_received = 200;  // a newer status replaces the older one
+  core.add_estimator_status(e);
+  GaitStatusSample g;
+  g.frames_received = 50;
+  g.frames_rejected = 9;
+  g.plantar_pressure_invalid = 8;
+  g.future_stamps = 1;
+  g.left_strides = 3;
+  g.last_rejection = "plantar_pressure";
+  g.last_rejection_sample_index = 48;
+  core.add_gait_status(g);
+
+  j = summary_json(core, 1.0);
+  ASSERT_TRUE(j["estimator"].is_object()) << j.dump();
+  EXPECT_EQ(j["estimator"]["frames_received"].get<std::uint64_t>(), 200U);
+  EXPECT_EQ(j["estimator"]["frames_accepted"].get<std::uint64_t>(), 94U);
+  EXPECT_EQ(j["estimator"]["frames_rejected"].get<std::uint64_t>(), 6U);
+  EXPECT_EQ(j["estimator"]["rejected"]["joint_count"].get<std::uint64_t>(), 1U);
+  EXPECT_EQ(j["estimator"]["rejected"]["node_status"].get<std::uint64_t>(), 2U);
+  EXPECT_EQ(j["estimator"]["rejected"]["future_stamp"].get<std::uint64_t>(), 3U);
+  EXPECT_EQ(j["estimator"]["rejected"]["imu"].get<std::uint64_t>(), 4U);
+  EXPECT_EQ(j["estimator"]["rejected"]["encoder_reading"].get<std::uint64_t>(), 5U);
+  EXPECT_EQ(j["estimator"]["sensor_frames_lost"].get<std::uint64_t>(), 7U);
+  EXPECT_EQ(j["estimator"]["last_rejection"].get<std::string>(), "imu");
+  EXPECT_EQ(j["estimator"]["last_rejection_sample_index"].get<std::uint64_t>(), 99U);
+  ASSERT_TRUE(j["gait"].is_object()) << j.dump();
+  EXPECT_EQ(j["gait"]["frames_received"].get<std::uint64_t>(), 50U);
+  EXPECT_EQ(j["gait"]["frames_rejected"].get<std::uint64_t>(), 9U);
+  EXPECT_EQ(j["gait"]["rejected"]["plantar_pressure"].get<std::uint64_t>(), 8U);
+  EXPECT_EQ(j["gait"]["rejected"]["future_stamp"].get<std::uint64_t>(), 1U);
+  EXPECT_EQ(j["gait"]["strides"]["left"].get<std::uint64_t>(), 3U);
+  EXPECT_EQ(j["gait"]["last_rejection"].get<std::string>(), "plantar_pressure");
+  EXPECT_EQ(j["gait"]["last_rejection_sample_index"].get<std::uint64_t>(), 48U);
+}
+
 TEST(MonitorReport, RecorderWritesCsvPngAndSummary) {
   const std::filesystem::path dir = std::filesystem::path(EXO_BINARY_DIR) /
                                     ("monitor_report_test_" + std::to_string(getpid()));

@@ -144,7 +144,12 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
   ASSERT_TRUE(dds::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(gateway, 1, 10s)) << service.stderr_text();
+  dds::Writer<msg::EstimatorStatus, msg::EstimatorStatusPubSubType> estimator(
+      context, "estimator_status", "status");
+  dds::Writer<msg::GaitStatus, msg::GaitStatusPubSubType> gait(context, "gait_status", "status");
   ASSERT_TRUE(dds::wait_for_matched(policy, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(dds::wait_for_matched(estimator, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(dds::wait_for_matched(gait, 1, 10s)) << service.stderr_text();
 
   ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
 
@@ -170,6 +175,18 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
       msg::GatewayStatus bus;
       bus.bus_load_percent(57.0);
       gateway.publish(bus);
+      msg::EstimatorStatus e;  // cumulative: the last one is the summary's
+      e.frames_received(k + 1);
+      e.future_stamps(k / 500 + 1);
+      e.last_rejection(msg::SENSOR_FRAME_REJECTION_FUTURE_STAMP);
+      e.last_rejection_sample_index(k);
+      estimator.publish(e);
+      msg::GaitStatus g;
+      g.frames_received(k + 1);
+      g.plantar_pressure_invalid(2 * (k / 500));
+      g.last_rejection(k == 0 ? msg::SENSOR_FRAME_REJECTION_NONE
+                              : msg::SENSOR_FRAME_REJECTION_PLANTAR_PRESSURE);
+      gait.publish(g);
     }
   }
   msg::PolicySnapshot snapshot;
@@ -211,6 +228,24 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
   EXPECT_EQ(summary["policy_version_last"].get<std::uint64_t>(), 6U);  // the controller's
   EXPECT_GT(summary["duration_s"].get<double>(), 1.0);
   EXPECT_FALSE(summary.contains("processes"));
+  // The last of 4 estimator and gait statuses (best effort: one may be lost, never the values of
+  // another sample mixed in).
+  ASSERT_TRUE(summary["estimator"].is_object()) << summary.dump();
+  const auto e_received = summary["estimator"]["frames_received"].get<std::uint64_t>();
+  EXPECT_TRUE(e_received == 1 || e_received == 501 || e_received == 1001 || e_received == 1501)
+      << e_received;
+  EXPECT_EQ(summary["estimator"]["rejected"]["future_stamp"].get<std::uint64_t>(),
+            (e_received - 1) / 500 + 1);
+  EXPECT_EQ(summary["estimator"]["last_rejection"].get<std::string>(), "future_stamp");
+  EXPECT_EQ(summary["estimator"]["last_rejection_sample_index"].get<std::uint64_t>(),
+            e_received - 1);
+  EXPECT_GT(summary["messages_received"]["estimator_status"].get<double>(), 0.0);
+  ASSERT_TRUE(summary["gait"].is_object()) << summary.dump();
+  const auto g_received = summary["gait"]["frames_received"].get<std::uint64_t>();
+  EXPECT_EQ(summary["gait"]["rejected"]["plantar_pressure"].get<std::uint64_t>(),
+            2 * ((g_received - 1) / 500));
+  EXPECT_EQ(summary["gait"]["last_rejection"].get<std::string>(),
+            g_received == 1 ? "none" : "plantar_pressure");
   fs::remove_all(out);
 }
 
