@@ -49,7 +49,8 @@ template <std::size_t N>
 [[nodiscard]] bool reject_sensor_frame(std::size_t joint_count, std::size_t expected_joint_count,
                                        const std::array<std::uint8_t, N>& node_status,
                                        std::uint64_t stamp_ns, std::uint64_t received_ns,
-                                       std::uint64_t max_future_stamp_ns, std::uint64_t sample_index,
+                                       std::uint64_t max_future_stamp_ns,
+                                       std::uint64_t sample_index,
                                        SensorFrameRejections& rejections) noexcept {
   if (joint_count != expected_joint_count) {
     ++rejections.joint_count_mismatches;

@@ -196,8 +196,7 @@ TEST(GaitCore, NotesTheLastRejectionAndItsSampleIndex) {
   s.stamp_ns = s.received_ns = now;
   core.step(s);
   EXPECT_EQ(core.counters().last_rejection, SensorFrameRejection::none);
-  const auto expect_last = [&](std::uint64_t index, SensorFrameRejection reason,
-                               auto&& spoil) {
+  const auto expect_last = [&](std::uint64_t index, SensorFrameRejection reason, auto&& spoil) {
     PlantarSample bad = sample_at(index);
     bad.stamp_ns = bad.received_ns = now;
     spoil(bad);
@@ -206,9 +205,11 @@ TEST(GaitCore, NotesTheLastRejectionAndItsSampleIndex) {
     EXPECT_EQ(core.counters().last_rejection, reason) << index;
     EXPECT_EQ(core.counters().last_rejection_sample_index, index);
   };
-  expect_last(11, SensorFrameRejection::plantar_pressure, [](PlantarSample& f) { f.pressure[1] = -2.0; });
+  expect_last(11, SensorFrameRejection::plantar_pressure,
+              [](PlantarSample& f) { f.pressure[1] = -2.0; });
   expect_last(12, SensorFrameRejection::joint_count, [](PlantarSample& f) { f.joint_count = 5; });
-  expect_last(13, SensorFrameRejection::node_status, [](PlantarSample& f) { f.node_status[0] = 9; });
+  expect_last(13, SensorFrameRejection::node_status,
+              [](PlantarSample& f) { f.node_status[0] = 9; });
   expect_last(14, SensorFrameRejection::future_stamp,
               [&](PlantarSample& f) { f.stamp_ns = now + 2'000'000'000ULL; });
   // An accepted frame leaves it as it was.
