@@ -33,6 +33,11 @@ if(EXO_BUILD_TESTS)
   set_tests_properties(test_systemd_cluster PROPERTIES
     LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+# deploy/exo-security check notices credentials older than the roles table
+# (security_check_test.sh). No DDS; openssl only.
+add_test(NAME test_security_check
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_check_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_security_check PROPERTIES LABELS unit TIMEOUT 60)
 # cmake --install into a temporary prefix: what is installed, and that the installed units name
 # the installed paths only (install_test.sh). Label `systemd`.
 if(EXO_BUILD_TESTS)
