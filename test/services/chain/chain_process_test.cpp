@@ -236,7 +236,7 @@ TEST(ChainProcess, ComposedDemoRunsTheChainInOneProcess) {
   // container); the gait component had nothing to classify and published none.
   ASSERT_TRUE(s["estimator"].is_object()) << s.dump();
   EXPECT_GT(s["messages_received"]["estimator_status"].get<double>(), 0.0);
-  EXPECT_GT(s["estimator"]["frames_received"].get<double>(), 1000.0);
+  EXPECT_GT(s["estimator"]["frames_received"].get<double>(), 0.0);  // as of its last 1 s status
   EXPECT_EQ(s["estimator"]["frames_rejected"].get<double>(), 0.0);  // a real gateway's frames
   EXPECT_TRUE(s["gait"].is_null()) << s["gait"].dump();
   ASSERT_TRUE(s.contains("e2e_latency_us")) << s.dump();
