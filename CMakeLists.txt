@@ -31,6 +31,11 @@ if(EXO_SANITIZE)
   # The code that must differ there (no mlockall: common/rt/realtime.cpp) tests this.
   add_compile_definitions(EXO_SANITIZER_BUILD)
   add_link_options(${EXO_SANITIZER_FLAGS})
+  # The same tests run several times slower here (measured: ASan+UBSan about 3 x on number
+  # crunching at -O1, more while processes start): every test's TIMEOUT is 3 x the plain tree's,
+  # and the tests' waits for something to happen scale with it (exo_test_timeout(),
+  # test/support/exo_ctest.cmake). What the tests assert does not change.
+  set(EXO_TEST_TIME_SCALE 3)
 endif()
 
 # Fuzz trees (test/fuzz, run by the fuzz smoke test): -DEXO_BUILD_FUZZERS=ON with clang
@@ -158,7 +163,8 @@ if(EXO_BUILD_TESTS OR EXO_BUILD_BENCHMARKS)
       set(ARG_TIMEOUT 300)
     endif()
     get_property(ctest_names GLOBAL PROPERTY EXO_CTEST_NAMES_${name})
-    set_tests_properties(${ctest_names} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    set_tests_properties(${ctest_names} PROPERTIES LABELS "${ARG_LABELS}")
+    exo_test_timeout(${ARG_TIMEOUT} ${ctest_names})
     if(ARG_RUN_SERIAL)
       set_tests_properties(${ctest_names} PROPERTIES RUN_SERIAL TRUE)
     endif()

@@ -28,6 +28,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/statusPubSubTypes.h"
 #include "learning/mlp.hpp"
@@ -454,7 +455,7 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
     exo::msg::SensorFrame frame;
     exo::msg::PolicySnapshot learner_snapshot;
     // Wait for the plant to run, then a little more so that the controller is bound first.
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    const auto give_up = std::chrono::steady_clock::now() + exo::test::scaled(std::chrono::seconds(30));
     bool running = false;
     bool learner_published = false;
     while (!(running && learner_published) && std::chrono::steady_clock::now() < give_up) {
@@ -471,8 +472,8 @@ TEST(Cluster, AWriterThatIsNotTheControllerCannotCommandTheActuators) {
     // gateway's and the monitor's) have matched its command writer, and the controller's, the
     // monitor's and its own policy readers its snapshot writer, with a margin for the readers'
     // side of the match.
-    ASSERT_TRUE(exo::dds::wait_for_matched(commands, 2, std::chrono::seconds(10))) << diagnostics(out);
-    ASSERT_TRUE(exo::dds::wait_for_matched(snapshots, 3, std::chrono::seconds(10))) << diagnostics(out);
+    ASSERT_TRUE(exo::test::wait_for_matched(commands, 2, std::chrono::seconds(10))) << diagnostics(out);
+    ASSERT_TRUE(exo::test::wait_for_matched(snapshots, 3, std::chrono::seconds(10))) << diagnostics(out);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
 
     exo::msg::PolicySnapshot snapshot = hostile_snapshot();
@@ -538,7 +539,7 @@ TEST(Cluster, WithDdsSecurityAParticipantWithoutValidCredentialsSeesAndMovesNoth
     rc = run_demo("--plant hualex --duration 10 --domain " + std::to_string(domain), out);
   });
   // The intruders cannot see the cluster's topics, so they wait for the bus to carry frames.
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  const auto give_up = std::chrono::steady_clock::now() + exo::test::scaled(std::chrono::seconds(40));
   std::error_code ec;
   while (std::chrono::steady_clock::now() < give_up &&
          !(fs::exists(out / "can.log", ec) && fs::file_size(out / "can.log", ec) > 200'000)) {

@@ -22,6 +22,7 @@
 #include "dds/context.hpp"
 #include "dds/reader.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "dds_test_support.hpp"
 #include "exo_msgs/jointPubSubTypes.h"
@@ -118,8 +119,8 @@ TEST(DdsQosFile, AllEndpointProfilesLoadAndMatch) {
     JointStateWriter writer(context, std::string("p_") + profile, profile);
     JointStateReader reader(context, std::string("p_") + profile, profile);
     // Same-named writer and reader profiles must be QoS-compatible, or they never match.
-    EXPECT_TRUE(wait_for_matched(writer, 1, kDiscoveryTimeout)) << profile;
-    EXPECT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout)) << profile;
+    EXPECT_TRUE(exo::test::wait_for_matched(writer, 1, kDiscoveryTimeout)) << profile;
+    EXPECT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout)) << profile;
     EXPECT_EQ(writer.counters().incompatible_qos, 0U) << profile;
   }
 }
@@ -148,7 +149,7 @@ TEST(DdsNetworkHygiene, LocalhostProfileAnnouncesOnlyLoopbackOrShm) {
   observer_config.transport.initial_peers = {"127.0.0.1"};
   DdsContext observer(observer_config);
   std::vector<DdsContext*> contexts = {&first, &second, &observer};
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     for (auto* context : contexts) {
       if (context->discovery().participants_discovered() < 2) return false;
     }
@@ -193,14 +194,14 @@ TEST(DdsRoundTrip, JointStateArrivesIntact) {
   DdsContext consumer(config_for("controller"));
   JointStateWriter writer(producer, "joint_state", "stream_1khz");
   JointStateReader reader(consumer, "joint_state", "stream_1khz");
-  ASSERT_TRUE(wait_for_matched(writer, 1, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout));
 
   exo::msg::JointState sent = joint_state_sample(0.25);
   exo::msg::JointState received;
   // Best effort: the very first sample may go out before the reader side finished matching,
   // so keep publishing until one arrives.
-  const bool arrived = wait_until([&] {
+  const bool arrived = exo::test::wait_until([&] {
     writer.publish(sent, 123456789ULL);
     return reader.take(received);
   }, kDiscoveryTimeout);
@@ -226,8 +227,8 @@ TEST(DdsSequence, GapsAndReorderingAreCounted) {
   // Reliable, keep-last 32: every written sample arrives, so the only gaps are the ones we make.
   JointStateWriter writer(producer, "gaps", "batch");
   JointStateReader reader(consumer, "gaps", "batch");
-  ASSERT_TRUE(wait_for_matched(writer, 1, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout));
 
   exo::msg::JointState sample = joint_state_sample(1.0);
   for (std::uint64_t seq : {0ULL, 1ULL, 2ULL, 5ULL, 6ULL, 9ULL}) {  // skips 3, 4, 7, 8
@@ -236,7 +237,7 @@ TEST(DdsSequence, GapsAndReorderingAreCounted) {
   }
   exo::msg::JointState taken;
   std::uint64_t gaps_seen_in_meta = 0;
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     SampleMeta meta;
     while (reader.take_next(taken, &meta)) gaps_seen_in_meta += meta.lost_before;
     return reader.counters().received >= 6;
@@ -248,7 +249,7 @@ TEST(DdsSequence, GapsAndReorderingAreCounted) {
 
   sample.header().sequence_number(4);  // late
   ASSERT_TRUE(writer.write(sample));
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     while (reader.take_next(taken)) {
     }
     return reader.counters().received >= 7;
@@ -262,19 +263,19 @@ TEST(DdsDeadline, MissIsReportedWhenTheWriterStops) {
   DdsContext consumer(config_for("consumer"));
   JointStateWriter writer(producer, "deadline", "stream_1khz");
   JointStateReader reader(consumer, "deadline", "stream_1khz");
-  ASSERT_TRUE(wait_for_matched(writer, 1, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout));
 
   exo::msg::JointState sample = joint_state_sample(0.0);
   exo::msg::JointState taken;
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     writer.publish(sample);
     return reader.take(taken);
   }, kDiscoveryTimeout));
   // The writer now stays silent: the 5 ms deadline of the stream must be reported (the
   // deadline clock of an instance starts with its first sample).
-  EXPECT_TRUE(wait_until([&] { return reader.counters().deadline_missed > 0; }, 3000ms));
-  EXPECT_TRUE(wait_until([&] { return writer.counters().deadline_missed > 0; }, 3000ms));
+  EXPECT_TRUE(exo::test::wait_until([&] { return reader.counters().deadline_missed > 0; }, 3000ms));
+  EXPECT_TRUE(exo::test::wait_until([&] { return writer.counters().deadline_missed > 0; }, 3000ms));
 }
 
 TEST(DdsLiveliness, LostWhenTheWritersParticipantIsDestroyed) {
@@ -282,12 +283,12 @@ TEST(DdsLiveliness, LostWhenTheWritersParticipantIsDestroyed) {
   DdsContext consumer(config_for("consumer"));
   auto writer = std::make_unique<JointStateWriter>(*producer, "liveliness", "stream_1khz");
   JointStateReader reader(consumer, "liveliness", "stream_1khz");
-  ASSERT_TRUE(wait_for_matched(*writer, 1, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(*writer, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout));
 
   exo::msg::JointState sample = joint_state_sample(0.0);
   exo::msg::JointState taken;
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     writer->publish(sample);
     return reader.take(taken) && reader.counters().alive_writers == 1;
   }, kDiscoveryTimeout));
@@ -298,7 +299,7 @@ TEST(DdsLiveliness, LostWhenTheWritersParticipantIsDestroyed) {
   EXPECT_GE(writer->counters().write_failures, 1U);
   writer.reset();
 
-  EXPECT_TRUE(wait_until([&] {
+  EXPECT_TRUE(exo::test::wait_until([&] {
     const auto counters = reader.counters();
     return counters.liveliness_lost >= 1 && counters.alive_writers == 0;
   }, 5000ms)) << "liveliness_lost=" << reader.counters().liveliness_lost
@@ -316,12 +317,12 @@ TEST(DdsCallback, EverySampleReachesTheCallbackInOrder) {
                             sequence_numbers.push_back(state.header().sequence_number());
                           });
   JointStateWriter writer(producer, "callback", "batch");
-  ASSERT_TRUE(wait_for_matched(writer, 1, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_for_matched(reader, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, kDiscoveryTimeout));
 
   exo::msg::JointState sample = joint_state_sample(2.0);
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(writer.publish(sample));
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     std::lock_guard<std::mutex> lock(mutex);
     return sequence_numbers.size() >= 20;
   }, kDiscoveryTimeout));
@@ -340,18 +341,18 @@ TEST(DdsWriterPresence, SamplesNameTheirWriterWhichIsGoneWhenDeleted) {
   auto writer_a = std::make_unique<JointStateWriter>(producer, "identity", "stream_1khz");
   JointStateWriter writer_b(producer, "identity", "stream_1khz");
   JointStateReader reader(consumer, "identity", "stream_1khz");
-  ASSERT_TRUE(wait_for_matched(reader, 2, kDiscoveryTimeout));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 2, kDiscoveryTimeout));
 
   exo::msg::JointState sample = joint_state_sample(0.0);
   exo::msg::JointState taken;
   exo::dds::SampleMeta meta;
   exo::dds::WriterId a{}, b{};
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     writer_a->publish(sample);
     while (reader.take_next(taken, &meta)) a = meta.writer;
     return a != exo::dds::WriterId{};
   }, kDiscoveryTimeout));
-  ASSERT_TRUE(wait_until([&] {
+  ASSERT_TRUE(exo::test::wait_until([&] {
     writer_b.publish(sample);
     while (reader.take_next(taken, &meta)) {
       if (meta.writer != a) b = meta.writer;
@@ -365,7 +366,7 @@ TEST(DdsWriterPresence, SamplesNameTheirWriterWhichIsGoneWhenDeleted) {
       << "never matched";
 
   writer_a.reset();
-  EXPECT_TRUE(wait_until([&] { return reader.writer_presence(a) == exo::dds::WriterPresence::kGone; },
+  EXPECT_TRUE(exo::test::wait_until([&] { return reader.writer_presence(a) == exo::dds::WriterPresence::kGone; },
                          5000ms));
   EXPECT_EQ(reader.writer_presence(b), exo::dds::WriterPresence::kPresent);
 }
@@ -398,7 +399,7 @@ TEST(DdsCrossProcess, DISABLED_ChildWriter) {
   }
   DdsContext context(config);
   JointStateWriter writer(context, "cross", "stream_1khz");
-  ASSERT_TRUE(wait_for_matched(writer, 1, 10000ms));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10000ms));
   exo::msg::JointState sample = joint_state_sample(0.0);
   sample.walking_speed(tag);
   for (int i = 0; i < 2000; ++i) {  // ~2 s at 1 kHz
@@ -440,7 +441,7 @@ TEST(DdsCrossProcess, TwoChildProcessesReachTheParent) {
   ASSERT_GT(child_a, 0);
   ASSERT_GT(child_b, 0);
 
-  const bool both = wait_until([&] {
+  const bool both = exo::test::wait_until([&] {
     std::lock_guard<std::mutex> lock(mutex);
     return tags.count(1.0) == 1 && tags.count(2.0) == 1;
   }, 10000ms);
@@ -473,7 +474,7 @@ TEST(DdsCrossProcess, UdpOnlyPeerReachesALocalhostPeer) {
                                       context.config().topic_prefix + ":3",
                                   "udp");
   ASSERT_GT(child, 0);
-  const bool arrived = wait_until([&] { return received.load() > 0; }, 10000ms);
+  const bool arrived = exo::test::wait_until([&] { return received.load() > 0; }, 10000ms);
   int status = -1;
   waitpid(child, &status, 0);
   EXPECT_TRUE(arrived) << "no sample from the UDP-only child";

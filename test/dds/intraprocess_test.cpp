@@ -21,6 +21,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "dds_test_support.hpp"
 
@@ -70,8 +71,8 @@ TEST(DdsIntraProcess, TwoParticipantsOfOneProcessDeliverInTheWritersCall) {
   Reader reader(reader_side, topics::kJointState,
                 [&](const msg::JointState&, const SampleMeta&) { seen.record(); });
   Writer writer(writer_side, topics::kJointState);
-  ASSERT_TRUE(wait_for_matched(writer, 1, 5000ms));
-  ASSERT_TRUE(wait_for_matched(reader, 1, 5000ms));
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 5000ms));
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 5000ms));
 
   constexpr int kSamples = 50;
   const int seen_at_return = publish_and_count(writer, seen, kSamples);
@@ -96,8 +97,8 @@ TEST(DdsIntraProcessUserDataOnly, TopicsStillDeliverInTheWritersCall) {
     Reader reader(reader_side, topics::kJointState,
                   [&](const msg::JointState&, const SampleMeta&) { seen.record(); });
     Writer writer(writer_side, topics::kJointState);
-    ASSERT_TRUE(wait_for_matched(writer, 1, 5000ms));
-    ASSERT_TRUE(wait_for_matched(reader, 1, 5000ms));
+    ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 5000ms));
+    ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 5000ms));
     constexpr int kSamples = 50;
     EXPECT_EQ(publish_and_count(writer, seen, kSamples), kSamples * (kSamples + 1) / 2);
     std::lock_guard<std::mutex> lock(seen.mutex);
@@ -118,11 +119,11 @@ TEST(DdsIntraProcessOff, TheSameEndpointsGoThroughATransportOnAnotherThread) {
     Reader reader(reader_side, topics::kJointState,
                   [&](const msg::JointState&, const SampleMeta&) { seen.record(); });
     Writer writer(writer_side, topics::kJointState);
-    ASSERT_TRUE(wait_for_matched(writer, 1, 5000ms));
-    ASSERT_TRUE(wait_for_matched(reader, 1, 5000ms));
+    ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 5000ms));
+    ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 5000ms));
     constexpr int kSamples = 50;
     publish_and_count(writer, seen, kSamples);
-    EXPECT_TRUE(wait_until([&] { return seen.samples.load() > 0; }, 2000ms));
+    EXPECT_TRUE(exo::test::wait_until([&] { return seen.samples.load() > 0; }, 2000ms));
     std::lock_guard<std::mutex> lock(seen.mutex);
     EXPECT_EQ(seen.ids.count(std::this_thread::get_id()), 0u);
   }

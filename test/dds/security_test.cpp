@@ -22,6 +22,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "dds_test_support.hpp"
 
@@ -79,7 +80,7 @@ TEST_F(Security, TheControllerIdentityReachesTheGateway) {
   exo::dds::Reader reader(gateway, exo::dds::topics::kJointCommand);
   DdsContext controller(config_for("controller", "controller"));
   exo::dds::Writer writer(controller, exo::dds::topics::kJointCommand);
-  ASSERT_TRUE(exo::dds::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
   EXPECT_GT(commands_seen(writer, reader, 12.5, 500ms), 50U);
   EXPECT_GE(gateway.discovery().security_counters().authenticated, 1U);
 }
@@ -105,7 +106,7 @@ TEST_F(Security, WithJointCommandEncryptedTheControllerStillReachesTheGateway) {
   exo::dds::Reader reader(gateway, exo::dds::topics::kJointCommand);
   DdsContext controller(config_for("controller", "controller", dir.string()));
   exo::dds::Writer writer(controller, exo::dds::topics::kJointCommand);
-  ASSERT_TRUE(exo::dds::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10s)) << "authentication and matching";
   EXPECT_GT(commands_seen(writer, reader, 12.5, 500ms), 50U);
   // A participant of the default governance is not one of this domain's: different governance
   // documents do not match (the CA differs too), nothing of its reaches the gateway.
@@ -129,9 +130,9 @@ TEST_F(Security, AParticipantWithoutCredentialsIsRefusedAndCounted) {
   exo::dds::Reader spy_commands(spy, exo::dds::topics::kJointCommand);
   exo::dds::Reader spy_sensors(spy, exo::dds::topics::kSensorFrame);
   // Discovery itself works (the gateway sees both announce themselves) ...
-  ASSERT_TRUE(exo::dds::wait_until(
+  ASSERT_TRUE(exo::test::wait_until(
       [&] { return gateway.discovery().security_counters().unauthenticated >= 2; }, 10s));
-  ASSERT_TRUE(exo::dds::wait_for_matched(controller_writer, 1, 10s));
+  ASSERT_TRUE(exo::test::wait_for_matched(controller_writer, 1, 10s));
   // ... but nothing secure matches them: not a command in, not a sample out.
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(commands_seen(writer, reader, 37.5, 1000ms), 0U);
@@ -165,7 +166,7 @@ TEST_F(Security, AnIdentityOfAnotherCaFailsAuthenticationAndIsCounted) {
   exo::dds::Reader reader(gateway, exo::dds::topics::kJointCommand);
   DdsContext intruder(config_for("rogue-controller", "controller", rogue.string()));
   exo::dds::Writer writer(intruder, exo::dds::topics::kJointCommand);
-  const bool rejected = exo::dds::wait_until(
+  const bool rejected = exo::test::wait_until(
       [&] { return gateway.discovery().security_counters().rejected >= 1; }, 10s);
   const auto c = gateway.discovery().security_counters();
   ASSERT_TRUE(rejected) << "the handshake with the rogue identity must fail; authenticated "

@@ -31,14 +31,16 @@ if(EXO_BUILD_TESTS)
            COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/systemd_cluster_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_systemd_cluster PROPERTIES
-    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  exo_test_timeout(300 test_systemd_cluster)
 endif()
 # cmake --install into a temporary prefix: what is installed, and that the installed units name
 # the installed paths only (install_test.sh). Label `systemd`.
 if(EXO_BUILD_TESTS)
   add_test(NAME test_install
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(test_install PROPERTIES LABELS systemd TIMEOUT 300 SKIP_RETURN_CODE 77)
+  set_tests_properties(test_install PROPERTIES LABELS systemd SKIP_RETURN_CODE 77)
+  exo_test_timeout(300 test_install)
 endif()
 # The learner in its own network namespace through a Fast DDS Discovery Server
 # (discovery_server_test.sh). Label `systemd`; DDS domain 182; one cluster at a time.
@@ -47,5 +49,6 @@ if(EXO_BUILD_TESTS)
            COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_discovery_server PROPERTIES
-    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+    LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  exo_test_timeout(300 test_discovery_server)
 endif()

@@ -166,6 +166,12 @@ EXO_SIM_NODES_ARGS=--can-bus $CAN_BUS
 EXO_LEARNER_ARGS=--checkpoint-period-s 2
 EXO_MONITOR_ARGS=--plot-period-s 5
 EOF
+# In a sanitizer tree the services are instrumented too: their runtime options (set by deploy/exo:
+# suppressions, the Fast DDS type-mismatch check off) must reach them, and systemd starts them
+# with an environment of its own.
+for var in ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS TSAN_OPTIONS; do
+  if [[ -n "${!var:-}" ]]; then echo "$var=${!var}" >>"$W/test.env"; fi
+done
 for unit in "$BUILD"/systemd/*.service "$BUILD"/systemd/*.target; do
   systemctl --user link "$unit" >/dev/null 2>&1 || fail "systemctl --user link $unit failed"
 done
@@ -186,7 +192,8 @@ systemctl --user daemon-reload || fail "daemon-reload failed"
 
 prop() { systemctl --user show -P "$2" "$1.service"; }
 wait_for() {  # SECONDS DESCRIPTION 'CONDITION': evaluates CONDITION every 0.2 s
-  local limit=$1 what=$2 condition=$3
+  local limit what=$2 condition=$3
+  limit=$(scaled "$1")
   local end=$((SECONDS + limit))
   while ! eval "$condition"; do
     [[ $SECONDS -ge $end ]] && fail "$what: not within $limit s"
@@ -344,9 +351,10 @@ systemctl --user stop --no-block hualex-sim.target || fail "systemctl stop huale
 # a stopped unit is unloaded at once, so its timestamps cannot be read afterwards).
 declare -A stopped_ms=()
 units=("${SERVICES[@]/%/.service}")
-end=$((SECONDS + 80))  # TimeoutStopSec=10 each, one after the other
+stop_limit=$(scaled 80)  # TimeoutStopSec=10 each, one after the other
+end=$((SECONDS + stop_limit))
 while [[ ${#stopped_ms[@]} -lt ${#SERVICES[@]} ]]; do
-  [[ $SECONDS -ge $end ]] && fail "not every service stopped within 80 s: ${!stopped_ms[*]}"
+  [[ $SECONDS -ge $end ]] && fail "not every service stopped within $stop_limit s: ${!stopped_ms[*]}"
   now_ms=$((($(date +%s%N) - t0) / 1000000))
   while IFS=$'\t' read -r id state; do
     id=${id#Id=}

@@ -43,6 +43,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "fault_process.hpp"
 #include "support/child_process.hpp"
@@ -234,7 +235,7 @@ RunResult run_case(const FaultCase& c) {
   fault_args.insert(fault_args.end(), c.fault_arguments.begin(), c.fault_arguments.end());
   const std::string fault_stem = dir + "/can_fault";
   FaultProcess stand_in(fault_args, fault_stem);
-  if (!dds::wait_for_matched(commands, 1, 15s) || !dds::wait_for_matched(sensors, 1, 15s)) {
+  if (!exo::test::wait_for_matched(commands, 1, 15s) || !exo::test::wait_for_matched(sensors, 1, 15s)) {
     ADD_FAILURE() << "the gateway did not match\n" << gateway.stderr_text();
     return r;
   }

@@ -29,6 +29,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "estimation/absolute_encoder.hpp"
 #include "fault_process.hpp"
@@ -102,7 +103,7 @@ class StateStream {
  public:
   explicit StateStream(dds::DdsContext& context) : writer_(context, topics::kJointState) {}
   ~StateStream() { stop(); }
-  bool matched() { return dds::wait_for_matched(writer_, 1, 10s); }
+  bool matched() { return exo::test::wait_for_matched(writer_, 1, 10s); }
   void start() {
     running_ = true;
     thread_ = std::thread([this] {
@@ -164,7 +165,7 @@ class SensorStream {
  public:
   SensorStream(dds::DdsContext& context, std::uint32_t joints) : writer_(context, topics::kSensorFrame), joints_(joints) {}
   ~SensorStream() { stop(); }
-  bool matched(std::size_t readers) { return dds::wait_for_matched(writer_, readers, 10s); }
+  bool matched(std::size_t readers) { return exo::test::wait_for_matched(writer_, readers, 10s); }
   void start() {
     running_ = true;
     thread_ = std::thread([this] {
@@ -310,7 +311,7 @@ TEST(ControllerProcess, RejectedSnapshotsAreCountedInItsStatusAndNotUsed) {
   StatusWatch status(context);
   dds::Writer policy_writer(context, topics::kPolicySnapshot);
   ASSERT_TRUE(states.matched()) << controller.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
   states.start();
 
   SnapshotSource learner;

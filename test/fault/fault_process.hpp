@@ -19,6 +19,7 @@
 #include "dds/reader.hpp"
 #include "dds/topic_spec.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 
 namespace exo::fault_test {
 
@@ -59,10 +60,11 @@ class ServiceProcess {
 // (kTimedOut, -signal) and stderr.
 int run_to_completion(const std::string& executable, const std::vector<std::string>& arguments, std::string* err);
 
-// Polls `condition` every millisecond until it holds or `timeout` passed.
+// Polls `condition` every millisecond until it holds or `timeout` (scaled for the tree:
+// support/time_scale.hpp) passed.
 template <class Condition>
 bool wait_until(Condition&& condition, std::chrono::milliseconds timeout) {
-  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  const auto give_up = std::chrono::steady_clock::now() + test::scaled(timeout);
   while (!condition()) {
     if (std::chrono::steady_clock::now() > give_up) return false;
     struct timespec pause {0, 1'000'000};
@@ -87,7 +89,7 @@ class RecordingReader {
           records_.push_back(record);
         }) {}
   bool matched(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
-    return dds::wait_for_matched(reader_, 1, timeout);
+    return test::wait_for_matched(reader_, 1, timeout);
   }
   std::vector<Record> copy() {
     std::lock_guard<std::mutex> lock(mutex_);

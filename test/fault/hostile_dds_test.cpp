@@ -42,6 +42,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "fault_process.hpp"
 #include "learning/mlp.hpp"
@@ -137,8 +138,8 @@ class PeerStream {
         shape_gait_(std::move(shape_gait)) {}
   ~PeerStream() { stop(); }
   bool matched() {
-    return dds::wait_for_matched(state_writer_, 1, 10s) &&
-           (!shape_gait_ || dds::wait_for_matched(gait_writer_, 1, 10s));
+    return exo::test::wait_for_matched(state_writer_, 1, 10s) &&
+           (!shape_gait_ || exo::test::wait_for_matched(gait_writer_, 1, 10s));
   }
   void start() {
     running_ = true;
@@ -550,7 +551,7 @@ TEST(HostileDds, SnapshotsWithAbsurdGainsOrBrokenBoundsAreRejectedTheDefaultsSta
       context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
   dds::Writer policy_writer(context, topics::kPolicySnapshot);
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
   stream.start();
   ASSERT_TRUE(commands.wait_for(
       Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
@@ -647,7 +648,7 @@ TEST(HostileDds, LearnedGainsFailingTheStabilityCheckGiveDegradedModeAndTheDefau
       context, [](std::uint64_t k, msg::JointState& st, std::uint64_t&) { good_state(k, st, 1); });
   dds::Writer policy_writer(context, topics::kPolicySnapshot);
   ASSERT_TRUE(stream.matched()) << controller.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(policy_writer, 1, 10s)) << controller.stderr_text();
   stream.start();
   ASSERT_TRUE(commands.wait_for(
       Clock::time_point{}, [](const Command& c) { return c.enable; }, 10s))
@@ -873,7 +874,7 @@ TEST(HostileDds, BadTransitionsAreRejectedByTheLearnerCountedAndLogged) {
                               std::lock_guard<std::mutex> lock(mutex);
                               latest = st;
                             });
-  ASSERT_TRUE(dds::wait_for_matched(batch_writer, 1, 10s)) << learner.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(batch_writer, 1, 10s)) << learner.stderr_text();
 
   constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
   constexpr float kInfF = std::numeric_limits<float>::infinity();

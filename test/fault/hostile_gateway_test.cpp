@@ -39,6 +39,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "fault_process.hpp"
 
@@ -231,8 +232,8 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   ServiceProcess gateway(EXO_GATEWAY_EXE,
                          {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50"},
                          kCommandDomain, "hostile_gw", dir + "/gateway");
-  ASSERT_TRUE(dds::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
   ServiceProcess nodes(EXO_SIM_NODES_EXE,
                        {"--mode", "realtime", "--plant", "hualex", "--can-bus", bus},
                        kCommandDomain, "hostile_gw", dir + "/nodes");
@@ -547,8 +548,8 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   BusListener listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE, {"--joints", "4", "--can-bus", bus}, kWatchdogDomain,
                          "hostile_wd", dir + "/gateway");
-  ASSERT_TRUE(dds::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
   ServiceProcess nodes(EXO_SIM_NODES_EXE,
                        {"--mode", "realtime", "--plant", "hualex", "--can-bus", bus,
                         "--node-command-timeout-ms", std::to_string(kNodeTimeout_ms)},

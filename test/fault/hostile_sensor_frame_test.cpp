@@ -32,6 +32,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "estimation/absolute_encoder.hpp"
 #include "fault_process.hpp"
@@ -205,10 +206,10 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
                           g.right_cycle_frequency_hz(), g.left_load_fraction(),
                           g.right_load_fraction()});
       });
-  ASSERT_TRUE(dds::wait_for_matched(frames, 2, 15s))
+  ASSERT_TRUE(exo::test::wait_for_matched(frames, 2, 15s))
       << estimator.stderr_text() << gait.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(state_reader, 1, 15s)) << estimator.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(phase_reader, 1, 15s)) << gait.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(state_reader, 1, 15s)) << estimator.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(phase_reader, 1, 15s)) << gait.stderr_text();
   std::this_thread::sleep_for(300ms);  // both directions matched on both sides
 
   std::array<std::uint64_t, kKinds> sent{};

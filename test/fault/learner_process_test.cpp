@@ -27,6 +27,7 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "fault_process.hpp"
 
@@ -82,7 +83,7 @@ class ControllerStandIn {
     if (thread_.joinable()) thread_.join();
   }
   bool wait_for_learner() {
-    return dds::wait_for_matched(batch_writer_, 1, 10s) && dds::wait_for_matched(policy_reader_, 1, 10s);
+    return exo::test::wait_for_matched(batch_writer_, 1, 10s) && exo::test::wait_for_matched(policy_reader_, 1, 10s);
   }
   std::vector<std::uint64_t> versions() {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -16,6 +16,6 @@ else()
   add_test(NAME test_fuzz_smoke
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzers ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/fuzz)
   # 77: clang++ or libFuzzer missing (the reason is printed). Run alone: it builds a tree.
-  set_tests_properties(test_fuzz_smoke PROPERTIES LABELS fuzz TIMEOUT 2400 SKIP_RETURN_CODE 77
-                       RUN_SERIAL TRUE)
+  set_tests_properties(test_fuzz_smoke PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  exo_test_timeout(2400 test_fuzz_smoke)
 endif()

@@ -20,3 +20,4 @@ add_test(NAME test_layering_sim_header_is_invisible
 set_tests_properties(test_layering_common_header_is_visible PROPERTIES LABELS unit RESOURCE_LOCK build_tree)
 set_tests_properties(test_layering_sim_header_is_invisible PROPERTIES LABELS unit RESOURCE_LOCK build_tree
   PASS_REGULAR_EXPRESSION "hualex_simulation.hpp.*(No such file or directory|file not found)")
+exo_test_timeout(300 test_layering_common_header_is_visible test_layering_sim_header_is_invisible)

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "support/time_scale.hpp"
+
 extern char** environ;
 
 namespace exo::test {
@@ -35,7 +37,7 @@ pid_t spawn_child(const std::string& executable, const std::vector<std::string>&
 }
 
 std::optional<int> wait_child(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  const auto give_up = std::chrono::steady_clock::now() + scaled(timeout);
   while (std::chrono::steady_clock::now() < give_up) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) return status;

@@ -17,7 +17,7 @@ namespace exo::test {
 pid_t spawn_child(const std::string& executable, const std::vector<std::string>& arguments,
                   const std::string& stdout_path, const std::string& stderr_path);
 
-// Waits up to `timeout` for `pid` to end and reaps it: its waitpid status, or nothing if it is
+// Waits up to `timeout` (scaled for the tree: support/time_scale.hpp) for `pid` to end and reaps it: its waitpid status, or nothing if it is
 // still running.
 std::optional<int> wait_child(pid_t pid, std::chrono::milliseconds timeout);
 

@@ -10,6 +10,12 @@
 # EXO_TEST_SKIP_CODE themselves when something they need is missing.
 set(EXO_TEST_SKIP_CODE 77)
 
+# How much longer a test may take in this tree: 1 in the plain tree; the sanitizer trees set it
+# (CMakeLists.txt, EXO_SANITIZE) because the same work runs several times slower there.
+if(NOT DEFINED EXO_TEST_TIME_SCALE)
+  set(EXO_TEST_TIME_SCALE 1)
+endif()
+
 # exo_register_gtest(NAME COMMAND PROGRAM [ARGS...] [SKIPPABLE CASE...]): registers the binary
 # as test NAME. A binary whose cases may skip (a tool or privilege missing) lists those cases,
 # e.g. SKIPPABLE Suite.Case: each becomes a test of its own, NAME.Suite.Case, and NAME runs the
@@ -39,4 +45,15 @@ function(exo_test_properties name)
     message(FATAL_ERROR "exo_test_properties: no test ${name} registered")
   endif()
   set_tests_properties(${names} PROPERTIES ${ARGN})
+endfunction()
+
+# exo_test_timeout(SECONDS TEST...): the tests' CTest TIMEOUT, SECONDS times EXO_TEST_TIME_SCALE,
+# and EXO_TEST_TIME_SCALE in their environment, for the waits inside a test that bound how long
+# something may take to happen (test/support/time_scale.hpp, shell_test_lib.sh). Only waits
+# scale: what a test asserts stays the same in every tree. Every test of a tree gets its timeout
+# here (test_skip_reporting checks it).
+function(exo_test_timeout seconds)
+  math(EXPR scaled "${seconds} * ${EXO_TEST_TIME_SCALE}")
+  set_tests_properties(${ARGN} PROPERTIES TIMEOUT ${scaled})
+  set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT EXO_TEST_TIME_SCALE=${EXO_TEST_TIME_SCALE})
 endfunction()

@@ -1,5 +1,6 @@
 // A skipped GoogleTest case shows as skipped in CTest, never as passed, and never hides a failure
-// (test/support/gtest_main.cpp, test/support/exo_ctest.cmake).
+// (test/support/gtest_main.cpp, test/support/exo_ctest.cmake). And every test of the tree has a
+// timeout scaled for the tree (exo_test_timeout).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -127,5 +128,30 @@ TEST(SkipExitCode, EveryTestOfThisBuildTreeHasTheSkipCode) {
     }
     EXPECT_TRUE(skip_code || builds.count(name) == 1) << name << " has no SKIP_RETURN_CODE "
                                                       << EXO_TEST_SKIP_CODE;
+  }
+}
+
+// Every test of this tree got its timeout through exo_test_timeout(): a TIMEOUT, and the tree's
+// scale in its environment, so a sanitizer tree's slower runs are not cut off by the plain tree's
+// timeouts and a test's waits know the scale.
+TEST(TestTimeouts, EveryTestOfThisBuildTreeHasATimeoutScaledForTheTree) {
+  const auto listing = run(std::string(EXO_CTEST_COMMAND) + " --test-dir " + EXO_BINARY_DIR +
+                           " --show-only=json-v1");
+  ASSERT_EQ(listing.code, 0) << listing.output;
+  const auto tests = nlohmann::json::parse(listing.output)["tests"];
+  ASSERT_GT(tests.size(), 50U);
+  const std::string scale = "EXO_TEST_TIME_SCALE=" + std::to_string(EXO_TEST_TIME_SCALE);
+  for (const auto& test : tests) {
+    const std::string name = test["name"];
+    bool timeout = false;
+    bool scaled = false;
+    for (const auto& property : test.value("properties", nlohmann::json::array())) {
+      if (property["name"] == "TIMEOUT") timeout = property["value"].get<double>() > 0;
+      if (property["name"] == "ENVIRONMENT") {
+        for (const auto& variable : property["value"]) scaled = scaled || variable == scale;
+      }
+    }
+    EXPECT_TRUE(timeout) << name << " has no TIMEOUT";
+    EXPECT_TRUE(scaled) << name << " has no " << scale << " (its TIMEOUT not set by exo_test_timeout)";
   }
 }

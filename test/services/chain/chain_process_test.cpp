@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/child_process.hpp"
+#include "support/time_scale.hpp"
 
 namespace {
 
@@ -65,7 +66,7 @@ class Chain {
     return WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
   }
   bool wait_for_log(const std::string& text, std::chrono::milliseconds timeout) {
-    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    const auto give_up = std::chrono::steady_clock::now() + exo::test::scaled(timeout);
     while (std::chrono::steady_clock::now() < give_up) {
       if (stderr_text().find(text) != std::string::npos) return true;
       std::this_thread::sleep_for(50ms);

@@ -10,6 +10,7 @@
 
 #include "dds/reader.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/jointPubSubTypes.h"
 #include "exo_msgs/sensorsPubSubTypes.h"
@@ -49,8 +50,8 @@ TEST(EstimatorService, PublishesOneJointStatePerSensorFrameWithItsIndexAndStamp)
                             std::lock_guard<std::mutex> lock(mutex);
                             received[s.sample_index()] = s;
                           });
-  ASSERT_TRUE(dds::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
 
   // 400 frames at ~1 kHz: joint j at (j + 1) x 0.1 rad, standing still; stamps are fake sensing
   // times the estimator must pass through unchanged.
@@ -66,7 +67,7 @@ TEST(EstimatorService, PublishesOneJointStatePerSensorFrameWithItsIndexAndStamp)
   // reader knows it. Prime with index 999 (repeats are answered, not filtered) until an answer
   // comes back, then send the measured stream.
   frame.sample_index(999);
-  ASSERT_TRUE(dds::wait_until(
+  ASSERT_TRUE(exo::test::wait_until(
       [&] {
         writer.publish(frame, 4'999'000'000ULL);
         std::lock_guard<std::mutex> lock(mutex);
@@ -85,7 +86,7 @@ TEST(EstimatorService, PublishesOneJointStatePerSensorFrameWithItsIndexAndStamp)
     writer.publish(frame, 5'000'000'000ULL + (kFrames - 1) * 1'000'000ULL);
     std::this_thread::sleep_for(1ms);
   }
-  ASSERT_TRUE(dds::wait_until(
+  ASSERT_TRUE(exo::test::wait_until(
       [&] {
         std::lock_guard<std::mutex> lock(mutex);
         return received.count(1000 + kFrames - 1) == 1;

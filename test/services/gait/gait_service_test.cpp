@@ -11,6 +11,7 @@
 
 #include "dds/reader.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/sensorsPubSubTypes.h"
 #include "service_test_support.hpp"
@@ -49,8 +50,8 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
                            std::lock_guard<std::mutex> lock(mutex);
                            received[s.sample_index()] = s;
                          });
-  ASSERT_TRUE(dds::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
 
   // Left foot: stance (heel and toe loaded) for 0.6 s, swing 0.4 s; the right foot half a stride
   // later. The sample index, not the arrival time, is the classifier's clock, so the test sends
@@ -72,7 +73,7 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
   // Best effort may drop the very last frame (or the service's answer to it, while its writer's
   // side of the match with our reader is still being set up): the last frame is re-sent until its
   // answer is in; re-sends of the same index are answered too.
-  ASSERT_TRUE(dds::wait_until(
+  ASSERT_TRUE(exo::test::wait_until(
       [&] {
         writer.publish(frame);
         std::lock_guard<std::mutex> lock(mutex);

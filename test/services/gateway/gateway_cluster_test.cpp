@@ -27,6 +27,7 @@
 #include "exo_msgs/jointPubSubTypes.h"
 #include "exo_msgs/sensorsPubSubTypes.h"
 #include "exo_msgs/statusPubSubTypes.h"
+#include "support/time_scale.hpp"
 
 extern char** environ;
 
@@ -61,7 +62,7 @@ class Child {
   bool running() const { return pid_ > 0 && !exited_; }
   // Exit status, or -1 if still running after `timeout`.
   int wait(std::chrono::milliseconds timeout) {
-    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    const auto give_up = std::chrono::steady_clock::now() + exo::test::scaled(timeout);
     while (!exited_) {
       int status = 0;
       const pid_t r = waitpid(pid_, &status, WNOHANG);
@@ -164,7 +165,7 @@ void run_cluster(bool lockstep) {
   std::set<std::uint64_t> truth_indices;
   std::uint64_t statuses_seen = 0;
   auto last_answer = std::chrono::steady_clock::now();
-  const auto give_up = std::chrono::steady_clock::now() + 20s;
+  const auto give_up = std::chrono::steady_clock::now() + exo::test::scaled(20s);
   bool answered_any = false;
   while (std::chrono::steady_clock::now() < give_up && !nodes.poll_exited()) {
     bool fresh = false;

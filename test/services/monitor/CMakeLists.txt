@@ -20,5 +20,6 @@ if(EXO_BUILD_TESTS)
            COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_LIST_DIR}/live_page_browser_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_monitor_live_page_browser PROPERTIES
-    LABELS browser RUN_SERIAL TRUE SKIP_RETURN_CODE 77 TIMEOUT 300)
+    LABELS browser RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  exo_test_timeout(300 test_monitor_live_page_browser)
 endif()

@@ -65,7 +65,7 @@ value() {  # FILE ID
 }
 updates() { local u; u=$(value "$1" updates); echo "${u:-0}"; }
 
-for _ in $(seq 60); do
+for _ in $(seq $((2 * $(scaled 30)))); do
   grep -q "live page at" "$OUT/demo/logs/exo-monitor.log" 2>/dev/null && break
   kill -0 $demo 2>/dev/null || break
   sleep 0.5

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/learningPubSubTypes.h"
 #include "exo_msgs/statusPubSubTypes.h"
@@ -100,7 +101,7 @@ bool monitor_listens(ServiceProcess& service,
   probe.policy_version(3);
   probe.loop_period_mean_us(1000.0);
   probe.loop_jitter_us(4.0);
-  return dds::wait_until(
+  return exo::test::wait_until(
       [&] {
         controller.publish(probe);
         return service.stdout_text().find("ctrl 1000.0Hz") != std::string::npos;
@@ -141,10 +142,10 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
                                                                         "status");
   dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy(context,
                                                                          "policy_snapshot", "policy");
-  ASSERT_TRUE(dds::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(gateway, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(policy, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(gateway, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(policy, 1, 10s)) << service.stderr_text();
 
   ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
 
@@ -225,8 +226,8 @@ TEST(MonitorService, AKilledMonitorLeavesItsRowsUpToTheLastSecondOnDisk) {
   ServiceProcess& service = m.service;
   auto& truth = m.truth;
   auto& controller = m.controller;
-  ASSERT_TRUE(dds::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(truth, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
 
   // ~3.5 s of samples paced at <= 1 kHz, then the kill at once.
