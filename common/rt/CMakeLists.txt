@@ -10,9 +10,6 @@ exo_library(exo_realtime SOURCES realtime.cpp LIBS exo_rt)
 
 # exo_allocation_counter: replaces the executable's global allocation functions to count the
 # allocations of marked threads (allocation_counter.hpp). Link it only into the executables that
-# count (exo-controller, exo-gateway) and their tests. Sanitizer builds own the allocator: a stub.
-if(EXO_SANITIZE)
-  exo_library(exo_allocation_counter SOURCES allocation_counter_stub.cpp LIBS exo_rt)
-else()
-  exo_library(exo_allocation_counter SOURCES allocation_counter.cpp LIBS exo_rt)
-endif()
+# count (exo-controller, exo-gateway) and their tests. Sanitizer builds own the allocator: there
+# the sanitizer allocator's hook counts instead.
+exo_library(exo_allocation_counter SOURCES allocation_counter.cpp LIBS exo_rt)

@@ -2,6 +2,12 @@
 // in the executable interposes them for every shared library of the process (glibc supports
 // this); they forward to glibc's own entry points (__libc_*), so the allocator is unchanged and
 // operator new is counted once, not again as the malloc it calls.
+//
+// Sanitizer builds (EXO_SANITIZER_BUILD): the sanitizer's runtime owns malloc and operator new, so
+// nothing is replaced; its allocator calls a hook on every allocation and free it serves
+// (__sanitizer_install_malloc_and_free_hooks), which counts the same events of the counted
+// threads (a realloc counts as an allocation and a free there). available() says whether the
+// runtime took the hook.
 #include "rt/allocation_counter.hpp"
 
 #include <execinfo.h>
@@ -13,6 +19,7 @@
 #include <cstdlib>
 #include <new>
 
+#ifndef EXO_SANITIZER_BUILD
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -21,6 +28,12 @@ void* __libc_memalign(std::size_t alignment, std::size_t size);
 void* __libc_valloc(std::size_t size);
 void __libc_free(void* pointer);
 }
+#else
+// compiler-rt's sanitizer_common interface (sanitizer/allocator_interface.h, not shipped by GCC).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void* pointer, std::size_t size),
+    void (*free_hook)(const volatile void* pointer));
+#endif
 
 namespace {
 
@@ -85,6 +98,7 @@ void print(const Traces& traces, const char* what, int fd) {
   }
 }
 
+#ifndef EXO_SANITIZER_BUILD
 void* allocate(std::size_t size) {
   on_allocation();
   if (size == 0) size = 1;
@@ -112,11 +126,22 @@ void deallocate(void* pointer) noexcept {
   __libc_free(pointer);
 }
 
+constexpr bool kAvailable = true;
+#else
+void on_sanitizer_allocation(const volatile void*, std::size_t) { on_allocation(); }
+void on_sanitizer_free(const volatile void* pointer) {
+  on_deallocation(const_cast<void*>(pointer));
+}
+// Before main(): every thread that later asks to be counted is counted.
+const bool kAvailable =
+    __sanitizer_install_malloc_and_free_hooks(on_sanitizer_allocation, on_sanitizer_free) != 0;
+#endif
+
 }  // namespace
 
 namespace exo::rt::allocation_counter {
 
-bool available() noexcept { return true; }
+bool available() noexcept { return kAvailable; }
 
 void prepare() {
   void* frames[2];
@@ -139,6 +164,7 @@ void print_backtraces(int fd) {
 
 }  // namespace exo::rt::allocation_counter
 
+#ifndef EXO_SANITIZER_BUILD
 // The C allocator.
 extern "C" void* malloc(std::size_t size) {
   on_allocation();
@@ -230,3 +256,4 @@ void operator delete(void* pointer, std::align_val_t, const std::nothrow_t&) noe
 void operator delete[](void* pointer, std::align_val_t, const std::nothrow_t&) noexcept {
   deallocate(pointer);
 }
+#endif  // EXO_SANITIZER_BUILD

@@ -13,8 +13,8 @@
 // allocator's locks too), and the stack says whose.
 //
 // Link it only into the executables that use it (exo-controller, exo-gateway): it changes every
-// allocation of the process. Sanitizer builds own the allocator, so there the library is a stub:
-// available() is false and nothing is counted.
+// allocation of the process. Sanitizer builds own the allocator: there nothing is replaced and the
+// sanitizer allocator's hook counts the same events (allocation_counter.cpp).
 #include <cstddef>
 #include <cstdint>
 
@@ -22,7 +22,7 @@ namespace exo::rt::allocation_counter {
 
 constexpr std::size_t kMaxBacktraces = 8;
 
-// False in sanitizer builds (the stub).
+// False only where a sanitizer runtime refused the allocation hook.
 bool available() noexcept;
 
 // Call once before counting starts, from a thread that may allocate: the first backtrace() loads

@@ -168,10 +168,16 @@ EXO_MONITOR_ARGS=--plot-period-s 5
 EOF
 # In a sanitizer tree the services are instrumented too: their runtime options (set by deploy/exo:
 # suppressions, the Fast DDS type-mismatch check off) must reach them, and systemd starts them
-# with an environment of its own.
+# with an environment of its own. Except the leak check: LeakSanitizer stops the process's threads
+# with ptrace, which the units' system call filter refuses (a fatal LSan error and exit 1 at every
+# stop, measured 2026-12-23); the same binaries' leaks are checked by the process tests, which
+# run them outside systemd. The units' sandbox is what this test checks, so it stays as shipped.
 for var in ASAN_OPTIONS LSAN_OPTIONS UBSAN_OPTIONS TSAN_OPTIONS; do
   if [[ -n "${!var:-}" ]]; then echo "$var=${!var}" >>"$W/test.env"; fi
 done
+if [[ -n "${ASAN_OPTIONS:-}" ]]; then
+  sed -i 's/^ASAN_OPTIONS=.*/&:detect_leaks=0/' "$W/test.env"
+fi
 for unit in "$BUILD"/systemd/*.service "$BUILD"/systemd/*.target; do
   systemctl --user link "$unit" >/dev/null 2>&1 || fail "systemctl --user link $unit failed"
 done

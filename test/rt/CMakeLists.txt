@@ -11,8 +11,10 @@ exo_test(test_rt_policy_exchange SOURCES policy_exchange_test.cpp LIBS exo_rt ex
 # The tests' allocation counter (in sanitizer trees the sanitizer allocator's hook).
 exo_test(test_rt_allocation SOURCES allocation_test.cpp ${EXO_ALLOCATION_COUNTER} LIBS exo_rt
          LABELS unit rt TIMEOUT 60)
-# The services' counter (exo_allocation_counter) replaces malloc/operator new, which the
-# sanitizers' allocators own: it is a stub there, so its test runs in plain builds only.
+# The services' counter (exo_allocation_counter) replaces malloc/operator new: this test's exact
+# counts are those replaced functions'. In sanitizer trees, whose allocators own malloc, the counter
+# counts through the allocator's hook instead (a realloc there is an allocation and a free), so
+# this test runs in plain builds only; there the services' counting is checked by test_cluster.
 if(NOT EXO_SANITIZE)
   exo_test(test_rt_allocation_counter SOURCES allocation_counter_test.cpp
            LIBS exo_allocation_counter LABELS unit rt TIMEOUT 60)
