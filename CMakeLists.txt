@@ -32,10 +32,11 @@ if(EXO_SANITIZE)
   add_compile_definitions(EXO_SANITIZER_BUILD)
   add_link_options(${EXO_SANITIZER_FLAGS})
   # The same tests run several times slower here (measured: ASan+UBSan about 3 x on number
-  # crunching at -O1, more while processes start): every test's TIMEOUT is 3 x the plain tree's,
-  # and the tests' waits for something to happen scale with it (exo_test_timeout(),
-  # test/support/exo_ctest.cmake). What the tests assert does not change.
-  set(EXO_TEST_TIME_SCALE 3)
+  # crunching at -O1, more while processes start; test_experiments_table_b1 took 784 s on two
+  # loaded cores, 2.6 x the plain tree's 300 s timeout, 2026-12-23): every test's TIMEOUT is 4 x
+  # the plain tree's, and the tests' waits for something to happen scale with it
+  # (exo_test_timeout(), test/support/exo_ctest.cmake). What the tests assert does not change.
+  set(EXO_TEST_TIME_SCALE 4)
 endif()
 
 # Fuzz trees (test/fuzz, run by the fuzz smoke test): -DEXO_BUILD_FUZZERS=ON with clang

@@ -3,7 +3,7 @@
 #                   SKIP_RETURN_CODE 77, shown as skipped, never as passed)
 #   fail REASON     an assertion failed: the reason on stderr, exit 1
 #   scaled SECONDS  a bound on how long something may take to happen, for this build tree:
-#                   SECONDS times EXO_TEST_TIME_SCALE (CTest sets it: 3 in the sanitizer trees,
+#                   SECONDS times EXO_TEST_TIME_SCALE (CTest sets it: 4 in the sanitizer trees,
 #                   exo_test_timeout() in test/support/exo_ctest.cmake; 1 when unset). Only
 #                   waits scale, never what a test asserts.
 skip() {

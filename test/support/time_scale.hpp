@@ -1,6 +1,6 @@
 #pragma once
 // How long a test waits for something to happen, scaled for the build tree. The sanitizer trees
-// run the same work several times slower, so their tests get EXO_TEST_TIME_SCALE (3) in the
+// run the same work several times slower, so their tests get EXO_TEST_TIME_SCALE (4) in the
 // environment and their CTest TIMEOUT times it (exo_test_timeout(), test/support/exo_ctest.cmake);
 // the plain tree has 1. Only waits scale (discovery, a process starting or ending, a sample
 // arriving): what a test asserts, and every time a test measures, stays the same in every tree.
