@@ -11,6 +11,7 @@
 
 #include "dds/reader.hpp"
 #include "dds/wait.hpp"
+#include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
 #include "exo_msgs/sensorsPubSubTypes.h"
 #include "service_test_support.hpp"
@@ -49,8 +50,8 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
                            std::lock_guard<std::mutex> lock(mutex);
                            received[s.sample_index()] = s;
                          });
-  ASSERT_TRUE(dds::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
-  ASSERT_TRUE(dds::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(writer, 1, 10s)) << service.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(reader, 1, 10s)) << service.stderr_text();
 
   // Left foot: stance (heel and toe loaded) for 0.6 s, swing 0.4 s; the right foot half a stride
   // later. The sample index, not the arrival time, is the classifier's clock, so the test sends
@@ -74,7 +75,7 @@ TEST(GaitService, PublishesPhasesOfAWalkingPattern) {
   // answer is in; re-sends of the same index are answered too. A service that died on the way
   // (Fast DDS 2.9.1's data-sharing reader crashed when this burst overtook it: the stream_1khz
   // writer's extra_samples in deploy/qos/exo_qos.xml) is named as such.
-  ASSERT_TRUE(dds::wait_until(
+  ASSERT_TRUE(exo::test::wait_until(
       [&] {
         writer.publish(frame);
         std::lock_guard<std::mutex> lock(mutex);
