@@ -36,13 +36,13 @@ gait::LegPhase to_leg_phase(LegPhaseInput p) {
 SafetyLimits hualex_safety_limits(const control::HualexControllerConfig& law, SafetyLimits base) {
   const hualex::ExoModel& model = law.identified;
   const auto& actuators = law.actuators;
+  const std::array<double, 4> peak = hualex::joint_peak_torques_nm(model, actuators);
   double rate = 0.0;
   for (int j = 0; j < 4; ++j) {
     const auto& leg = model.leg(j < 2 ? hualex::Side::kLeft : hualex::Side::kRight);
     const auto& limits = (j % 2 == 0 ? leg.hip : leg.knee).limits;
     const auto& actuator = actuators[static_cast<size_t>(j)];
-    base.torque_limit_nm[static_cast<size_t>(j)] =
-        hualex::peak_torque_nm(actuator, limits.lower_rad, limits.upper_rad);
+    base.torque_limit_nm[static_cast<size_t>(j)] = peak[static_cast<size_t>(j)];
     rate = std::max(rate, hualex::peak_torque_rate_nm_per_s(actuator, limits.lower_rad,
                                                             limits.upper_rad));
   }

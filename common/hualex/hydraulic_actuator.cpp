@@ -105,4 +105,15 @@ std::array<HydraulicJointActuator, 4> hualex_hydraulic_actuators() {
   return {hip, knee, hip, knee};
 }
 
+std::array<double, 4> joint_peak_torques_nm(const ExoModel& model,
+                                            const std::array<HydraulicJointActuator, 4>& actuators) {
+  std::array<double, 4> peak{};
+  for (std::size_t j = 0; j < peak.size(); ++j) {
+    const auto& leg = model.leg(j < 2 ? Side::kLeft : Side::kRight);
+    const auto& limits = (j % 2 == 0 ? leg.hip : leg.knee).limits;
+    peak[j] = peak_torque_nm(actuators[j], limits.lower_rad, limits.upper_rad);
+  }
+  return peak;
+}
+
 }  // namespace exo::hualex

@@ -35,6 +35,8 @@
 // URDF's range. The numbers these give are in the README ("HUALEX").
 #include <array>
 
+#include "hualex/exo_model.hpp"
+
 namespace exo::hualex {
 
 struct HydraulicCylinder {
@@ -81,5 +83,13 @@ double peak_torque_rate_nm_per_s(const HydraulicJointActuator& actuator, double 
 
 // HUALEX's four actuators (0 left hip, 1 left knee, 2 right hip, 3 right knee), values above.
 std::array<HydraulicJointActuator, 4> hualex_hydraulic_actuators();
+
+// Per joint (0 left hip, 1 left knee, 2 right hip, 3 right knee): the largest |torque| its
+// actuator can reach anywhere in the model's joint range (peak_torque_nm over the URDF's limits).
+// The torque limits of exo-controller's safety supervisor (controller::hualex_safety_limits) and
+// of exo-gateway's command check on HUALEX.
+std::array<double, 4> joint_peak_torques_nm(
+    const ExoModel& model,
+    const std::array<HydraulicJointActuator, 4>& actuators = hualex_hydraulic_actuators());
 
 }  // namespace exo::hualex

@@ -17,3 +17,8 @@ log_level: info
 rt: "auto"
 rt_priority: 70
 cpu_affinity: ""
+# |torque| a command may carry, N m: one value (every joint) or one per joint (left hip, left knee,
+# right hip, right knee). 0: the plant's actuator limit (HUALEX: each hydraulic actuator's peak
+# over its joint's range, 243 N m; the rig: 100 N m), as exo-controller's safety supervisor.
+# A command beyond it is rejected whole: every joint goes out disabled, torque 0 (counted, logged).
+torque_limit_nm: [0.0]

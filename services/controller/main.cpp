@@ -39,6 +39,7 @@
 #include "learning/presets.hpp"
 #include "loop_timing.hpp"
 #include "policy_handover.hpp"
+#include "rig/one_dof_plant.hpp"
 #include "rt/allocation_counter.hpp"
 #include "rt/mailbox.hpp"
 #include "rt/realtime.hpp"
@@ -451,7 +452,8 @@ int exo::services::controller_main(int argc, char** argv) {
         }
       }
       for (double& limit : limits.torque_limit_nm) {
-        if (!(limit > 0)) limit = 100.0;  // 0 on the rig (and unused joints): its 100 N m
+        // 0 on the rig (and unused joints): its actuator's (as exo-gateway's torque check)
+        if (!(limit > 0)) limit = rig::OneDofParameters{}.torque_limit_nm;
       }
       core = std::make_unique<controller::ControllerCore>(core_config, std::move(control_law),
                                                           agent.get());

@@ -8,6 +8,6 @@ target_include_directories(exo_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 exo_library(exo_gateway_component
   SOURCES main.cpp frame_recorder.cpp
   LIBS exo_gateway_core exo_service exo_realtime exo_allocation_counter exo_dds exo_idl exo_can
-       Threads::Threads)
+       exo_hualex exo_rig Threads::Threads)
 target_include_directories(exo_gateway_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 exo_executable(exo-gateway SOURCES process_main.cpp LIBS exo_gateway_component)

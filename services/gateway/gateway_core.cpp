@@ -22,6 +22,15 @@ void GatewayConfig::validate() const {
   }
   if (bus_load_window_ns == 0) throw std::invalid_argument("bus-load window must be > 0");
   if (bitrate_bps == 0) throw std::invalid_argument("bit rate must be > 0");
+  for (std::size_t joint = 0; joint < joint_count; ++joint) {
+    const double limit = torque_limit_Nm[joint];
+    if (!(limit > 0) || limit > can::kMaxTorque_Nm) {
+      throw std::invalid_argument("torque_limit_nm of joint " + std::to_string(joint) +
+                                  " must be > 0 and <= the CAN command frame's range (" +
+                                  std::to_string(can::kMaxTorque_Nm) + " N m), got " +
+                                  std::to_string(limit));
+    }
+  }
 }
 
 GatewayCore::GatewayCore(const GatewayConfig& config) : config_(config) {
@@ -282,21 +291,43 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
     withholding_ = false;
     queue_event(GatewayEvent::Kind::kCommandsForwarded, 0, 0.0, now_ns);
   }
-  can::JointTorqueCommand frame_command;
-  for (std::size_t joint = 0; joint < kMaxJoints; ++joint) {
-    const bool joint_present = joint < config_.joint_count;
-    if (!joint_present || !command.enable || withholding_) continue;  // torque 0, enable clear
-    const double torque = command.torque_Nm[joint];
-    std::int16_t raw = 0;
-    if (!can::torque_to_raw(torque, raw)) {
-      // NaN, infinite or beyond the protocol's range: never send it, never clamp it silently.
-      ++stats_.joints_disabled_invalid_torque;
-      queue_event(GatewayEvent::Kind::kCommandRejected, static_cast<std::uint8_t>(joint), torque,
-                  now_ns);
-      continue;
+  can::JointTorqueCommand frame_command;  // all torques 0, all enable bits clear
+  if (command.enable && !withholding_) {
+    // Every joint first: one bad torque rejects the whole command (sent disabled, never clamped).
+    GatewayEvent rejection;
+    bool rejected = false;
+    for (std::size_t joint = 0; joint < config_.joint_count; ++joint) {
+      const double torque = command.torque_Nm[joint];
+      std::int16_t raw = 0;
+      const bool encodable = can::torque_to_raw(torque, raw);  // finite, in the frame's range
+      if (encodable && std::abs(torque) <= config_.torque_limit_Nm[joint]) continue;
+      ++(encodable ? stats_.torques_over_limit : stats_.joints_disabled_invalid_torque);
+      if (!rejected) {
+        rejection.kind = encodable ? GatewayEvent::Kind::kTorqueOverLimit
+                                   : GatewayEvent::Kind::kCommandRejected;
+        rejection.node = static_cast<std::uint8_t>(joint);
+        rejection.value = torque;
+        rejection.limit = config_.torque_limit_Nm[joint];
+      }
+      rejected = true;
     }
-    frame_command.torque_Nm[joint] = torque;
-    frame_command.enable[joint] = true;
+    if (rejected) {
+      ++stats_.commands_rejected_torque;
+      const std::size_t kind = rejection.kind == GatewayEvent::Kind::kTorqueOverLimit ? 1 : 0;
+      if (!torque_logged_[kind] ||
+          now_ns - torque_log_ns_[kind] >= config_.torque_log_interval_ns) {
+        torque_logged_[kind] = true;
+        torque_log_ns_[kind] = now_ns;
+        rejection.time_ns = now_ns;
+        rejection.count = stats_.commands_rejected_torque;
+        queue_event(rejection);
+      }
+    } else {
+      for (std::size_t joint = 0; joint < config_.joint_count; ++joint) {
+        frame_command.torque_Nm[joint] = command.torque_Nm[joint];
+        frame_command.enable[joint] = true;
+      }
+    }
   }
   frame_command.counter = can::command_counter(cycle.sample_index);
   cycle.answered = true;
@@ -407,7 +438,16 @@ void GatewayCore::count_bits(const can_frame& frame, std::uint64_t now_ns) noexc
 
 void GatewayCore::queue_event(GatewayEvent::Kind kind, std::uint8_t node, double value,
                               std::uint64_t time_ns) noexcept {
-  if (!events_.push({kind, node, value, time_ns})) ++stats_.events_dropped;
+  GatewayEvent event;
+  event.kind = kind;
+  event.node = node;
+  event.value = value;
+  event.time_ns = time_ns;
+  queue_event(event);
+}
+
+void GatewayCore::queue_event(const GatewayEvent& event) noexcept {
+  if (!events_.push(event)) ++stats_.events_dropped;
 }
 
 void GatewayCore::queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept {
@@ -451,7 +491,9 @@ const char* to_string(GatewayEvent::Kind kind) noexcept {
     case GatewayEvent::Kind::kNodeTimeout:
       return "node timeout";
     case GatewayEvent::Kind::kCommandRejected:
-      return "joint disabled: invalid torque";
+      return "command rejected, sent disabled: invalid torque";
+    case GatewayEvent::Kind::kTorqueOverLimit:
+      return "command rejected, sent disabled: torque beyond the joint's limit";
     case GatewayEvent::Kind::kCommandTimeout:
       return "controller command timeout: sending enable=false";
     case GatewayEvent::Kind::kCommandResumed:

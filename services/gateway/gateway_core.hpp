@@ -62,10 +62,17 @@
 // commands_rejected_joint_count, logged (kCommandJointCountRejected), nothing is queued and the
 // cycle stays unanswered (the nodes get no frame for it; the command watchdog counts forwarded
 // commands only, so a controller sending only such commands is a silent one: enable=false after
-// command_timeout). A joint whose torque is NaN, infinite or beyond the protocol's range goes out
-// disabled with zero torque (the other joints are forwarded; joints_disabled_invalid_torque,
-// kCommandRejected). Commands answering no current cycle are stale or duplicated (see "Command
-// pairing").
+// command_timeout). An enabled command with any joint's torque NaN, infinite, beyond the
+// protocol's range or beyond that joint's torque_limit_Nm (the plant's actuator limit; never
+// clamped) is rejected whole too, but answered: it goes out as an enable=false command with zero
+// torque for every joint (the cycle is answered, like a withheld command: the other joints must
+// not go on alone with torques of a controller that computed a bad one). Counted per joint
+// (joints_disabled_invalid_torque: non-finite or beyond the protocol; torques_over_limit: finite,
+// beyond the plant's limit) and per command (commands_rejected_torque); logged rate-limited:
+// kCommandRejected / kTorqueOverLimit (by the command's first bad joint) for the first rejected
+// command of each kind and then at most one per kind per torque_log_interval_ns
+// (GatewayEvent::count: the rejected commands so far, both kinds). Commands answering
+// no current cycle are stale or duplicated (see "Command pairing").
 #include <linux/can.h>
 
 #include <array>
@@ -87,6 +94,12 @@ struct GatewayConfig {
   std::uint64_t cycle_timeout_ns = 1'500'000;        // wait for a cycle's missing frames
   std::uint64_t bus_load_window_ns = 1'000'000'000;  // bus-load measurement window
   std::uint32_t bitrate_bps = can::kBitrate_bps;
+  // Per joint, |torque| allowed in a command (N m): the plant's actuator limit. Each configured
+  // joint's must be > 0 and within the protocol's +-can::kMaxTorque_Nm; joints beyond
+  // joint_count are ignored.
+  std::array<double, kMaxJoints> torque_limit_Nm{can::kMaxTorque_Nm, can::kMaxTorque_Nm,
+                                                 can::kMaxTorque_Nm, can::kMaxTorque_Nm};
+  std::uint64_t torque_log_interval_ns = 1'000'000'000;  // bad-torque events: at most one per
 
   // Throws std::invalid_argument naming the bad value.
   void validate() const;
@@ -118,7 +131,7 @@ struct GatewayEvent {
   enum class Kind : std::uint8_t {
     kNodeOnline,          // first valid feedback of a node, or back after a timeout
     kNodeTimeout,         // node silent for longer than node_timeout
-    kCommandRejected,     // a joint's torque was non-finite or out of range: joint disabled
+    kCommandRejected,     // a joint's torque was non-finite or beyond the protocol: sent disabled
     kCommandTimeout,      // controller silent: sending enable=false frames
     kCommandResumed,      // controller commands again
     kCommandsWithheld,    // a node is silent: commands go out as enable=false (node: the silent one)
@@ -130,12 +143,15 @@ struct GatewayEvent {
     kCommandWriterForeign,  // the first command of another writer (rejected)
     kCommandWriterRebound,  // the bound writer was gone: this one is bound now
     kCommandJointCountRejected,  // a command's joint_count is not the rig's (value: it): dropped
+    kTorqueOverLimit,  // a joint's torque (value) beyond its limit (limit): sent disabled
   };
   Kind kind = Kind::kNodeOnline;
   std::uint8_t node = 0;   // node / joint index where it applies
   double value = 0.0;      // rejected torque, silence in ms, or the new status
   std::uint64_t time_ns = 0;
   std::array<std::uint8_t, 16> writer{};  // the kCommandWriter* events
+  double limit = 0.0;      // kTorqueOverLimit: the joint's limit
+  std::uint64_t count = 0;  // kCommandRejected, kTorqueOverLimit: commands rejected so far
 };
 
 struct GatewayStatistics {
@@ -176,6 +192,8 @@ struct GatewayStatistics {
   std::uint64_t latency_max_ns = 0;
 
   std::uint64_t commands_rejected_joint_count = 0;  // joint_count not the rig's: dropped
+  std::uint64_t torques_over_limit = 0;        // finite joint torques beyond torque_limit_Nm
+  std::uint64_t commands_rejected_torque = 0;  // sent disabled for a bad torque (any kind)
 };
 
 
@@ -249,6 +267,7 @@ class GatewayCore {
                                    can::NodeStatus status) noexcept;
   void queue_event(GatewayEvent::Kind kind, std::uint8_t node, double value,
                    std::uint64_t time_ns) noexcept;
+  void queue_event(const GatewayEvent& event) noexcept;
   void queue_frame(const can_frame& frame, std::uint64_t answered_cycle_ns) noexcept;
   void queue_command_frames(const std::array<can_frame, can::kLegCount>& frames,
                             std::uint64_t answered_cycle_ns) noexcept;
@@ -283,6 +302,10 @@ class GatewayCore {
   bool withholding_ = false;  // a node is silent: commands are sent as enable=false
   bool command_timed_out_ = false;
   std::uint64_t last_command_ns_ = 0;
+  // Per kind of bad torque (0: invalid, kCommandRejected; 1: over the limit, kTorqueOverLimit):
+  // an event was queued, at torque_log_ns_. Apart, so a stream of one kind hides no other.
+  std::array<bool, 2> torque_logged_{};
+  std::array<std::uint64_t, 2> torque_log_ns_{};
   // The newest two published cycles (pairing) and the last sample index put in a frame.
   struct CycleRecord {
     bool valid = false;

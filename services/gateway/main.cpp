@@ -12,21 +12,30 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "can/can_bus.hpp"
+#include "can/protocol.hpp"
 #include "dds/topics.hpp"
+#include "hualex/assets.hpp"
+#include "hualex/hydraulic_actuator.hpp"
+#include "hualex/urdf_loader.hpp"
+#include "rig/one_dof_plant.hpp"
 #include "frame_recorder.hpp"
 #include "gateway_core.hpp"
 #include "gateway_main.hpp"
 #include "rt/allocation_counter.hpp"
 #include "rt/mailbox.hpp"
 #include "rt/realtime.hpp"
+#include "rt/spsc_ring.hpp"
 #include "service/loop_heartbeat.hpp"
 #include "service/node.hpp"
 #include "service/option_checks.hpp"
@@ -47,10 +56,44 @@ struct GatewaySettings {
   std::string record;
   double status_period_ms = 1000.0;
   bool count_allocations = false;
+  // One value (every joint) or one per joint; 0: the plant's (plant_torque_limits_nm).
+  std::vector<double> torque_limit_nm{0.0};
+  std::string deploy_dir;
 };
+
+// The plant's actuator limits, per joint: the 1-DOF rig's actuator saturation (rig::OneDofParameters,
+// as exo-controller's rig default) or, on HUALEX, the peak torque of each joint's hydraulic
+// actuator over the URDF's joint range (hualex::joint_peak_torques_nm, as
+// controller::hualex_safety_limits). Throws std::runtime_error when the URDF is missing.
+std::array<double, exo::gateway::kMaxJoints> plant_torque_limits_nm(std::size_t joints,
+                                                                   const std::string& deploy_dir) {
+  std::array<double, exo::gateway::kMaxJoints> limits{};
+  if (joints == 1) {
+    limits[0] = exo::rig::OneDofParameters{}.torque_limit_nm;
+    return limits;
+  }
+  const std::filesystem::path dir(deploy_dir.empty() ? exo::hualex::find_deploy_dir() : deploy_dir);
+  return exo::hualex::joint_peak_torques_nm(
+      exo::hualex::load_exo_model(dir / "models" / "hualex.urdf"));
+}
+
+// "243.5 N m" (and "nan N m"), for error messages.
+std::string newton_metres(double value) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%g N m", value);
+  return text;
+}
 
 // Allocation counting starts once this many commands went out: 1 s of the closed loop.
 constexpr std::uint64_t kCountAllocationsAfterCommands = 1000;
+
+// A controller command handed from the DDS listener thread to the bus loop (trivially copyable).
+struct CommandSlot {
+  exo::gateway::CommandRequest request;
+  exo::dds::WriterId writer{};
+};
+// 64 commands: 64 ms of the 1 kHz loop; a full ring drops (counted: commands_dropped).
+constexpr std::size_t kCommandQueueSlots = 64;
 
 // The periodic debug line, handed from the bus loop to the logger thread.
 struct StatusLine {
@@ -128,8 +171,15 @@ void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
                event.value);
       break;
     case Kind::kCommandRejected:
-      log.error("{} joint={} torque_Nm={}", exo::gateway::to_string(event.kind), event.node,
-                event.value);
+      log.error("{} joint={} torque_Nm={} (rejected commands so far: {}; logged at most once a "
+                "second)",
+                exo::gateway::to_string(event.kind), event.node, event.value, event.count);
+      break;
+    case Kind::kTorqueOverLimit:
+      log.error("{} joint={} torque_Nm={} limit_Nm={:.2f} (rejected commands so far: {}; logged "
+                "at most once a second)",
+                exo::gateway::to_string(event.kind), event.node, event.value, event.limit,
+                event.count);
       break;
     case Kind::kCommandJointCountRejected:
       log.error("{} joint_count={}", exo::gateway::to_string(event.kind), event.value);
@@ -168,6 +218,14 @@ int exo::services::gateway_main(int argc, char** argv) {
   options.add("record", settings.record, "write every frame seen to this candump -l log file");
   options.add("status_period_ms", settings.status_period_ms, "GatewayStatus period")
       ->check(CLI::Range(10.0, 3600000.0));
+  options.add("torque_limit_nm", settings.torque_limit_nm,
+              "|torque| a command may carry per joint, N m: one value (every joint) or one per "
+              "joint (left hip, left knee, right hip, right knee); 0: the plant's actuator limit "
+              "(joints 1: the rig's; 4: HUALEX's hydraulic actuators' peak over each joint's range, "
+              "as exo-controller). A command beyond it, or non-finite, goes out with every joint "
+              "disabled (counted, logged)");
+  options.add("deploy_dir", settings.deploy_dir,
+              "folder with models/hualex.urdf, for HUALEX's torque limits (default: found)");
   options.add("count_allocations", settings.count_allocations,
               "count heap allocations of the bus loop thread once it forwarded 1000 commands (in "
               "gateway_status and the summary; must stay 0)");
@@ -185,6 +243,28 @@ int exo::services::gateway_main(int argc, char** argv) {
       config.node_timeout_ns = ms_to_ns(settings.node_timeout_ms);
       config.command_timeout_ns = ms_to_ns(settings.command_timeout_ms);
       config.cycle_timeout_ns = ms_to_ns(settings.cycle_timeout_ms);
+      const auto& values = settings.torque_limit_nm;
+      if (values.size() != 1 && values.size() != settings.joints) {
+        throw std::invalid_argument(
+            "torque_limit_nm: " + std::to_string(values.size()) + " values, expected " +
+            (settings.joints == 1 ? std::string("1 (the rig's joint)")
+                                  : "1 (every joint) or 4 (left hip, left knee, right hip, "
+                                    "right knee)"));
+      }
+      for (const double value : values) {
+        if (!(value >= 0) || value > exo::can::kMaxTorque_Nm) {
+          throw std::invalid_argument(
+              "torque_limit_nm: " + newton_metres(value) + " is not in [0, " +
+              newton_metres(exo::can::kMaxTorque_Nm) +
+              "] (0: the plant's actuator limit; the top is the CAN command frame's range)");
+        }
+      }
+      const auto plant = plant_torque_limits_nm(settings.joints, settings.deploy_dir);
+      config.torque_limit_Nm = {};
+      for (std::size_t joint = 0; joint < settings.joints; ++joint) {
+        const double value = values[std::min(joint, values.size() - 1)];
+        config.torque_limit_Nm[joint] = value > 0 ? value : plant[joint];
+      }
       config.validate();
       exo::can::CanBusUri uri = exo::can::parse_can_bus_uri(settings.can_bus);
       uri.receive_own_frames = false;  // our own commands go to the core as sent frames
@@ -206,7 +286,23 @@ int exo::services::gateway_main(int argc, char** argv) {
     {
       exo::dds::Writer sensor_writer(context, topics::kSensorFrame);
       exo::dds::Writer status_writer(context, topics::kGatewayStatus);
-      exo::dds::Reader command_reader(context, topics::kJointCommand);
+      // Commands are taken on Fast DDS's listener thread (take() frees a node of the reader's
+      // instance map: a free must not happen on the bus loop) and handed over in fixed-size
+      // slots of a lock-free ring; the bus loop pops them. The ring is declared before the reader
+      // (destroyed after it: no callback into a dead ring).
+      exo::rt::SpscRing<CommandSlot> command_queue(kCommandQueueSlots);
+      std::atomic<std::uint64_t> command_queue_full{0};
+      exo::dds::Reader command_reader(
+          context, topics::kJointCommand,
+          [&](const exo::msg::JointCommand& message, const exo::dds::SampleMeta& meta) {
+            CommandSlot slot;
+            slot.writer = meta.writer;
+            slot.request.joint_count = message.joint_count();
+            slot.request.torque_Nm = message.torque();
+            slot.request.enable = message.enable();
+            slot.request.sample_index = message.sample_index();
+            if (!command_queue.push(slot)) command_queue_full.fetch_add(1, std::memory_order_relaxed);
+          });
 
       auto& notifier = node.notifier();
       exo::service::RtEventLog<exo::gateway::GatewayEvent> events(log, &log_event);
@@ -220,11 +316,19 @@ int exo::services::gateway_main(int argc, char** argv) {
                    "allocator)");
         }
       }
+      std::string limits_text;
+      for (std::size_t joint = 0; joint < config.joint_count; ++joint) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%s%.2f", joint == 0 ? "" : ",",
+                      config.torque_limit_Nm[joint]);
+        limits_text += value;
+      }
       log.info("started bus={} joints={} node_timeout_ms={} command_timeout_ms={} domain={} "
-                "prefix={} count_allocations={}",
+                "prefix={} count_allocations={} torque_limit_nm={}",
                 bus->name(), config.joint_count, settings.node_timeout_ms,
                 settings.command_timeout_ms, node.common().domain_id,
-                node.common().topic_prefix, settings.count_allocations);
+                node.common().topic_prefix, settings.count_allocations,
+                limits_text);
       notifier.ready("gateway running on " + bus->name());
       // Logs for the bus loop and feeds the systemd watchdog while it beats.
       exo::service::BackgroundThread logger([&] {
@@ -250,12 +354,10 @@ int exo::services::gateway_main(int argc, char** argv) {
 
       exo::msg::SensorFrame sensor_message;
       exo::msg::GatewayStatus status_message;
-      exo::msg::JointCommand command_message;
-      exo::dds::SampleMeta command_meta;
+      CommandSlot command;
       exo::dds::WriterBinding command_binding;
       exo::gateway::SensorSample sample;
       exo::gateway::GatewayEvent event;
-      exo::gateway::CommandRequest request;
       can_frame frame{};
       const std::uint64_t status_period_ns = ms_to_ns(settings.status_period_ms);
       std::uint64_t next_status_ns = monotonic_ns() + status_period_ns;
@@ -282,9 +384,9 @@ int exo::services::gateway_main(int argc, char** argv) {
           }
         }
         now = monotonic_ns();
-        while (command_reader.take_next(command_message, &command_meta)) {
+        while (command_queue.pop(command)) {
           // Only the bound controller writer moves the actuators (see dds/writer_binding.hpp).
-          const auto source = command_binding.check(command_meta.writer, [&](const auto& bound) {
+          const auto source = command_binding.check(command.writer, [&](const auto& bound) {
             return command_reader.writer_presence(bound);
           });
           using Verdict = exo::dds::WriterBinding::Verdict;
@@ -295,16 +397,12 @@ int exo::services::gateway_main(int argc, char** argv) {
             writer_event.kind = source == Verdict::kBound     ? EventKind::kCommandWriterBound
                                 : source == Verdict::kRebound ? EventKind::kCommandWriterRebound
                                                               : EventKind::kCommandWriterForeign;
-            writer_event.writer = command_meta.writer;
+            writer_event.writer = command.writer;
             writer_event.time_ns = now;
             events.post(writer_event);
           }
           if (!exo::dds::WriterBinding::accepted(source)) continue;
-          request.joint_count = command_message.joint_count();
-          request.torque_Nm = command_message.torque();
-          request.enable = command_message.enable();
-          request.sample_index = command_message.sample_index();
-          core.on_command(request, now);
+          core.on_command(command.request, now);
         }
         core.poll(now);
 
@@ -352,6 +450,10 @@ int exo::services::gateway_main(int argc, char** argv) {
           status_message.commands_received(stats.commands_received);
           status_message.commands_rejected_joint_count(stats.commands_rejected_joint_count);
           status_message.torques_rejected(stats.joints_disabled_invalid_torque);
+          status_message.torques_over_limit(stats.torques_over_limit);
+          status_message.commands_rejected_torque(stats.commands_rejected_torque);
+          status_message.torque_limit_nm(config.torque_limit_Nm);
+          status_message.rt_thread_frees(exo::rt::allocation_counter::deallocations());
           status_writer.publish(status_message);
           status_lines.write({stats.frames_received, stats.frames_sent, stats.frames_rejected,
                               stats.cycles_published, stats.bus_load_percent,
@@ -388,7 +490,8 @@ int exo::services::gateway_main(int argc, char** argv) {
                command_binding.foreign_writers());
       log.info("summary frames_received={} frames_sent={} frames_rejected={} ({}) cycles={} "
                 "incomplete_cycles={} late_feedback_frames={} sample_index_realignments={} "
-                "node_timeouts={} commands={} invalid_torques={} rejected_joint_count={} "
+                "node_timeouts={} commands={} invalid_torques={} torques_over_limit={} "
+                "commands_rejected_torque={} rejected_joint_count={} command_queue_full={} "
                 "command_timeouts={} disable_frames={} withheld_node_silent={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
                 "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
@@ -397,7 +500,9 @@ int exo::services::gateway_main(int argc, char** argv) {
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
                 stats.cycles_incomplete, stats.feedback_frames_late,
                 stats.sample_index_realignments, stats.node_timeouts, stats.commands_sent,
-                stats.joints_disabled_invalid_torque, stats.commands_rejected_joint_count,
+                stats.joints_disabled_invalid_torque, stats.torques_over_limit,
+                stats.commands_rejected_torque, stats.commands_rejected_joint_count,
+                command_queue_full.load(),
                 stats.command_timeouts,
                 stats.disable_frames_sent, stats.commands_withheld_node_silent, send_failures,
                 recorder ? recorder->frames_written() : 0,

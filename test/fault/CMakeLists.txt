@@ -49,14 +49,15 @@ if(TARGET exo-gateway AND TARGET exo-sim-nodes AND TARGET exo-can-fault)
 endif()
 # The command path through exo-gateway and exo-sim-nodes (HUALEX, one udp CAN group), the test as
 # the controller and a listener on the bus: hostile joint_command messages never become an
-# enabled torque frame (frame by frame), counted in gateway_status and logged; the nodes' own
+# enabled torque frame (frame by frame; finite torques beyond the plant's limit included), counted in
+# gateway_status and logged; the nodes' own
 # 20 ms command watchdog with the gateway SIGSTOPped, and recovery. Domains 210-211.
 if(TARGET exo-gateway AND TARGET exo-sim-nodes)
   exo_test(test_hostile_gateway SOURCES hostile_gateway_test.cpp
-           LIBS exo_fault_test_support exo_can LABELS fault TIMEOUT 120 RUN_SERIAL)
+           LIBS exo_fault_test_support exo_can exo_hualex LABELS fault TIMEOUT 120 RUN_SERIAL)
   add_dependencies(test_hostile_gateway exo-gateway exo-sim-nodes exo_security_credentials)
   target_compile_definitions(test_hostile_gateway PRIVATE EXO_GATEWAY_EXE="$<TARGET_FILE:exo-gateway>"
-    EXO_SIM_NODES_EXE="$<TARGET_FILE:exo-sim-nodes>")
+    EXO_SIM_NODES_EXE="$<TARGET_FILE:exo-sim-nodes>" EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 # Hostile sensor_frame messages (the test as the gateway) to a real exo-estimator and exo-gait:
 # nothing non-finite or derived from the bad input on joint_state / gait_phase; rejections

@@ -3,15 +3,18 @@
 // listens on the bus like any participant, decoding every frame with the protocol's decoder
 // (can::decode). Asserted:
 //   - hostile joint_command messages (NaN / +-Inf torques, torques beyond the protocol's range,
-//     joint_count 0, 1, 5 and 2^32 - 1, stale, far-future and 2^64 - 1 sample indices, a second
+//     finite torques within it but beyond the plant's actuator limit (the gateway's default
+//     --torque-limit-nm: HUALEX's 243.5 N m), joint_count 0, 1, 5 and 2^32 - 1, stale, far-future and 2^64 - 1 sample indices, a second
 //     command for an answered cycle, enable=false with a torque, NaN in the monitor-only fields,
 //     a header stamp from the future) never become an enabled torque on the bus: frame by frame,
 //     an enabled joint carries a torque the controller sent for that cycle and a disabled one 0;
-//     a command with a bad torque goes out with that joint disabled (the others forwarded); a
-//     command with a wrong joint_count, a stale index or a duplicate goes out not at all (no frame
+//     a command with a bad torque on one joint goes out as one frame with every joint disabled,
+//     torque 0 (rejected whole, never clamped); a command with a wrong joint_count, a stale index or a duplicate goes out not at all (no frame
 //     answers its cycle); enable=false goes out as a frame with every joint disabled, torque 0.
 //     The gateway counts them (gateway_status: commands_rejected_joint_count, torques_rejected,
-//     commands_stale, commands_duplicated) and logs them;
+//     torques_over_limit, commands_rejected_torque, commands_stale, commands_duplicated), publishes
+//     the limits in force (torque_limit_nm: the plant's, hualex::joint_peak_torques_nm of the
+//     URDF) and logs them;
 //   - the nodes' own command watchdog: the gateway SIGSTOPped, the nodes report kCommandTimeout
 //     (feedback and heartbeat) within their 20 ms timeout + a stated tolerance of the last command
 //     frame on the bus and hold it (zero torque) until commands come again; SIGCONT: an enabled
@@ -41,6 +44,8 @@
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
 #include "fault_process.hpp"
+#include "hualex/hydraulic_actuator.hpp"
+#include "hualex/urdf_loader.hpp"
 
 namespace exo::fault_test {
 namespace {
@@ -69,6 +74,8 @@ double good_torque(std::uint64_t s, std::size_t j) {
 }
 constexpr double kMaxGoodTorque = 2.0;
 constexpr double kHostileTorque = 50.0;  // in the protocol's range: would show if forwarded
+// Finite, within the protocol's +-300 N m, beyond every HUALEX joint's 243.5 N m actuator limit.
+constexpr double kOverLimitTorque = 260.0;
 
 struct SniffedFrame {
   std::int64_t time_ns;
@@ -87,7 +94,7 @@ class BusListener {
       can_frame frame{};
       while (running_) {
         if (!bus_->receive(frame, 2ms)) continue;
-        SniffedFrame f{now_ns(), {}};
+        SniffedFrame f{now_ns(), {}, std::nullopt};
         if (can::decode(frame, f.decoded) != can::Rejection::kNone) {
           ++undecodable_;
           continue;
@@ -180,6 +187,7 @@ enum class Kind {
   kMinusInfTorque,   // -Inf
   kBeyondRange,      // 1.5 x the protocol's range (450 N m)
   kJustBeyondRange,  // 0.5 N m beyond it (-300.5 N m: raw -30050 > 30000)
+  kOverLimit,        // finite, in the protocol's range, beyond the plant's limit (+-260 N m)
   kJointCountZero,   // rejected whole: no frame for the cycle
   kJointCountOne,    // (the 1-DOF rig's count on HUALEX)
   kJointCountFive,
@@ -192,15 +200,18 @@ enum class Kind {
   kNanMonitorFields,    // good torques, NaN SAC / PD parts and gains (the gateway ignores them)
   kFutureStamp,         // good torques, header stamp 10 s ahead (the gateway pairs by index)
 };
-constexpr int kKinds = 17;
+constexpr int kKinds = 18;
 const char* kKindNames[kKinds] = {
     "good",          "NaN torque",         "+Inf torque",           "-Inf torque",
-    "1.5 x range",   "range + 0.5 N m",        "joint_count 0",         "joint_count 1",
+    "1.5 x range",   "range + 0.5 N m",    "over the joint limit",  "joint_count 0",         "joint_count 1",
     "joint_count 5", "joint_count 2^32-1", "stale index",           "future index",
     "index 2^64-1",  "duplicate",          "enable=false + torque", "NaN SAC/PD/gains",
     "future stamp"};
 
-bool bad_torque(Kind k) { return k >= Kind::kNanTorque && k <= Kind::kJustBeyondRange; }
+// Beyond what the CAN frame can carry (torques_rejected) or beyond the plant's limit
+// (torques_over_limit): either way the command is rejected whole.
+bool invalid_torque(Kind k) { return k >= Kind::kNanTorque && k <= Kind::kJustBeyondRange; }
+bool bad_torque(Kind k) { return invalid_torque(k) || k == Kind::kOverLimit; }
 bool bad_joint_count(Kind k) { return k >= Kind::kJointCountZero && k <= Kind::kJointCountMax; }
 bool bad_index(Kind k) { return k >= Kind::kStaleIndex && k <= Kind::kMaxIndex; }
 
@@ -229,7 +240,8 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
                                                                         topics::kGatewayStatus);
   BusListener listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE,
-                         {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50"},
+                         {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50",
+                          "--count-allocations", "true"},
                          kCommandDomain, "hostile_gw", dir + "/gateway");
   ASSERT_TRUE(dds::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
   ASSERT_TRUE(dds::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
@@ -293,6 +305,9 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
         break;
       case Kind::kJustBeyondRange:
         c.torque()[bad_joint] = -(can::kMaxTorque_Nm + 0.5);
+        break;
+      case Kind::kOverLimit:
+        c.torque()[bad_joint] = (s / 4) % 2 == 0 ? kOverLimitTorque : -kOverLimitTorque;
         break;
       case Kind::kJointCountZero:
       case Kind::kJointCountOne:
@@ -434,7 +449,7 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
     bool all_off = true;
     for (std::size_t j = 0; j < kJoints; ++j)
       all_off = all_off && !a.enable[j] && a.torque_Nm[j] == 0.0;
-    if (all_off && x.kind != Kind::kDisabledWithTorque) {
+    if (all_off && x.kind != Kind::kDisabledWithTorque && !bad_torque(x.kind)) {
       ++o.withheld;
       continue;
     }
@@ -442,8 +457,8 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
     for (std::size_t j = 0; j < kJoints; ++j) {
       std::int16_t raw = 0;
       ASSERT_TRUE(can::torque_to_raw(good_torque(x.cycle, j), raw));
-      const bool enabled_expected = x.kind != Kind::kDisabledWithTorque &&
-                                    !(bad_torque(x.kind) && j == bad_joint_of(x.cycle));
+      // A bad torque on any joint: every joint off (the command rejected whole).
+      const bool enabled_expected = x.kind != Kind::kDisabledWithTorque && !bad_torque(x.kind);
       if (enabled_expected) {
         ok = ok && a.enable[j] && a.torque_Nm[j] == can::raw_to_torque(raw);
       } else {
@@ -478,32 +493,47 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   }
 
   // Counted (gateway_status, appended fields) and logged.
-  std::uint64_t joint_count_sent = 0, torque_sent = 0, index_sent = 0;
+  std::uint64_t joint_count_sent = 0, invalid_sent = 0, over_limit_sent = 0, index_sent = 0;
+  std::size_t invalid_frames = 0, over_limit_frames = 0;  // their all-disabled frames seen
   for (int k = 0; k < kKinds; ++k) {
     const Kind kind = static_cast<Kind>(k);
-    joint_count_sent += bad_joint_count(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-    torque_sent += bad_torque(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-    index_sent += bad_index(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-  }
-  std::size_t torque_frames = 0;  // bad-torque commands whose frame went out (joint disabled)
-  for (int k = 0; k < kKinds; ++k) {
-    if (bad_torque(static_cast<Kind>(k)))
-      torque_frames += outcome[static_cast<std::size_t>(k)].as_expected;
+    const std::uint64_t n = sent_by_kind[static_cast<std::size_t>(k)];
+    const std::size_t seen = outcome[static_cast<std::size_t>(k)].as_expected;
+    joint_count_sent += bad_joint_count(kind) ? n : 0;
+    invalid_sent += invalid_torque(kind) ? n : 0;
+    invalid_frames += invalid_torque(kind) ? seen : 0;
+    over_limit_sent += kind == Kind::kOverLimit ? n : 0;
+    over_limit_frames += kind == Kind::kOverLimit ? seen : 0;
+    index_sent += bad_index(kind) ? n : 0;
   }
   const std::string log = gateway.stderr_text();
   std::printf(
       "gateway_status: commands_received %llu, rejected_joint_count %llu (sent %llu), "
-      "torques_rejected %llu (sent %llu, %zu frames seen), stale %llu (bad index sent "
-      "%llu), duplicated %llu (sent %llu)\n",
+      "torques_rejected %llu (sent %llu, %zu frames seen), torques_over_limit %llu (sent %llu, "
+      "%zu frames seen), commands_rejected_torque %llu, stale %llu (bad index sent %llu), "
+      "duplicated %llu (sent %llu), torque_limit_nm %.2f %.2f %.2f %.2f\n",
       static_cast<unsigned long long>(st->commands_received()),
       static_cast<unsigned long long>(st->commands_rejected_joint_count()),
       static_cast<unsigned long long>(joint_count_sent),
       static_cast<unsigned long long>(st->torques_rejected()),
-      static_cast<unsigned long long>(torque_sent), torque_frames,
+      static_cast<unsigned long long>(invalid_sent), invalid_frames,
+      static_cast<unsigned long long>(st->torques_over_limit()),
+      static_cast<unsigned long long>(over_limit_sent), over_limit_frames,
+      static_cast<unsigned long long>(st->commands_rejected_torque()),
       static_cast<unsigned long long>(st->commands_stale()),
       static_cast<unsigned long long>(index_sent),
       static_cast<unsigned long long>(st->commands_duplicated()),
-      static_cast<unsigned long long>(duplicates_sent));
+      static_cast<unsigned long long>(duplicates_sent), st->torque_limit_nm()[0],
+      st->torque_limit_nm()[1], st->torque_limit_nm()[2], st->torque_limit_nm()[3]);
+  // The limits in force are the plant's (no --torque-limit-nm given): each HUALEX actuator's peak
+  // over its joint's range, as exo-controller's safety supervisor takes them.
+  const std::array<double, 4> plant = hualex::joint_peak_torques_nm(
+      hualex::load_exo_model(std::string(EXO_SOURCE_DIR) + "/deploy/models/hualex.urdf"));
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    EXPECT_EQ(st->torque_limit_nm()[j], plant[j]) << j;
+    EXPECT_LT(st->torque_limit_nm()[j], kOverLimitTorque) << j;
+    EXPECT_GT(st->torque_limit_nm()[j], kMaxGoodTorque) << j;
+  }
   // joint_command is best effort: what the gateway counted is at most what was sent; on
   // loopback every sample arrives, so the counts are exact unless the reader lost some.
   const std::uint64_t published = sent.size() + duplicates_sent;
@@ -513,16 +543,32 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   const std::uint64_t lost = published - st->commands_received();
   EXPECT_LE(st->commands_rejected_joint_count(), joint_count_sent);
   EXPECT_GE(st->commands_rejected_joint_count() + lost, joint_count_sent);
-  // A bad torque is checked only in a command that answers a current cycle (a late one is stale).
-  EXPECT_GE(st->torques_rejected(), torque_frames);
-  EXPECT_LE(st->torques_rejected(), torque_sent);
+  // A bad torque is checked only in a command that answers a current cycle (a late one is stale)
+  // and is not withheld (a node silent: sent disabled anyway, uncounted; an all-disabled frame
+  // seen for it may be that).
+  const std::size_t at_withheld = log.find("withheld_node_silent=");
+  ASSERT_NE(at_withheld, std::string::npos) << log;
+  const std::uint64_t withheld = std::stoull(log.substr(at_withheld + 21));
+  EXPECT_GE(st->torques_rejected() + withheld, invalid_frames);
+  EXPECT_LE(st->torques_rejected(), invalid_sent);
+  EXPECT_GE(st->torques_over_limit() + withheld, over_limit_frames);
+  EXPECT_LE(st->torques_over_limit(), over_limit_sent);
+  EXPECT_GT(st->torques_over_limit(), 0U) << "no over-limit command was checked";
+  // One bad joint per hostile command: one rejected command per bad torque.
+  EXPECT_EQ(st->commands_rejected_torque(), st->torques_rejected() + st->torques_over_limit());
   EXPECT_GE(st->commands_stale() + lost, index_sent);
   EXPECT_GE(st->commands_duplicated() + lost, duplicates_sent);
   EXPECT_GT(st->commands_duplicated(), 0U) << "no duplicate reached the gateway";
   EXPECT_TRUE(
       has(log, "command rejected: joint_count is not the rig's, not forwarded joint_count=0"))
       << log;
-  EXPECT_TRUE(has(log, "joint disabled: invalid torque")) << log;
+  EXPECT_TRUE(has(log, "command rejected, sent disabled: invalid torque joint=")) << log;
+  EXPECT_TRUE(has(log, "command rejected, sent disabled: torque beyond the joint's limit joint="))
+      << log;
+  EXPECT_TRUE(has(log, "torques_over_limit=" + std::to_string(st->torques_over_limit()) +
+                           " commands_rejected_torque=" +
+                           std::to_string(st->commands_rejected_torque())))
+      << log;
   EXPECT_TRUE(
       has(log, "rejected_joint_count=" + std::to_string(st->commands_rejected_joint_count())))
       << log;

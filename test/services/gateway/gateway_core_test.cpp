@@ -481,7 +481,17 @@ TEST(GatewayCore, ANodeThatNeverReportsStopsTheCommands) {
   EXPECT_EQ(core.statistics().commands_withheld_node_silent, static_cast<std::uint64_t>(frames_after_declared));
 }
 
-TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
+// Every joint of a command is checked before any goes out: one bad torque (NaN, +-Inf, beyond
+// the protocol's +-300 N m, or beyond the joint's limit) and the whole command is rejected and
+// answered with every joint disabled, torque 0; counted per joint and per command.
+bool all_disabled(const can::JointTorqueCommand& command) {
+  for (std::size_t joint = 0; joint < can::kJointCount; ++joint) {
+    if (command.enable[joint] || command.torque_Nm[joint] != 0.0) return false;
+  }
+  return true;
+}
+
+TEST(GatewayCore, ACommandWithAnInvalidTorqueGoesOutWithEveryJointDisabledAndIsCounted) {
   GatewayCore core(GatewayConfig{});
   CommandRequest request;
   request.joint_count = 4;
@@ -489,26 +499,148 @@ TEST(GatewayCore, OneCommandFrameWithInvalidTorquesDisabledAndCounted) {
   request.torque_Nm = {1.0, std::numeric_limits<double>::quiet_NaN(), 300.5, -3.024};
   request.sample_index = publish_cycle(core, 0, 0);
   drain_events(core);
+  EXPECT_EQ(core.on_command(request, 0), GatewayCore::CommandVerdict::kOnTime);
+  CommandFrames frame{};
+  ASSERT_TRUE(take_command(core, frame)) << "the cycle is answered (disabled)";
+  EXPECT_FALSE(take_command(core, frame)) << "two frames per command";
+  const can::JointTorqueCommand command = decode_command(frame);
+  EXPECT_TRUE(all_disabled(command));
+  EXPECT_EQ(command.counter, can::command_counter(request.sample_index));
+  const GatewayStatistics stats = core.statistics();
+  EXPECT_EQ(stats.joints_disabled_invalid_torque, 2U);
+  EXPECT_EQ(stats.torques_over_limit, 0U);
+  EXPECT_EQ(stats.commands_rejected_torque, 1U);
+  EXPECT_EQ(stats.commands_sent, 1U);
+  const auto events = drain_events(core);
+  ASSERT_EQ(events.size(), 1U) << "one event per rejected command (its first bad joint)";
+  EXPECT_EQ(events[0].kind, GatewayEvent::Kind::kCommandRejected);
+  EXPECT_EQ(events[0].node, 1);
+  EXPECT_EQ(events[0].count, 1U);
+
+  // +-Inf alone, and the good command after it goes out as sent (rounded to the 0.01 N m step).
+  request.torque_Nm = {1.0, 2.0, -std::numeric_limits<double>::infinity(), -3.024};
+  request.sample_index = publish_cycle(core, kMs, 1);
+  core.on_command(request, kMs);
+  ASSERT_TRUE(take_command(core, frame));
+  EXPECT_TRUE(all_disabled(decode_command(frame)));
+  request.torque_Nm = {1.0, 2.0, 0.0, -3.024};
+  request.sample_index = publish_cycle(core, 2 * kMs, 2);
+  core.on_command(request, 2 * kMs);
+  ASSERT_TRUE(take_command(core, frame));
+  const can::JointTorqueCommand good = decode_command(frame);
+  for (std::size_t joint = 0; joint < 4; ++joint) EXPECT_TRUE(good.enable[joint]) << joint;
+  EXPECT_DOUBLE_EQ(good.torque_Nm[0], 1.0);
+  EXPECT_NEAR(good.torque_Nm[3], -3.02, 1e-12);
+  EXPECT_EQ(core.statistics().commands_rejected_torque, 2U);
+  EXPECT_EQ(core.statistics().joints_disabled_invalid_torque, 3U);
+}
+
+TEST(GatewayCore, ATorqueBeyondItsJointsLimitRejectsTheWholeCommand) {
+  GatewayConfig config;
+  config.torque_limit_Nm = {100.0, 50.0, 100.0, 50.0};
+  GatewayCore core(config);
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  // At the limit: forwarded, both signs.
+  request.torque_Nm = {100.0, -50.0, -100.0, 50.0};
+  request.sample_index = publish_cycle(core, 0, 0);
   core.on_command(request, 0);
   CommandFrames frame{};
   ASSERT_TRUE(take_command(core, frame));
-  EXPECT_FALSE(take_command(core, frame)) << "two frames per command";
-  const can::JointTorqueCommand command = decode_command(frame);
-  EXPECT_TRUE(command.enable[0]);
-  EXPECT_DOUBLE_EQ(command.torque_Nm[0], 1.0);
-  EXPECT_FALSE(command.enable[1]);
-  EXPECT_EQ(command.torque_Nm[1], 0.0);
-  EXPECT_FALSE(command.enable[2]);
-  EXPECT_EQ(command.torque_Nm[2], 0.0);
-  EXPECT_TRUE(command.enable[3]);
-  EXPECT_NEAR(command.torque_Nm[3], -3.02, 1e-12) << "rounded to the 0.01 N m step";
-  EXPECT_EQ(core.statistics().joints_disabled_invalid_torque, 2U);
-  const auto events = drain_events(core);
-  ASSERT_EQ(events.size(), 2U);
-  EXPECT_EQ(events[0].kind, GatewayEvent::Kind::kCommandRejected);
-  EXPECT_EQ(events[0].node, 1);
-  EXPECT_EQ(events[1].node, 2);
-  EXPECT_EQ(events[1].value, 300.5);
+  const can::JointTorqueCommand at_limit = decode_command(frame);
+  for (std::size_t joint = 0; joint < 4; ++joint) {
+    EXPECT_TRUE(at_limit.enable[joint]) << joint;
+    EXPECT_DOUBLE_EQ(at_limit.torque_Nm[joint], request.torque_Nm[joint]) << joint;
+  }
+  // 0.01 N m beyond the knee's 50 N m (within the protocol's range): every joint disabled.
+  request.torque_Nm = {10.0, 10.0, 10.0, -50.01};
+  request.sample_index = publish_cycle(core, kMs, 1);
+  drain_events(core);
+  EXPECT_EQ(core.on_command(request, kMs), GatewayCore::CommandVerdict::kOnTime);
+  ASSERT_TRUE(take_command(core, frame));
+  const can::JointTorqueCommand beyond = decode_command(frame);
+  EXPECT_TRUE(all_disabled(beyond)) << "never clamped, never the other joints alone";
+  EXPECT_EQ(beyond.counter, can::command_counter(request.sample_index));
+  GatewayStatistics stats = core.statistics();
+  EXPECT_EQ(stats.torques_over_limit, 1U);
+  EXPECT_EQ(stats.joints_disabled_invalid_torque, 0U);
+  EXPECT_EQ(stats.commands_rejected_torque, 1U);
+  auto events = drain_events(core);
+  ASSERT_EQ(events.size(), 1U);
+  EXPECT_EQ(events[0].kind, GatewayEvent::Kind::kTorqueOverLimit);
+  EXPECT_EQ(events[0].node, 3);
+  EXPECT_EQ(events[0].value, -50.01);
+  EXPECT_EQ(events[0].limit, 50.0);
+  // The hip's 100 N m applies to the hip: 60 N m there is fine, 60 N m on a knee is not.
+  request.torque_Nm = {60.0, 60.0, 60.0, 0.0};
+  request.sample_index = publish_cycle(core, 2 * kMs, 2);
+  core.on_command(request, 2 * kMs);
+  ASSERT_TRUE(take_command(core, frame));
+  EXPECT_TRUE(all_disabled(decode_command(frame)));
+  stats = core.statistics();
+  EXPECT_EQ(stats.torques_over_limit, 2U);
+  EXPECT_EQ(stats.commands_rejected_torque, 2U);
+  // enable=false is not checked (nothing of it is forwarded) and goes out disabled as always.
+  request.enable = false;
+  request.torque_Nm = {500.0, 500.0, 500.0, 500.0};
+  request.sample_index = publish_cycle(core, 3 * kMs, 3);
+  core.on_command(request, 3 * kMs);
+  ASSERT_TRUE(take_command(core, frame));
+  EXPECT_TRUE(all_disabled(decode_command(frame)));
+  EXPECT_EQ(core.statistics().commands_rejected_torque, 2U);
+}
+
+// Logged at most once per interval per kind: a stream of over-limit commands with a NaN one every
+// 10th hides neither kind.
+TEST(GatewayCore, TorqueRejectionsAreLoggedAtMostOncePerIntervalPerKind) {
+  GatewayConfig config;
+  config.torque_limit_Nm = {100.0, 100.0, 100.0, 100.0};
+  config.torque_log_interval_ns = 1000 * kMs;
+  GatewayCore core(config);
+  CommandRequest request;
+  request.joint_count = 4;
+  request.enable = true;
+  std::vector<GatewayEvent> over_limit, invalid;
+  constexpr int kCommands = 2500;  // 2.5 s of 1 kHz, every one rejected
+  for (int k = 0; k < kCommands; ++k) {
+    const std::uint64_t time = static_cast<std::uint64_t>(k) * kMs;
+    request.torque_Nm = {0.0, 150.0, 0.0, 0.0};
+    if (k % 10 == 5) request.torque_Nm[2] = std::numeric_limits<double>::quiet_NaN();
+    request.sample_index = publish_cycle(core, time, static_cast<std::uint8_t>(k));
+    core.on_command(request, time + 300'000);
+    CommandFrames frame{};
+    ASSERT_TRUE(take_command(core, frame));
+    ASSERT_TRUE(all_disabled(decode_command(frame))) << k;
+    for (const GatewayEvent& event : drain_events(core)) {
+      if (event.kind == GatewayEvent::Kind::kTorqueOverLimit) over_limit.push_back(event);
+      if (event.kind == GatewayEvent::Kind::kCommandRejected) invalid.push_back(event);
+    }
+  }
+  const GatewayStatistics stats = core.statistics();
+  EXPECT_EQ(stats.commands_rejected_torque, static_cast<std::uint64_t>(kCommands));
+  EXPECT_EQ(stats.torques_over_limit, static_cast<std::uint64_t>(kCommands));
+  EXPECT_EQ(stats.joints_disabled_invalid_torque, static_cast<std::uint64_t>(kCommands / 10));
+  EXPECT_EQ(stats.events_dropped, 0U);
+  // The first bad joint names the kind: joint 1's 150 N m comes before joint 2's NaN, so every
+  // command is logged as over the limit; a NaN alone on a joint before it is logged as invalid.
+  ASSERT_EQ(over_limit.size(), 3U) << "at 0, 1 and 2 s";
+  EXPECT_EQ(over_limit[0].count, 1U);
+  EXPECT_EQ(over_limit[1].count, 1001U);
+  EXPECT_EQ(over_limit[2].count, 2001U);
+  EXPECT_EQ(over_limit[1].time_ns, 1000 * kMs + 300'000);
+  EXPECT_TRUE(invalid.empty());
+
+  request.torque_Nm = {std::numeric_limits<double>::infinity(), 0.0, 0.0, 0.0};
+  const std::uint64_t time = static_cast<std::uint64_t>(kCommands) * kMs;
+  request.sample_index = publish_cycle(core, time, static_cast<std::uint8_t>(kCommands));
+  core.on_command(request, time + 300'000);
+  for (const GatewayEvent& event : drain_events(core)) {
+    if (event.kind == GatewayEvent::Kind::kCommandRejected) invalid.push_back(event);
+  }
+  ASSERT_EQ(invalid.size(), 1U) << "its own interval: logged although over-limit ones just were";
+  EXPECT_EQ(invalid[0].node, 0);
+  EXPECT_EQ(invalid[0].count, static_cast<std::uint64_t>(kCommands) + 1);
 }
 
 TEST(GatewayCore, CommandCounterIsTheAnsweredSampleAndDisabledOrAbsentJointsHoldZero) {
@@ -833,6 +965,16 @@ TEST(GatewayCore, RejectsBadConfiguration) {
   config.joint_count = 4;
   config.node_timeout_ns = 1'000'000;  // shorter than the cycle timeout
   EXPECT_THROW(GatewayCore{config}, std::invalid_argument);
+  // Torque limits: > 0 and within the command frame's +-300 N m for every configured joint.
+  for (const double limit : {0.0, -1.0, can::kMaxTorque_Nm + 0.01,
+                             std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity()}) {
+    GatewayConfig limits;
+    limits.torque_limit_Nm[2] = limit;
+    EXPECT_THROW(GatewayCore{limits}, std::invalid_argument) << limit;
+    limits.joint_count = 1;  // joint 2 is not on the rig's bus: ignored
+    EXPECT_NO_THROW(GatewayCore{limits}) << limit;
+  }
 }
 
 }  // namespace
