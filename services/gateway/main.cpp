@@ -92,7 +92,8 @@ struct CommandSlot {
   exo::gateway::CommandRequest request;
   exo::dds::WriterId writer{};
 };
-// 64 commands: 64 ms of the 1 kHz loop; a full ring drops (counted: commands_dropped).
+// 64 commands: 64 ms of the 1 kHz loop; a full ring drops the command (counted: the summary's
+// command_queue_full).
 constexpr std::size_t kCommandQueueSlots = 64;
 
 // The periodic debug line, handed from the bus loop to the logger thread.
@@ -286,10 +287,14 @@ int exo::services::gateway_main(int argc, char** argv) {
     {
       exo::dds::Writer sensor_writer(context, topics::kSensorFrame);
       exo::dds::Writer status_writer(context, topics::kGatewayStatus);
-      // Commands are taken on Fast DDS's listener thread (take() frees a node of the reader's
-      // instance map: a free must not happen on the bus loop) and handed over in fixed-size
-      // slots of a lock-free ring; the bus loop pops them. The ring is declared before the reader
-      // (destroyed after it: no callback into a dead ring).
+      // Commands are taken on Fast DDS's listener thread and handed over in fixed-size slots of
+      // a lock-free ring; the bus loop pops them. Taken on the bus loop (take_next), every sample
+      // cost that thread one free: Fast DDS's take removes the sample's instance from the reader
+      // history's map (DataReaderHistory::check_and_remove_instance, operator delete; the
+      // --count-allocations backtraces, about one per command: 3406 in 3.4 s of counting, 57 000
+      // in a 60 s demo). The listener calls back one sample at a time per reader (ReaderCore's
+      // shared scratch sample relies on it too): one producer. The ring is declared before the
+      // reader (destroyed after it: no callback into a dead ring).
       exo::rt::SpscRing<CommandSlot> command_queue(kCommandQueueSlots);
       std::atomic<std::uint64_t> command_queue_full{0};
       exo::dds::Reader command_reader(

@@ -44,6 +44,7 @@
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "bus_recorder.hpp"
 #include "fault_process.hpp"
 #include "support/child_process.hpp"
 
@@ -114,43 +115,6 @@ std::size_t count_lines(const std::string& log, const std::string& text) {
   return n;
 }
 
-struct SniffedFrame {
-  std::int64_t time_ns;
-  can_frame frame;
-};
-
-// A participant on a udp CAN group that only listens (every participant sees every frame).
-class BusListener {
- public:
-  explicit BusListener(const std::string& uri) : bus_(can::open_can_bus(uri)) {
-    thread_ = std::thread([this] {
-      can_frame frame{};
-      while (running_) {
-        if (bus_->receive(frame, 2ms)) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          frames_.push_back({now_ns(), frame});
-        }
-      }
-    });
-  }
-  ~BusListener() { stop(); }
-  void stop() {
-    running_ = false;
-    if (thread_.joinable()) thread_.join();
-  }
-  std::vector<SniffedFrame> frames() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return frames_;
-  }
-
- private:
-  std::unique_ptr<can::CanBus> bus_;
-  std::atomic<bool> running_{true};
-  std::mutex mutex_;
-  std::vector<SniffedFrame> frames_;
-  std::thread thread_;
-};
-
 // The stand-in as a child process (not a DDS service: none of ServiceProcess's options).
 class FaultProcess {
  public:
@@ -185,7 +149,7 @@ struct RunResult {
   // machine: every node falls silent at once), a smaller group a node lost on its own.
   std::size_t all_node_timeouts = 0;            // groups of 4
   std::array<std::size_t, kJoints> single_node_timeouts{};  // per node, in groups of fewer
-  std::vector<SniffedFrame> node_bus, gateway_bus;
+  std::vector<RecordedFrame> node_bus, gateway_bus;
   // The stand-in's --injection-log: direction -> (position in its output, what it did).
   std::map<std::string, std::vector<std::pair<std::size_t, std::string>>> injections;
   // (counter, leg, the leg's torques): what each leg's frame may carry.
@@ -223,7 +187,7 @@ RunResult run_case(const FaultCase& c) {
   dds::Reader sensors(context, topics::kSensorFrame.with_profile(dds::qos::kStream1kHzLog));
   dds::Writer commands(context, topics::kJointCommand);
 
-  BusListener node_listener(nodes_bus), gateway_listener(gateway_bus);
+  CanBusRecorder node_listener(nodes_bus), gateway_listener(gateway_bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE,
                          {"--joints", "4", "--can-bus", gateway_bus, "--status-period-ms", "100"},
                          c.domain, c.name, dir + "/gateway");
@@ -330,7 +294,7 @@ RunResult run_case(const FaultCase& c) {
   // What each side's bus carried, for a look with can-utils (test clock, the nodes' bus as can0).
   for (const auto& [bus, name] : {std::pair{&r.node_bus, "nodes"}, std::pair{&r.gateway_bus, "gateway"}}) {
     can::CandumpLogWriter log(dir + "/" + name + "_bus.log");
-    for (const SniffedFrame& f : *bus) {
+    for (const RecordedFrame& f : *bus) {
       log.write(std::chrono::nanoseconds(f.time_ns), std::string(name) == "nodes" ? "can0" : "can1", f.frame);
     }
   }
@@ -348,13 +312,13 @@ std::uint64_t nodes_rejected(const RunResult& r, const std::string& reason) {
 // the node frames of the gateway's bus (what the gateway gets: its own commands go to it as sent
 // frames), in arrival order, through a FrameDecoder like theirs. The verdict of every frame.
 struct Replay {
-  std::vector<const SniffedFrame*> frames;
+  std::vector<const RecordedFrame*> frames;
   std::vector<can::Rejection> verdicts;
   can::FrameDecoder decoder;
 };
-Replay replay(const std::vector<SniffedFrame>& bus, bool commands) {
+Replay replay(const std::vector<RecordedFrame>& bus, bool commands) {
   Replay out;
-  for (const SniffedFrame& f : bus) {
+  for (const RecordedFrame& f : bus) {
     if (can::is_joint_torque_command_id(f.frame.can_id) != commands) continue;
     can::DecodedFrame decoded;
     out.frames.push_back(&f);
@@ -426,7 +390,7 @@ std::size_t expect_injected_frames_rejected(const RunResult& r, const char* dire
 // and that enables a joint carries torques the controller sent for that leg under that counter.
 void expect_no_command_the_controller_did_not_send(const RunResult& r) {
   std::size_t enabled = 0, foreign = 0;
-  for (const SniffedFrame& f : r.node_bus) {
+  for (const RecordedFrame& f : r.node_bus) {
     if (!can::is_joint_torque_command_id(f.frame.can_id)) continue;
     can::DecodedFrame decoded;
     if (can::decode(f.frame, decoded) != can::Rejection::kNone) continue;
@@ -448,7 +412,7 @@ void expect_no_command_the_controller_did_not_send(const RunResult& r) {
 // Every encoder value of a node in a SensorFrame (node ok) is one that node put on its bus.
 void expect_no_sensor_value_the_nodes_did_not_send(const RunResult& r) {
   std::array<std::set<std::uint32_t>, kJoints> sent_ticks;
-  for (const SniffedFrame& f : r.node_bus) {
+  for (const RecordedFrame& f : r.node_bus) {
     can::DecodedFrame decoded;
     if (can::decode(f.frame, decoded) != can::Rejection::kNone) continue;
     if (decoded.type != can::FrameType::kJointFeedback) continue;
@@ -532,7 +496,7 @@ void expect_loss_survived(const RunResult& r) {
   // both ways about 80 % of the 1 ms cycles; the bound leaves room for a loaded machine).
   // Per leg: both of its joints enabled; the smaller of the two legs' counts.
   std::array<std::size_t, can::kLegCount> enabled_per_leg{};
-  for (const SniffedFrame& f : r.node_bus) {
+  for (const RecordedFrame& f : r.node_bus) {
     can::DecodedFrame d;
     if (f.time_ns < r.fault_start_ns || f.time_ns >= r.fault_end_ns ||
         can::decode(f.frame, d) != can::Rejection::kNone || d.type != can::FrameType::kJointTorqueCommand) {
@@ -574,7 +538,7 @@ TEST(CanFaultProcess, FiftyPercentDroppedTheWatchdogDisablesTheCommands) {
   expect_receivers_follow_the_protocol(r);
   // Disabled frames reached the nodes during the window; enabled ones again after it.
   std::size_t disabled_in_window = 0, enabled_after = 0;
-  for (const SniffedFrame& f : r.node_bus) {
+  for (const RecordedFrame& f : r.node_bus) {
     if (!can::is_joint_torque_command_id(f.frame.can_id)) continue;
     can::DecodedFrame d;
     if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
@@ -697,7 +661,7 @@ TEST(CanFaultProcess, ASilentNodeDisablesEveryJointUntilItReportsAgain) {
   // longest gap between two of its frames there.
   const canid_t node2 = can::joint_feedback_id(2);
   std::int64_t last = 0, back = 0, previous = 0;
-  for (const SniffedFrame& f : r.gateway_bus) {
+  for (const RecordedFrame& f : r.gateway_bus) {
     if (f.frame.can_id != node2) continue;
     if (previous != 0 && f.time_ns - previous > back - last) {
       last = previous;
@@ -712,7 +676,7 @@ TEST(CanFaultProcess, ASilentNodeDisablesEveryJointUntilItReportsAgain) {
   constexpr std::int64_t kSafeBy_ns = 50'000'000;
   std::int64_t first_disabled = 0, enabled_late = 0;
   std::size_t disabled = 0, enabled_after = 0, status_checked = 0, status_not_disabled = 0;
-  for (const SniffedFrame& f : r.node_bus) {
+  for (const RecordedFrame& f : r.node_bus) {
     can::DecodedFrame d;
     if (can::decode(f.frame, d) != can::Rejection::kNone) continue;
     if (d.type == can::FrameType::kJointTorqueCommand) {
@@ -745,6 +709,16 @@ TEST(CanFaultProcess, ASilentNodeDisablesEveryJointUntilItReportsAgain) {
   EXPECT_LE(first_disabled - last, kSafeBy_ns);
   EXPECT_GE(first_disabled - last, 9'000'000) << "disabled before the node timeout";
   EXPECT_EQ(enabled_late, 0) << "enabled commands while node 2 was silent";
+  // The same on the whole commands the nodes got (both legs' frames of a cycle): from the first
+  // all-disabled one after node 2's last frame until it reports again, none enabled.
+  const SafeStateAtTheNodes safe = safe_state_after(r.node_bus, last, back);
+  std::printf("[silent node 2] whole commands at the nodes: first all-disabled %.1f ms after node "
+              "2's last frame, then %zu all-disabled, %zu enabled until it reported again\n",
+              safe.time_to_safe_ms(), safe.safe_commands, safe.unsafe_after);
+  ASSERT_NE(safe.first_safe_ns, 0) << "no all-disabled whole command while node 2 was silent";
+  EXPECT_LE(safe.first_safe_ns - last, kSafeBy_ns);
+  EXPECT_EQ(safe.unsafe_after, 0U) << "an enabled whole command after the safe state";
+  EXPECT_GT(safe.safe_commands, 250U) << "not kept disabled for the 1 s gap";
   EXPECT_GT(status_checked, 1000U);
   EXPECT_EQ(status_not_disabled, 0U) << "nodes not reporting disabled while node 2 was silent";
   EXPECT_GT(enabled_after, 100U) << "forwarding did not resume";

@@ -14,7 +14,8 @@
 //     The gateway counts them (gateway_status: commands_rejected_joint_count, torques_rejected,
 //     torques_over_limit, commands_rejected_torque, commands_stale, commands_duplicated), publishes
 //     the limits in force (torque_limit_nm: the plant's, hualex::joint_peak_torques_nm of the
-//     URDF) and logs them;
+//     URDF) and logs them; its bus loop neither allocates nor frees after 1000 commands
+//     (--count-allocations: gateway_status rt_thread_allocations, rt_thread_frees);
 //   - the nodes' own command watchdog: the gateway SIGSTOPped, the nodes report kCommandTimeout
 //     (feedback and heartbeat) within their 20 ms timeout + a stated tolerance of the last command
 //     frame on the bus and hold it (zero torque) until commands come again; SIGCONT: an enabled
@@ -43,6 +44,7 @@
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "bus_recorder.hpp"
 #include "fault_process.hpp"
 #include "hualex/hydraulic_actuator.hpp"
 #include "hualex/urdf_loader.hpp"
@@ -77,94 +79,14 @@ constexpr double kHostileTorque = 50.0;  // in the protocol's range: would show 
 // Finite, within the protocol's +-300 N m, beyond every HUALEX joint's 243.5 N m actuator limit.
 constexpr double kOverLimitTorque = 260.0;
 
-struct SniffedFrame {
-  std::int64_t time_ns;
-  can::DecodedFrame decoded;
-  // Set on a right leg's command frame that completes a pair (the left frame with the same
-  // counter came just before it): the whole command of that cycle, as the nodes see it.
-  std::optional<can::JointTorqueCommand> command;
-};
-
-// A participant on the udp CAN group that only listens; keeps the frames the protocol's
-// stateless decoder accepts (content: id, DLC, CRC, ranges), with their arrival time.
-class BusListener {
- public:
-  explicit BusListener(const std::string& uri) : bus_(can::open_can_bus(uri)) {
-    thread_ = std::thread([this] {
-      can_frame frame{};
-      while (running_) {
-        if (!bus_->receive(frame, 2ms)) continue;
-        SniffedFrame f{now_ns(), {}, std::nullopt};
-        if (can::decode(frame, f.decoded) != can::Rejection::kNone) {
-          ++undecodable_;
-          continue;
-        }
-        if (const auto* leg = std::get_if<can::LegTorqueCommand>(&f.decoded.payload)) {
-          // The gateway sends both legs' frames of a cycle, left then right, or neither.
-          if (leg->leg == 0) {
-            unpaired_ += pending_left_.has_value();
-            pending_left_ = *leg;
-          } else if (pending_left_ && pending_left_->counter == leg->counter) {
-            can::JointTorqueCommand whole;
-            whole.counter = leg->counter;
-            for (std::size_t i = 0; i < can::kJointsPerLeg; ++i) {
-              whole.torque_Nm[i] = pending_left_->torque_Nm[i];
-              whole.enable[i] = pending_left_->enable[i];
-              whole.torque_Nm[can::kJointsPerLeg + i] = leg->torque_Nm[i];
-              whole.enable[can::kJointsPerLeg + i] = leg->enable[i];
-            }
-            f.command = whole;
-            pending_left_.reset();
-            last_command_counter_ = leg->counter;
-            last_command_ns_ = f.time_ns;
-          } else {
-            unpaired_ += 1 + pending_left_.has_value();
-            pending_left_.reset();
-          }
-        }
-        std::lock_guard<std::mutex> lock(mutex_);
-        frames_.push_back(f);
-      }
-    });
-  }
-  // The counter of the last command frame seen and when (0: none yet).
-  std::pair<std::uint8_t, std::int64_t> last_command() const {
-    const std::int64_t at = last_command_ns_;
-    return {last_command_counter_, at};
-  }
-  ~BusListener() { stop(); }
-  void stop() {
-    running_ = false;
-    if (thread_.joinable()) thread_.join();
-  }
-  std::vector<SniffedFrame> frames() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return frames_;
-  }
-  std::size_t undecodable() const { return undecodable_; }
-  // Command frames without their other leg's frame of the same cycle.
-  std::size_t unpaired() const { return unpaired_; }
-
- private:
-  std::unique_ptr<can::CanBus> bus_;
-  std::atomic<bool> running_{true};
-  std::atomic<std::size_t> undecodable_{0};
-  std::atomic<std::size_t> unpaired_{0};
-  std::optional<can::LegTorqueCommand> pending_left_;  // listener thread only
-  std::atomic<std::uint8_t> last_command_counter_{0};
-  std::atomic<std::int64_t> last_command_ns_{0};
-  std::mutex mutex_;
-  std::vector<SniffedFrame> frames_;
-  std::thread thread_;
-};
-
 // The whole command a pair of leg frames carried (nullptr: not the pair's second frame).
-const can::JointTorqueCommand* as_command(const SniffedFrame& f) {
+const can::JointTorqueCommand* as_command(const RecordedFrame& f) {
   return f.command ? &*f.command : nullptr;
 }
 
 // The node status a feedback or heartbeat frame reports (nullopt: another frame).
-std::optional<std::pair<std::size_t, can::NodeStatus>> node_status(const SniffedFrame& f) {
+std::optional<std::pair<std::size_t, can::NodeStatus>> node_status(const RecordedFrame& f) {
+  if (f.verdict != can::Rejection::kNone) return std::nullopt;
   if (const auto* fb = std::get_if<can::JointFeedback>(&f.decoded.payload)) {
     return std::make_pair(static_cast<std::size_t>(fb->node), fb->status);
   }
@@ -238,7 +160,7 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   dds::Writer commands(context, topics::kJointCommand);
   LatestReader<msg::GatewayStatus, msg::GatewayStatusPubSubType> status(context,
                                                                         topics::kGatewayStatus);
-  BusListener listener(bus);
+  CanBusRecorder listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE,
                          {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50",
                           "--count-allocations", "true"},
@@ -372,16 +294,17 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   ASSERT_TRUE(have_first) << "no sensor_frame\n" << gateway.stderr_text() << nodes.stderr_text();
   std::this_thread::sleep_for(200ms);  // the last frames, a fresh gateway_status
   const std::optional<msg::GatewayStatus> st = status.latest();
+  const std::int64_t silence_end_ns = now_ns();  // the controller silent for 200 ms
   EXPECT_EQ(nodes.signal_and_wait(SIGTERM, 10s), 0) << nodes.stderr_text();
   EXPECT_EQ(gateway.signal_and_wait(SIGTERM, 10s), 0) << gateway.stderr_text();
   listener.stop();
   ASSERT_TRUE(st) << "no gateway_status";
-  const std::vector<SniffedFrame> frames = listener.frames();
+  const std::vector<RecordedFrame> frames = listener.frames();
 
   // Frame by frame: an enabled joint carries a good torque (|tau| <= 2 N m, never a hostile
   // value), a disabled one 0.
   std::size_t command_frames = 0, enabled_bad = 0, disabled_with_torque = 0;
-  for (const SniffedFrame& f : frames) {
+  for (const RecordedFrame& f : frames) {
     const auto* cmd = as_command(f);
     if (cmd == nullptr) continue;
     ++command_frames;
@@ -396,6 +319,36 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   EXPECT_GT(command_frames, 3000U);
   EXPECT_EQ(enabled_bad, 0U) << "an enabled joint with a torque the controller did not send";
   EXPECT_EQ(disabled_with_torque, 0U);
+
+  // The controller falls silent after its last command (the end of this run): the gateway's
+  // 20 ms command timeout sends every joint disabled, torque 0, and keeps doing so. Measured on
+  // the bus, the nodes' side: from the controller's last command to the first all-disabled
+  // command after the last enabled one; stated: the timeout + 10 ms (this VM's scheduling).
+  {
+    constexpr double kCommandTimeout_ms = 20.0, kTolerance_ms = 10.0;
+    const std::int64_t last_sent_ns = sent.back().time_ns;
+    std::int64_t last_enabled_ns = last_sent_ns;
+    for (const RecordedFrame& f : frames) {
+      if (f.command && f.time_ns > last_sent_ns && !all_disabled(*f.command)) {
+        last_enabled_ns = f.time_ns;
+      }
+    }
+    const SafeStateAtTheNodes safe = safe_state_after(frames, last_enabled_ns, silence_end_ns);
+    const double to_safe_ms =
+        safe.first_safe_ns == 0 ? -1.0 : static_cast<double>(safe.first_safe_ns - last_sent_ns) * 1e-6;
+    std::printf(
+        "controller silent: last command -> first all-disabled command at the nodes %.2f ms "
+        "(timeout %.0f ms; last enabled one %.2f ms after it), then %zu all-disabled, %zu "
+        "enabled in the %.0f ms of silence\n",
+        to_safe_ms, kCommandTimeout_ms, static_cast<double>(last_enabled_ns - last_sent_ns) * 1e-6,
+        safe.safe_commands, safe.unsafe_after,
+        static_cast<double>(silence_end_ns - last_sent_ns) * 1e-6);
+    ASSERT_NE(safe.first_safe_ns, 0) << "the nodes never got a disabled command";
+    EXPECT_LE(last_enabled_ns - last_sent_ns, 5'000'000) << "enabled commands long after the last";
+    EXPECT_LE(to_safe_ms, kCommandTimeout_ms + kTolerance_ms);
+    EXPECT_EQ(safe.unsafe_after, 0U);
+    EXPECT_GT(safe.safe_commands, 100U) << "not kept disabled while the controller was silent";
+  }
 
   // Per command: the frames answering its cycle (its counter) from its send to the next send
   // answering a cycle with the same counter.
@@ -574,6 +527,21 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
       << log;
   EXPECT_EQ(listener.undecodable(), 0U);
   EXPECT_EQ(listener.unpaired(), 0U) << "a leg's command frame without the other leg's of its cycle";
+
+  // The bus loop neither allocated nor freed once it had forwarded 1000 commands
+  // (--count-allocations; gateway_status and the summary). Sanitizer builds own the allocator:
+  // nothing is counted there, and the log says so.
+  if (has(log, "--count-allocations: not available in this build")) {
+    std::printf("allocation counting not available in this build (sanitizers): not asserted\n");
+  } else {
+    EXPECT_TRUE(st->allocation_counting()) << "counting never started (1000 commands forwarded)";
+    EXPECT_EQ(st->rt_thread_allocations(), 0U) << log;
+    EXPECT_EQ(st->rt_thread_frees(), 0U) << log;
+    EXPECT_TRUE(has(log, "rt_thread_allocations=0 rt_thread_frees=0")) << log;
+    std::printf("bus thread after 1000 commands: %llu allocations, %llu frees\n",
+                static_cast<unsigned long long>(st->rt_thread_allocations()),
+                static_cast<unsigned long long>(st->rt_thread_frees()));
+  }
 }
 
 // --- the nodes' command watchdog
@@ -590,7 +558,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   dds::DdsContext context(context_config(kWatchdogDomain, "hostile_wd", "controller-peer"));
   dds::Reader sensors(context, topics::kSensorFrame.with_profile(dds::qos::kStream1kHzLog));
   dds::Writer commands(context, topics::kJointCommand);
-  BusListener listener(bus);
+  CanBusRecorder listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE, {"--joints", "4", "--can-bus", bus}, kWatchdogDomain,
                          "hostile_wd", dir + "/gateway");
   ASSERT_TRUE(dds::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
@@ -637,7 +605,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   EXPECT_EQ(nodes.signal_and_wait(SIGTERM, 10s), 0) << nodes.stderr_text();
   EXPECT_EQ(gateway.signal_and_wait(SIGTERM, 10s), 0) << gateway.stderr_text();
   listener.stop();
-  const std::vector<SniffedFrame> frames = listener.frames();
+  const std::vector<RecordedFrame> frames = listener.frames();
 
   for (std::size_t e = 0; e < episodes.size(); ++e) {
     SCOPED_TRACE("episode " + std::to_string(e));
@@ -649,7 +617,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
         active_again_ns{};
     std::array<std::size_t, kJoints> active_while_stopped{};
     std::int64_t first_enabled_after_ns = 0;
-    for (const SniffedFrame& f : frames) {
+    for (const RecordedFrame& f : frames) {
       if (f.time_ns < ep.stop_ns - 100'000'000) continue;
       if (const auto* cmd = as_command(f)) {
         if (f.time_ns < ep.resume_ns) {
