@@ -104,7 +104,7 @@ bool has(const std::string& text, const std::string& part) {
 
 enum class Kind {
   kGood,
-  kNanTorque,        // one joint NaN: that joint disabled, the others forwarded
+  kNanTorque,        // one joint NaN: the whole command sent disabled
   kInfTorque,        // +Inf
   kMinusInfTorque,   // -Inf
   kBeyondRange,      // 1.5 x the protocol's range (450 N m)
