@@ -3,15 +3,19 @@
 // listens on the bus like any participant, decoding every frame with the protocol's decoder
 // (can::decode). Asserted:
 //   - hostile joint_command messages (NaN / +-Inf torques, torques beyond the protocol's range,
-//     joint_count 0, 1, 5 and 2^32 - 1, stale, far-future and 2^64 - 1 sample indices, a second
+//     finite torques within it but beyond the plant's actuator limit (the gateway's default
+//     --torque-limit-nm: HUALEX's 243.5 N m), joint_count 0, 1, 5 and 2^32 - 1, stale, far-future and 2^64 - 1 sample indices, a second
 //     command for an answered cycle, enable=false with a torque, NaN in the monitor-only fields,
 //     a header stamp from the future) never become an enabled torque on the bus: frame by frame,
 //     an enabled joint carries a torque the controller sent for that cycle and a disabled one 0;
-//     a command with a bad torque goes out with that joint disabled (the others forwarded); a
-//     command with a wrong joint_count, a stale index or a duplicate goes out not at all (no frame
+//     a command with a bad torque on one joint goes out as one frame with every joint disabled,
+//     torque 0 (rejected whole, never clamped); a command with a wrong joint_count, a stale index or a duplicate goes out not at all (no frame
 //     answers its cycle); enable=false goes out as a frame with every joint disabled, torque 0.
 //     The gateway counts them (gateway_status: commands_rejected_joint_count, torques_rejected,
-//     commands_stale, commands_duplicated) and logs them;
+//     torques_over_limit, commands_rejected_torque, commands_stale, commands_duplicated), publishes
+//     the limits in force (torque_limit_nm: the plant's, hualex::joint_peak_torques_nm of the
+//     URDF) and logs them; its bus loop neither allocates nor frees after 1000 commands
+//     (--count-allocations: gateway_status rt_thread_allocations, rt_thread_frees);
 //   - the nodes' own command watchdog: the gateway SIGSTOPped, the nodes report kCommandTimeout
 //     (feedback and heartbeat) within their 20 ms timeout + a stated tolerance of the last command
 //     frame on the bus and hold it (zero torque) until commands come again; SIGCONT: an enabled
@@ -41,7 +45,10 @@
 #include "dds/wait.hpp"
 #include "support/scaled_waits.hpp"
 #include "dds/writer.hpp"
+#include "bus_recorder.hpp"
 #include "fault_process.hpp"
+#include "hualex/hydraulic_actuator.hpp"
+#include "hualex/urdf_loader.hpp"
 
 namespace exo::fault_test {
 namespace {
@@ -70,95 +77,17 @@ double good_torque(std::uint64_t s, std::size_t j) {
 }
 constexpr double kMaxGoodTorque = 2.0;
 constexpr double kHostileTorque = 50.0;  // in the protocol's range: would show if forwarded
-
-struct SniffedFrame {
-  std::int64_t time_ns;
-  can::DecodedFrame decoded;
-  // Set on a right leg's command frame that completes a pair (the left frame with the same
-  // counter came just before it): the whole command of that cycle, as the nodes see it.
-  std::optional<can::JointTorqueCommand> command;
-};
-
-// A participant on the udp CAN group that only listens; keeps the frames the protocol's
-// stateless decoder accepts (content: id, DLC, CRC, ranges), with their arrival time.
-class BusListener {
- public:
-  explicit BusListener(const std::string& uri) : bus_(can::open_can_bus(uri)) {
-    thread_ = std::thread([this] {
-      can_frame frame{};
-      while (running_) {
-        if (!bus_->receive(frame, 2ms)) continue;
-        SniffedFrame f{now_ns(), {}};
-        if (can::decode(frame, f.decoded) != can::Rejection::kNone) {
-          ++undecodable_;
-          continue;
-        }
-        if (const auto* leg = std::get_if<can::LegTorqueCommand>(&f.decoded.payload)) {
-          // The gateway sends both legs' frames of a cycle, left then right, or neither.
-          if (leg->leg == 0) {
-            unpaired_ += pending_left_.has_value();
-            pending_left_ = *leg;
-          } else if (pending_left_ && pending_left_->counter == leg->counter) {
-            can::JointTorqueCommand whole;
-            whole.counter = leg->counter;
-            for (std::size_t i = 0; i < can::kJointsPerLeg; ++i) {
-              whole.torque_Nm[i] = pending_left_->torque_Nm[i];
-              whole.enable[i] = pending_left_->enable[i];
-              whole.torque_Nm[can::kJointsPerLeg + i] = leg->torque_Nm[i];
-              whole.enable[can::kJointsPerLeg + i] = leg->enable[i];
-            }
-            f.command = whole;
-            pending_left_.reset();
-            last_command_counter_ = leg->counter;
-            last_command_ns_ = f.time_ns;
-          } else {
-            unpaired_ += 1 + pending_left_.has_value();
-            pending_left_.reset();
-          }
-        }
-        std::lock_guard<std::mutex> lock(mutex_);
-        frames_.push_back(f);
-      }
-    });
-  }
-  // The counter of the last command frame seen and when (0: none yet).
-  std::pair<std::uint8_t, std::int64_t> last_command() const {
-    const std::int64_t at = last_command_ns_;
-    return {last_command_counter_, at};
-  }
-  ~BusListener() { stop(); }
-  void stop() {
-    running_ = false;
-    if (thread_.joinable()) thread_.join();
-  }
-  std::vector<SniffedFrame> frames() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return frames_;
-  }
-  std::size_t undecodable() const { return undecodable_; }
-  // Command frames without their other leg's frame of the same cycle.
-  std::size_t unpaired() const { return unpaired_; }
-
- private:
-  std::unique_ptr<can::CanBus> bus_;
-  std::atomic<bool> running_{true};
-  std::atomic<std::size_t> undecodable_{0};
-  std::atomic<std::size_t> unpaired_{0};
-  std::optional<can::LegTorqueCommand> pending_left_;  // listener thread only
-  std::atomic<std::uint8_t> last_command_counter_{0};
-  std::atomic<std::int64_t> last_command_ns_{0};
-  std::mutex mutex_;
-  std::vector<SniffedFrame> frames_;
-  std::thread thread_;
-};
+// Finite, within the protocol's +-300 N m, beyond every HUALEX joint's 243.5 N m actuator limit.
+constexpr double kOverLimitTorque = 260.0;
 
 // The whole command a pair of leg frames carried (nullptr: not the pair's second frame).
-const can::JointTorqueCommand* as_command(const SniffedFrame& f) {
+const can::JointTorqueCommand* as_command(const RecordedFrame& f) {
   return f.command ? &*f.command : nullptr;
 }
 
 // The node status a feedback or heartbeat frame reports (nullopt: another frame).
-std::optional<std::pair<std::size_t, can::NodeStatus>> node_status(const SniffedFrame& f) {
+std::optional<std::pair<std::size_t, can::NodeStatus>> node_status(const RecordedFrame& f) {
+  if (f.verdict != can::Rejection::kNone) return std::nullopt;
   if (const auto* fb = std::get_if<can::JointFeedback>(&f.decoded.payload)) {
     return std::make_pair(static_cast<std::size_t>(fb->node), fb->status);
   }
@@ -176,11 +105,12 @@ bool has(const std::string& text, const std::string& part) {
 
 enum class Kind {
   kGood,
-  kNanTorque,        // one joint NaN: that joint disabled, the others forwarded
+  kNanTorque,        // one joint NaN: the whole command sent disabled
   kInfTorque,        // +Inf
   kMinusInfTorque,   // -Inf
   kBeyondRange,      // 1.5 x the protocol's range (450 N m)
   kJustBeyondRange,  // 0.5 N m beyond it (-300.5 N m: raw -30050 > 30000)
+  kOverLimit,        // finite, in the protocol's range, beyond the plant's limit (+-260 N m)
   kJointCountZero,   // rejected whole: no frame for the cycle
   kJointCountOne,    // (the 1-DOF rig's count on HUALEX)
   kJointCountFive,
@@ -193,15 +123,18 @@ enum class Kind {
   kNanMonitorFields,    // good torques, NaN SAC / PD parts and gains (the gateway ignores them)
   kFutureStamp,         // good torques, header stamp 10 s ahead (the gateway pairs by index)
 };
-constexpr int kKinds = 17;
+constexpr int kKinds = 18;
 const char* kKindNames[kKinds] = {
     "good",          "NaN torque",         "+Inf torque",           "-Inf torque",
-    "1.5 x range",   "range + 0.5 N m",        "joint_count 0",         "joint_count 1",
+    "1.5 x range",   "range + 0.5 N m",    "over the joint limit",  "joint_count 0",         "joint_count 1",
     "joint_count 5", "joint_count 2^32-1", "stale index",           "future index",
     "index 2^64-1",  "duplicate",          "enable=false + torque", "NaN SAC/PD/gains",
     "future stamp"};
 
-bool bad_torque(Kind k) { return k >= Kind::kNanTorque && k <= Kind::kJustBeyondRange; }
+// Beyond what the CAN frame can carry (torques_rejected) or beyond the plant's limit
+// (torques_over_limit): either way the command is rejected whole.
+bool invalid_torque(Kind k) { return k >= Kind::kNanTorque && k <= Kind::kJustBeyondRange; }
+bool bad_torque(Kind k) { return invalid_torque(k) || k == Kind::kOverLimit; }
 bool bad_joint_count(Kind k) { return k >= Kind::kJointCountZero && k <= Kind::kJointCountMax; }
 bool bad_index(Kind k) { return k >= Kind::kStaleIndex && k <= Kind::kMaxIndex; }
 
@@ -228,9 +161,10 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   dds::Writer commands(context, topics::kJointCommand);
   LatestReader<msg::GatewayStatus, msg::GatewayStatusPubSubType> status(context,
                                                                         topics::kGatewayStatus);
-  BusListener listener(bus);
+  CanBusRecorder listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE,
-                         {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50"},
+                         {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50",
+                          "--count-allocations", "true"},
                          kCommandDomain, "hostile_gw", dir + "/gateway");
   ASSERT_TRUE(exo::test::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
@@ -295,6 +229,9 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
       case Kind::kJustBeyondRange:
         c.torque()[bad_joint] = -(can::kMaxTorque_Nm + 0.5);
         break;
+      case Kind::kOverLimit:
+        c.torque()[bad_joint] = (s / 4) % 2 == 0 ? kOverLimitTorque : -kOverLimitTorque;
+        break;
       case Kind::kJointCountZero:
       case Kind::kJointCountOne:
       case Kind::kJointCountFive:
@@ -358,16 +295,17 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   ASSERT_TRUE(have_first) << "no sensor_frame\n" << gateway.stderr_text() << nodes.stderr_text();
   std::this_thread::sleep_for(200ms);  // the last frames, a fresh gateway_status
   const std::optional<msg::GatewayStatus> st = status.latest();
+  const std::int64_t silence_end_ns = now_ns();  // the controller silent for 200 ms
   EXPECT_EQ(nodes.signal_and_wait(SIGTERM, 10s), 0) << nodes.stderr_text();
   EXPECT_EQ(gateway.signal_and_wait(SIGTERM, 10s), 0) << gateway.stderr_text();
   listener.stop();
   ASSERT_TRUE(st) << "no gateway_status";
-  const std::vector<SniffedFrame> frames = listener.frames();
+  const std::vector<RecordedFrame> frames = listener.frames();
 
   // Frame by frame: an enabled joint carries a good torque (|tau| <= 2 N m, never a hostile
   // value), a disabled one 0.
   std::size_t command_frames = 0, enabled_bad = 0, disabled_with_torque = 0;
-  for (const SniffedFrame& f : frames) {
+  for (const RecordedFrame& f : frames) {
     const auto* cmd = as_command(f);
     if (cmd == nullptr) continue;
     ++command_frames;
@@ -382,6 +320,36 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   EXPECT_GT(command_frames, 3000U);
   EXPECT_EQ(enabled_bad, 0U) << "an enabled joint with a torque the controller did not send";
   EXPECT_EQ(disabled_with_torque, 0U);
+
+  // The controller falls silent after its last command (the end of this run): the gateway's
+  // 20 ms command timeout sends every joint disabled, torque 0, and keeps doing so. Measured on
+  // the bus, the nodes' side: from the controller's last command to the first all-disabled
+  // command after the last enabled one; stated: the timeout + 10 ms (this VM's scheduling).
+  {
+    constexpr double kCommandTimeout_ms = 20.0, kTolerance_ms = 10.0;
+    const std::int64_t last_sent_ns = sent.back().time_ns;
+    std::int64_t last_enabled_ns = last_sent_ns;
+    for (const RecordedFrame& f : frames) {
+      if (f.command && f.time_ns > last_sent_ns && !all_disabled(*f.command)) {
+        last_enabled_ns = f.time_ns;
+      }
+    }
+    const SafeStateAtTheNodes safe = safe_state_after(frames, last_enabled_ns, silence_end_ns);
+    const double to_safe_ms =
+        safe.first_safe_ns == 0 ? -1.0 : static_cast<double>(safe.first_safe_ns - last_sent_ns) * 1e-6;
+    std::printf(
+        "controller silent: last command -> first all-disabled command at the nodes %.2f ms "
+        "(timeout %.0f ms; last enabled one %.2f ms after it), then %zu all-disabled, %zu "
+        "enabled in the %.0f ms of silence\n",
+        to_safe_ms, kCommandTimeout_ms, static_cast<double>(last_enabled_ns - last_sent_ns) * 1e-6,
+        safe.safe_commands, safe.unsafe_after,
+        static_cast<double>(silence_end_ns - last_sent_ns) * 1e-6);
+    ASSERT_NE(safe.first_safe_ns, 0) << "the nodes never got a disabled command";
+    EXPECT_LE(last_enabled_ns - last_sent_ns, 5'000'000) << "enabled commands long after the last";
+    EXPECT_LE(to_safe_ms, kCommandTimeout_ms + kTolerance_ms);
+    EXPECT_EQ(safe.unsafe_after, 0U);
+    EXPECT_GT(safe.safe_commands, 100U) << "not kept disabled while the controller was silent";
+  }
 
   // Per command: the frames answering its cycle (its counter) from its send to the next send
   // answering a cycle with the same counter.
@@ -435,7 +403,7 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
     bool all_off = true;
     for (std::size_t j = 0; j < kJoints; ++j)
       all_off = all_off && !a.enable[j] && a.torque_Nm[j] == 0.0;
-    if (all_off && x.kind != Kind::kDisabledWithTorque) {
+    if (all_off && x.kind != Kind::kDisabledWithTorque && !bad_torque(x.kind)) {
       ++o.withheld;
       continue;
     }
@@ -443,8 +411,8 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
     for (std::size_t j = 0; j < kJoints; ++j) {
       std::int16_t raw = 0;
       ASSERT_TRUE(can::torque_to_raw(good_torque(x.cycle, j), raw));
-      const bool enabled_expected = x.kind != Kind::kDisabledWithTorque &&
-                                    !(bad_torque(x.kind) && j == bad_joint_of(x.cycle));
+      // A bad torque on any joint: every joint off (the command rejected whole).
+      const bool enabled_expected = x.kind != Kind::kDisabledWithTorque && !bad_torque(x.kind);
       if (enabled_expected) {
         ok = ok && a.enable[j] && a.torque_Nm[j] == can::raw_to_torque(raw);
       } else {
@@ -479,32 +447,47 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   }
 
   // Counted (gateway_status, appended fields) and logged.
-  std::uint64_t joint_count_sent = 0, torque_sent = 0, index_sent = 0;
+  std::uint64_t joint_count_sent = 0, invalid_sent = 0, over_limit_sent = 0, index_sent = 0;
+  std::size_t invalid_frames = 0, over_limit_frames = 0;  // their all-disabled frames seen
   for (int k = 0; k < kKinds; ++k) {
     const Kind kind = static_cast<Kind>(k);
-    joint_count_sent += bad_joint_count(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-    torque_sent += bad_torque(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-    index_sent += bad_index(kind) ? sent_by_kind[static_cast<std::size_t>(k)] : 0;
-  }
-  std::size_t torque_frames = 0;  // bad-torque commands whose frame went out (joint disabled)
-  for (int k = 0; k < kKinds; ++k) {
-    if (bad_torque(static_cast<Kind>(k)))
-      torque_frames += outcome[static_cast<std::size_t>(k)].as_expected;
+    const std::uint64_t n = sent_by_kind[static_cast<std::size_t>(k)];
+    const std::size_t seen = outcome[static_cast<std::size_t>(k)].as_expected;
+    joint_count_sent += bad_joint_count(kind) ? n : 0;
+    invalid_sent += invalid_torque(kind) ? n : 0;
+    invalid_frames += invalid_torque(kind) ? seen : 0;
+    over_limit_sent += kind == Kind::kOverLimit ? n : 0;
+    over_limit_frames += kind == Kind::kOverLimit ? seen : 0;
+    index_sent += bad_index(kind) ? n : 0;
   }
   const std::string log = gateway.stderr_text();
   std::printf(
       "gateway_status: commands_received %llu, rejected_joint_count %llu (sent %llu), "
-      "torques_rejected %llu (sent %llu, %zu frames seen), stale %llu (bad index sent "
-      "%llu), duplicated %llu (sent %llu)\n",
+      "torques_rejected %llu (sent %llu, %zu frames seen), torques_over_limit %llu (sent %llu, "
+      "%zu frames seen), commands_rejected_torque %llu, stale %llu (bad index sent %llu), "
+      "duplicated %llu (sent %llu), torque_limit_nm %.2f %.2f %.2f %.2f\n",
       static_cast<unsigned long long>(st->commands_received()),
       static_cast<unsigned long long>(st->commands_rejected_joint_count()),
       static_cast<unsigned long long>(joint_count_sent),
       static_cast<unsigned long long>(st->torques_rejected()),
-      static_cast<unsigned long long>(torque_sent), torque_frames,
+      static_cast<unsigned long long>(invalid_sent), invalid_frames,
+      static_cast<unsigned long long>(st->torques_over_limit()),
+      static_cast<unsigned long long>(over_limit_sent), over_limit_frames,
+      static_cast<unsigned long long>(st->commands_rejected_torque()),
       static_cast<unsigned long long>(st->commands_stale()),
       static_cast<unsigned long long>(index_sent),
       static_cast<unsigned long long>(st->commands_duplicated()),
-      static_cast<unsigned long long>(duplicates_sent));
+      static_cast<unsigned long long>(duplicates_sent), st->torque_limit_nm()[0],
+      st->torque_limit_nm()[1], st->torque_limit_nm()[2], st->torque_limit_nm()[3]);
+  // The limits in force are the plant's (no --torque-limit-nm given): each HUALEX actuator's peak
+  // over its joint's range, as exo-controller's safety supervisor takes them.
+  const std::array<double, 4> plant = hualex::joint_peak_torques_nm(
+      hualex::load_exo_model(std::string(EXO_SOURCE_DIR) + "/deploy/models/hualex.urdf"));
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    EXPECT_EQ(st->torque_limit_nm()[j], plant[j]) << j;
+    EXPECT_LT(st->torque_limit_nm()[j], kOverLimitTorque) << j;
+    EXPECT_GT(st->torque_limit_nm()[j], kMaxGoodTorque) << j;
+  }
   // joint_command is best effort: what the gateway counted is at most what was sent; on
   // loopback every sample arrives, so the counts are exact unless the reader lost some.
   const std::uint64_t published = sent.size() + duplicates_sent;
@@ -514,21 +497,52 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   const std::uint64_t lost = published - st->commands_received();
   EXPECT_LE(st->commands_rejected_joint_count(), joint_count_sent);
   EXPECT_GE(st->commands_rejected_joint_count() + lost, joint_count_sent);
-  // A bad torque is checked only in a command that answers a current cycle (a late one is stale).
-  EXPECT_GE(st->torques_rejected(), torque_frames);
-  EXPECT_LE(st->torques_rejected(), torque_sent);
+  // A bad torque is checked only in a command that answers a current cycle (a late one is stale)
+  // and is not withheld (a node silent: sent disabled anyway, uncounted; an all-disabled frame
+  // seen for it may be that).
+  const std::size_t at_withheld = log.find("withheld_node_silent=");
+  ASSERT_NE(at_withheld, std::string::npos) << log;
+  const std::uint64_t withheld = std::stoull(log.substr(at_withheld + 21));
+  EXPECT_GE(st->torques_rejected() + withheld, invalid_frames);
+  EXPECT_LE(st->torques_rejected(), invalid_sent);
+  EXPECT_GE(st->torques_over_limit() + withheld, over_limit_frames);
+  EXPECT_LE(st->torques_over_limit(), over_limit_sent);
+  EXPECT_GT(st->torques_over_limit(), 0U) << "no over-limit command was checked";
+  // One bad joint per hostile command: one rejected command per bad torque.
+  EXPECT_EQ(st->commands_rejected_torque(), st->torques_rejected() + st->torques_over_limit());
   EXPECT_GE(st->commands_stale() + lost, index_sent);
   EXPECT_GE(st->commands_duplicated() + lost, duplicates_sent);
   EXPECT_GT(st->commands_duplicated(), 0U) << "no duplicate reached the gateway";
   EXPECT_TRUE(
       has(log, "command rejected: joint_count is not the rig's, not forwarded joint_count=0"))
       << log;
-  EXPECT_TRUE(has(log, "joint disabled: invalid torque")) << log;
+  EXPECT_TRUE(has(log, "command rejected, sent disabled: invalid torque joint=")) << log;
+  EXPECT_TRUE(has(log, "command rejected, sent disabled: torque beyond the joint's limit joint="))
+      << log;
+  EXPECT_TRUE(has(log, "torques_over_limit=" + std::to_string(st->torques_over_limit()) +
+                           " commands_rejected_torque=" +
+                           std::to_string(st->commands_rejected_torque())))
+      << log;
   EXPECT_TRUE(
       has(log, "rejected_joint_count=" + std::to_string(st->commands_rejected_joint_count())))
       << log;
   EXPECT_EQ(listener.undecodable(), 0U);
   EXPECT_EQ(listener.unpaired(), 0U) << "a leg's command frame without the other leg's of its cycle";
+
+  // The bus loop neither allocated nor freed once it had forwarded 1000 commands
+  // (--count-allocations; gateway_status and the summary). Sanitizer builds own the allocator:
+  // nothing is counted there, and the log says so.
+  if (has(log, "--count-allocations: not available in this build")) {
+    std::printf("allocation counting not available in this build (sanitizers): not asserted\n");
+  } else {
+    EXPECT_TRUE(st->allocation_counting()) << "counting never started (1000 commands forwarded)";
+    EXPECT_EQ(st->rt_thread_allocations(), 0U) << log;
+    EXPECT_EQ(st->rt_thread_frees(), 0U) << log;
+    EXPECT_TRUE(has(log, "rt_thread_allocations=0 rt_thread_frees=0")) << log;
+    std::printf("bus thread after 1000 commands: %llu allocations, %llu frees\n",
+                static_cast<unsigned long long>(st->rt_thread_allocations()),
+                static_cast<unsigned long long>(st->rt_thread_frees()));
+  }
 }
 
 // --- the nodes' command watchdog
@@ -545,7 +559,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   dds::DdsContext context(context_config(kWatchdogDomain, "hostile_wd", "controller-peer"));
   dds::Reader sensors(context, topics::kSensorFrame.with_profile(dds::qos::kStream1kHzLog));
   dds::Writer commands(context, topics::kJointCommand);
-  BusListener listener(bus);
+  CanBusRecorder listener(bus);
   ServiceProcess gateway(EXO_GATEWAY_EXE, {"--joints", "4", "--can-bus", bus}, kWatchdogDomain,
                          "hostile_wd", dir + "/gateway");
   ASSERT_TRUE(exo::test::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
@@ -592,7 +606,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   EXPECT_EQ(nodes.signal_and_wait(SIGTERM, 10s), 0) << nodes.stderr_text();
   EXPECT_EQ(gateway.signal_and_wait(SIGTERM, 10s), 0) << gateway.stderr_text();
   listener.stop();
-  const std::vector<SniffedFrame> frames = listener.frames();
+  const std::vector<RecordedFrame> frames = listener.frames();
 
   for (std::size_t e = 0; e < episodes.size(); ++e) {
     SCOPED_TRACE("episode " + std::to_string(e));
@@ -604,7 +618,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
         active_again_ns{};
     std::array<std::size_t, kJoints> active_while_stopped{};
     std::int64_t first_enabled_after_ns = 0;
-    for (const SniffedFrame& f : frames) {
+    for (const RecordedFrame& f : frames) {
       if (f.time_ns < ep.stop_ns - 100'000'000) continue;
       if (const auto* cmd = as_command(f)) {
         if (f.time_ns < ep.resume_ns) {
