@@ -221,7 +221,8 @@ int exo::services::gateway_main(int argc, char** argv) {
       ->check(CLI::Range(10.0, 3600000.0));
   options.add("torque_limit_nm", settings.torque_limit_nm,
               "|torque| a command may carry per joint, N m: one value (every joint) or one per "
-              "joint (left hip, left knee, right hip, right knee); 0: the plant's actuator limit "
+              "joint (left hip, left knee, right hip, right knee), at most the plant's actuator "
+              "limit; 0: the plant's actuator limit "
               "(joints 1: the rig's; 4: HUALEX's hydraulic actuators' peak over each joint's range, "
               "as exo-controller). A command beyond it, or non-finite, goes out with every joint "
               "disabled (counted, logged)");
@@ -264,6 +265,14 @@ int exo::services::gateway_main(int argc, char** argv) {
       config.torque_limit_Nm = {};
       for (std::size_t joint = 0; joint < settings.joints; ++joint) {
         const double value = values[std::min(joint, values.size() - 1)];
+        // Only tighter than the actuators: a limit above what the plant's actuator can give
+        // would let through a command the controller's supervisor would never send.
+        if (value > plant[joint]) {
+          throw std::invalid_argument("torque_limit_nm: " + newton_metres(value) + " for joint " +
+                                      std::to_string(joint) + " is above the plant's actuator limit " +
+                                      newton_metres(plant[joint]) +
+                                      " (a limit may only tighten it; 0: the plant's)");
+        }
         config.torque_limit_Nm[joint] = value > 0 ? value : plant[joint];
       }
       config.validate();

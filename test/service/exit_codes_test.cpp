@@ -94,3 +94,31 @@ TEST(ServiceExitCodes, BadRealTimeOptionsAreConfigurationErrors) {
 }
 
 }  // namespace
+
+// The gateway's torque limits only tighten the plant's actuators' (HUALEX 243.5 N m per joint,
+// the rig 100 N m): a value above them, beyond the frames' 300 N m, negative, or the wrong number
+// of values is a configuration error naming the key; one line, before any participant exists.
+TEST(ServiceExitCodes, GatewayTorqueLimitsAboveThePlantsAreConfigurationErrors) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--joints", "4", "--torque-limit-nm", "250"}, "above the plant's actuator limit"},
+      {{"--joints", "4", "--torque-limit-nm", "100", "100", "250", "100"}, "for joint 2"},
+      {{"--joints", "1", "--torque-limit-nm", "120"}, "above the plant's actuator limit"},
+      {{"--joints", "4", "--torque-limit-nm", "400"}, "is not in [0"},
+      {{"--joints", "4", "--torque-limit-nm", "-1"}, "is not in [0"},
+      {{"--joints", "4", "--torque-limit-nm", "100", "100"}, "2 values"},
+  };
+  for (const auto& [args, reason] : cases) {
+    std::string err;
+    EXPECT_EQ(run_to_completion(binary("exo-gateway"),
+                                with_common([&] {
+                                  auto a = args;
+                                  a.insert(a.end(), {"--qos-file", qos_file()});
+                                  return a;
+                                }(), "exo-gateway"),
+                                &err),
+              2)
+        << args.back() << ": " << err;
+    EXPECT_NE(err.find("torque_limit_nm"), std::string::npos) << err;
+    EXPECT_NE(err.find(reason), std::string::npos) << reason << " not in: " << err;
+  }
+}
