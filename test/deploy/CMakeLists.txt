@@ -38,7 +38,9 @@ endif()
 # (security_check_test.sh). No DDS; openssl only.
 add_test(NAME test_security_check
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_check_test.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(test_security_check PROPERTIES LABELS unit TIMEOUT 60)
+# 77: openssl missing (the reason is printed).
+set_tests_properties(test_security_check PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+exo_test_timeout(60 test_security_check)
 # cmake --install into a temporary prefix: what is installed, and that the installed units name
 # the installed paths only (install_test.sh). Label `systemd`.
 if(EXO_BUILD_TESTS)

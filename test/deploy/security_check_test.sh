@@ -19,6 +19,7 @@ fail() {
   failures=$((failures + 1))
 }
 
+command -v openssl >/dev/null || { echo "SKIPPED: openssl is missing (deploy/exo setup installs it)" >&2; exit 77; }
 cp "$SRC/deploy/exo-security" "$WORK/"
 cp -r "$SRC/deploy/security" "$WORK/security"
 grep -q '^gait  *gait_phase,gait_status ' "$WORK/security/roles" \
