@@ -145,9 +145,13 @@ void run_cluster(bool lockstep) {
   ASSERT_TRUE(gateway.running());
   // Lock-step: exactly 600 steps. Real time: 1.5 s of 1 kHz ticks, of which the first are booting.
   const int kSteps = 600;
+  // Real time: the nodes run for this long by the clock. A sanitizer tree steps several times
+  // slower (and beside other tests), so it gets its time scale's worth of seconds for the same
+  // asserted number of steps (> 500).
+  const std::string realtime_duration = std::to_string(1.5 * exo::test::time_scale());
   std::vector<std::string> node_args = {EXO_SIM_NODES_BINARY, "--mode",
                                         lockstep ? "lockstep" : "realtime", "--plant", "1dof",
-                                        "--duration", lockstep ? "0.6" : "1.5",
+                                        "--duration", lockstep ? std::string("0.6") : realtime_duration,
                                         // this test reads sim_truth: lock-step waits for it
                                         "--truth-readers", lockstep ? "1" : "0"};
   node_args.insert(node_args.end(), common.begin(), common.end());
@@ -216,8 +220,9 @@ void run_cluster(bool lockstep) {
     EXPECT_NE(nodes.log().find("summary mode=lockstep steps=600"), std::string::npos)
         << nodes.log();
   } else {
-    // 1.5 s at 1 kHz minus discovery and boot: the nodes' clock advanced for most of it. No
-    // timing claims beyond that (shared CI machine).
+    // 1.5 s (times the tree's time scale) at 1 kHz minus discovery and boot: the nodes' clock
+    // advanced for at least a third of the plain tree's 1.5 s. No timing claims beyond that
+    // (shared CI machine).
     EXPECT_GT(indices.back(), 500U) << nodes.log();
     EXPECT_GT(truth_indices.size(), 500U);
   }
