@@ -53,8 +53,9 @@ const char* to_string(msg::SensorFrameRejection reason) {
   return "unknown";  // a newer peer's reason
 }
 
-monitor::EstimatorStatusSample to_sample(const msg::EstimatorStatus& in, double now) {
-  monitor::EstimatorStatusSample s;
+// What EstimatorStatus and GaitStatus both carry (monitor::SensorFrameChecksSample).
+template <class Status>
+void to_checks_sample(const Status& in, double now, monitor::SensorFrameChecksSample& s) {
   s.time_s = now;
   s.frames_received = in.frames_received();
   s.frames_accepted = in.frames_accepted();
@@ -62,34 +63,28 @@ monitor::EstimatorStatusSample to_sample(const msg::EstimatorStatus& in, double 
   s.joint_count_mismatches = in.joint_count_mismatches();
   s.node_status_invalid = in.node_status_invalid();
   s.future_stamps = in.future_stamps();
-  s.imu_rejected = in.imu_rejected();
-  s.encoder_readings_rejected = in.encoder_readings_rejected();
   s.repeated_frames = in.repeated_frames();
-  s.skipped_samples = in.skipped_samples();
   s.restarts = in.restarts();
   s.sensor_frames_lost = in.sensor_frames_lost();
   s.last_rejection = to_string(in.last_rejection());
   s.last_rejection_sample_index = in.last_rejection_sample_index();
+}
+
+monitor::EstimatorStatusSample to_sample(const msg::EstimatorStatus& in, double now) {
+  monitor::EstimatorStatusSample s;
+  to_checks_sample(in, now, s);
+  s.imu_rejected = in.imu_rejected();
+  s.encoder_readings_rejected = in.encoder_readings_rejected();
+  s.skipped_samples = in.skipped_samples();
   return s;
 }
 
 monitor::GaitStatusSample to_sample(const msg::GaitStatus& in, double now) {
   monitor::GaitStatusSample s;
-  s.time_s = now;
-  s.frames_received = in.frames_received();
-  s.frames_accepted = in.frames_accepted();
-  s.frames_rejected = in.frames_rejected();
-  s.joint_count_mismatches = in.joint_count_mismatches();
-  s.node_status_invalid = in.node_status_invalid();
-  s.future_stamps = in.future_stamps();
+  to_checks_sample(in, now, s);
   s.plantar_pressure_invalid = in.plantar_pressure_invalid();
-  s.repeated_frames = in.repeated_frames();
-  s.restarts = in.restarts();
   s.left_strides = in.left_strides();
   s.right_strides = in.right_strides();
-  s.sensor_frames_lost = in.sensor_frames_lost();
-  s.last_rejection = to_string(in.last_rejection());
-  s.last_rejection_sample_index = in.last_rejection_sample_index();
   return s;
 }
 

@@ -151,42 +151,36 @@ struct GatewayStatusSample {
 };
 
 // EstimatorStatus and GaitStatus: the input checks of the two sensor_frame readers, cumulative
-// since the service started. last_rejection: the reason's name ("none", "joint_count",
-// "node_status", "future_stamp", "plantar_pressure", "imu", "encoder_reading").
-struct EstimatorStatusSample {
+// since the service started. What both readers check (can/sensor_frame_checks.hpp) is the base;
+// last_rejection: the reason's name ("none", "joint_count", "node_status", "future_stamp",
+// "plantar_pressure", "imu", "encoder_reading").
+struct SensorFrameChecksSample {
   double time_s = 0.0;
   std::uint64_t frames_received = 0;
   std::uint64_t frames_accepted = 0;
-  std::uint64_t frames_rejected = 0;  // whole: joint_count + node_status + future_stamp
+  std::uint64_t frames_rejected = 0;  // whole frames, for any of the reader's reasons
   std::uint64_t joint_count_mismatches = 0;
   std::uint64_t node_status_invalid = 0;
   std::uint64_t future_stamps = 0;
-  std::uint64_t imu_rejected = 0;               // IMU values of accepted frames
-  std::uint64_t encoder_readings_rejected = 0;  // joint readings of accepted frames
   std::uint64_t repeated_frames = 0;
-  std::uint64_t skipped_samples = 0;
   std::uint64_t restarts = 0;
   std::uint64_t sensor_frames_lost = 0;
   std::string last_rejection = "none";
   std::uint64_t last_rejection_sample_index = 0;
 };
 
-struct GaitStatusSample {
-  double time_s = 0.0;
-  std::uint64_t frames_received = 0;
-  std::uint64_t frames_accepted = 0;
-  std::uint64_t frames_rejected = 0;  // whole: joint_count + node_status + future_stamp + plantar
-  std::uint64_t joint_count_mismatches = 0;
-  std::uint64_t node_status_invalid = 0;
-  std::uint64_t future_stamps = 0;
+// frames_rejected: joint_count + node_status + future_stamp.
+struct EstimatorStatusSample : SensorFrameChecksSample {
+  std::uint64_t imu_rejected = 0;               // IMU values of accepted frames
+  std::uint64_t encoder_readings_rejected = 0;  // joint readings of accepted frames
+  std::uint64_t skipped_samples = 0;
+};
+
+// frames_rejected: joint_count + node_status + future_stamp + plantar.
+struct GaitStatusSample : SensorFrameChecksSample {
   std::uint64_t plantar_pressure_invalid = 0;
-  std::uint64_t repeated_frames = 0;
-  std::uint64_t restarts = 0;
   std::uint64_t left_strides = 0;
   std::uint64_t right_strides = 0;
-  std::uint64_t sensor_frames_lost = 0;
-  std::string last_rejection = "none";
-  std::uint64_t last_rejection_sample_index = 0;
 };
 
 struct PolicySnapshotSample {

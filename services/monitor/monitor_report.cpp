@@ -111,6 +111,22 @@ plot::Panel gait_band_panel(const MonitorCore& core, double from_s) {
 
 }  // namespace
 
+// The input checks both sensor_frame readers report (their summary.json objects add their own).
+json sensor_frame_checks_json(const SensorFrameChecksSample& c) {
+  return {{"frames_received", c.frames_received},
+          {"frames_accepted", c.frames_accepted},
+          {"frames_rejected", c.frames_rejected},
+          {"rejected",
+           {{"joint_count", c.joint_count_mismatches},
+            {"node_status", c.node_status_invalid},
+            {"future_stamp", c.future_stamps}}},
+          {"repeated_frames", c.repeated_frames},
+          {"restarts", c.restarts},
+          {"sensor_frames_lost", c.sensor_frames_lost},
+          {"last_rejection", c.last_rejection},
+          {"last_rejection_sample_index", c.last_rejection_sample_index}};
+}
+
 json summary_json(const MonitorCore& core, double duration_s) {
   json s = json::object();
   s["duration_s"] = number(duration_s);
@@ -216,39 +232,19 @@ json summary_json(const MonitorCore& core, double duration_s) {
   s["joint_commands"] = core.commands();
   // The input checks of the sensor_frame readers (EstimatorStatus, GaitStatus), as last reported.
   if (const auto& e = core.last_estimator_status()) {
-    s["estimator"] = {{"frames_received", e->frames_received},
-                      {"frames_accepted", e->frames_accepted},
-                      {"frames_rejected", e->frames_rejected},
-                      {"rejected",
-                       {{"joint_count", e->joint_count_mismatches},
-                        {"node_status", e->node_status_invalid},
-                        {"future_stamp", e->future_stamps},
-                        {"imu", e->imu_rejected},
-                        {"encoder_reading", e->encoder_readings_rejected}}},
-                      {"repeated_frames", e->repeated_frames},
-                      {"skipped_samples", e->skipped_samples},
-                      {"restarts", e->restarts},
-                      {"sensor_frames_lost", e->sensor_frames_lost},
-                      {"last_rejection", e->last_rejection},
-                      {"last_rejection_sample_index", e->last_rejection_sample_index}};
+    json j = sensor_frame_checks_json(*e);
+    j["rejected"]["imu"] = e->imu_rejected;
+    j["rejected"]["encoder_reading"] = e->encoder_readings_rejected;
+    j["skipped_samples"] = e->skipped_samples;
+    s["estimator"] = std::move(j);
   } else {
     s["estimator"] = nullptr;
   }
   if (const auto& g = core.last_gait_status()) {
-    s["gait"] = {{"frames_received", g->frames_received},
-                 {"frames_accepted", g->frames_accepted},
-                 {"frames_rejected", g->frames_rejected},
-                 {"rejected",
-                  {{"joint_count", g->joint_count_mismatches},
-                   {"node_status", g->node_status_invalid},
-                   {"future_stamp", g->future_stamps},
-                   {"plantar_pressure", g->plantar_pressure_invalid}}},
-                 {"repeated_frames", g->repeated_frames},
-                 {"restarts", g->restarts},
-                 {"strides", {{"left", g->left_strides}, {"right", g->right_strides}}},
-                 {"sensor_frames_lost", g->sensor_frames_lost},
-                 {"last_rejection", g->last_rejection},
-                 {"last_rejection_sample_index", g->last_rejection_sample_index}};
+    json j = sensor_frame_checks_json(*g);
+    j["rejected"]["plantar_pressure"] = g->plantar_pressure_invalid;
+    j["strides"] = {{"left", g->left_strides}, {"right", g->right_strides}};
+    s["gait"] = std::move(j);
   } else {
     s["gait"] = nullptr;
   }
