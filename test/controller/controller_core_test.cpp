@@ -62,6 +62,23 @@ SnapshotPolicyAgentConfig noiseless() {
   return c;
 }
 
+// 31 samples (3 RL steps ended) of the HUALEX law in the core with `agent`, four joints moving
+// alike; the core's counters after them.
+ControllerCounters run_hualex_core(RlAgent& agent) {
+  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
+  ControllerCore core(
+      ControllerCoreConfig{},
+      std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
+  JointStateInput s;
+  s.joint_count = 4;
+  for (uint64_t k = 0; k <= 30; ++k) {
+    s.sample_index = k;
+    for (auto& j : s.joints) j = {0.2 * std::sin(0.01 * static_cast<double>(k)), 0.1, 0.0};
+    core.step(s, {}, {}, 0.0);
+  }
+  return core.counters();
+}
+
 }  // namespace
 
 TEST(ControllerCore, WithoutAnAgentRunsTheDefaultGainsThroughTheRigLaw) {
@@ -309,18 +326,7 @@ TEST(ControllerCore, TheEmbeddedDdpgAgentTrainsOncePerRlStepOnEveryJointsTransit
   ac.min_replay_size = 1;
   learning::DdpgAgent learner(ac);
   DdpgRlAgent agent(learner, 2);
-  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
-  ControllerCore core(
-      ControllerCoreConfig{},
-      std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
-  JointStateInput s;
-  s.joint_count = 4;
-  for (uint64_t k = 0; k <= 30; ++k) {
-    s.sample_index = k;
-    for (auto& j : s.joints) j = {0.2 * std::sin(0.01 * static_cast<double>(k)), 0.1, 0.0};
-    core.step(s, {}, {}, 0.0);
-  }
-  EXPECT_EQ(core.counters().transitions_queued, 12u);  // 3 steps ended x 4 joints
+  EXPECT_EQ(run_hualex_core(agent).transitions_queued, 12u);  // 3 steps ended x 4 joints
   ASSERT_FALSE(learner.loss_history().empty());
   EXPECT_EQ(learner.loss_history().back().transitions_observed, 12);
 }
@@ -374,18 +380,7 @@ TEST(ControllerCore, PerKindLearnersLearnOnlyFromTheirOwnJoints) {
   learning::DdpgAgent hips(ac), knees(ac);
   DdpgRlAgent hip_agent(hips, 1), knee_agent(knees, 1);
   JointRoutedRlAgent agent({&hip_agent, &knee_agent, &hip_agent, &knee_agent});
-  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
-  ControllerCore core(
-      ControllerCoreConfig{},
-      std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
-  JointStateInput s;
-  s.joint_count = 4;
-  for (uint64_t k = 0; k <= 30; ++k) {
-    s.sample_index = k;
-    for (auto& j : s.joints) j = {0.2 * std::sin(0.01 * static_cast<double>(k)), 0.1, 0.0};
-    core.step(s, {}, {}, 0.0);
-  }
-  EXPECT_EQ(core.counters().transitions_queued, 12u);  // 3 steps ended x 4 joints
+  EXPECT_EQ(run_hualex_core(agent).transitions_queued, 12u);  // 3 steps ended x 4 joints
   ASSERT_EQ(hips.loss_history().size(), 3u);  // one update per RL step, once per step
   ASSERT_EQ(knees.loss_history().size(), 3u);
   EXPECT_EQ(hips.loss_history().back().transitions_observed, 6);
