@@ -28,7 +28,7 @@ endif()
 # on the machine (the lock other cluster runs take too).
 if(EXO_BUILD_TESTS)
   add_test(NAME test_systemd_cluster
-           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/systemd_cluster_test.sh
+           COMMAND flock -o /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/systemd_cluster_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_systemd_cluster PROPERTIES
     LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
@@ -53,7 +53,7 @@ endif()
 # (discovery_server_test.sh). Label `systemd`; DDS domain 182; one cluster at a time.
 if(EXO_BUILD_TESTS)
   add_test(NAME test_discovery_server
-           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
+           COMMAND flock -o /tmp/exo-cluster.lock ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_discovery_server PROPERTIES
     LABELS systemd RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

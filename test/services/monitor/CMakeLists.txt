@@ -17,7 +17,7 @@ target_compile_definitions(test_monitor_service PRIVATE
 # DDS domain 193; one cluster at a time on the machine (the lock other cluster runs take too).
 if(EXO_BUILD_TESTS)
   add_test(NAME test_monitor_live_page_browser
-           COMMAND flock /tmp/exo-cluster.lock ${CMAKE_CURRENT_LIST_DIR}/live_page_browser_test.sh
+           COMMAND flock -o /tmp/exo-cluster.lock ${CMAKE_CURRENT_LIST_DIR}/live_page_browser_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_monitor_live_page_browser PROPERTIES
     LABELS browser RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
