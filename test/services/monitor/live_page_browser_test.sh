@@ -36,7 +36,7 @@ CHROMIUM=${EXO_CHROMIUM:-$(command -v chromium || command -v chromium-browser ||
 BROWSER=("$CHROMIUM" --headless --disable-gpu --no-first-run --disable-extensions
   --user-data-dir="$OUT/chromium-profile" --window-size=1280,960)
 [[ $(id -u) -eq 0 ]] && BROWSER+=(--no-sandbox)  # Chromium refuses to run as root with its sandbox
-if ! timeout 60 "${BROWSER[@]}" --dump-dom "data:text/html,<p id=probe>ok</p>" >"$OUT/probe.html" 2>"$OUT/probe.err" \
+if ! timeout -k 5 60 "${BROWSER[@]}" --dump-dom "data:text/html,<p id=probe>ok</p>" >"$OUT/probe.html" 2>"$OUT/probe.err" \
   || ! grep -q 'id="probe"' "$OUT/probe.html"; then
   skip "chromium cannot start here: $(tail -n 3 "$OUT/probe.err" | tr '\n' ' ')"
 fi
@@ -55,7 +55,7 @@ trap 'kill -TERM $demo 2>/dev/null; wait $demo 2>/dev/null' EXIT
 # the fetches of /api/live are answered).
 read_page() {  # FILE
   local start=$SECONDS rc=0
-  timeout 60 "${BROWSER[@]}" --virtual-time-budget=2500 --dump-dom "$URL" >"$1" 2>>"$OUT/chromium.err" || rc=$?
+  timeout -k 5 60 "${BROWSER[@]}" --virtual-time-budget=2500 --dump-dom "$URL" >"$1" 2>>"$OUT/chromium.err" || rc=$?
   echo "read $(basename "$1"): $((SECONDS - start)) s, exit $rc, $(wc -c <"$1") bytes"
   return $rc
 }
@@ -76,7 +76,7 @@ sleep 5  # the simulated nodes start 2 s after the services; let the numbers beg
 read_page "$OUT/first.html" || fail "chromium could not read $URL: $(tail -n 3 "$OUT/chromium.err")"
 sleep 2
 read_page "$OUT/second.html" || fail "chromium could not read $URL the second time"
-timeout 60 "${BROWSER[@]}" --virtual-time-budget=2500 --hide-scrollbars --screenshot="$OUT/live_page.png" "$URL" \
+timeout -k 5 60 "${BROWSER[@]}" --virtual-time-budget=2500 --hide-scrollbars --screenshot="$OUT/live_page.png" "$URL" \
   >/dev/null 2>>"$OUT/chromium.err" || fail "chromium could not take a screenshot of $URL"
 
 for page in first second; do
