@@ -9,6 +9,34 @@
 // a third-order model is the optimal trade of the two for a stated jerk intensity, and it is a
 // fixed 3x1 gain at run time (no allocation, a few flops). The jerk intensity sets the bandwidth;
 // its default was chosen with the SAC closed loop (see test/estimation for measured lag/noise).
+//
+// Missed readings (a lost or late frame, a gap in the sample clock, a rejected reading). The
+// steady-state gain is optimal only for an innovation that built up over ONE period. After k
+// periods of prediction the innovation is the whole extrapolation error of k periods (the jerk
+// integrated three times, ~ j (k dt)^3 / 6), and the fixed gain read it as one period's surprise:
+// with K = (0.83, 701 s^-1, 2.9e5 s^-2), on a knee-like 1 Hz motion (test/estimation) a 30-period
+// gap left errors of 7.4 rad/s and 3.4e3 rad/s^2 after it, a 50-period gap 27 rad/s and 1.2e4
+// rad/s^2 (the filter's own: 0.03 rad/s, 17 rad/s^2), and SAC feeds (1 - 1/alpha) M^ qdd of that
+// to the actuators (test/cluster_cores: demands of 4e3-1.2e5 N m after a 50 ms gateway stall,
+// cut by the supervisor's torque and rate limits). So from the first missed reading on, the filter
+// propagates its covariance (3x3, fixed size: no allocation) and takes the time-varying Kalman
+// gain from it: after a k-period gap the acceleration gain is ~ 3.3 / (k dt)^2 instead of K3, the
+// correction goes mostly into position and the derivatives follow over the next few periods.
+// Once that gain is back within 1e-6 (relative) of the steady-state one the filter returns to
+// the fixed gain exactly (settling() tells), so a run without missed readings is unchanged.
+//
+// No lock-out. A reading farther than max_step_rad from the prediction is rejected (a glitch),
+// and the filter predicts. After a gap the prediction itself can be that far off (the exo moved
+// on zero or held torque while the gateway was stalled); every later reading was then compared
+// with an extrapolation that ran away with the last acceleration estimate, so the joint never
+// got a reading again and its velocity estimate ramped until the controller latched a velocity
+// fault for the rest of the run (the cluster's stall fault, README "HUALEX learning on the
+// cluster"). So reacquire_after_rejections rejected readings in a row that agree with each
+// other (each within max_step_rad of the one before: the encoder is continuous, the prediction
+// is what is wrong) restart the filter on the newest one, its velocity the difference of the
+// last two, its acceleration unknown (counted in reacquisitions()). Readings that jump among
+// themselves (a broken encoder) never do: the
+// filter keeps predicting and the supervisor's range and velocity checks take over.
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -29,6 +57,20 @@ struct JointStateEstimatorConfig {
   double jerk_density = 1.0e5;
   // Reject a reading that implies a jump larger than this in one sample (rad); counted.
   double max_step_rad = 0.2;
+  // reset(InitialMotion::kUnknown): the prior standard deviations of velocity and acceleration at
+  // the next reading (a restart while the joint may move; walking: |v| < ~7 rad/s, |a| < ~100
+  // rad/s^2 at the knee).
+  double restart_velocity_std_radps = 10.0;
+  double restart_acceleration_std_radps2 = 100.0;
+  // Rejected readings in a row, each within max_step_rad of the previous one, that restart the
+  // filter on the newest ("No lock-out"); >= 2.
+  int reacquire_after_rejections = 3;
+};
+
+// What the next reading after reset() assumes about the joint's motion.
+enum class InitialMotion : std::uint8_t {
+  kAtRest,   // velocity and acceleration 0, the steady-state gain (start-up: the nodes boot still)
+  kUnknown,  // velocity and acceleration unknown (the restart priors above): time-varying gain
 };
 
 struct JointStateEstimate {
@@ -41,25 +83,50 @@ class JointStateEstimator {
  public:
   explicit JointStateEstimator(const JointStateEstimatorConfig& config = {});
 
-  // Feeds one encoder reading (0 .. 2^17-1). The first reading initialises the state at rest.
-  // Out-of-range readings and implausible jumps are rejected (counted); the filter then predicts.
+  // Feeds one encoder reading (0 .. 2^17-1). The first reading initialises the state (at rest
+  // unless reset(InitialMotion::kUnknown) said otherwise). Out-of-range readings and implausible
+  // jumps are rejected (counted); the filter then predicts, as for a missed reading.
   JointStateEstimate step(int32_t ticks);
-  // A sample period without a reading (lost frame): predict only.
+  // A sample period without a reading (lost frame): predict only (the covariance grows: see
+  // "Missed readings").
   JointStateEstimate predict_only();
 
-  void reset();
+  // The next reading initialises the filter again.
+  void reset(InitialMotion motion = InitialMotion::kAtRest);
   const JointStateEstimate& estimate() const { return estimate_; }
   const Eigen::Vector3d& steady_state_gain() const { return gain_; }
+  // The gain the last accepted reading was weighted with (the steady-state one unless settling).
+  const Eigen::Vector3d& last_gain() const { return last_gain_; }
+  // True from a missed or rejected reading (or an uncertain restart) until the time-varying gain
+  // is back at the steady-state one.
+  bool settling() const { return settling_; }
   uint64_t rejected_readings() const { return rejected_; }
   uint64_t missed_readings() const { return missed_; }
+  uint64_t reacquisitions() const { return reacquisitions_; }
 
  private:
+  // One period of the model; the covariance too while settling.
   void predict();
+  // A period without a usable reading, after predict(): from here the covariance is propagated.
+  void start_settling_after_predict();
+  // The state at this reading: at rest (steady-state gain), or unknown (the restart priors,
+  // settling) around `velocity` (rad/s) with variance `velocity_variance` if that is > 0.
+  void initialise_at(int64_t unwrapped_ticks, int32_t ticks, InitialMotion motion,
+                     double velocity = 0.0, double velocity_variance = 0.0);
   void publish();
 
   JointStateEstimatorConfig config_;
   Eigen::Matrix3d transition_;
+  Eigen::Matrix3d process_;
+  double measurement_variance_ = 0.0;
   Eigen::Vector3d gain_;
+  // The steady state's covariance before a reading (predicted), the fixed point of the Riccati
+  // recursion: where settling starts when a reading is missed.
+  Eigen::Matrix3d steady_predicted_covariance_;
+  Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();  // of state_, while settling
+  Eigen::Vector3d last_gain_ = Eigen::Vector3d::Zero();
+  bool settling_ = false;
+  InitialMotion initial_motion_ = InitialMotion::kAtRest;
   Eigen::Vector3d state_ = Eigen::Vector3d::Zero();  // unwrapped angle, velocity, acceleration
   bool initialised_ = false;
   int32_t last_ticks_ = 0;
@@ -67,6 +134,10 @@ class JointStateEstimator {
   JointStateEstimate estimate_;
   uint64_t rejected_ = 0;
   uint64_t missed_ = 0;
+  // The run of rejected readings that agree with each other ("No lock-out").
+  int rejected_in_a_row_ = 0;
+  int32_t last_rejected_ticks_ = 0;
+  uint64_t reacquisitions_ = 0;
 };
 
 }  // namespace exo::estimation

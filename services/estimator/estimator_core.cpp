@@ -32,8 +32,8 @@ EstimatorCore::EstimatorCore(const EstimatorConfig& config)
   output_.joint_count = static_cast<std::uint32_t>(config_.joint_count);
 }
 
-void EstimatorCore::reset_filters() {
-  for (auto& joint : joints_) joint.reset();
+void EstimatorCore::reset_filters(estimation::InitialMotion motion) {
+  for (auto& joint : joints_) joint.reset(motion);
   walking_speed_.reset();
 }
 
@@ -54,7 +54,7 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
   if (started_ && index <= last_index_) {
     if (last_index_ - index > config_.restart_backstep_samples) {
       ++counters_.restarts;
-      reset_filters();
+      reset_filters(estimation::InitialMotion::kUnknown);
       started_ = false;  // fall through: this frame starts the new stream
     } else {
       ++counters_.repeated_frames;
@@ -66,7 +66,7 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
     const std::uint64_t skipped = index - last_index_ - 1;
     if (skipped > config_.max_predicted_gap_samples) {
       ++counters_.long_gaps;
-      reset_filters();
+      reset_filters(estimation::InitialMotion::kUnknown);
     } else {
       for (std::uint64_t k = 0; k < skipped; ++k) predict_all();
     }

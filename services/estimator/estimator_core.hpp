@@ -5,14 +5,17 @@
 // Time is the nodes' sample clock (sample_index, one per 1 ms node period), not arrival time:
 //  - index advanced by 1: one filter step per joint (an update if the joint's node is ok, a
 //    prediction otherwise, counted per joint);
-//  - index advanced by k > 1 (frames lost between gateway and here): k - 1 predictions, then the
-//    step, so velocity and acceleration stay consistent with the real elapsed time (counted);
-//    a gap longer than max_predicted_gap_samples restarts the filters at the next reading;
+//  - index advanced by k > 1 (frames lost between gateway and here, the gateway's burst after a
+//    stall, this process stalled): k - 1 predictions, then the step, so velocity and acceleration
+//    stay consistent with the real elapsed time (counted); the reading after the gap is weighted
+//    with the gain of the grown uncertainty, not the steady-state one (joint_state_estimator.hpp,
+//    "Missed readings"); a gap longer than max_predicted_gap_samples restarts the filters at the
+//    next reading with velocity and acceleration unknown (InitialMotion::kUnknown), not at rest;
 //  - index not advanced (a repeated frame, e.g. the booting nodes' index 0 or a lock-step
 //    re-send, or a late reordered frame): no filter step, the current estimate is returned again
 //    with the frame's index (the controller answers every frame);
 //  - index far behind (more than restart_backstep_samples): the gateway or the nodes restarted;
-//    everything is reset.
+//    everything is reset (the joints with their motion unknown, as after a long gap).
 //
 // Input checks (a buggy or compromised gateway; the shell logs the counters when they grow):
 //  - a frame whose joint_count is not the configured one, whose node_status holds a value no
@@ -20,7 +23,8 @@
 //    after it was received (when the shell passes both times) is rejected whole: no filter
 //    step, the sample clock does not move, nothing to publish (rejected() is true);
 //  - an encoder reading outside the 17-bit range or an implausible jump is rejected per joint by
-//    the joint filter (rejected_readings; the joint is predicted);
+//    the joint filter (rejected_readings; the joint is predicted; readings that keep agreeing
+//    with each other but not with the prediction restart it: reacquisitions);
 //  - a non-finite IMU value or one beyond the protocol's range (|a| <= 160 m/s^2, |w| <= 32
 //    rad/s) is not given to the walking-speed estimator (imu_rejected; the speed is held).
 // Every rejection, whole frame or value, is also noted as counters().last_rejection with its
@@ -99,11 +103,14 @@ class EstimatorCore {
   std::uint64_t rejected_readings(std::size_t joint) const {
     return joints_[joint].rejected_readings();
   }
+  // Restarts of a joint's filter on its readings after rejected ones that agreed with each other
+  // (joint_state_estimator.hpp, "No lock-out").
+  std::uint64_t reacquisitions(std::size_t joint) const { return joints_[joint].reacquisitions(); }
   const WalkingSpeedEstimator& walking_speed() const { return walking_speed_; }
   const EstimatorConfig& config() const { return config_; }
 
  private:
-  void reset_filters();
+  void reset_filters(estimation::InitialMotion motion);
   void predict_all();
   void write_output(std::uint64_t sample_index);
 

@@ -28,6 +28,7 @@ struct EstimatorReport {
   exo::estimator::EstimatorCounters counters;
   double walking_speed_mps = 0.0;
   std::uint64_t rejected_readings = 0;  // encoder readings, every joint
+  std::uint64_t reacquisitions = 0;     // joint filters restarted on their readings, every joint
 };
 
 exo::estimator::SensorSample to_sample(const exo::msg::SensorFrame& frame) {
@@ -115,9 +116,13 @@ int exo::services::estimator_main(int argc, char** argv) {
           to_message(core->step(sample), state);
           // A rejected frame (input checks, estimator_core.hpp): nothing out.
           if (!core->rejected()) writer.publish(state, frame.header().stamp_ns());
-          std::uint64_t readings = 0;
-          for (std::size_t j = 0; j < joints; ++j) readings += core->rejected_readings(j);
-          report.write({core->counters(), core->output().walking_speed_mps, readings});
+          std::uint64_t readings = 0, reacquisitions = 0;
+          for (std::size_t j = 0; j < joints; ++j) {
+            readings += core->rejected_readings(j);
+            reacquisitions += core->reacquisitions(j);
+          }
+          report.write(
+              {core->counters(), core->output().walking_speed_mps, readings, reacquisitions});
         });
 
     // The 1 kHz path is the reader's callback on Fast DDS's receive thread, which inherited the
@@ -138,9 +143,9 @@ int exo::services::estimator_main(int argc, char** argv) {
       logged_rejections = total;
       log.warn(
           "sensor_frame input rejected: frames joint_count={} node_status={} future_stamp={}; "
-          "imu_values={} encoder_readings={}",
+          "imu_values={} encoder_readings={} (joint filters restarted on agreeing readings: {})",
           c.joint_count_mismatches, c.node_status_invalid, c.future_stamps, c.imu_rejected,
-          readings);
+          readings, last.reacquisitions);
     };
     exo::msg::EstimatorStatus status;
     exo::service::PeriodicSchedule status_due(static_cast<std::uint64_t>(status_period_ms) *
@@ -171,10 +176,12 @@ int exo::services::estimator_main(int argc, char** argv) {
     log.info(
         "stopped frames={} published={} skipped_samples={} long_gaps={} repeated={} "
         "restarts={} rejected_frames={} joint_count_mismatches={} node_status_invalid={} "
-        "future_stamps={} imu_rejected={} sensor_frames_lost={}",
+        "future_stamps={} imu_rejected={} sensor_frames_lost={} encoder_readings_rejected={} "
+        "filter_reacquisitions={}",
         c.frames, writer.counters().written, c.skipped_samples, c.long_gaps, c.repeated_frames,
         c.restarts, c.rejected_frames(), c.joint_count_mismatches, c.node_status_invalid,
-        c.future_stamps, c.imu_rejected, reader.counters().lost);
+        c.future_stamps, c.imu_rejected, reader.counters().lost, last.rejected_readings,
+        last.reacquisitions);
     return exo::service::kExitOk;
   });
 }

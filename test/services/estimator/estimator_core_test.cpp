@@ -2,6 +2,7 @@
 // walking-speed estimator on synthetic signals with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -93,6 +94,70 @@ TEST(EstimatorCore, SkippedIndicesArePredictedSoTheStateMatchesElapsedTime) {
   const double naive_error = std::abs(naive.output().velocity_radps[3] - 2.0);
   EXPECT_LT(error, 0.1 * naive_error) << "predicted " << error << " naive " << naive_error;
   EXPECT_NEAR(core.output().position_rad[3], ramp(3, 2.010), 1e-3);
+}
+
+// Joint j walks like a knee (1 Hz, two harmonics; |a| up to ~90 rad/s^2), shifted per joint.
+double walking(std::size_t j, double t) {
+  const double s = t + 0.25 * static_cast<double>(j);
+  return 0.6 * std::sin(2 * kPi * s) + 0.25 * std::sin(4 * kPi * s + 0.7) +
+         0.08 * std::sin(6 * kPi * s + 1.3);
+}
+double walking_acceleration(std::size_t j, double t) {
+  const double s = t + 0.25 * static_cast<double>(j);
+  const double w = 2 * kPi;
+  return -0.6 * w * w * std::sin(w * s) - 0.25 * 4 * w * w * std::sin(2 * w * s + 0.7) -
+         0.08 * 9 * w * w * std::sin(3 * w * s + 1.3);
+}
+
+// The largest |estimated - true acceleration| over joints and the frames [from, to) of a stream
+// with the indices [gap_from, gap_from + gap) missing (what exo-estimator saw after the gateway's
+// burst: the burst's first 8 samples, then a gap, or after its own stall: the newest sample only).
+double worst_acceleration_error(std::uint64_t gap_from, std::uint64_t gap, std::uint64_t from,
+                                std::uint64_t to, EstimatorCounters* counters = nullptr) {
+  EstimatorCore core(EstimatorConfig{});
+  double worst = 0.0;
+  for (std::uint64_t k = 0; k < to; ++k) {
+    if (k >= gap_from && k < gap_from + gap) continue;
+    const auto& out = core.step(frame_at(k, walking));
+    if (k < from) continue;
+    for (std::size_t j = 0; j < 4; ++j) {
+      worst = std::max(worst, std::abs(out.acceleration_radps2[j] -
+                                       walking_acceleration(j, 0.001 * static_cast<double>(k))));
+    }
+  }
+  if (counters != nullptr) *counters = core.counters();
+  return worst;
+}
+
+// A gap the core predicts through (here 22 and 40 samples: a 30 or 48 ms gateway stall) on a
+// walking motion: the first frame after it must not become an acceleration spike (before the
+// fix: the steady-state gain turned the extrapolation error into 1e3-1e4 rad/s^2, which SAC feeds
+// back as torque).
+TEST(EstimatorCore, AGapOnAWalkingMotionLeavesNoAccelerationSpike) {
+  const double own = worst_acceleration_error(0, 0, 1000, 2600);  // no gap: the filter's own error
+  for (std::uint64_t gap : {22U, 40U}) {
+    for (std::uint64_t at : {2000U, 2137U, 2290U}) {
+      EstimatorCounters c;
+      const double worst = worst_acceleration_error(at, gap, at, at + gap + 300, &c);
+      EXPECT_EQ(c.skipped_samples, gap);
+      EXPECT_EQ(c.long_gaps, 0U);
+      EXPECT_LT(worst, 3.0 * own) << "gap " << gap << " at " << at << " (own error " << own << ")";
+    }
+  }
+}
+
+// A gap longer than the core predicts through restarts the filters with the motion unknown: from
+// the fourth frame on the acceleration is at the filter's own error level again (restarted at
+// rest, the filter took up to 5 rad/s for 0 and answered with a transient of ~2e3 rad/s^2).
+TEST(EstimatorCore, ALongGapRestartsTheFiltersWithTheirMotionUnknown) {
+  const double own = worst_acceleration_error(0, 0, 1000, 2600);
+  for (std::uint64_t at : {2000U, 2137U, 2290U}) {
+    EstimatorCounters c;
+    const std::uint64_t gap = 80;
+    const double worst = worst_acceleration_error(at, gap, at + gap + 3, at + gap + 300, &c);
+    EXPECT_EQ(c.long_gaps, 1U);
+    EXPECT_LT(worst, 3.0 * own) << "at " << at << " (own error " << own << ")";
+  }
 }
 
 TEST(EstimatorCore, RepeatedIndexIsNotAFilterStep) {
