@@ -68,3 +68,17 @@ exo_test(test_hostile_sensor_frame SOURCES hostile_sensor_frame_test.cpp
 add_dependencies(test_hostile_sensor_frame exo-estimator exo-gait exo_security_credentials)
 target_compile_definitions(test_hostile_sensor_frame PRIVATE EXO_ESTIMATOR_EXE="$<TARGET_FILE:exo-estimator>"
   EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>")
+# Machine stalls in a HUALEX real-time chain of real processes (sim-nodes, gateway, estimator,
+# gait, controller; the test as observer): the gateway and the estimator SIGSTOPped for 40 ms,
+# five times each; and the test as the gateway with three gaps after which the estimator's
+# extrapolation is 0.48 rad off (the stall fault, deterministic). No safety fault may latch and
+# commands continue. Domain 214.
+if(TARGET exo-gateway AND TARGET exo-sim-nodes)
+  exo_test(test_stall_process SOURCES stall_process_test.cpp
+           LIBS exo_fault_test_support exo_estimation LABELS fault TIMEOUT 180 RUN_SERIAL)
+  add_dependencies(test_stall_process exo-gateway exo-sim-nodes exo-estimator exo-gait exo-controller
+                   exo_security_credentials)
+  target_compile_definitions(test_stall_process PRIVATE EXO_GATEWAY_EXE="$<TARGET_FILE:exo-gateway>"
+    EXO_SIM_NODES_EXE="$<TARGET_FILE:exo-sim-nodes>" EXO_ESTIMATOR_EXE="$<TARGET_FILE:exo-estimator>"
+    EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>" EXO_CONTROLLER_EXE="$<TARGET_FILE:exo-controller>")
+endif()
