@@ -17,8 +17,9 @@ endforeach()
 # HUALEX demos of 60 s with the same seed (~2.3 min), labels cluster and learning, serial. With the
 # gateway's sample index fixed (the reward is the truth's again) it passed on seed 1, but by 0.2 % in
 # nMSE, and 2 of 6 measured runs latched the controller's velocity fault after a machine stall
-# (README, "HUALEX learning on the cluster"): not reliable, so it is kept out of the default set
-# until the lead decides; -DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON builds and registers it.
+# (README, "HUALEX learning on the cluster"; that fault is fixed since: "The velocity fault after a
+# stall"): not reliable, so it is kept out of the default set until the lead decides;
+# -DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON builds and registers it.
 option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (not reliable yet)" OFF)
 if(EXO_HUALEX_CLUSTER_LEARNING_TEST)
   exo_test(test_cluster_hualex_learning
