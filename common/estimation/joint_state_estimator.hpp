@@ -17,7 +17,7 @@
 // with K = (0.83, 701 s^-1, 2.9e5 s^-2), on a knee-like 1 Hz motion (test/estimation) a 30-period
 // gap left errors of 7.4 rad/s and 3.4e3 rad/s^2 after it, a 50-period gap 27 rad/s and 1.2e4
 // rad/s^2 (the filter's own: 0.03 rad/s, 17 rad/s^2), and SAC feeds (1 - 1/alpha) M^ qdd of that
-// to the actuators (test/cluster_cores: demands of 4e3-1.2e5 N m after a 50 ms gateway stall,
+// to the actuators (test/cluster_cores: demands of up to 1.2e5 N m after a 50 ms gateway stall,
 // cut by the supervisor's torque and rate limits). So from the first missed reading on, the filter
 // propagates its covariance (3x3, fixed size: no allocation) and takes the time-varying Kalman
 // gain from it: after a k-period gap the acceleration gain is ~ 3.3 / (k dt)^2 instead of K3, the

@@ -7,6 +7,7 @@
 
 #include "estimation/absolute_encoder.hpp"
 #include "estimation/joint_state_estimator.hpp"
+#include "support/allocation_counter.hpp"
 
 using namespace exo::estimation;
 
@@ -333,4 +334,21 @@ TEST(JointStateEstimator, APredictionThatRanAwayThroughAGapIsReacquired) {
   EXPECT_EQ(est.reacquisitions(), 1u);
   EXPECT_LT(fastest_after, 0.5) << "the joint is at rest from 1.08 s";
   EXPECT_NEAR(est.estimate().position, 0.68, 1e-3);
+}
+
+// The 1 kHz path allocates nothing: steady state, a gap (settling), a glitch, a reacquisition and
+// a restart with the motion unknown.
+TEST(JointStateEstimator, StepsAllocateNothingThroughGapsRejectionsAndRestarts) {
+  JointStateEstimator est;
+  for (int k = 0; k < 100; ++k) est.step(angle_to_ticks(knee_like(k * 1e-3)));
+  const exo::test::AllocationCounter counter;
+  for (int k = 100; k < 200; ++k) est.step(angle_to_ticks(knee_like(k * 1e-3)));
+  for (int k = 200; k < 240; ++k) est.predict_only();
+  for (int k = 240; k < 400; ++k) est.step(angle_to_ticks(knee_like(k * 1e-3)));
+  est.step(angle_to_ticks(knee_like(0.4) + 0.5));
+  for (int k = 0; k < 5; ++k) est.step(angle_to_ticks(1.5));
+  est.reset(InitialMotion::kUnknown);
+  for (int k = 0; k < 50; ++k) est.step(angle_to_ticks(1.5));
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(est.reacquisitions(), 1u);
 }
