@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <thread>
 
@@ -431,6 +432,18 @@ int exo::services::controller_main(int argc, char** argv) {
       law.deploy_dir = s.deploy_dir;
       if (s.learning) agent = std::make_unique<controller::SnapshotPolicyAgent>(agent_config, transitions);
       auto control_law = controller::make_control_law(law);
+      // A set limit may only tighten the plant's actuator limit (as exo-gateway's): looser, the
+      // supervisor would send commands the gateway rejects, all joints disabled.
+      auto check_tightens = [&](size_t joint, double plant_limit_nm) {
+        if (limits.torque_limit_nm[joint] > plant_limit_nm) {
+          char text[200];
+          std::snprintf(text, sizeof text,
+                        "config key 'torque_limit_nm': %g N m for joint %zu is above the plant's "
+                        "actuator limit %g N m (a limit may only tighten it; 0: the plant's)",
+                        limits.torque_limit_nm[joint], joint, plant_limit_nm);
+          throw service::ConfigError(text);
+        }
+      };
       if (const auto* hualex_law = dynamic_cast<const controller::HualexJointController*>(control_law.get())) {
         // What HUALEX's actuators can do, unless the configuration sets a limit itself.
         const auto actuator = controller::hualex_safety_limits(hualex_law->controller().config());
@@ -438,22 +451,22 @@ int exo::services::controller_main(int argc, char** argv) {
         // peak (243 N m): the limit is the actuators' own. Were it ever beyond the frame's range
         // the gateway would disable the joint, so that is a configuration error, not a clip.
         for (size_t j = 0; j < limits.torque_limit_nm.size(); ++j) {
-          if (!(limits.torque_limit_nm[j] > 0)) {
-            if (actuator.torque_limit_nm[j] > can::kMaxTorque_Nm) {
-              throw std::invalid_argument("the HUALEX actuator limit of joint " +
-                                          std::to_string(j) +
-                                          " exceeds the CAN command frame's range");
-            }
-            limits.torque_limit_nm[j] = actuator.torque_limit_nm[j];
+          if (actuator.torque_limit_nm[j] > can::kMaxTorque_Nm) {
+            throw std::invalid_argument("the HUALEX actuator limit of joint " + std::to_string(j) +
+                                        " exceeds the CAN command frame's range");
           }
+          check_tightens(j, actuator.torque_limit_nm[j]);
+          if (!(limits.torque_limit_nm[j] > 0)) limits.torque_limit_nm[j] = actuator.torque_limit_nm[j];
         }
         if (!(s.torque_rate_limit_nm_per_s > 0)) {
           limits.torque_rate_limit_nm_per_s = actuator.torque_rate_limit_nm_per_s;
         }
       }
-      for (double& limit : limits.torque_limit_nm) {
+      for (size_t j = 0; j < limits.torque_limit_nm.size(); ++j) {
         // 0 on the rig (and unused joints): its actuator's (as exo-gateway's torque check)
-        if (!(limit > 0)) limit = rig::OneDofParameters{}.torque_limit_nm;
+        const double rig_limit = rig::OneDofParameters{}.torque_limit_nm;
+        if (!(limits.torque_limit_nm[j] > 0)) limits.torque_limit_nm[j] = rig_limit;
+        if (s.plant != "hualex") check_tightens(j, rig_limit);
       }
       core = std::make_unique<controller::ControllerCore>(core_config, std::move(control_law),
                                                           agent.get());

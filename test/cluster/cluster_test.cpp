@@ -5,6 +5,8 @@
 // non-loopback locator.
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -107,17 +110,32 @@ std::map<uint64_t, exo::msg::SimTruth> record_lockstep_truth(uint32_t domain, co
                                                             const std::string& demo_args, int& rc) {
   exo::dds::DdsContextConfig config = observer_config(domain, "cluster_test_recorder");
   config.transport = {};
-  exo::dds::DdsContext ctx(config);
+  // Seven processes of the lock-step cluster run flat out on two cores; a SCHED_OTHER recorder is
+  // descheduled long enough for the writer's 65-sample pool to pass it (ASan tree, CI: 2497 of
+  // 3000 samples). Where SCHED_FIFO is permitted the recorder's threads (Fast DDS creates them
+  // with the participant and the reader; they inherit the creating thread's policy) run at
+  // priority 10, above the cluster; this thread returns to SCHED_OTHER before the demo starts,
+  // so the demo inherits nothing. The recorder only copies samples: it cannot starve the cluster.
+  sched_param fifo{};
+  fifo.sched_priority = 10;
+  const bool raised = pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) == 0;
   std::mutex mutex;
   std::map<uint64_t, exo::msg::SimTruth> truth;
-  exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType> reader(
-      ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
+  auto ctx = std::make_unique<exo::dds::DdsContext>(config);
+  auto reader = std::make_unique<exo::dds::Reader<exo::msg::SimTruth, exo::msg::SimTruthPubSubType>>(
+      *ctx, "sim_truth", "stream_1khz_log", [&](const exo::msg::SimTruth& t, const exo::dds::SampleMeta&) {
         std::lock_guard<std::mutex> lock(mutex);
         truth.emplace(t.sample_index(), t);
       });
+  if (raised) {
+    sched_param other{};
+    EXPECT_EQ(pthread_setschedparam(pthread_self(), SCHED_OTHER, &other), 0);
+  }
+  std::printf("lock-step recorder: threads %s\n", raised ? "SCHED_FIFO 10" : "SCHED_OTHER (SCHED_FIFO not permitted)");
   rc = run_demo(demo_args + " --mode lockstep --no-learning --truth-readers 3 --domain " + std::to_string(domain),
                 out);
-  std::lock_guard<std::mutex> lock(mutex);
+  reader.reset();
+  ctx.reset();
   return truth;
 }
 

@@ -14,7 +14,7 @@ std::uint32_t test_domain_id(const std::string& suite) {
   if (const char* text = std::getenv("EXO_TEST_DOMAIN_BASE")) {
     base = static_cast<std::uint32_t>(std::strtoul(text, nullptr, 10));
   }
-  return base + static_cast<std::uint32_t>(std::hash<std::string>{}(suite) % 100U);
+  return base + static_cast<std::uint32_t>(std::hash<std::string>{}(suite) % 60U);
 }
 
 std::string test_topic_prefix(const std::string& suite) {

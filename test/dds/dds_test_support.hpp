@@ -13,8 +13,9 @@ namespace exo::dds::test {
 // The repository's QoS file.
 std::string qos_file();
 
-// Domain id = base + (hash(suite) % 100), base 100 unless EXO_TEST_DOMAIN_BASE is set. Ids in
-// 100..199 stay clear of the cluster's default 0 and of small ids people pick by hand.
+// Domain id = base + (hash(suite) % 60), base 100 unless EXO_TEST_DOMAIN_BASE is set. Ids in
+// 100..159 stay clear of the cluster's default 0, of small ids people pick by hand and of the
+// fixed domains of the cluster, fault and deploy tests (160..231).
 std::uint32_t test_domain_id(const std::string& suite);
 
 // "test<pid>_<suite>": topics of one process never meet another's, even on a shared domain.

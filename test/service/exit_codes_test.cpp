@@ -122,3 +122,26 @@ TEST(ServiceExitCodes, GatewayTorqueLimitsAboveThePlantsAreConfigurationErrors) 
     EXPECT_NE(err.find(reason), std::string::npos) << reason << " not in: " << err;
   }
 }
+
+namespace {
+
+// The controller's supervisor limits tighten the plant's actuators in the same way: looser, it
+// would send commands the gateway rejects with every joint disabled.
+TEST(ServiceExitCodes, ControllerTorqueLimitsAboveThePlantsAreConfigurationErrors) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--plant", "hualex", "--torque-limit-nm", "250"}, "above the plant's actuator limit"},
+      {{"--plant", "hualex", "--torque-limit-nm", "100", "100", "250", "100"}, "for joint 2"},
+      {{"--plant", "1dof", "--torque-limit-nm", "120"}, "above the plant's actuator limit"},
+  };
+  for (const auto& [args, reason] : cases) {
+    std::string err;
+    auto a = args;
+    a.insert(a.end(), {"--qos-file", qos_file()});
+    EXPECT_EQ(run_to_completion(binary("exo-controller"), with_common(a, "exo-controller"), &err), 2)
+        << args.back() << ": " << err;
+    EXPECT_NE(err.find("torque_limit_nm"), std::string::npos) << err;
+    EXPECT_NE(err.find(reason), std::string::npos) << reason << " not in: " << err;
+  }
+}
+
+}  // namespace

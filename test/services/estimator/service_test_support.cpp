@@ -28,7 +28,7 @@ pid_t spawn(const std::string& executable, const std::vector<std::string>& argum
 
 }  // namespace
 
-std::uint32_t private_domain_id() { return 100U + static_cast<std::uint32_t>(getpid() % 100); }
+std::uint32_t private_domain_id() { return 100U + static_cast<std::uint32_t>(getpid() % 60); }
 
 std::string private_topic_prefix(const std::string& suite) {
   return "svctest" + std::to_string(getpid()) + "_" + suite;

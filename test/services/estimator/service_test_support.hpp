@@ -12,7 +12,8 @@
 
 namespace exo::service_test {
 
-// 100 + pid % 100, clear of the cluster's default domain 0.
+// 100 + pid % 60 (100..159, the unit tests' range), clear of the cluster's default domain 0 and
+// of the fixed domains of the cluster, fault and deploy tests (160..231).
 std::uint32_t private_domain_id();
 // "svctest<pid>_<suite>": topics of this process never meet another's.
 std::string private_topic_prefix(const std::string& suite);

@@ -103,7 +103,7 @@ int run_and_wait(const std::vector<std::string>& argv, const std::string& stderr
 // Runs both processes with this test as the controller; `lockstep` picks the nodes' mode.
 void run_cluster(bool lockstep) {
   const int pid = static_cast<int>(getpid()) + (lockstep ? 0 : 1);
-  const std::uint32_t domain = 100 + static_cast<std::uint32_t>(pid % 100);
+  const std::uint32_t domain = 100 + static_cast<std::uint32_t>(pid % 60);  // 100..159: README, "Tests"
   const std::string prefix = "test" + std::to_string(pid) + "_gw";
   const std::string bus = "udp://239.255." + std::to_string((pid >> 8) & 0xFF) + "." +
                           std::to_string(pid & 0xFF) + ":" + std::to_string(40000 + pid % 20000);
