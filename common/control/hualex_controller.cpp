@@ -12,18 +12,7 @@ bool finite(const JointKinematics& s) {
   return std::isfinite(s.position) && std::isfinite(s.velocity) && std::isfinite(s.acceleration);
 }
 
-
 }  // namespace
-
-const char* hualex_joint_name(int joint) {
-  switch (joint) {
-    case kLeftHip: return "left_hip";
-    case kLeftKnee: return "left_knee";
-    case kRightHip: return "right_hip";
-    case kRightKnee: return "right_knee";
-    default: return "?";
-  }
-}
 
 HualexController::LegModels HualexController::make_leg_models(const HualexControllerConfig& c,
                                                               hualex::Side side) {

@@ -74,15 +74,20 @@
 #include "hualex/exo_model.hpp"
 #include "hualex/hydraulic_actuator.hpp"
 #include "hualex/leg_dynamics.hpp"
+#include "joints/hualex_joints.hpp"
 
 namespace exo::control {
 
-inline constexpr int kHualexJointCount = 4;
-enum HualexJoint : int { kLeftHip = 0, kLeftKnee = 1, kRightHip = 2, kRightKnee = 3 };
-// Joint index of a leg's hip (leg 0 left, 1 right); the knee is the next one.
-inline constexpr int hualex_hip_index(int leg) { return 2 * leg; }
-inline constexpr int hualex_knee_index(int leg) { return 2 * leg + 1; }
-const char* hualex_joint_name(int joint);  // "left_hip", "left_knee", "right_hip", "right_knee"
+// The joint order of every message (joints/hualex_joints.hpp holds its one definition).
+using joints::HualexJoint;
+using joints::hualex_hip_index;
+using joints::hualex_joint_name;
+using joints::hualex_knee_index;
+using joints::kHualexJointCount;
+using joints::kLeftHip;
+using joints::kLeftKnee;
+using joints::kRightHip;
+using joints::kRightKnee;
 
 struct HualexControllerConfig {
   ControllerMode mode = ControllerMode::kMulti;
