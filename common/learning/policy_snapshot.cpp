@@ -44,22 +44,29 @@ PolicySnapshotError::PolicySnapshotError(SnapshotErrorReason reason, const std::
     : std::runtime_error(std::string("policy snapshot rejected (") + to_string(reason) + "): " + detail),
       reason_(reason) {}
 
-Policy::Policy(Mlp actor, const Eigen::Vector3d& state_scale, const Eigen::Vector3d& action_low,
+Policy::Policy(Mlp actor, const Eigen::VectorXd& state_scale, const Eigen::Vector3d& action_low,
                const Eigen::Vector3d& action_high, std::uint64_t policy_version)
     : actor_(std::move(actor)),
       workspace_(actor_, 1),
       state_scale_(state_scale),
       scaling_(action_low, action_high),
       policy_version_(policy_version),
+      input_(Eigen::VectorXd::Zero(actor_.input_size())),
       unit_action_(Eigen::VectorXd::Zero(kActionDim)),
       action_(Eigen::VectorXd::Zero(kActionDim)) {
-  if (actor_.input_size() != kStateDim || actor_.output_size() != kActionDim) {
-    throw std::invalid_argument("Policy: the actor must map 3 states to 3 actions, got " +
-                                std::to_string(actor_.input_size()) + " -> " + std::to_string(actor_.output_size()));
+  const Eigen::Index inputs = actor_.input_size();
+  if ((inputs != kJointStateDim && inputs != kJointIdentityStateDim) || actor_.output_size() != kActionDim) {
+    throw std::invalid_argument("Policy: the actor must map 3 states (4 with the joint's identity) to 3 actions, got " +
+                                std::to_string(inputs) + " -> " + std::to_string(actor_.output_size()));
   }
-  for (Eigen::Index i = 0; i < kStateDim; ++i) {
+  if (state_scale_.size() != inputs) {
+    throw std::invalid_argument("Policy: " + std::to_string(state_scale_.size()) + " state scales for an actor with " +
+                                std::to_string(inputs) + " inputs");
+  }
+  for (Eigen::Index i = 0; i < inputs; ++i) {
     // A scale near 0 divides the state into ~1e300 and the actor's output into inf - inf = NaN
-    // (found by fuzz_policy_snapshot): the joint states are rad, rad/s, rad/s^2 of order 1-100.
+    // (found by fuzz_policy_snapshot): the joint states are rad, rad/s, rad/s^2 of order 1-100,
+    // the joint feature +-1.
     if (!(state_scale_[i] >= kMinStateScale && state_scale_[i] <= kMaxStateScale)) {
       throw std::invalid_argument("Policy: state scale " + std::to_string(i) + " is " +
                                   std::to_string(state_scale_[i]) + ", not in [1e-3, 1e6]");
@@ -72,9 +79,18 @@ Policy::Policy(Mlp actor, const Eigen::Vector3d& state_scale, const Eigen::Vecto
   }
 }
 
-Eigen::Vector3d Policy::act(const Eigen::Vector3d& state) {
-  evaluate_deterministic_policy(actor_, workspace_, state_scale_, scaling_, state, unit_action_, action_);
+Eigen::Vector3d Policy::act(const Eigen::Vector3d& state, double joint_feature) {
+  input_.head<kJointStateDim>() = state;
+  if (input_.size() == kJointIdentityStateDim) input_[kJointStateDim] = joint_feature;
+  evaluate_deterministic_policy(actor_, workspace_, state_scale_, scaling_, input_, unit_action_, action_);
   return action_;
+}
+
+Eigen::Vector3d Policy::act(const Eigen::Vector3d& state) {
+  if (sees_joint_identity()) {
+    throw std::logic_error("Policy::act: this actor also takes the joint's identity; pass its feature");
+  }
+  return act(state, 0.0);
 }
 
 std::vector<std::uint8_t> PolicySnapshot::encode(const Mlp& actor, const Eigen::VectorXd& state_scale,
@@ -179,16 +195,18 @@ Policy PolicySnapshot::decode(const std::uint8_t* data, std::size_t size) {
       }
       layer_sizes.push_back(static_cast<int>(layer_size));
     }
-    if (layer_sizes.front() != Policy::kStateDim || layer_sizes.back() != Policy::kActionDim) {
+    const int inputs = layer_sizes.front(), outputs = layer_sizes.back();
+    if ((inputs != Policy::kJointStateDim && inputs != Policy::kJointIdentityStateDim) ||
+        outputs != Policy::kActionDim) {
       reject(SnapshotErrorReason::kWrongDimensions,
-             "the network maps " + std::to_string(layer_sizes.front()) + " inputs to " +
-                 std::to_string(layer_sizes.back()) + " outputs; the joint policy needs 3 -> 3 "
-                 "((theta, theta_dot, theta_ddot) -> (alpha, P, D))");
+             "the network maps " + std::to_string(inputs) + " inputs to " + std::to_string(outputs) +
+                 " outputs; a joint policy maps 3 inputs (theta, theta_dot, theta_ddot) or 4 (the same "
+                 "and the joint's identity) to 3 outputs (alpha, P, D)");
     }
-    Eigen::Vector3d state_scale;
+    Eigen::VectorXd state_scale(inputs);
     Eigen::Vector3d action_low;
     Eigen::Vector3d action_high;
-    for (int i = 0; i < 3; ++i) state_scale[i] = reader.f64();
+    for (int i = 0; i < inputs; ++i) state_scale[i] = reader.f64();
     for (int i = 0; i < 3; ++i) action_low[i] = reader.f64();
     for (int i = 0; i < 3; ++i) action_high[i] = reader.f64();
     Mlp actor(layer_sizes, static_cast<Activation>(activation_code));

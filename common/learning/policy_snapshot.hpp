@@ -25,7 +25,7 @@ enum class SnapshotErrorReason {
   kUnsupportedVersion,  // written by an incompatible format version
   kSizeMismatch,        // blob length or parameter count disagrees with the header / layer sizes
   kChecksumMismatch,    // CRC-32 over the blob does not match: corrupted in transit or storage
-  kWrongDimensions,     // the network is not state (3) -> action (3)
+  kWrongDimensions,     // the network is not 3 -> 3 or (3 + joint identity) 4 -> 3
   kInvalidField,        // unknown activation/encoding, scale outside [1e-3, 1e6], |weight| > 1e6, bad bounds (e.g. alpha < 1)
   kNonFiniteWeights,    // a NaN or infinite weight
 };
@@ -41,22 +41,35 @@ class PolicySnapshotError : public std::runtime_error {
   SnapshotErrorReason reason_;
 };
 
-// The exoskeleton joint policy a = (alpha, P, D) = bounds(tanh(actor(s ./ scale))) for
-// s = (theta, theta_dot, theta_ddot), as loaded from a snapshot. act() is allocation-free and
-// bit-identical to DdpgAgent::act(state, false) of the agent that wrote the snapshot
-// (with WeightEncoding::kFloat64).
+// The exoskeleton joint policy a = (alpha, P, D) = bounds(tanh(actor(x ./ scale))), as loaded
+// from a snapshot. Its input x is the joint's state s = (theta, theta_dot, theta_ddot) (3 inputs:
+// the rig, or one policy that cannot tell joints apart), or s and the joint's identity feature f
+// (4 inputs: HUALEX, learning/presets.hpp's hualex_joint_features(), -1 for a hip and +1 for a
+// knee), so that one policy serves both kinds of joint. act() is allocation-free and bit-identical
+// to DdpgAgent::act(x, false) of the agent that wrote the snapshot (with WeightEncoding::kFloat64).
 class Policy {
  public:
-  static constexpr int kStateDim = 3;
+  static constexpr int kJointStateDim = 3;                        // s
+  static constexpr int kJointIdentityStateDim = kJointStateDim + 1;  // (s, f)
   static constexpr int kActionDim = 3;
-  // Accepted state scales: the state is divided by them before the actor.
+  // Accepted state scales: the input is divided by them before the actor.
   static constexpr double kMinStateScale = 1e-3;
   static constexpr double kMaxStateScale = 1e6;
 
-  // Throws std::invalid_argument if the actor is not 3 -> 3 or the scales/bounds are invalid.
-  Policy(Mlp actor, const Eigen::Vector3d& state_scale, const Eigen::Vector3d& action_low,
+  // Throws std::invalid_argument if the actor is not 3 -> 3 or 4 -> 3, the scales do not match its
+  // inputs, or the scales/bounds are invalid.
+  Policy(Mlp actor, const Eigen::VectorXd& state_scale, const Eigen::Vector3d& action_low,
          const Eigen::Vector3d& action_high, std::uint64_t policy_version);
 
+  // 3 (the joint's state) or 4 (its state and its identity feature).
+  int state_size() const { return static_cast<int>(actor_.input_size()); }
+  bool sees_joint_identity() const { return state_size() == kJointIdentityStateDim; }
+
+  // The gains for a joint in `state` whose identity feature is `joint_feature`: the actor's fourth
+  // input when it has four, unused by a 3-input actor (so a caller that serves several joints can
+  // always pass it). The feature must be finite.
+  Eigen::Vector3d act(const Eigen::Vector3d& state, double joint_feature);
+  // A 3-input actor only: throws std::logic_error for a 4-input one (its feature would be missing).
   Eigen::Vector3d act(const Eigen::Vector3d& state);
 
   const Mlp& actor() const { return actor_; }
@@ -71,6 +84,7 @@ class Policy {
   Eigen::VectorXd state_scale_;
   ActionScaling scaling_;
   std::uint64_t policy_version_;
+  Eigen::VectorXd input_;  // (s) or (s, f), preallocated
   Eigen::VectorXd unit_action_;
   Eigen::VectorXd action_;
 };
@@ -99,7 +113,9 @@ class PolicySnapshot {
   // Largest accepted |weight|: a trained actor's weights are O(1); 1e6 is absurd already.
   static constexpr double kMaxWeight = 1e6;
 
-  // Any dimensions may be encoded (decode() enforces the exoskeleton's 3 -> 3).
+  // Any dimensions may be encoded (decode() enforces the exoskeleton's 3 -> 3 or 4 -> 3). The
+  // layout records the layer sizes and one state scale per input, so a 4-input actor needs no
+  // other format version; a decoder older than 4-input actors rejects them as kWrongDimensions.
   static std::vector<std::uint8_t> encode(const Mlp& actor, const Eigen::VectorXd& state_scale,
                                           const Eigen::VectorXd& action_low, const Eigen::VectorXd& action_high,
                                           std::uint64_t policy_version,

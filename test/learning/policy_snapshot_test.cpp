@@ -16,18 +16,38 @@ namespace {
 constexpr std::size_t kVersionOffset = 4;
 constexpr std::size_t kLayerSizesOffset = 24;
 
-DdpgAgent trained_agent() {
-  DdpgConfig config;
-  config.seed = 21;
+// 200 steps of training on random states; a 4-state agent's fourth state is a joint feature
+// +-1, alternating like hips and knees.
+DdpgAgent trained_agent(DdpgConfig config) {
   DdpgAgent agent(config);
   DeterministicRng environment(2);
+  Eigen::VectorXd state(config.state_dim);
   for (int step = 0; step < 200; ++step) {
-    const Eigen::Vector3d state(environment.uniform(-0.5, 0.5), environment.uniform(-3, 3), environment.uniform(-20, 20));
+    state.head<3>() << environment.uniform(-0.5, 0.5), environment.uniform(-3, 3), environment.uniform(-20, 20);
+    if (config.state_dim == 4) state[3] = step % 2 == 0 ? -1.0 : 1.0;
     const Eigen::VectorXd action = agent.act(state, true);
-    agent.observe(state, action, -std::abs(state[0]) - 0.01 * action[1], state * 0.9);
+    Eigen::VectorXd next = 0.9 * state;
+    if (config.state_dim == 4) next[3] = state[3];
+    agent.observe(state, action, -std::abs(state[0]) - 0.01 * action[1], next);
     agent.train(1);
   }
   return agent;
+}
+
+DdpgAgent trained_agent() {
+  DdpgConfig config;
+  config.seed = 21;
+  return trained_agent(config);
+}
+
+// As HUALEX's learner: (theta, theta', theta'', the joint's identity) -> (alpha, P, D).
+constexpr double kHipFeature = -1.0, kKneeFeature = 1.0;
+DdpgAgent trained_joint_identity_agent() {
+  DdpgConfig config;
+  config.seed = 21;
+  config.state_dim = 4;
+  config.state_scale = (Eigen::VectorXd(4) << 0.6, 5.0, 50.0, 1.0).finished();
+  return trained_agent(config);
 }
 
 // Re-seals a modified blob with a valid CRC, so the test reaches the checks behind the checksum.
@@ -68,6 +88,45 @@ TEST(PolicySnapshot, RoundTripReproducesTheAgentsDeterministicActionsBitForBit) 
   }
 }
 
+// The joint identity: a 4-input actor travels in the same format (its layer sizes and 4 state
+// scales are in the blob) and acts, given the joint's feature, exactly as the agent does on
+// (state, feature) -- what controller::DdpgRlAgent evaluates in process.
+TEST(PolicySnapshot, AJointIdentityActorRoundTripsAndActsAsTheAgentWithTheFeatureBitForBit) {
+  DdpgAgent agent = trained_joint_identity_agent();
+  ASSERT_EQ(agent.config().state_dim, 4);
+  Policy policy = PolicySnapshot::decode(agent.snapshot());
+  EXPECT_EQ(policy.state_size(), 4);
+  EXPECT_TRUE(policy.sees_joint_identity());
+  EXPECT_EQ(policy.state_scale(), agent.config().state_scale);
+  EXPECT_EQ(policy.actor().parameters(), agent.actor().parameters());
+  DeterministicRng states(8);
+  int hip_knee_differ = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d state(states.uniform(-1, 1), states.uniform(-6, 6), states.uniform(-40, 40));
+    for (const double feature : {kHipFeature, kKneeFeature, 0.25}) {
+      const Eigen::Vector3d from_policy = policy.act(state, feature);
+      const Eigen::VectorXd from_agent = agent.act((Eigen::VectorXd(4) << state, feature).finished(), false);
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(from_policy[k], from_agent[k]) << "state " << state.transpose() << " feature " << feature;
+      }
+    }
+    hip_knee_differ += policy.act(state, kHipFeature) != policy.act(state, kKneeFeature) ? 1 : 0;
+  }
+  EXPECT_EQ(hip_knee_differ, 200) << "the feature reaches the actor";
+  // Without its feature a 4-input actor cannot act: a programming error, not a silent default.
+  EXPECT_THROW(policy.act(Eigen::Vector3d(0.1, 0.2, 0.3)), std::logic_error);
+}
+
+TEST(PolicySnapshot, AThreeInputActorIgnoresTheJointFeature) {
+  Policy policy = PolicySnapshot::decode(trained_agent().snapshot());
+  EXPECT_EQ(policy.state_size(), 3);
+  EXPECT_FALSE(policy.sees_joint_identity());
+  const Eigen::Vector3d state(0.2, 1.0, -5.0);
+  const Eigen::Vector3d without = policy.act(state);
+  EXPECT_EQ(policy.act(state, kHipFeature), without);
+  EXPECT_EQ(policy.act(state, kKneeFeature), without);
+}
+
 TEST(PolicySnapshot, Float32EncodingIsSmallerAndClose) {
   DdpgAgent agent = trained_agent();
   const std::vector<std::uint8_t> single = agent.snapshot(WeightEncoding::kFloat32);
@@ -90,6 +149,15 @@ TEST(PolicySnapshot, PolicyActAllocatesNothing) {
     sum += policy.act(state);
   }
   EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(sum.allFinite());
+
+  Policy joint_identity = PolicySnapshot::decode(trained_joint_identity_agent().snapshot());
+  exo::test::AllocationCounter identity_counter;
+  for (int i = 0; i < 1000; ++i) {
+    state[0] = 0.001 * i;
+    sum += joint_identity.act(state, i % 2 == 0 ? kHipFeature : kKneeFeature);
+  }
+  EXPECT_EQ(identity_counter.count(), 0);
   EXPECT_TRUE(sum.allFinite());
 }
 
@@ -131,18 +199,50 @@ TEST(PolicySnapshot, UnsupportedVersionIsRejectedWithItsNumber) {
   }
 }
 
-TEST(PolicySnapshot, WrongDimensionsAreRejected) {
-  DdpgConfig config;
-  config.state_dim = 2;
-  config.state_scale = Eigen::Vector2d(0.5, 3.0);
-  DdpgAgent two_state_agent(config);
-  EXPECT_EQ(rejection_reason(two_state_agent.snapshot()), SnapshotErrorReason::kWrongDimensions);
+// 3 inputs (the joint's state) or 4 (and its identity) to 3 actions; anything else is
+// kWrongDimensions, with the sizes in the message.
+TEST(PolicySnapshot, WrongDimensionsAreRejectedNamingTheSizes) {
+  const auto message = [](const std::vector<std::uint8_t>& blob) {
+    try {
+      PolicySnapshot::decode(blob);
+    } catch (const PolicySnapshotError& error) {
+      EXPECT_EQ(error.reason(), SnapshotErrorReason::kWrongDimensions) << error.what();
+      return std::string(error.what());
+    }
+    ADD_FAILURE() << "the blob was accepted";
+    return std::string();
+  };
+  for (const int states : {2, 5}) {
+    DdpgConfig config;
+    config.state_dim = states;
+    config.state_scale = Eigen::VectorXd::Ones(states);
+    const std::string error = message(DdpgAgent(config).snapshot());
+    EXPECT_NE(error.find("maps " + std::to_string(states) + " inputs to 3 outputs"), std::string::npos) << error;
+    EXPECT_NE(error.find("3 inputs"), std::string::npos) << error;
+    EXPECT_NE(error.find("or 4"), std::string::npos) << error;
+  }
 
   DdpgConfig four_actions;
   four_actions.action_dim = 4;
   four_actions.action_low = Eigen::Vector4d(1, 0, 0, 0);
   four_actions.action_high = Eigen::Vector4d(10, 100, 10, 1);
-  EXPECT_EQ(rejection_reason(DdpgAgent(four_actions).snapshot()), SnapshotErrorReason::kWrongDimensions);
+  const std::string error = message(DdpgAgent(four_actions).snapshot());
+  EXPECT_NE(error.find("maps 3 inputs to 4 outputs"), std::string::npos) << error;
+
+  DdpgConfig four_states;  // accepted: the joint identity's layout
+  four_states.state_dim = 4;
+  four_states.state_scale = Eigen::VectorXd::Ones(4);
+  EXPECT_EQ(PolicySnapshot::decode(DdpgAgent(four_states).snapshot()).state_size(), 4);
+}
+
+// The 4th state scale is checked like the others.
+TEST(PolicySnapshot, AJointIdentityActorsFeatureScaleIsChecked) {
+  DdpgAgent agent = trained_joint_identity_agent();
+  Eigen::VectorXd scale = agent.config().state_scale;
+  scale[3] = 1e-9;
+  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
+                                                    agent.config().action_high, 1)),
+            SnapshotErrorReason::kInvalidField);
 }
 
 TEST(PolicySnapshot, InconsistentLayerSizesAreASizeMismatch) {
