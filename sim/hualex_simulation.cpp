@@ -43,12 +43,9 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   if ((learners.hip == nullptr) != (learners.knee == nullptr)) {
     throw std::invalid_argument("HUALEX run: a learner for the hips needs one for the knees (or the same)");
   }
-  // The joints' identities, for a learner that sees them (4 states).
-  controller::DdpgRlAgent::JointFeature identity{};
-  for (int leg = 0; leg < 2; ++leg) {
-    identity[static_cast<size_t>(control::hualex_hip_index(leg))] = kHualexHipFeature;
-    identity[static_cast<size_t>(control::hualex_knee_index(leg))] = kHualexKneeFeature;
-  }
+  // The joints' identities, for a learner that sees them (4 states), as the distributed learner
+  // and controller append them.
+  const controller::DdpgRlAgent::JointFeature identity = learning::hualex_joint_features();
   std::unique_ptr<controller::DdpgRlAgent> hip_agent, knee_agent;
   std::unique_ptr<controller::JointRoutedRlAgent> per_kind;
   controller::RlAgent* rl_agent = nullptr;

@@ -3,11 +3,12 @@
 // per joint -> GaitPhaseClassifier on the simulated plantar cells -> the controller core with
 // HUALEX's law (controller/hualex_joint_controller.hpp: DMP prediction driven by the classifier's
 // progress and stride frequency, phase-switched SAC + PD), at 1 kHz, lock-step, deterministic.
-// Optionally ONE shared actor-critic agent learns the gains of all four joints
+// Optionally ONE actor-critic agent learns the gains of all four joints
 // (controller::DdpgRlAgent): every RL step (10 ms) each joint contributes one transition
-// (s = estimated (theta, theta', theta''), a = (alpha, P, D), r = -(k1 e^2 + k2 e'^2) averaged
-// over the period, e = pilot's true angle - exo's true angle) to the same replay buffer, and each
-// joint acts on its own state with the same policy. The distributed learner does the same.
+// (s = estimated (theta, theta', theta''), with the HUALEX preset's default also the joint's
+// identity, -1 hip / +1 knee; a = (alpha, P, D), r = -(k1 e^2 + k2 e'^2) averaged over the period,
+// e = pilot's true angle - exo's true angle) to the same replay buffer, and each joint acts on its
+// own state with the same policy. The distributed learner and controller do the same.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -36,6 +37,7 @@ using hualex::find_deploy_dir;
 using hualex::HualexAssets;
 using controller::hualex_default_gains;
 using learning::hualex_ddpg_config;
+using learning::HualexLearnerState;
 using learning::kHualexUpdatesPerRlStep;
 
 struct HualexScenario {
@@ -105,20 +107,20 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sce
                            learning::DdpgAgent* agent = nullptr, bool record_trace = false);
 
 // The learners of a run: `hip` chooses both hips' gains and `knee` both knees'; the same agent
-// for both is the shared learner above, two agents are per-kind actor-critics (each learns from
-// its two joints' transitions only). An agent with 4 states sees the joint's identity beside its
-// state: (theta, theta', theta'', -1 for a hip, +1 for a knee).
+// for both is the one learner of all four joints above, two agents are per-kind actor-critics
+// (each learns from its two joints' transitions only). An agent with 4 states sees the joint's
+// identity beside its state: (theta, theta', theta'', learning::hualex_joint_features()'s -1 for
+// a hip, +1 for a knee).
 struct HualexLearners {
   learning::DdpgAgent* hip = nullptr;
   learning::DdpgAgent* knee = nullptr;
 };
-inline constexpr double kHualexHipFeature = -1.0, kHualexKneeFeature = 1.0;
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& scenario,
                            const HualexLearners& learners, bool record_trace = false);
 
 // The agent's loss histories as time series: `joints_served` transitions per 10 ms RL step (4
-// for the shared learner, 2 for a per-kind one), so time = transitions_observed / joints_served x
-// 10 ms.
+// for the one learner of all four joints, 2 for a per-kind one), so time = transitions_observed /
+// joints_served x 10 ms.
 std::vector<learning::LossSample> hualex_actor_loss(const learning::DdpgAgent& agent,
                                                     double rl_period_s = 0.01, int joints_served = 4);
 std::vector<learning::LossSample> hualex_critic_loss(const learning::DdpgAgent& agent,

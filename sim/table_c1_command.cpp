@@ -144,14 +144,10 @@ int table_c1_command(int argc, char** argv) {
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
   const bool per_kind = learners == "per-kind";
+  // per-kind's learners each serve one kind of joint and see the state alone, as measured.
   const auto learner_config = [&](uint64_t seed) {
-    learning::DdpgConfig c = hualex_ddpg_config(seed);
-    if (learners == "joint-identity") {
-      c.state_dim = 4;
-      c.state_scale.conservativeResize(4);
-      c.state_scale(3) = 1.0;  // the feature is already +-1
-    }
-    return c;
+    return hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity
+                                                                 : HualexLearnerState::kShared);
   };
 
   const auto start = std::chrono::steady_clock::now();

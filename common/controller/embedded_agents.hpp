@@ -9,6 +9,7 @@
 #include "controller/rl_agent.hpp"
 #include "learning/ddpg_agent.hpp"
 #include "learning/discrete_q.hpp"
+#include "learning/presets.hpp"
 
 namespace exo::controller {
 
@@ -18,11 +19,14 @@ namespace exo::controller {
 // (correlated, decaying) exploration noise.
 //
 // Joint identity: an agent with 4 states sees (theta, theta', theta'', f_j), f_j the joint's entry
-// of `joint_feature` (e.g. -1 for a hip, +1 for a knee), so one policy can act differently for
-// the joints it serves; an agent with 3 states ignores `joint_feature`.
+// of `joint_feature` (HUALEX: learning::hualex_joint_features(), -1 for a hip, +1 for a knee), so
+// one policy can act differently for the joints it serves; an agent with 3 states ignores
+// `joint_feature`. The distributed path sees the same: the learner appends f_j to each
+// transition's state (services/learner) and the controller passes it to the policy
+// (SnapshotPolicyAgent).
 class DdpgRlAgent final : public RlAgent {
  public:
-  using JointFeature = std::array<double, 4>;
+  using JointFeature = learning::JointFeatures;
   DdpgRlAgent(learning::DdpgAgent& agent, int updates_per_rl_step, bool explore = true,
               const JointFeature& joint_feature = {});
   bool observe(const TransitionRecord& transition) override;

@@ -35,6 +35,9 @@ SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config
     throw std::invalid_argument("controller: exploration correlation must be in [0, 1)");
   if (!(config_.policy_timeout_s > 0.0))
     throw std::invalid_argument("controller: policy timeout must be > 0 s");
+  for (const double f : config_.joint_features) {
+    if (!std::isfinite(f)) throw std::invalid_argument("controller: joint features must be finite");
+  }
 }
 
 void SnapshotPolicyAgent::set_policy(learning::Policy* policy, double received_at_s) {
@@ -49,9 +52,10 @@ double SnapshotPolicyAgent::exploration_std() const {
              std::exp(-k / config_.exploration_decay_steps);
 }
 
-bool SnapshotPolicyAgent::act(int, const control::JointKinematics& s,
+bool SnapshotPolicyAgent::act(int joint, const control::JointKinematics& s,
                               const control::MultiControllerGains& defaults, double now_s,
                               control::MultiControllerGains& gains) {
+  if (joint < 0 || joint >= static_cast<int>(config_.joint_features.size())) return false;
   const bool fresh = policy_ != nullptr && now_s - policy_received_s_ <= config_.policy_timeout_s;
   policy_state_ = policy_ == nullptr ? PolicyState::kMissing
                   : fresh            ? PolicyState::kLearned
@@ -62,7 +66,9 @@ bool SnapshotPolicyAgent::act(int, const control::JointKinematics& s,
   Eigen::Vector3d low(config_.action_low[0], config_.action_low[1], config_.action_low[2]);
   Eigen::Vector3d high(config_.action_high[0], config_.action_high[1], config_.action_high[2]);
   if (policy_state_ == PolicyState::kLearned) {
-    const Eigen::Vector3d a = policy_->act(Eigen::Vector3d(s.position, s.velocity, s.acceleration));
+    const Eigen::Vector3d a =
+        policy_->act(Eigen::Vector3d(s.position, s.velocity, s.acceleration),
+                     config_.joint_features[static_cast<size_t>(joint)]);
     if (!a.allFinite()) {
       ++invalid_policy_actions_;
       return false;

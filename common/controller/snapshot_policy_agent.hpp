@@ -1,6 +1,7 @@
 #pragma once
 // The controller's side of the distributed actor/learner split (DESIGN.md): evaluates the newest
-// valid policy snapshot from the learner for every joint at the RL rate, adds exploration noise,
+// valid policy snapshot from the learner for every joint at the RL rate (on the joint's state, and
+// on its identity feature when the policy has four inputs), adds exploration noise,
 // and hands the transitions to a sink (the shell's ring to the DDS batch publisher). Before the
 // first snapshot it explores around the default gains (the learner needs varied actions to learn
 // from); a snapshot not refreshed for policy_timeout_s is stale: default gains, no noise, and the
@@ -11,6 +12,7 @@
 
 #include "controller/rl_agent.hpp"
 #include "learning/policy_snapshot.hpp"
+#include "learning/presets.hpp"
 #include "learning/random.hpp"
 
 namespace exo::controller {
@@ -31,6 +33,10 @@ struct SnapshotPolicyAgentConfig {
   double exploration_decay_steps = 2000.0;
   double exploration_correlation = 0.0;
   uint64_t seed = 1;
+  // Each joint's identity feature (learning::joint_features(plant): HUALEX's -1 hip, +1 knee),
+  // the fourth input of a policy that has four (what the learner appended to the joint's
+  // transitions); a 3-input policy does not use them.
+  learning::JointFeatures joint_features{};
 };
 
 enum class PolicyState : uint8_t { kMissing, kLearned, kStale };
@@ -39,7 +45,7 @@ const char* to_string(PolicyState state);
 class SnapshotPolicyAgent final : public RlAgent {
  public:
   // Throws std::invalid_argument for an empty action box, a negative noise, a correlation outside
-  // [0, 1) or a timeout <= 0.
+  // [0, 1), a timeout <= 0 or a non-finite joint feature.
   SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config, TransitionSink& sink);
 
   // Hands over a decoded policy (null: none). Called on the control thread between steps.

@@ -1,5 +1,5 @@
-# Learners as pure cores (Eigen only): MLP, DDPG actor-critic, tabular Q baseline, policy
-# snapshots and convergence analysis.
+# Learners as pure cores (Eigen, and the joint order for the HUALEX preset's joint identity): MLP,
+# DDPG actor-critic, tabular Q baseline, policy snapshots and convergence analysis.
 exo_library(exo_learning
   SOURCES
     action_scaling.cpp
@@ -14,4 +14,4 @@ exo_library(exo_learning
     presets.cpp
     random.cpp
     replay_buffer.cpp
-  LIBS Eigen3::Eigen)
+  LIBS Eigen3::Eigen exo_joints)

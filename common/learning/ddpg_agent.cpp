@@ -408,4 +408,21 @@ void DdpgAgent::load_checkpoint(const std::vector<std::uint8_t>& bytes) {
   loss_history_ = std::move(history);
 }
 
+Eigen::Index checkpoint_state_dim(const std::vector<std::uint8_t>& bytes) {
+  const std::string what = "actor-critic checkpoint";
+  if (bytes.size() < kCheckpointMagic.size() ||
+      !std::equal(kCheckpointMagic.begin(), kCheckpointMagic.end(), bytes.begin())) {
+    throw std::runtime_error(what + ": bad magic, this is not an actor-critic checkpoint");
+  }
+  ByteReader reader(bytes.data() + kCheckpointMagic.size(), bytes.size() - kCheckpointMagic.size(), what);
+  const std::uint16_t version = reader.u16();
+  if (version != kCheckpointVersion && version != 1) {
+    throw std::runtime_error(what + ": format version " + std::to_string(version) + ", this build reads 1 and " +
+                             std::to_string(kCheckpointVersion));
+  }
+  // The actor's layer sizes (input first) lead the shape fingerprint in both versions.
+  if (reader.u32() == 0) throw std::runtime_error(what + ": the actor has no layers");
+  return static_cast<Eigen::Index>(reader.u32());
+}
+
 }  // namespace exo::learning

@@ -194,4 +194,10 @@ class DdpgAgent {
   std::vector<LossRecord> loss_history_;
 };
 
+// The state size of the actor-critic a checkpoint holds (its actor's input layer), from the
+// checkpoint's shape header, so a caller can refuse a checkpoint of another state size with its
+// own words before load_checkpoint(). Throws std::runtime_error when the bytes do not start like
+// an actor-critic checkpoint.
+Eigen::Index checkpoint_state_dim(const std::vector<std::uint8_t>& bytes);
+
 }  // namespace exo::learning

@@ -45,10 +45,16 @@ DdpgConfig one_dof_ddpg_config(std::uint64_t seed) {
   return c;
 }
 
-DdpgConfig hualex_ddpg_config(std::uint64_t seed) {
+DdpgConfig hualex_ddpg_config(std::uint64_t seed, HualexLearnerState state) {
   DdpgConfig c;
-  // Walking: hip ~0.4 rad, 3 rad/s, 30 rad/s^2; knee ~0.6 rad, 6 rad/s, 60 rad/s^2.
-  c.state_scale = (Eigen::VectorXd(3) << 0.6, 5.0, 50.0).finished();
+  // Walking: hip ~0.4 rad, 3 rad/s, 30 rad/s^2; knee ~0.6 rad, 6 rad/s, 60 rad/s^2. The joint
+  // feature is already +-1.
+  if (state == HualexLearnerState::kJointIdentity) {
+    c.state_dim = 4;
+    c.state_scale = (Eigen::VectorXd(4) << 0.6, 5.0, 50.0, 1.0).finished();
+  } else {
+    c.state_scale = (Eigen::VectorXd(3) << 0.6, 5.0, 50.0).finished();
+  }
   // alpha in [1, 8]: the estimator's SAC stability margin (joint_state_estimator.hpp) holds to
   // ~16 on the rig; P, D sized to the hip's cuff (900 N m/rad): at most a quarter of it.
   c.action_low = (Eigen::VectorXd(3) << 1.0, 0.0, 0.0).finished();
@@ -75,9 +81,24 @@ DdpgConfig hualex_ddpg_config(std::uint64_t seed) {
   return c;
 }
 
+JointFeatures hualex_joint_features() {
+  JointFeatures features{};
+  for (int joint = 0; joint < joints::kHualexJointCount; ++joint) {
+    features[static_cast<size_t>(joint)] =
+        joints::hualex_joint_kind(joint) == joints::JointKind::kHip ? kHipFeature : kKneeFeature;
+  }
+  return features;
+}
+
 DdpgConfig ddpg_preset(const std::string& plant, std::uint64_t seed) {
   if (plant == "1dof") return one_dof_ddpg_config(seed);
   if (plant == "hualex") return hualex_ddpg_config(seed);
+  throw std::invalid_argument("unknown plant '" + plant + "' (expected 1dof or hualex)");
+}
+
+JointFeatures joint_features(const std::string& plant) {
+  if (plant == "1dof") return {};
+  if (plant == "hualex") return hualex_joint_features();
   throw std::invalid_argument("unknown plant '" + plant + "' (expected 1dof or hualex)");
 }
 

@@ -3,9 +3,11 @@
 // 1-DOF rig, Table C1 on HUALEX) and the distributed learner and controller, so the cluster learns
 // with exactly what the tables were measured with. The derivations are next to each setting in
 // presets.cpp.
+#include <array>
 #include <cstdint>
 #include <string>
 
+#include "joints/hualex_joints.hpp"
 #include "learning/ddpg_agent.hpp"
 
 namespace exo::learning {
@@ -21,11 +23,30 @@ inline constexpr int kHualexUpdatesPerRlStep = 2;
 
 // The 1-DOF rig (J 0.3 kg m^2, B 4 N m s/rad, m g l 9.8 N m, cuff 120 N m/rad and 3 N m s/rad).
 DdpgConfig one_dof_ddpg_config(std::uint64_t seed = 1);
-// HUALEX: state scales of walking hip/knee motion, gain bounds; the rest is the library default.
-DdpgConfig hualex_ddpg_config(std::uint64_t seed = 1);
 
-// "1dof" or "hualex"; throws std::invalid_argument otherwise.
+// What a HUALEX actor-critic sees of a joint. kShared: the joint's state (theta, theta', theta'')
+// alone (all joints look alike to the policy). kJointIdentity: the state and the joint's identity
+// feature (hualex_joint_features(): -1 for a hip, +1 for a knee) as a fourth state, so the one
+// policy of the four joints can choose differently for hips and knees.
+enum class HualexLearnerState { kJointIdentity, kShared };
+
+// HUALEX: state scales of walking hip/knee motion, gain bounds; the rest is the library default.
+DdpgConfig hualex_ddpg_config(std::uint64_t seed = 1,
+                              HualexLearnerState state = HualexLearnerState::kShared);
+
+// A joint's identity feature by joint index (the order of joints/hualex_joints.hpp and every
+// message), appended to the joint's state by a 4-state learner and by the policy it publishes.
+using JointFeatures = std::array<double, joints::kHualexJointCount>;
+inline constexpr double kHipFeature = -1.0;
+inline constexpr double kKneeFeature = 1.0;
+JointFeatures hualex_joint_features();
+
+// "1dof" or "hualex"; throws std::invalid_argument otherwise. HUALEX's is hualex_ddpg_config()'s
+// default; the rig's has 3 states (one joint).
 DdpgConfig ddpg_preset(const std::string& plant, std::uint64_t seed);
+// The features the plant's preset learner appends when it has 4 states: HUALEX's; zeros for the
+// rig (its 3-state learner does not use them).
+JointFeatures joint_features(const std::string& plant);
 int updates_per_rl_step(const std::string& plant);
 // Training updates per second that match the experiments' updates per 10 ms RL step.
 double learner_updates_per_second(const std::string& plant);

@@ -19,7 +19,8 @@
 //           opened, an unusable checkpoint, a diverged plant, real time refused under
 //           --rt on, ...) or the body returning 1
 //        2  bad configuration or command line: a CLI/YAML error, ConfigError (validate_config()
-//           turns any exception of a validation step into one), and DdsError, i.e. an unusable
+//           turns any exception of a validation step into one; exo-learner throws one for a
+//           checkpoint of another state size than it builds), and DdsError, i.e. an unusable
 //           QoS file or profile or a bad DDS domain id (those are configuration too)
 //
 //   int main(int argc, char** argv) {

@@ -396,6 +396,7 @@ int exo::services::controller_main(int argc, char** argv) {
     agent_config.policy_timeout_s = s.policy_timeout_s;
     agent_config.seed = s.seed;
 
+    int policy_state_size = learning::Policy::kJointStateDim;  // the plant's learner preset's
     controller::TransitionQueue transitions(8192);
     std::unique_ptr<controller::SnapshotPolicyAgent> agent;  // null: learning off, fixed default gains
     std::unique_ptr<controller::ControllerCore> core;
@@ -421,6 +422,10 @@ int exo::services::controller_main(int argc, char** argv) {
       agent_config.exploration_std_final = preset.exploration_std_final;
       agent_config.exploration_decay_steps = preset.exploration_decay_steps;
       agent_config.exploration_correlation = preset.exploration_correlation;
+      // What the plant's learner builds: HUALEX's policies also see the joint's identity, passed
+      // per joint as the learner appended it to the joint's transitions.
+      agent_config.joint_features = learning::joint_features(s.plant);
+      policy_state_size = static_cast<int>(preset.state_dim);
       controller::LawSettings law;
       law.plant = s.plant;
       law.reference.pattern = rig::parse_motion_pattern(s.pilot);
@@ -479,6 +484,8 @@ int exo::services::controller_main(int argc, char** argv) {
 
     // The learner's box: a snapshot with wider action bounds is rejected (policy_handover.hpp).
     policies.set_action_box(agent_config.action_low, agent_config.action_high);
+    // And its state size: a snapshot for another plant's learner (or an older learner) is rejected.
+    policies.set_state_size(policy_state_size);
 
     dds::DdsContext& ctx = node.dds();
     // Input checks on the DDS threads (a buggy or compromised peer): a rejected sample never
@@ -615,10 +622,14 @@ int exo::services::controller_main(int argc, char** argv) {
       }
     });
 
-    log.info("running: plant {} ({} joint(s)), mode {}, learning {}, default gains alpha {} P {} D {}, "
+    log.info("running: plant {} ({} joint(s)), mode {}, learning {}{}, default gains alpha {} P {} D {}, "
              "allocation counting {}",
-             s.plant, joints, s.mode, s.learning ? "on" : "off", s.alpha, s.p, s.d,
-             s.count_allocations ? "from command 1000" : "off");
+             s.plant, joints, s.mode, s.learning ? "on" : "off",
+             !s.learning                  ? ""
+             : policy_state_size == learning::Policy::kJointIdentityStateDim
+                 ? " (policies of 4 inputs: the joint's state and identity)"
+                 : " (policies of 3 inputs: the joint's state)",
+             s.alpha, s.p, s.d, s.count_allocations ? "from command 1000" : "off");
     node.ready("waiting for joint states");
 
     // The control loop runs on this thread: what the kernel says it runs with (status).

@@ -5,6 +5,17 @@
 #include <string>
 
 namespace exo::controller {
+namespace {
+
+// "4 inputs (the joint's state and identity)".
+std::string describe_inputs(int n) {
+  const std::string inputs = std::to_string(n) + " inputs";
+  if (n == learning::Policy::kJointStateDim) return inputs + " (the joint's state)";
+  if (n == learning::Policy::kJointIdentityStateDim) return inputs + " (the joint's state and identity)";
+  return inputs;
+}
+
+}  // namespace
 
 void PolicyHandover::set_action_box(const std::array<double, 3>& low,
                                     const std::array<double, 3>& high) {
@@ -13,6 +24,8 @@ void PolicyHandover::set_action_box(const std::array<double, 3>& low,
   box_set_ = true;
 }
 
+void PolicyHandover::set_state_size(int inputs) { state_size_ = inputs; }
+
 std::string PolicyHandover::on_snapshot(const std::uint8_t* blob, std::size_t size) {
   std::unique_ptr<learning::Policy> policy;
   try {
@@ -20,6 +33,13 @@ std::string PolicyHandover::on_snapshot(const std::uint8_t* blob, std::size_t si
   } catch (const std::exception& e) {
     rejected_.fetch_add(1, std::memory_order_relaxed);
     return e.what();
+  }
+  if (state_size_ != 0 && policy->state_size() != state_size_) {
+    rejected_.fetch_add(1, std::memory_order_relaxed);
+    wrong_state_size_.fetch_add(1, std::memory_order_relaxed);
+    return "policy v" + std::to_string(policy->policy_version()) + ": the actor takes " +
+           describe_inputs(policy->state_size()) + ", this controller's plant " +
+           describe_inputs(state_size_) + " (a snapshot of another plant's learner, or of an older one)";
   }
   if (box_set_) {
     static const char* const kNames[3] = {"alpha", "P", "D"};

@@ -6,7 +6,9 @@
 // A blob that does not decode is rejected (counted, reason returned) and the policy in force stays.
 // So is one whose action bounds leave the controller's own box (set_action_box: the plant's
 // learner preset): a buggy or compromised learner cannot widen the gains (absurd alpha, P, D)
-// with a correctly sealed snapshot.
+// with a correctly sealed snapshot. And one whose actor takes another state size than the
+// plant's learner preset (set_state_size: 3 on the rig, 4 on HUALEX, whose policies also see the
+// joint's identity): evaluated on the wrong inputs, it would choose gains for another state.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +26,9 @@ class PolicyHandover {
   // Before the first snapshot: the box every snapshot's bounds must lie in (alpha, P, D). Unset:
   // any bounds the decoder accepts.
   void set_action_box(const std::array<double, 3>& low, const std::array<double, 3>& high);
+  // Before the first snapshot: the state size (actor inputs) every snapshot must have. Unset: 3
+  // or 4, whatever the decoder accepts.
+  void set_state_size(int inputs);
 
   // Control thread: the newest policy if one arrived since the last call, else nullptr. After a
   // non-null return the previously returned policy must no longer be used (hand the new one to
@@ -34,12 +39,15 @@ class PolicyHandover {
   std::uint64_t rejected() const { return rejected_.load(std::memory_order_relaxed); }
   // Of rejected(): decoded, but the action bounds leave the box.
   std::uint64_t out_of_box() const { return out_of_box_.load(std::memory_order_relaxed); }
+  // Of rejected(): decoded, but the actor takes another state size than set_state_size()'s.
+  std::uint64_t wrong_state_size() const { return wrong_state_size_.load(std::memory_order_relaxed); }
   // Accepted but replaced by a newer one before the control thread took it.
   std::uint64_t superseded() const { return exchange_.replaced_unseen(); }
 
  private:
   rt::PointerExchange<learning::Policy> exchange_;
-  std::atomic<std::uint64_t> received_{0}, rejected_{0}, out_of_box_{0};
+  std::atomic<std::uint64_t> received_{0}, rejected_{0}, out_of_box_{0}, wrong_state_size_{0};
+  int state_size_ = 0;  // 0: unset
   bool box_set_ = false;
   std::array<double, 3> box_low_{}, box_high_{};
 };

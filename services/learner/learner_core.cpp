@@ -2,12 +2,41 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace exo::learner {
 
-LearnerCore::LearnerCore(const learning::DdpgConfig& config, int joint_count)
-    : agent_(config), joint_count_(joint_count), s_(3), a_(3), s2_(3) {
-  if (joint_count < 1 || joint_count > 4) throw std::invalid_argument("learner: joints must be 1..4");
+CheckpointStateSizeMismatch::CheckpointStateSizeMismatch(Eigen::Index stored, Eigen::Index expected)
+    : std::runtime_error("the checkpoint's actor-critic has " + std::to_string(stored) + " states, this learner's " +
+                         std::to_string(expected)),
+      stored_(stored),
+      expected_(expected) {}
+
+LearnerCore::LearnerCore(const learning::DdpgConfig& config, int joint_count,
+                         const learning::JointFeatures& joint_features)
+    : agent_(config),
+      joint_count_(joint_count),
+      joint_features_(joint_features),
+      s_(Eigen::VectorXd::Zero(config.state_dim)),
+      a_(3),
+      s2_(Eigen::VectorXd::Zero(config.state_dim)) {
+  if (joint_count < 1 || joint_count > static_cast<int>(joint_features.size())) {
+    throw std::invalid_argument("learner: joints must be 1..4");
+  }
+  if ((config.state_dim != 3 && config.state_dim != 4) || config.action_dim != 3) {
+    throw std::invalid_argument("learner: the actor-critic must have 3 states (4 with the joint's identity) and 3 "
+                                "actions, got " + std::to_string(config.state_dim) + " and " +
+                                std::to_string(config.action_dim));
+  }
+  for (const double f : joint_features) {
+    if (!std::isfinite(f)) throw std::invalid_argument("learner: joint features must be finite");
+  }
+}
+
+void LearnerCore::resume(const std::vector<uint8_t>& bytes) {
+  const Eigen::Index stored = learning::checkpoint_state_dim(bytes);
+  if (stored != state_size()) throw CheckpointStateSizeMismatch(stored, state_size());
+  agent_.load_checkpoint(bytes);
 }
 
 size_t LearnerCore::add(const std::vector<TransitionSample>& batch) {
@@ -28,6 +57,9 @@ size_t LearnerCore::add(const std::vector<TransitionSample>& batch) {
     if (!ok) {
       ++counters_.transitions_rejected;
       continue;
+    }
+    if (s_.size() == 4) {  // the joint's identity, the same before and after the step
+      s_(3) = s2_(3) = joint_features_[t.joint];
     }
     agent_.observe(s_, a_, t.reward, s2_);
     ++counters_.transitions_received;

@@ -1,11 +1,19 @@
 #pragma once
-// The learner service's core: the shared actor-critic of all joints, fed with transition batches,
+// The learner service's core: the actor-critic of all joints, fed with transition batches,
 // trained at a configured update rate, producing policy snapshots and checkpoints as bytes. Pure:
 // the shell owns threads, DDS and files.
+//
+// The transitions carry each joint's (theta, theta', theta'') and its index (learning.idl). A
+// 4-state actor-critic (HUALEX's preset: learning::hualex_ddpg_config) also sees the joint's
+// identity: the core appends `joint_features[joint]` to the state and the next state, exactly as
+// controller::DdpgRlAgent does in process, and the snapshots it publishes are 4-input policies
+// that the controller evaluates with the same feature per joint.
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "learning/ddpg_agent.hpp"
+#include "learning/presets.hpp"
 
 namespace exo::learner {
 
@@ -24,9 +32,24 @@ struct LearnerCounters {
   uint64_t snapshots = 0;
 };
 
+// A checkpoint whose actor-critic has another state size than this core's (e.g. a 3-state one
+// from before HUALEX learned with the joint's identity): refused, never reinterpreted.
+class CheckpointStateSizeMismatch : public std::runtime_error {
+ public:
+  CheckpointStateSizeMismatch(Eigen::Index stored, Eigen::Index expected);
+  Eigen::Index stored() const { return stored_; }
+  Eigen::Index expected() const { return expected_; }
+
+ private:
+  Eigen::Index stored_, expected_;
+};
+
 class LearnerCore {
  public:
-  LearnerCore(const learning::DdpgConfig& config, int joint_count);
+  // config.state_dim 3 (the joint's state) or 4 (and joint_features[joint]). Throws
+  // std::invalid_argument for other state sizes, joints outside 1..4 or a non-finite feature.
+  LearnerCore(const learning::DdpgConfig& config, int joint_count,
+              const learning::JointFeatures& joint_features = {});
 
   // Stores transitions; invalid ones are counted and skipped. Returns how many were accepted.
   size_t add(const std::vector<TransitionSample>& batch);
@@ -35,10 +58,12 @@ class LearnerCore {
   // Snapshot of the current actor; its version is the update count (monotonic across resumes).
   std::vector<uint8_t> snapshot();
   uint64_t policy_version() const { return static_cast<uint64_t>(agent_.update_count()); }
+  Eigen::Index state_size() const { return agent_.config().state_dim; }
 
   std::vector<uint8_t> checkpoint() const { return agent_.save_checkpoint(true); }
-  // Throws std::runtime_error with the reason when the bytes are not a compatible checkpoint.
-  void resume(const std::vector<uint8_t>& bytes) { agent_.load_checkpoint(bytes); }
+  // Throws CheckpointStateSizeMismatch for a checkpoint of another state size, std::runtime_error
+  // with the reason when the bytes are not a compatible checkpoint otherwise.
+  void resume(const std::vector<uint8_t>& bytes);
 
   // Mean losses of the updates since the previous call (NaN when there were none).
   void recent_losses(double& actor, double& critic);
@@ -48,6 +73,7 @@ class LearnerCore {
  private:
   learning::DdpgAgent agent_;
   int joint_count_;
+  learning::JointFeatures joint_features_;
   LearnerCounters counters_;
   size_t losses_read_ = 0;
   Eigen::VectorXd s_, a_, s2_;

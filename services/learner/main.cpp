@@ -1,9 +1,12 @@
-// exo-learner: trains the shared actor-critic on the controller's transition batches and
-// publishes policy snapshots. May run on another machine: it only needs the DDS topics.
+// exo-learner: trains the actor-critic of all joints on the controller's transition batches and
+// publishes policy snapshots. May run on another machine: it only needs the DDS topics. HUALEX's
+// preset sees each joint's identity as a fourth state (learning::hualex_ddpg_config): the core
+// appends it from each transition's joint index, and its snapshots are 4-input policies.
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <string>
 #include <thread>
 
 #include "dds/topics.hpp"
@@ -38,6 +41,15 @@ struct Settings {
   double alpha_max = -1, p_max = -1, d_max = -1;  // < 0: the preset's action box
   int batch_size = 0;                             // 0: the preset's
 };
+
+// "3 states (theta, theta', theta'')" or "4 states (theta, theta', theta'' and the joint's
+// identity)".
+std::string describe_state(Eigen::Index states) {
+  const std::string n = std::to_string(states) + " states";
+  if (states == 3) return n + " (theta, theta', theta'')";
+  if (states == 4) return n + " (theta, theta', theta'' and the joint's identity)";
+  return n;
+}
 
 }  // namespace
 
@@ -83,13 +95,23 @@ int main(int argc, char** argv) {
         throw std::invalid_argument("updates_per_second >= 0, policy/status periods >= 10 ms, checkpoint period > 0");
       }
       config.validate();
-      return std::make_unique<learner::LearnerCore>(config, s.joints);
+      return std::make_unique<learner::LearnerCore>(config, s.joints, learning::joint_features(s.plant));
     });
     if (!s.checkpoint.empty() && std::filesystem::exists(s.checkpoint) && !s.fresh) {
       try {
         core->resume(learner::read_checkpoint(s.checkpoint));
         log.info("resumed from checkpoint {}: {} updates, {} transitions", s.checkpoint, core->agent().update_count(),
                  core->agent().transitions_observed());
+      } catch (const learner::CheckpointStateSizeMismatch& e) {
+        // A configuration error (exit 2, and systemd does not restart it): the checkpoint was
+        // written by a learner of another state size, e.g. HUALEX's before it learned with the
+        // joint's identity. Its networks would see the joint's identity where they learned
+        // nothing, or miss it: never reinterpreted.
+        throw service::ConfigError("checkpoint " + s.checkpoint + " holds an actor-critic of " +
+                                   describe_state(e.stored()) + ", this learner (--plant " + s.plant +
+                                   ") builds one of " + describe_state(e.expected()) +
+                                   "; it is not reinterpreted: pass --fresh to start from random "
+                                   "weights (or move the file away)");
       } catch (const std::exception& e) {
         log.error("checkpoint {} unusable ({}); move it away or pass --fresh", s.checkpoint, e.what());
         return service::kExitFailure;
@@ -116,10 +138,11 @@ int main(int argc, char** argv) {
     });
     dds::Writer policy_writer(node.dds(), topics::kPolicySnapshot);
     dds::Writer status_writer(node.dds(), topics::kLearnerStatus);
-    log.info("running: {} joint(s), {} updates/s{}, snapshot every {} ms{}", s.joints,
+    log.info("running: {} joint(s), {} updates/s{}, {}, snapshot every {} ms{}", s.joints,
              s.updates_per_second,
              s.updates_per_second == 0 ? " (frozen: the initial actor, never updated)" : "",
-             s.policy_period_ms, s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
+             describe_state(core->state_size()), s.policy_period_ms,
+             s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
     node.ready("waiting for transitions");
 
     using clock = std::chrono::steady_clock;

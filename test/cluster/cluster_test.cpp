@@ -402,16 +402,18 @@ exo::msg::JointCommand hostile_command() {
   return command;
 }
 
+// A snapshot the HUALEX controller would take from its learner (4 inputs: the joint's state and
+// identity, bounds inside the box): only the writer binding keeps it out.
 exo::msg::PolicySnapshot hostile_snapshot() {
   exo::learning::DeterministicRng rng(7);
-  exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
+  exo::learning::Mlp actor({4, 8, 3}, exo::learning::Activation::kTanh);
   actor.initialise(rng, 0.1);
   Eigen::VectorXd low(3), high(3);
   low << 1.0, 0.0, 0.0;
   high << 4.0, 60.0, 3.0;
   exo::msg::PolicySnapshot snapshot;
   snapshot.version(kHostilePolicyVersion);
-  snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(3), low, high,
+  snapshot.blob(exo::learning::PolicySnapshot::encode(actor, Eigen::VectorXd::Ones(4), low, high,
                                                       kHostilePolicyVersion));
   return snapshot;
 }

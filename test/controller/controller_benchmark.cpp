@@ -83,7 +83,9 @@ void run_steps(benchmark::State& state, ControllerCore& core, SnapshotPolicyAgen
 void BM_HualexControllerStep(benchmark::State& state) {
   static const hualex::HualexAssets assets = hualex::HualexAssets::load(hualex::find_deploy_dir());
   DiscardingSink sink;
-  SnapshotPolicyAgent agent(SnapshotPolicyAgentConfig{}, sink);
+  SnapshotPolicyAgentConfig config;  // the preset's 4-input policy sees each joint's identity
+  config.joint_features = learning::joint_features("hualex");
+  SnapshotPolicyAgent agent(config, sink);
   ControllerCore core(
       ControllerCoreConfig{},
       std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);

@@ -13,6 +13,7 @@
 #include "controller/rig_joint_controller.hpp"
 #include "controller/snapshot_policy_agent.hpp"
 #include "learning/ddpg_agent.hpp"
+#include "learning/presets.hpp"
 #include "support/allocation_counter.hpp"
 
 using namespace exo;
@@ -370,6 +371,91 @@ TEST(ControllerCore, AJointIdentityLearnerSeesEachJointsFeature) {
   learning::DdpgAgent wrong(five);
   EXPECT_THROW(DdpgRlAgent(wrong, 0), std::invalid_argument);
   EXPECT_THROW(DdpgRlAgent(learner, 0, false, {0.0, NAN, 0.0, 0.0}), std::invalid_argument);
+}
+
+namespace {
+
+// What the core commands over `samples` samples of the HUALEX law with `agent`: every joint's
+// gains and torques per sample. The four joints move alike, so only the joint's identity can
+// make a policy choose differently for a hip and a knee.
+struct HualexCoreTrace {
+  std::vector<std::array<control::MultiControllerGains, kMaxJoints>> gains;
+  std::vector<std::array<double, kMaxJoints>> torques;
+};
+HualexCoreTrace hualex_core_trace(RlAgent& agent, uint64_t samples) {
+  const auto assets = hualex::HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
+  ControllerCoreConfig config;
+  // As exo-controller and the simulator run HUALEX: the small-gain check reports (it fails for
+  // every alpha >= 2 there, stability_margin.hpp), so the learned gains stay in force.
+  config.stability_check = StabilityCheck::kReport;
+  config.stability_models = stability_models_for("hualex");
+  ControllerCore core(
+      config, std::make_unique<HualexJointController>(assets, HualexJointControllerConfig{}), &agent);
+  HualexCoreTrace trace;
+  JointStateInput s;
+  s.joint_count = 4;
+  for (uint64_t k = 0; k < samples; ++k) {
+    s.sample_index = k;
+    const double t = 0.001 * static_cast<double>(k);
+    for (auto& j : s.joints) j = {0.3 * std::sin(6.0 * t), 1.8 * std::cos(6.0 * t), -10.8 * std::sin(6.0 * t)};
+    const auto out = core.step(s, {}, {}, t);
+    trace.gains.push_back(out.gains);
+    trace.torques.push_back(out.torques.torque);
+  }
+  return trace;
+}
+
+}  // namespace
+
+// The distributed path acts as the in-process one: a policy snapshot of a joint-identity learner,
+// evaluated by the controller's SnapshotPolicyAgent with each joint's feature (no exploration),
+// commands bit for bit what the same learner commands in process through DdpgRlAgent
+// (deterministic, no updates). And the feature really reaches the policy: the hips' gains differ
+// from the knees' although the four joints move alike.
+TEST(ControllerCore, ASnapshotOfAJointIdentityLearnerActsPerJointAsTheLearnerInProcess) {
+  learning::DdpgConfig ac =
+      learning::hualex_ddpg_config(9, learning::HualexLearnerState::kJointIdentity);
+  ac.output_layer_init_limit = 1.0;  // an untrained actor whose output visibly depends on its input
+  learning::DdpgAgent learner(ac);
+  DdpgRlAgent in_process(learner, 0, false, learning::hualex_joint_features());
+  const HualexCoreTrace expected = hualex_core_trace(in_process, 101);
+
+  learning::Policy policy = learning::PolicySnapshot::decode(learner.snapshot());
+  ASSERT_EQ(policy.state_size(), 4);
+  RecordingSink sink(64);
+  SnapshotPolicyAgentConfig config = noiseless();
+  config.action_low = {1.0, 0.0, 0.0};
+  config.action_high = {8.0, 200.0, 8.0};
+  config.joint_features = learning::joint_features("hualex");
+  SnapshotPolicyAgent distributed(config, sink);
+  distributed.set_policy(&policy, 0.0);
+  const HualexCoreTrace actual = hualex_core_trace(distributed, 101);
+  EXPECT_EQ(distributed.policy_state(), PolicyState::kLearned);
+
+  ASSERT_EQ(actual.gains.size(), expected.gains.size());
+  for (size_t k = 0; k < expected.gains.size(); ++k) {
+    for (size_t j = 0; j < 4; ++j) {
+      ASSERT_EQ(actual.gains[k][j].alpha, expected.gains[k][j].alpha) << "sample " << k << " joint " << j;
+      ASSERT_EQ(actual.gains[k][j].p, expected.gains[k][j].p) << "sample " << k << " joint " << j;
+      ASSERT_EQ(actual.gains[k][j].d, expected.gains[k][j].d) << "sample " << k << " joint " << j;
+      ASSERT_EQ(actual.torques[k][j], expected.torques[k][j]) << "sample " << k << " joint " << j;
+    }
+  }
+  const auto& g = expected.gains.back();
+  EXPECT_NE(g[control::kLeftHip].alpha, g[control::kLeftKnee].alpha);
+  EXPECT_EQ(g[control::kLeftHip].alpha, g[control::kRightHip].alpha);
+  EXPECT_EQ(g[control::kLeftKnee].p, g[control::kRightKnee].p);
+
+  // Without the features (all zero) the same snapshot commands other gains: the test can fail.
+  SnapshotPolicyAgentConfig blind = config;
+  blind.joint_features = {};
+  SnapshotPolicyAgent without_identity(blind, sink);
+  without_identity.set_policy(&policy, 0.0);
+  const HualexCoreTrace wrong = hualex_core_trace(without_identity, 101);
+  EXPECT_NE(wrong.gains.back()[control::kLeftHip].alpha, g[control::kLeftHip].alpha);
+
+  blind.joint_features[1] = NAN;
+  EXPECT_THROW(SnapshotPolicyAgent(blind, sink), std::invalid_argument);
 }
 
 // Per-kind learners: the hips' learner gets the hips' transitions only and the knees' the knees',

@@ -3,8 +3,9 @@
 // joint_command and controller_status). Asserted on what the controller publishes:
 //   - no joint state for state_timeout_ms (20 ms): zero torque, disabled, for the last sample;
 //     enabled again when states return;
-//   - a snapshot with a bad checksum or the wrong network shape is counted in controller_status
-//     (policy_snapshots_rejected) and not used: the policy in force stays;
+//   - a snapshot with a bad checksum or the wrong state size for the plant (a joint-identity
+//     policy on the rig) is counted in controller_status (policy_snapshots_rejected), logged with
+//     the reason and not used: the policy in force stays;
 //   - a restarted controller gets the newest policy at once (transient-local), never an older one;
 //   - bad arguments: exit 2 with one line;
 //   - the safety supervisor through the processes (domains 195-196): a real exo-estimator (1-DOF)
@@ -82,8 +83,8 @@ class SnapshotSource {
     blob[blob.size() / 2] ^= 0x5A;
     return blob;
   }
-  // A well-formed, correctly sealed snapshot of a network with 4 inputs (the controller's state
-  // has 3): the wrong shape.
+  // A well-formed, correctly sealed snapshot of a network with 4 inputs: a joint-identity policy
+  // (HUALEX's learner's), the wrong state size for the rig's controller (its learner's have 3).
   std::vector<std::uint8_t> wrong_shape() {
     learning::Mlp actor({4, 8, 3}, learning::Activation::kTanh);
     learning::DeterministicRng rng(3);
@@ -334,7 +335,7 @@ TEST(ControllerProcess, RejectedSnapshotsAreCountedInItsStatusAndNotUsed) {
   EXPECT_EQ(st->policy_snapshots_accepted(), 1U);
   EXPECT_EQ(st->policy_source(), msg::POLICY_LEARNED);
 
-  // A sealed snapshot of the wrong shape (4 inputs).
+  // A sealed snapshot of the wrong state size for the rig (4 inputs: the joint's identity too).
   publish_snapshot(policy_writer, learner.wrong_shape(), learner.version() + 1000);
   st = status.wait_for([&](const msg::ControllerStatus& s) { return s.policy_snapshots_rejected() == 2; }, 10s);
   ASSERT_TRUE(st) << controller.stderr_text();
@@ -354,6 +355,9 @@ TEST(ControllerProcess, RejectedSnapshotsAreCountedInItsStatusAndNotUsed) {
   EXPECT_EQ(controller.signal_and_wait(SIGTERM, 10s), 0) << controller.stderr_text();
   const std::string log = controller.stderr_text();
   EXPECT_NE(log.find("policy snapshot rejected"), std::string::npos) << log;
+  EXPECT_NE(log.find("the actor takes 4 inputs (the joint's state and identity), this controller's plant 3 inputs"),
+            std::string::npos)
+      << log;
   EXPECT_NE(log.find("2 rejected"), std::string::npos) << log;
 }
 

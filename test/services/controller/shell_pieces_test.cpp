@@ -71,13 +71,52 @@ TEST(LoopTiming, LockstepCountsSamplesButMeasuresNothing) {
   EXPECT_EQ(t.deadline_misses(), 0u);
 }
 
-std::vector<std::uint8_t> snapshot(std::uint64_t version, double alpha_high = 10.0, double p_low = 0.0) {
-  exo::learning::Mlp actor({3, 8, 3}, exo::learning::Activation::kTanh);
-  Eigen::VectorXd scale(3), low(3), high(3);
-  scale << 1.0, 5.0, 50.0;
+// A sealed snapshot; `inputs` 4: a joint-identity actor (the joint's state and its feature).
+std::vector<std::uint8_t> snapshot(std::uint64_t version, double alpha_high = 10.0, double p_low = 0.0,
+                                   int inputs = 3) {
+  exo::learning::Mlp actor({inputs, 8, 3}, exo::learning::Activation::kTanh);
+  Eigen::VectorXd scale(inputs), low(3), high(3);
+  scale.head<3>() << 1.0, 5.0, 50.0;
+  if (inputs == 4) scale[3] = 1.0;
   low << 1.0, p_low, 0.0;
   high << alpha_high, 30.0, 3.0;
   return exo::learning::PolicySnapshot::encode(actor, scale, low, high, version);
+}
+
+// A snapshot whose actor takes another state size than the plant's learner builds is a counted
+// rejection with both sizes in the reason, and the policy in force stays: a 4-input (joint
+// identity) policy on the rig, a 3-input one on HUALEX.
+TEST(PolicyHandover, RejectsSnapshotsOfAnotherStateSizeThanThePlantsLearner) {
+  PolicyHandover rig;
+  rig.set_state_size(3);
+  auto rig_policy = snapshot(3);
+  ASSERT_EQ(rig.on_snapshot(rig_policy.data(), rig_policy.size()), "");
+  ASSERT_NE(rig.take_newest(), nullptr);
+  auto joint_identity = snapshot(4, 10.0, 0.0, 4);
+  const std::string error = rig.on_snapshot(joint_identity.data(), joint_identity.size());
+  EXPECT_NE(error.find("policy v4: the actor takes 4 inputs (the joint's state and identity)"), std::string::npos)
+      << error;
+  EXPECT_NE(error.find("this controller's plant 3 inputs"), std::string::npos) << error;
+  EXPECT_EQ(rig.take_newest(), nullptr);
+  EXPECT_EQ(rig.rejected(), 1u);
+  EXPECT_EQ(rig.wrong_state_size(), 1u);
+  EXPECT_EQ(rig.received(), 1u);
+
+  PolicyHandover hualex;
+  hualex.set_state_size(4);
+  auto old_learner = snapshot(5);
+  EXPECT_NE(hualex.on_snapshot(old_learner.data(), old_learner.size()).find("takes 3 inputs"), std::string::npos);
+  EXPECT_EQ(hualex.wrong_state_size(), 1u);
+  ASSERT_EQ(hualex.on_snapshot(joint_identity.data(), joint_identity.size()), "");
+  exo::learning::Policy* p = hualex.take_newest();
+  ASSERT_NE(p, nullptr);
+  EXPECT_TRUE(p->sees_joint_identity());
+  EXPECT_TRUE(p->act(Eigen::Vector3d(0.1, 0.2, 0.3), 1.0).allFinite());
+
+  // Unset: whatever the decoder accepts (3 or 4 inputs).
+  PolicyHandover open;
+  EXPECT_EQ(open.on_snapshot(joint_identity.data(), joint_identity.size()), "");
+  EXPECT_EQ(open.on_snapshot(old_learner.data(), old_learner.size()), "");
 }
 
 TEST(PolicyHandover, RejectsSealedSnapshotsWhoseBoundsLeaveTheActionBox) {
