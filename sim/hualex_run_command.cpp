@@ -130,6 +130,8 @@ int run_hualex_command(const HualexRunOptions& o) {
     j["actor_s"] = actor_s ? nlohmann::json(*actor_s) : nlohmann::json();
     j["critic_s"] = critic_s ? nlohmann::json(*critic_s) : nlohmann::json();
     j["updates"] = agent->update_count();
+    // As table-c1's --learners (the preset's default: the joint's identity as a 4th state).
+    j["learners"] = agent->config().state_dim == 4 ? "joint-identity" : "shared";
     j["mean_reward"] = run.mean_reward;
   }
   j["saturated_steps"] = run.controller.saturations;  // the actuators' range or rate

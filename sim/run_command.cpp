@@ -79,7 +79,7 @@ int run_command(int argc, char** argv) {
           ->default_str("flat");
   app.add_flag("--learn", hualex.learn,
                "an actor-critic agent learns (alpha, P, D) online from random weights (hualex: one "
-               "agent for all four joints)");
+               "agent for all four joints that sees each joint's identity, as exo-learner)");
   auto* updates_option =
       app.add_option("--updates-per-step", hualex.updates_per_step,
                      "--learn: actor-critic updates per 10 ms RL step")

@@ -117,7 +117,7 @@ int table_c1_command(int argc, char** argv) {
   int updates_per_step = kHualexUpdatesPerRlStep;
   double model_error = 0.1;
   uint64_t seed_base = 1;
-  std::string learners = "shared";
+  std::string learners = "joint-identity";
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -135,15 +135,17 @@ int table_c1_command(int argc, char** argv) {
       ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
       ->default_str("1");
   app.add_option("--learners", learners,
-                 "shared: one actor-critic for the four joints on (theta, theta', theta''); "
-                 "joint-identity: the same with the joint's kind as a 4th state (-1 hip, +1 knee); "
+                 "joint-identity (the default, as exo-learner): one actor-critic for the four "
+                 "joints on (theta, theta', theta'') and the joint's kind as a 4th state (-1 hip, "
+                 "+1 knee); shared: the same without the joint's kind; "
                  "per-kind: one actor-critic for the hips and one for the knees (the curves and "
                  "convergence times are the hips' learner's)")
       ->check(CLI::IsMember({"shared", "joint-identity", "per-kind"}))
-      ->default_str("shared");
+      ->default_str("joint-identity");
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
   const bool per_kind = learners == "per-kind";
+  // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
   // per-kind's learners each serve one kind of joint and see the state alone, as measured.
   const auto learner_config = [&](uint64_t seed) {
     return hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity

@@ -24,15 +24,17 @@ inline constexpr int kHualexUpdatesPerRlStep = 2;
 // The 1-DOF rig (J 0.3 kg m^2, B 4 N m s/rad, m g l 9.8 N m, cuff 120 N m/rad and 3 N m s/rad).
 DdpgConfig one_dof_ddpg_config(std::uint64_t seed = 1);
 
-// What a HUALEX actor-critic sees of a joint. kShared: the joint's state (theta, theta', theta'')
-// alone (all joints look alike to the policy). kJointIdentity: the state and the joint's identity
-// feature (hualex_joint_features(): -1 for a hip, +1 for a knee) as a fourth state, so the one
-// policy of the four joints can choose differently for hips and knees.
+// What a HUALEX actor-critic sees of a joint. kJointIdentity, the default: the joint's state
+// (theta, theta', theta'') and its identity feature (hualex_joint_features(): -1 for a hip, +1 for
+// a knee) as a fourth state, so the one policy of the four joints can choose differently for hips
+// and knees. kShared: the joint's state alone (all joints look alike to the policy). Joint
+// identity measured better on Table C1 (README, "Which learner"); `exo-sim experiment table-c1
+// --learners shared` still runs the other.
 enum class HualexLearnerState { kJointIdentity, kShared };
 
 // HUALEX: state scales of walking hip/knee motion, gain bounds; the rest is the library default.
 DdpgConfig hualex_ddpg_config(std::uint64_t seed = 1,
-                              HualexLearnerState state = HualexLearnerState::kShared);
+                              HualexLearnerState state = HualexLearnerState::kJointIdentity);
 
 // A joint's identity feature by joint index (the order of joints/hualex_joints.hpp and every
 // message), appended to the joint's state by a 4-state learner and by the policy it publishes.
@@ -42,10 +44,10 @@ inline constexpr double kKneeFeature = 1.0;
 JointFeatures hualex_joint_features();
 
 // "1dof" or "hualex"; throws std::invalid_argument otherwise. HUALEX's is hualex_ddpg_config()'s
-// default; the rig's has 3 states (one joint).
+// default (4 states: joint identity); the rig's has 3 (one joint).
 DdpgConfig ddpg_preset(const std::string& plant, std::uint64_t seed);
-// The features the plant's preset learner appends when it has 4 states: HUALEX's; zeros for the
-// rig (its 3-state learner does not use them).
+// The features the plant's preset learner appends: HUALEX's; zeros for the rig (its 3-state
+// learner does not use them).
 JointFeatures joint_features(const std::string& plant);
 int updates_per_rl_step(const std::string& plant);
 // Training updates per second that match the experiments' updates per 10 ms RL step.

@@ -22,7 +22,7 @@ target_compile_definitions(test_controller_process PRIVATE EXO_CONTROLLER_EXE="$
   EXO_ESTIMATOR_EXE="$<TARGET_FILE:exo-estimator>" EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>")
 
 # exo-learner: --checkpoint resume, --fresh, a crash mid-write, SIGKILL while checkpointing, exit
-# code 2. Domains 174-176.
+# code 2, a checkpoint of another state size (exit 2). Domains 174-176 and 232.
 exo_test(test_learner_process SOURCES learner_process_test.cpp
          LIBS exo_fault_test_support exo_learner_core LABELS fault TIMEOUT 240 RUN_SERIAL)
 add_dependencies(test_learner_process exo-learner)

@@ -29,10 +29,10 @@ int wait_for(pid_t pid, std::chrono::milliseconds timeout) {
 // 170..179: the fault tests of the controller and the learner; 195..199: the safety tests (the
 // supervisor through the processes); 200..204: the CAN faults; 205..209: the hostile DDS
 // participant and the command limits; 210..214: hostile commands through the gateway, the
-// nodes' watchdog, hostile sensor frames.
+// nodes' watchdog, hostile sensor frames; 232..235: the learner's checkpoint state size.
 void check_fault_domain(std::uint32_t domain) {
-  if ((domain < 170 || domain > 179) && (domain < 195 || domain > 214)) {
-    throw std::invalid_argument("the fault tests use DDS domains 170..179 and 195..214");
+  if ((domain < 170 || domain > 179) && (domain < 195 || domain > 214) && (domain < 232 || domain > 235)) {
+    throw std::invalid_argument("the fault tests use DDS domains 170..179, 195..214 and 232..235");
   }
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // Service executables as child processes for the fault tests (label fault): on a DDS domain the
-// test names (170-179 and 195-214: the fault tests' own ranges), a topic prefix of this test
-// process, the repository's QoS file (deploy/qos/exo_qos.xml, profile exo_localhost: loopback
-// only), no systemd and no real-time scheduling. The test itself joins the same domain and plays
-// the missing peers.
+// test names (170-179, 195-214 and 232-235: the fault tests' own ranges), a topic prefix of this
+// test process, the repository's QoS file (deploy/qos/exo_qos.xml, profile exo_localhost:
+// loopback only), no systemd and no real-time scheduling. The test itself joins the same domain
+// and plays the missing peers.
 #include <sys/types.h>
 
 #include <chrono>
@@ -27,7 +27,7 @@ namespace exo::fault_test {
 std::string qos_file();
 // "fault<pid>_<suite>": topics of this process never meet another's.
 std::string topic_prefix(const std::string& suite);
-// A participant of the test on `domain` (170..179, 195..214) with topic_prefix(suite).
+// A participant of the test on `domain` (170..179, 195..214, 232..235) with topic_prefix(suite).
 dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& suite, const std::string& name);
 // A fresh directory for one test's files: <build>/test-output/fault/<name>.
 std::string output_directory(const std::string& name);

@@ -5,7 +5,7 @@
 //   - a stale temporary file, and a writer SIGKILLed in the middle of a checkpoint write, leave
 //     the previous checkpoint valid: the learner resumes from it; the learner itself SIGKILLed
 //     at arbitrary moments while it checkpoints every 50 ms always leaves one it resumes from;
-//   - bad arguments: exit 2 with one line.
+//   - bad arguments: exit 2 with one line; so is a checkpoint of another state size (domain 232).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -24,6 +24,8 @@
 #include <vector>
 
 #include "checkpoint_file.hpp"
+#include "learner_core.hpp"
+#include "learning/presets.hpp"
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
@@ -41,6 +43,7 @@ namespace fs = std::filesystem;
 constexpr std::uint32_t kResumeDomain = 174;
 constexpr std::uint32_t kCrashDomain = 175;
 constexpr std::uint32_t kArgumentsDomain = 176;
+constexpr std::uint32_t kStateSizeDomain = 232;
 
 // The controller's side: transition batches at 10 Hz from a thread (valid 1-DOF transitions,
 // actions inside the learner's box), and the policy versions the learner publishes.
@@ -283,6 +286,69 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
   std::string err;
   EXPECT_EQ(run_to_completion(EXO_LEARNER_EXE, args, &err), 1) << err;
   EXPECT_NE(err.find("unusable"), std::string::npos) << err;
+}
+
+// A checkpoint of another state size than the learner builds -- a 3-state HUALEX one written
+// before HUALEX's learner saw the joint's identity, a 4-state one given to the rig's learner -- is
+// refused at start, never reinterpreted: exit 2 (a configuration error; systemd's
+// RestartPreventExitStatus=2 does not restart it), one line naming the file, both sizes and
+// --fresh, and the file is left as it was. --fresh runs past it and replaces it on stop.
+TEST(LearnerProcess, ACheckpointOfAnotherStateSizeIsRefusedWithExitTwo) {
+  const std::string out = output_directory("learner_state_size");
+  const std::string shared = out + "/hualex_shared.ckpt";
+  const std::string identity = out + "/hualex_joint_identity.ckpt";
+  using learning::HualexLearnerState;
+  learner::write_checkpoint_atomic(
+      shared, learner::LearnerCore(learning::hualex_ddpg_config(3, HualexLearnerState::kShared), 4).checkpoint());
+  learner::write_checkpoint_atomic(
+      identity, learner::LearnerCore(learning::hualex_ddpg_config(3, HualexLearnerState::kJointIdentity), 4,
+                                     learning::hualex_joint_features())
+                    .checkpoint());
+  const std::vector<std::uint8_t> shared_bytes = learner::read_checkpoint(shared);
+
+  struct Case {
+    std::string plant, joints, checkpoint, stored, built;
+  };
+  const std::vector<Case> cases = {
+      {"hualex", "4", shared, "3 states (theta, theta', theta'')",
+       "4 states (theta, theta', theta'' and the joint's identity)"},
+      {"1dof", "1", identity, "4 states (theta, theta', theta'' and the joint's identity)",
+       "3 states (theta, theta', theta'')"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.plant);
+    std::string err;
+    EXPECT_EQ(run_to_completion(EXO_LEARNER_EXE,
+                                {"--plant", c.plant, "--joints", c.joints, "--checkpoint", c.checkpoint, "--domain",
+                                 std::to_string(kStateSizeDomain), "--qos-file", qos_file(), "--notify-systemd",
+                                 "false", "--rt", "off"},
+                                &err),
+              2)
+        << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    for (const std::string& part : std::vector<std::string>{
+             "checkpoint " + c.checkpoint + " holds an actor-critic of " + c.stored,
+             "(--plant " + c.plant + ") builds one of " + c.built, "not reinterpreted", "--fresh"}) {
+      EXPECT_NE(err.find(part), std::string::npos) << "missing \"" << part << "\" in: " << err;
+    }
+  }
+  EXPECT_EQ(learner::read_checkpoint(shared), shared_bytes) << "a refused checkpoint is left as it was";
+
+  // --fresh: starts from random weights with HUALEX's 4 states, and its checkpoint replaces the old.
+  {
+    ServiceProcess learner(EXO_LEARNER_EXE,
+                           {"--plant", "hualex", "--joints", "4", "--checkpoint", shared, "--fresh",
+                            "--checkpoint-period-s", "60"},
+                           kStateSizeDomain, "state_size", out + "/fresh");
+    ASSERT_TRUE(wait_until(
+        [&] { return learner.stderr_text().find("running: 4 joint(s)") != std::string::npos; }, 20s))
+        << learner.stderr_text();
+    EXPECT_NE(learner.stderr_text().find("4 states (theta, theta', theta'' and the joint's identity)"),
+              std::string::npos)
+        << learner.stderr_text();
+    EXPECT_EQ(learner.signal_and_wait(SIGTERM, 10s), 0) << learner.stderr_text();
+  }
+  EXPECT_EQ(learning::checkpoint_state_dim(learner::read_checkpoint(shared)), 4);
 }
 
 }  // namespace

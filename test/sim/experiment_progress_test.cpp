@@ -150,15 +150,17 @@ TEST(ExperimentProgress, TableC1KeepsStdoutTheMarkdownTable) {
   EXPECT_EQ(lines.back().rfind("table-c1: 18/18 runs (100 %)", 0), 0u) << lines.back();
 }
 
-// The learner layouts of Table C1 (--learners): the JSON says which ran; an unknown one is a
-// command-line error (exit 2) naming the choices.
+// The learner layouts of Table C1 (--learners; joint-identity when none is given, as HUALEX's
+// learner everywhere): the JSON says which ran; an unknown one is a command-line error (exit 2)
+// naming the choices.
 TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndRejectsAnUnknownOne) {
-  for (const std::string layout : {"joint-identity", "per-kind"}) {
-    const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json --learners " + layout,
-                           "experiment_c1_" + layout);
+  for (const std::string layout : {"", "shared", "per-kind"}) {
+    const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json" +
+                               (layout.empty() ? std::string() : " --learners " + layout),
+                           "experiment_c1_" + (layout.empty() ? std::string("default") : layout));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    EXPECT_EQ(j.at("learners"), layout);
+    EXPECT_EQ(j.at("learners"), layout.empty() ? "joint-identity" : layout);
     for (const char* pilot : {"A", "B", "C"}) {
       const auto& row = j.at("pilots").at(pilot);
       EXPECT_FALSE(row.at("environments").at("flat").at("diverged").get<bool>()) << layout << " " << pilot;
