@@ -20,6 +20,7 @@
 #include <mutex>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -291,7 +292,7 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
 // A checkpoint of another state size than the learner builds -- a 3-state HUALEX one written
 // before HUALEX's learner saw the joint's identity, a 4-state one given to the rig's learner -- is
 // refused at start, never reinterpreted: exit 2 (a configuration error; systemd's
-// RestartPreventExitStatus=2 does not restart it), one line naming the file, both sizes and
+// RestartPreventExitStatus=2 does not restart it), one error line naming the file, both sizes and
 // --fresh, and the file is left as it was. --fresh runs past it and replaces it on stop.
 TEST(LearnerProcess, ACheckpointOfAnotherStateSizeIsRefusedWithExitTwo) {
   const std::string out = output_directory("learner_state_size");
@@ -325,11 +326,17 @@ TEST(LearnerProcess, ACheckpointOfAnotherStateSizeIsRefusedWithExitTwo) {
                                 &err),
               2)
         << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    // One error line says it all (the real-time line before it is the runtime's, at info).
+    std::vector<std::string> errors;
+    std::istringstream lines(err);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find("level=error") != std::string::npos) errors.push_back(line);
+    }
+    ASSERT_EQ(errors.size(), 1u) << err;
     for (const std::string& part : std::vector<std::string>{
              "checkpoint " + c.checkpoint + " holds an actor-critic of " + c.stored,
              "(--plant " + c.plant + ") builds one of " + c.built, "not reinterpreted", "--fresh"}) {
-      EXPECT_NE(err.find(part), std::string::npos) << "missing \"" << part << "\" in: " << err;
+      EXPECT_NE(errors[0].find(part), std::string::npos) << "missing \"" << part << "\" in: " << err;
     }
   }
   EXPECT_EQ(learner::read_checkpoint(shared), shared_bytes) << "a refused checkpoint is left as it was";
