@@ -49,7 +49,7 @@ class PolicySnapshotError : public std::runtime_error {
 // to DdpgAgent::act(x, false) of the agent that wrote the snapshot (with WeightEncoding::kFloat64).
 class Policy {
  public:
-  static constexpr int kJointStateDim = 3;                        // s
+  static constexpr int kJointStateDim = 3;                           // s
   static constexpr int kJointIdentityStateDim = kJointStateDim + 1;  // (s, f)
   static constexpr int kActionDim = 3;
   // Accepted state scales: the input is divided by them before the actor.
