@@ -166,6 +166,30 @@ void AdaptationOptions::validate() const {
   }
   if (updates_per_step < 0)
     throw std::invalid_argument("adaptation: updates per step must be >= 0");
+  // Every grid point's gains must be ones the learner could choose.
+  const learning::DdpgConfig box = hualex_ddpg_config();
+  for (double a : grid_alpha) {
+    for (double ps : grid_p_scale) {
+      for (double ds : grid_d_scale) {
+        const auto joints = FixedGainSet{a, ps, ds}.joints();
+        for (std::size_t j = 0; j < joints.size(); ++j) {
+          const control::MultiControllerGains& g = joints[j];
+          const double v[3] = {g.alpha, g.p, g.d};
+          for (int k = 0; k < 3; ++k) {
+            if (v[k] < box.action_low(k) || v[k] > box.action_high(k)) {
+              char text[240];
+              std::snprintf(text, sizeof text,
+                            "adaptation: the tuning grid point alpha %g, P x%g, D x%g gives joint %zu "
+                            "%s %g, outside the learner's action box [%g, %g]",
+                            a, ps, ds, j, k == 0 ? "alpha" : k == 1 ? "P" : "D", v[k],
+                            box.action_low(k), box.action_high(k));
+              throw std::invalid_argument(text);
+            }
+          }
+        }
+      }
+    }
+  }
 }
 
 std::array<control::MultiControllerGains, 4> FixedGainSet::joints() const {

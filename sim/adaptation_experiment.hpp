@@ -59,10 +59,12 @@ struct AdaptationOptions {
   double tuning_walk_s = 12.0;
   double tuning_score_s = 10.0;  // the last part of the tuning walk
   std::uint64_t tuning_walk_seed = 9001;
-  std::vector<double> grid_alpha{2.0, 4.0, 6.0, 8.0, 10.0};  // the learner's range: 1..10
-  std::vector<double> grid_p_scale{0.5, 1.0, 1.5};           // hip P up to 90 (0..100)
-  std::vector<double> grid_d_scale{1.0, 2.0, 4.0,
-                                   5.0};           // hip D up to 10 (the learner's range: 0..10)
+  // The tuning grid, inside the HUALEX learner's action box (alpha 1..8, P 0..200, D 0..8:
+  // learning::hualex_ddpg_config), so the oracle has no gains the learner could not choose;
+  // validate() rejects a grid that leaves it.
+  std::vector<double> grid_alpha{2.0, 4.0, 6.0, 8.0};
+  std::vector<double> grid_p_scale{0.5, 1.0, 1.5};       // hip P up to 90
+  std::vector<double> grid_d_scale{1.0, 2.0, 3.0, 4.0};  // hip D up to 8
   int updates_per_step = kHualexUpdatesPerRlStep;  // pre-change and online (frozen: 0)
   int jobs = 0;                                    // 0: one per core
   std::string deploy_dir;                          // the assets; empty: hualex::find_deploy_dir()

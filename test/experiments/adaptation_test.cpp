@@ -141,3 +141,27 @@ TEST(AdaptationExperiment, PayloadAndCadenceChangeThePlantAndThePilot) {
 
 }  // namespace
 }  // namespace exo::sim
+
+namespace exo::sim {
+namespace {
+
+// The oracle has no gains the learner could not choose: the default grid lies inside the HUALEX
+// learner's action box, and a grid point outside it is rejected naming the point and the box.
+TEST(AdaptationExperiment, TheTuningGridStaysInsideTheLearnersActionBox) {
+  AdaptationOptions o;
+  EXPECT_NO_THROW(o.validate());
+  o.grid_alpha = {2.0, 10.0};
+  try {
+    o.validate();
+    ADD_FAILURE() << "alpha 10 (the box ends at 8) was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("alpha 10"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("action box"), std::string::npos) << e.what();
+  }
+  o = AdaptationOptions{};
+  o.grid_d_scale = {5.0};  // hip D 10 > 8
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace exo::sim
