@@ -172,11 +172,7 @@ struct FaultCase {
 };
 
 // A udp group and port of this process and case (tests running at once never share a bus).
-std::string bus_uri(int which) {
-  const int pid = static_cast<int>(getpid());
-  return "udp://239.254." + std::to_string((pid >> 8) & 0xFF) + "." + std::to_string(pid & 0xFF) + ":" +
-         std::to_string(41000 + (pid % 8000) * 2 + which);
-}
+std::string bus_uri(int which) { return private_bus_uri(254, 41000, 8000, which); }
 
 RunResult run_case(const FaultCase& c) {
   RunResult r;

@@ -66,6 +66,12 @@ std::string output_directory(const std::string& name) {
   return dir.string();
 }
 
+std::string private_bus_uri(int group, int port_base, int pid_spread, int which) {
+  const int pid = static_cast<int>(getpid());
+  return "udp://239." + std::to_string(group) + "." + std::to_string((pid >> 8) & 0xFF) + "." +
+         std::to_string(pid & 0xFF) + ":" + std::to_string(port_base + (pid % pid_spread) * 2 + which);
+}
+
 ServiceProcess::ServiceProcess(const std::string& executable, std::vector<std::string> arguments,
                                std::uint32_t domain, const std::string& suite, const std::string& log_stem)
     : stdout_path_(log_stem + ".stdout"), stderr_path_(log_stem + ".stderr") {

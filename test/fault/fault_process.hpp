@@ -32,6 +32,11 @@ dds::DdsContextConfig context_config(std::uint32_t domain, const std::string& su
 // A fresh directory for one test's files: <build>/test-output/fault/<name>.
 std::string output_directory(const std::string& name);
 
+// A udp CAN bus of this process (tests running at once never share one): group
+// 239.<group>.<pid bits 8-15>.<pid bits 0-7>, port port_base + (pid % pid_spread) * 2 + which.
+// Each test file keeps its own group, base and spread; `which` separates its cases or ends.
+std::string private_bus_uri(int group, int port_base, int pid_spread, int which = 0);
+
 class ServiceProcess {
  public:
   // Starts `executable arguments... --domain D --topic-prefix P --qos-file Q --notify-systemd

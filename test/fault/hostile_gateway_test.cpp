@@ -65,11 +65,7 @@ std::int64_t now_ns() { return Clock::now().time_since_epoch().count(); }
 
 // A udp group and port of this process (tests running at once never share a bus); `which`
 // separates the cases.
-std::string bus_uri(int which) {
-  const int pid = static_cast<int>(getpid());
-  return "udp://239.253." + std::to_string((pid >> 8) & 0xFF) + "." + std::to_string(pid & 0xFF) +
-         ":" + std::to_string(45000 + (pid % 4000) * 2 + which);
-}
+std::string bus_uri(int which) { return private_bus_uri(253, 45000, 4000, which); }
 
 // The controller's good torque of joint j for cycle s: 0.05 .. 2 N m (raw 1..40), changing with s.
 double good_torque(std::uint64_t s, std::size_t j) {

@@ -42,11 +42,7 @@ constexpr std::uint32_t kDomain = 214;
 constexpr double kVelocityFaultLimit = 1.5 * 15.0;  // controller.yaml: 1.5 x velocity_limit_rad_s
 
 // A udp group and port of this process (no other test shares the bus).
-std::string bus_uri() {
-  const int pid = static_cast<int>(getpid());
-  return "udp://239.252." + std::to_string((pid >> 8) & 0xFF) + "." + std::to_string(pid & 0xFF) +
-         ":" + std::to_string(41000 + (pid % 4000) * 2);
-}
+std::string bus_uri() { return private_bus_uri(252, 41000, 4000); }
 
 struct CommandRecord {
   std::uint64_t sample_index = 0;
