@@ -212,10 +212,19 @@ void GatewayCore::close_cycle(bool timed_out) noexcept {
   sample.node_ok_mask = cycle_mask_;
   sample.sample_index = cycle_index_;
   if (cycle_index_ > published_index_) published_index_ = cycle_index_;
-  if (samples_.push(sample)) {
-    ++stats_.cycles_published;
-  } else {
-    ++stats_.outputs_dropped;
+  ++stats_.cycles_published;
+  SensorSample dropped;
+  if (samples_.push_newest(sample, dropped)) {
+    ++stats_.samples_dropped;
+    if (!samples_drop_reported_) {
+      samples_drop_reported_ = true;
+      GatewayEvent event;
+      event.kind = GatewayEvent::Kind::kSamplesDropped;
+      event.value = static_cast<double>(dropped.sample_index);
+      event.count = stats_.samples_dropped;
+      event.time_ns = sample.stamp_ns;
+      queue_event(event);
+    }
   }
 
   // Pairing: the newest cycle is superseded (a re-sent boot sample keeps its record).
@@ -464,7 +473,11 @@ void GatewayCore::queue_command_frames(const std::array<can_frame, can::kLegCoun
   for (const can_frame& frame : frames) queue_frame(frame, answered_cycle_ns);
 }
 
-bool GatewayCore::take_sample(SensorSample& out) noexcept { return samples_.pop(out); }
+bool GatewayCore::take_sample(SensorSample& out) noexcept {
+  if (samples_.pop(out)) return true;
+  samples_drop_reported_ = false;  // drained: the next overflow is a new burst
+  return false;
+}
 bool GatewayCore::take_frame_to_send(can_frame& out) noexcept {
   OutFrame item{};
   if (!frames_.pop(item)) return false;
@@ -506,6 +519,8 @@ const char* to_string(GatewayEvent::Kind kind) noexcept {
       return "torque commands from another sender on the bus";
     case GatewayEvent::Kind::kNodeStatusChanged:
       return "node status changed";
+    case GatewayEvent::Kind::kSamplesDropped:
+      return "sample queue full: the oldest samples dropped for the newest";
     case GatewayEvent::Kind::kCommandWriterBound:
       return "joint_command bound to controller writer";
     case GatewayEvent::Kind::kCommandWriterForeign:

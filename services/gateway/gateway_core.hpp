@@ -144,6 +144,9 @@ struct GatewayEvent {
     kCommandWriterRebound,  // the bound writer was gone: this one is bound now
     kCommandJointCountRejected,  // a command's joint_count is not the rig's (value: it): dropped
     kTorqueOverLimit,  // a joint's torque (value) beyond its limit (limit): sent disabled
+    // The sample queue was full: its oldest sample (index: value) dropped for a newer one. Once
+    // per burst (the first drop after take_sample() emptied the queue); count: dropped so far.
+    kSamplesDropped,
   };
   Kind kind = Kind::kNodeOnline;
   std::uint8_t node = 0;   // node / joint index where it applies
@@ -151,7 +154,8 @@ struct GatewayEvent {
   std::uint64_t time_ns = 0;
   std::array<std::uint8_t, 16> writer{};  // the kCommandWriter* events
   double limit = 0.0;      // kTorqueOverLimit: the joint's limit
-  std::uint64_t count = 0;  // kCommandRejected, kTorqueOverLimit: commands rejected so far
+  std::uint64_t count = 0;  // kCommandRejected, kTorqueOverLimit: commands rejected so far;
+                            // kSamplesDropped: samples dropped so far
 };
 
 struct GatewayStatistics {
@@ -160,7 +164,7 @@ struct GatewayStatistics {
   std::uint64_t frames_sent = 0;
   std::array<std::uint64_t, can::kRejectionCount> rejected_by_reason{};
   std::uint64_t frames_rejected = 0;
-  std::uint64_t cycles_published = 0;
+  std::uint64_t cycles_published = 0;   // closed and queued (samples_dropped of them dropped since)
   std::uint64_t cycles_incomplete = 0;  // published with at least one alive node missing
   std::uint64_t cycles_timed_out = 0;   // closed by cycle_timeout
   std::uint64_t feedback_frames_late = 0;       // of a sample already published: dropped
@@ -176,7 +180,10 @@ struct GatewayStatistics {
   std::uint64_t imu_unpaired = 0;     // an IMU half replaced before its partner arrived
   std::uint64_t heartbeats = 0;
   std::uint64_t events_dropped = 0;   // event queue full (the shell did not drain it)
-  std::uint64_t outputs_dropped = 0;  // sample or frame queue full
+  std::uint64_t outputs_dropped = 0;  // frame queue full (command frames not sent)
+  // Sample queue full (the shell did not drain it, e.g. after a stall it reads the bus backlog
+  // in one burst): the oldest sample is dropped for the newest, which a control loop wants.
+  std::uint64_t samples_dropped = 0;
   double bus_load_percent = 0.0;      // of the last complete window
   std::uint32_t node_ok_mask = 0;     // watchdog view: bit i, node i alive
 
@@ -217,7 +224,8 @@ class GatewayCore {
   // every few hundred microseconds and whenever the shell wakes up.
   void poll(std::uint64_t now_ns) noexcept;
 
-  // Output queues (fixed capacity; overflow counted in outputs_dropped / events_dropped).
+  // Output queues (fixed capacity; overflow counted in samples_dropped, which keeps the newest
+  // samples, outputs_dropped and events_dropped, which keep the oldest).
   bool take_sample(SensorSample& out) noexcept;
   bool take_frame_to_send(can_frame& out) noexcept;  // then on_frame_sent if it went out
   bool take_event(GatewayEvent& out) noexcept;
@@ -237,6 +245,14 @@ class GatewayCore {
       items[(head + size) % N] = item;
       ++size;
       return true;
+    }
+    // Full: the oldest item makes room for this one. Returns whether one was dropped (into
+    // `dropped`).
+    bool push_newest(const T& item, T& dropped) noexcept {
+      const bool full = size == N;
+      if (full) pop(dropped);
+      push(item);
+      return full;
     }
     bool pop(T& item) noexcept {
       if (size == 0) return false;
@@ -329,6 +345,7 @@ class GatewayCore {
 
   GatewayStatistics stats_{};
   Ring<SensorSample, 8> samples_;
+  bool samples_drop_reported_ = false;  // this burst's kSamplesDropped is queued
   struct OutFrame {
     can_frame frame;
     std::uint64_t answered_cycle_ns;  // 0: a disable frame (no latency to measure)

@@ -185,6 +185,10 @@ void log_event(spdlog::logger& log, const exo::gateway::GatewayEvent& event) {
     case Kind::kCommandJointCountRejected:
       log.error("{} joint_count={}", exo::gateway::to_string(event.kind), event.value);
       break;
+    case Kind::kSamplesDropped:
+      log.warn("{} (from sample index {}; dropped so far: {}; logged once per burst)",
+               exo::gateway::to_string(event.kind), static_cast<std::uint64_t>(event.value), event.count);
+      break;
     case Kind::kForeignCommand:
       log.warn("{}", exo::gateway::to_string(event.kind));
       break;
@@ -509,7 +513,7 @@ int exo::services::gateway_main(int argc, char** argv) {
                 "command_timeouts={} disable_frames={} withheld_node_silent={} send_failures={} recorded={} "
                 "record_dropped={} last_sample_index={} realtime={} rt_priority={} "
                 "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} "
-                "events_dropped={}",
+                "events_dropped={} samples_dropped={} frames_dropped={}",
                 stats.frames_received, stats.frames_sent, stats.frames_rejected,
                 rejections.empty() ? "none" : rejections, stats.cycles_published,
                 stats.cycles_incomplete, stats.feedback_frames_late,
@@ -523,7 +527,8 @@ int exo::services::gateway_main(int argc, char** argv) {
                 recorder ? recorder->frames_dropped() : 0, sensor_message.sample_index(),
                 loop_fifo, loop_priority, allocations_counted,
                 exo::rt::allocation_counter::allocations(),
-                exo::rt::allocation_counter::deallocations(), events.dropped());
+                exo::rt::allocation_counter::deallocations(), events.dropped(), stats.samples_dropped,
+                stats.outputs_dropped);
       if (exo::rt::allocation_counter::backtraces_recorded() > 0) {
         log.flush();
         exo::rt::allocation_counter::print_backtraces(STDERR_FILENO);

@@ -340,6 +340,7 @@ ClusterCoresResult run_cluster_cores(const hualex::HualexAssets& assets,
   }
   const auto gs = gateway.statistics();
   result.gateway_outputs_dropped = gs.outputs_dropped;
+  result.gateway_samples_dropped = gs.samples_dropped;
   result.gateway_node_timeouts = gs.node_timeouts;
   result.estimator_skipped_samples = estimator.counters().skipped_samples;
   result.estimator_long_gaps = estimator.counters().long_gaps;

@@ -85,7 +85,7 @@ struct ClusterCoresResult {
   bool plant_diverged = false;
   std::uint64_t commands = 0, disabled_commands = 0;  // the controller's, as its stopped line
   std::uint64_t velocity_fault_samples = 0;           // samples in fault for joint velocity
-  std::uint64_t gateway_outputs_dropped = 0, gateway_node_timeouts = 0;
+  std::uint64_t gateway_outputs_dropped = 0, gateway_samples_dropped = 0, gateway_node_timeouts = 0;
   std::uint64_t estimator_skipped_samples = 0, estimator_long_gaps = 0;
   std::uint64_t estimator_rejected_readings = 0;
 };

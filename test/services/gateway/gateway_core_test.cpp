@@ -206,6 +206,47 @@ TEST(GatewayCore, AGatewayStallKeepsTheNodesSampleIndex) {
   EXPECT_GE(samples.size(), 48U) << "at most the sample of the return is split";
 }
 
+// The shell reads a backlog in one burst (after a stall) and publishes only then: the sample
+// queue (8) keeps the newest samples, which the controller answers, and drops the oldest, counted
+// and reported once per burst (before 2026-12-23 it kept the oldest 8 and dropped the newest:
+// the nodes' current samples waited behind stale ones, and nothing logged it).
+TEST(GatewayCore, AFullSampleQueueKeepsTheNewestSamplesAndReportsTheDropOncePerBurst) {
+  GatewayCore core(GatewayConfig{});
+  for (std::uint64_t k = 1; k <= 20; ++k) send_sample(core, k * kMs, k);
+  auto samples = drain_samples(core);
+  ASSERT_EQ(samples.size(), 8U);
+  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].sample_index, 13U + i);
+  expect_samples_name_the_nodes_sample(samples);
+  EXPECT_EQ(core.statistics().samples_dropped, 12U);
+  EXPECT_EQ(core.statistics().cycles_published, 20U);
+  EXPECT_EQ(core.statistics().outputs_dropped, 0U) << "no command frame was dropped";
+  auto dropped_events = [&] {
+    std::vector<GatewayEvent> out;
+    for (const auto& e : drain_events(core))
+      if (e.kind == GatewayEvent::Kind::kSamplesDropped) out.push_back(e);
+    return out;
+  };
+  auto events = dropped_events();
+  ASSERT_EQ(events.size(), 1U) << "one report per burst, not one per sample";
+  EXPECT_EQ(events[0].value, 1.0) << "the first sample dropped";
+  EXPECT_EQ(events[0].count, 1U) << "dropped so far when it was reported";
+
+  // Drained: a later burst is reported again; one that fits is not.
+  for (std::uint64_t k = 21; k <= 28; ++k) send_sample(core, k * kMs, k);
+  EXPECT_EQ(drain_samples(core).size(), 8U);
+  EXPECT_TRUE(dropped_events().empty());
+  for (std::uint64_t k = 29; k <= 38; ++k) send_sample(core, k * kMs, k);
+  samples = drain_samples(core);
+  ASSERT_EQ(samples.size(), 8U);
+  EXPECT_EQ(samples.front().sample_index, 31U);
+  EXPECT_EQ(samples.back().sample_index, 38U);
+  events = dropped_events();
+  ASSERT_EQ(events.size(), 1U);
+  EXPECT_EQ(events[0].value, 29.0);
+  EXPECT_EQ(events[0].count, 13U);
+  EXPECT_EQ(core.statistics().samples_dropped, 14U);
+}
+
 // Emulated nodes stall (exo-sim-nodes skips the periods it missed without sampling them): 30 ms
 // of silence, then the next sample with the next counter. A stall loses no sample: +1, not +30.
 TEST(GatewayCore, ANodeStallLongerThanACounterTurnStepsTheIndexByOne) {
