@@ -220,9 +220,10 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
 
   // How well it learned is printed beside the default gains on the same scenario, not asserted.
   // A real-time run's learning depends on the machine's timing (when batches and snapshots
-  // arrive), so its outcome is a draw: in 21 runs of this test's scenario 20 second halves beat the
-  // defaults' 0.0091 (median 0.0021), but one CI run ended at 0.0183 after a first half of 0.0025
-  // (README, "Learning on the 1-DOF cluster"). A claim that fails one run in twenty is not a test;
+  // arrive), so its outcome is a draw: 11 local runs of this test's scenario beat the defaults'
+  // 0.0091 (second halves 0.0013-0.0081, median 0.0021), but one CI run ended at 0.0183 after a
+  // first half of 0.0025 (README, "Learning on the 1-DOF cluster"). A claim that fails one run in
+  // a dozen or so is not a test;
   // learning is asserted where it is deterministic: Table B1 over seeds against the frozen actor
   // (test_experiments_table_b1), the cluster's learner and policy paths equal to the in-process
   // ones bit for bit (test_learner_core, test_learning_policy_snapshot), and this run's learner
