@@ -56,6 +56,20 @@ void reseal(std::vector<std::uint8_t>& blob) {
   for (int i = 0; i < 4; ++i) blob[blob.size() - 4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
 }
 
+// What PolicySnapshot::encode takes, copied from an agent: a test changes one part and encodes.
+struct SnapshotParts {
+  explicit SnapshotParts(const DdpgAgent& agent)
+      : actor(agent.actor()),
+        state_scale(agent.config().state_scale),
+        action_low(agent.config().action_low),
+        action_high(agent.config().action_high) {}
+  std::vector<std::uint8_t> encode() const {
+    return PolicySnapshot::encode(actor, state_scale, action_low, action_high, 1);
+  }
+  Mlp actor;
+  Eigen::VectorXd state_scale, action_low, action_high;
+};
+
 SnapshotErrorReason rejection_reason(const std::vector<std::uint8_t>& blob) {
   try {
     PolicySnapshot::decode(blob);
@@ -237,12 +251,9 @@ TEST(PolicySnapshot, WrongDimensionsAreRejectedNamingTheSizes) {
 
 // The 4th state scale is checked like the others.
 TEST(PolicySnapshot, AJointIdentityActorsFeatureScaleIsChecked) {
-  DdpgAgent agent = trained_joint_identity_agent();
-  Eigen::VectorXd scale = agent.config().state_scale;
-  scale[3] = 1e-9;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
+  SnapshotParts parts(trained_joint_identity_agent());
+  parts.state_scale[3] = 1e-9;
+  EXPECT_EQ(rejection_reason(parts.encode()), SnapshotErrorReason::kInvalidField);
 }
 
 TEST(PolicySnapshot, InconsistentLayerSizesAreASizeMismatch) {
@@ -254,47 +265,34 @@ TEST(PolicySnapshot, InconsistentLayerSizesAreASizeMismatch) {
 }
 
 TEST(PolicySnapshot, NonFiniteWeightsAreRejected) {
-  DdpgAgent agent = trained_agent();
-  Mlp actor = agent.actor();
-  actor.mutable_parameters()[5] = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<std::uint8_t> blob = PolicySnapshot::encode(actor, agent.config().state_scale, agent.config().action_low,
-                                                                agent.config().action_high, 1);
-  EXPECT_EQ(rejection_reason(blob), SnapshotErrorReason::kNonFiniteWeights);
+  SnapshotParts parts(trained_agent());
+  parts.actor.mutable_parameters()[5] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(rejection_reason(parts.encode()), SnapshotErrorReason::kNonFiniteWeights);
 }
 
 TEST(PolicySnapshot, AlphaBelowOneAndBadScalesAreInvalidFields) {
-  DdpgAgent agent = trained_agent();
-  Eigen::VectorXd low = agent.config().action_low;
-  low[0] = 0.5;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), agent.config().state_scale, low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
-  Eigen::VectorXd scale = agent.config().state_scale;
-  scale[2] = 0.0;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
+  const DdpgAgent agent = trained_agent();
+  SnapshotParts alpha_below_one(agent);
+  alpha_below_one.action_low[0] = 0.5;
+  EXPECT_EQ(rejection_reason(alpha_below_one.encode()), SnapshotErrorReason::kInvalidField);
+  SnapshotParts zero_scale(agent);
+  zero_scale.state_scale[2] = 0.0;
+  EXPECT_EQ(rejection_reason(zero_scale.encode()), SnapshotErrorReason::kInvalidField);
 }
 
 // Found by fuzz_policy_snapshot: a tiny positive scale (7.7e-305) passed the old "finite and
 // positive" check and made the actor's output inf - inf = NaN; a finite but absurd weight can do
 // the same. Both are invalid fields now.
 TEST(PolicySnapshot, DegenerateScalesAndAbsurdWeightsAreInvalidFields) {
-  DdpgAgent agent = trained_agent();
-  Eigen::VectorXd scale = agent.config().state_scale;
-  scale[0] = 7.7e-305;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
-  scale[0] = 1e7;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(agent.actor(), scale, agent.config().action_low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
-  Mlp actor = agent.actor();
-  actor.mutable_parameters()[3] = 1e300;
-  EXPECT_EQ(rejection_reason(PolicySnapshot::encode(actor, agent.config().state_scale, agent.config().action_low,
-                                                    agent.config().action_high, 1)),
-            SnapshotErrorReason::kInvalidField);
+  const DdpgAgent agent = trained_agent();
+  SnapshotParts scales(agent);
+  scales.state_scale[0] = 7.7e-305;
+  EXPECT_EQ(rejection_reason(scales.encode()), SnapshotErrorReason::kInvalidField);
+  scales.state_scale[0] = 1e7;
+  EXPECT_EQ(rejection_reason(scales.encode()), SnapshotErrorReason::kInvalidField);
+  SnapshotParts weights(agent);
+  weights.actor.mutable_parameters()[3] = 1e300;
+  EXPECT_EQ(rejection_reason(weights.encode()), SnapshotErrorReason::kInvalidField);
 }
 
 }  // namespace
