@@ -6,6 +6,10 @@ hualex_pilot: B
 terrain: flat
 model_error: 0.1
 seed: 1
+# The first step waits (up to 10 s) for sim_truth's readers, exo-controller's and exo-monitor's:
+# a volatile data-sharing reader that matches the 1 kHz truth writer while it writes can abort in
+# Fast DDS 2.9.1 (README, "A denial of service this does not stop"). exo-demo does the same.
+truth_readers: 2
 can_bus: udp://239.0.0.1:47000
 domain: 0
 topic_prefix: exo
