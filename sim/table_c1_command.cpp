@@ -39,13 +39,21 @@ constexpr std::array<PaperRow, 3> kPaper{{{23.0, 4.0}, {24.0, 3.5}, {32.0, 3.0}}
 // numbers can be compared: on the first environment (flat ground), from fresh networks, with
 // common/learning's convergence_time_s (the 2 s moving average of the loss stays within 5 % of
 // its value at the end of the flat segment, held for at least 2 s). The whole-run times are
-// reported as well (usually not converged).
+// reported as well (usually not converged), and the settling times: the same with the band 5 %
+// of the moving average's largest distance from that final value (ConvergenceBand::kExcursion),
+// which does not depend on the loss's offset (the actor's loss is -Q, of either sign).
 constexpr const char* kConvergenceDefinition =
     "per pilot, on the first environment (flat ground, from freshly initialised networks): the "
     "earliest time after which the 2 s trailing moving average of the loss stays within 5 % of its "
     "value at the end of the flat segment (held >= 2 s; null if it never settled); time from the "
     "start of the flat walk, one RL step = 10 ms with four transitions. *_whole_run_s: the same "
-    "criterion over flat + slope + stairs back to back";
+    "criterion over flat + slope + stairs back to back. *_settling_s: as *_s with the band 5 % of "
+    "the largest distance of the moving average from its final value (a settling time: offset- and "
+    "scale-free)";
+
+// --seeds K runs the table for the learner seeds seed, seed + 10, ..., seed + 10 (K - 1): a seed
+// serves three pilots (seed, seed + 1, seed + 2), so a stride of 10 keeps the seeds' runs apart.
+constexpr uint64_t kSeedStride = 10;
 
 std::vector<learning::LossSample> until(const std::vector<learning::LossSample>& series, double end_s) {
   std::vector<learning::LossSample> out;
@@ -61,6 +69,7 @@ struct PilotOutcome {
   std::vector<learning::LossSample> actor_loss, critic_loss;
   std::optional<double> actor_s, critic_s;                       // flat segment
   std::optional<double> actor_whole_run_s, critic_whole_run_s;   // all three environments
+  std::optional<double> actor_settling_s, critic_settling_s;     // flat segment, excursion band
   std::vector<double> environment_starts_s;
 };
 
@@ -104,6 +113,156 @@ nlohmann::json nmse_json(const std::array<metrics::TrackingSummary, 4>& s) {
           {"left_knee", s[control::kLeftKnee].nmse}};
 }
 
+struct MeanSd {
+  double mean = 0.0, sd = 0.0;  // sd: the sample standard deviation, 0 for one value
+};
+
+MeanSd mean_sd(const std::vector<double>& v) {
+  MeanSd r;
+  for (const double x : v) r.mean += x;
+  r.mean /= static_cast<double>(v.size());
+  if (v.size() > 1) {
+    double sq = 0.0;
+    for (const double x : v) sq += (x - r.mean) * (x - r.mean);
+    r.sd = std::sqrt(sq / static_cast<double>(v.size() - 1));
+  }
+  return r;
+}
+
+// One pilot's outcomes over the seeds (one per seed, in --seeds order).
+using PilotSeeds = std::vector<const PilotOutcome*>;
+
+MeanSd over_seeds(const PilotSeeds& seeds, const std::function<double(const PilotOutcome&)>& value) {
+  std::vector<double> v;
+  for (const PilotOutcome* o : seeds) v.push_back(value(*o));
+  return mean_sd(v);
+}
+
+// A convergence time over the seeds: how many settled, and the mean of those that did.
+struct Detected {
+  int count = 0;
+  std::optional<double> mean_s;
+};
+
+Detected detected(const PilotSeeds& seeds, std::optional<double> PilotOutcome::*time) {
+  Detected d;
+  double sum = 0.0;
+  for (const PilotOutcome* o : seeds) {
+    if (const auto& t = o->*time) {
+      ++d.count;
+      sum += *t;
+    }
+  }
+  if (d.count > 0) d.mean_s = sum / d.count;
+  return d;
+}
+
+constexpr std::array<std::pair<const char*, std::optional<double> PilotOutcome::*>, 6> kConvergenceFields{{
+    {"actor_s", &PilotOutcome::actor_s},
+    {"critic_s", &PilotOutcome::critic_s},
+    {"actor_whole_run_s", &PilotOutcome::actor_whole_run_s},
+    {"critic_whole_run_s", &PilotOutcome::critic_whole_run_s},
+    {"actor_settling_s", &PilotOutcome::actor_settling_s},
+    {"critic_settling_s", &PilotOutcome::critic_settling_s},
+}};
+
+constexpr std::array<std::pair<const char*, int>, 4> kJoints{{{"right_hip", control::kRightHip},
+                                                            {"right_knee", control::kRightKnee},
+                                                            {"left_hip", control::kLeftHip},
+                                                            {"left_knee", control::kLeftKnee}}};
+
+// One seed's row of the JSON (the whole row when --seeds is 1).
+nlohmann::json seed_row(const PilotOutcome& o) {
+  nlohmann::json row;
+  for (const auto& [name, field] : kConvergenceFields) row[name] = optional_json(o.*field);
+  row["nmse"] = mean_nmse_json(o.runs);
+  row["rms_interaction_torque_nm"] = mean_rms_interaction(o.runs);
+  row["fixed_gains"] = {{"nmse", mean_nmse_json(o.fixed)},
+                        {"rms_interaction_torque_nm", mean_rms_interaction(o.fixed)}};
+  for (size_t e = 0; e < kSeedOrder.size(); ++e) {
+    const auto& run = o.runs[e];
+    row["environments"][to_string(kSeedOrder[e])] = {
+        {"nmse", nmse_json(run.last_window)},
+        {"rms_interaction_torque_nm", rms_interaction(run)},
+        {"phase_agreement", {{"left", run.phase_agreement[0]}, {"right", run.phase_agreement[1]}}},
+        {"diverged", run.diverged},
+        {"saturated_steps", run.controller.saturations},
+        {"fixed_gains",
+         {{"nmse", nmse_json(o.fixed[e].last_window)},
+          {"rms_interaction_torque_nm", rms_interaction(o.fixed[e])}}}};
+  }
+  return row;
+}
+
+// The row of the means over the seeds: the same keys as a seed's row (numbers are means), each
+// nMSE with its _std beside it; convergence times are the mean over the seeds where the loss
+// settled, and <name>_converged counts those seeds; an environment diverged if any seed's did.
+nlohmann::json mean_row(const PilotSeeds& seeds) {
+  nlohmann::json row;
+  for (const auto& [name, field] : kConvergenceFields) {
+    const Detected d = detected(seeds, field);
+    row[name] = optional_json(d.mean_s);
+    row[std::string(name) + "_converged"] = d.count;
+  }
+  const auto joint_stats = [&](const std::function<double(const PilotOutcome&, int)>& value, nlohmann::json& mean,
+                               nlohmann::json& sd) {
+    for (const auto& [name, joint] : kJoints) {
+      const MeanSd m = over_seeds(seeds, [&, joint = joint](const PilotOutcome& o) { return value(o, joint); });
+      mean[name] = m.mean;
+      sd[name] = m.sd;
+    }
+  };
+  joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.runs, j, true); }, row["nmse"],
+              row["nmse_std"]);
+  row["rms_interaction_torque_nm"] = over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.runs); }).mean;
+  joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.fixed, j, true); },
+              row["fixed_gains"]["nmse"], row["fixed_gains"]["nmse_std"]);
+  row["fixed_gains"]["rms_interaction_torque_nm"] =
+      over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.fixed); }).mean;
+  for (size_t e = 0; e < kSeedOrder.size(); ++e) {
+    nlohmann::json env;
+    joint_stats([e](const PilotOutcome& o, int j) { return o.runs[e].last_window[static_cast<size_t>(j)].nmse; },
+                env["nmse"], env["nmse_std"]);
+    env["rms_interaction_torque_nm"] = over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.runs[e]); }).mean;
+    bool diverged = false;
+    double saturated = 0.0;
+    for (const PilotOutcome* o : seeds) {
+      diverged = diverged || o->runs[e].diverged;
+      saturated += static_cast<double>(o->runs[e].controller.saturations);
+    }
+    env["diverged"] = diverged;
+    env["saturated_steps"] = saturated / static_cast<double>(seeds.size());
+    joint_stats([e](const PilotOutcome& o, int j) { return o.fixed[e].last_window[static_cast<size_t>(j)].nmse; },
+                env["fixed_gains"]["nmse"], env["fixed_gains"]["nmse_std"]);
+    env["fixed_gains"]["rms_interaction_torque_nm"] =
+        over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.fixed[e]); }).mean;
+    row["environments"][to_string(kSeedOrder[e])] = env;
+  }
+  return row;
+}
+
+// Table C1's goal: learned below the default fixed gains in every right hip / right knee x pilot x
+// environment cell, nMSE averaged over the seeds (18 cells).
+struct Cell {
+  std::string pilot, environment, joint;
+  MeanSd learned, fixed;
+};
+
+std::vector<Cell> goal_cells(const std::array<PilotSeeds, 3>& by_pilot) {
+  std::vector<Cell> cells;
+  for (size_t p = 0; p < kPilots.size(); ++p) {
+    for (size_t e = 0; e < kSeedOrder.size(); ++e) {
+      for (const int joint : {control::kRightHip, control::kRightKnee}) {
+        const auto j = static_cast<size_t>(joint);
+        cells.push_back({hualex::pilot_label(kPilots[p]), to_string(kSeedOrder[e]), control::hualex_joint_name(joint),
+                         over_seeds(by_pilot[p], [&](const PilotOutcome& o) { return o.runs[e].last_window[j].nmse; }),
+                         over_seeds(by_pilot[p], [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; })});
+      }
+    }
+  }
+  return cells;
+}
+
 }  // namespace
 
 int table_c1_command(int argc, char** argv) {
@@ -117,6 +276,7 @@ int table_c1_command(int argc, char** argv) {
   int updates_per_step = kHualexUpdatesPerRlStep;
   double model_error = 0.1;
   uint64_t seed_base = 1;
+  int seed_count = 1;
   std::string learners = "joint-identity";
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
@@ -133,6 +293,11 @@ int table_c1_command(int argc, char** argv) {
   app.add_option("--seed", seed_base,
                  "seed of pilot A's learner and walks (B: seed + 1, C: seed + 2); results depend on it")
       ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
+      ->default_str("1");
+  app.add_option("--seeds", seed_count,
+                 "run the table for K learner seeds (seed, seed + 10, ...) and report the means over "
+                 "them, each seed's values in the JSON's per_seed")
+      ->check(CLI::Range(1, 100))
       ->default_str("1");
   app.add_option("--learners", learners,
                  "joint-identity (the default, as exo-learner): one actor-critic for the four "
@@ -154,14 +319,16 @@ int table_c1_command(int argc, char** argv) {
 
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
-  std::array<PilotOutcome, 3> outcomes;
-  // Progress on stderr only (stdout is the table or the JSON): per pilot and environment, the
-  // learning run and its fixed-gain reference.
-  ProgressReporter progress("table-c1", kPilots.size() * kSeedOrder.size() * 2);
+  std::vector<uint64_t> seeds;
+  for (int k = 0; k < seed_count; ++k) seeds.push_back(seed_base + kSeedStride * static_cast<uint64_t>(k));
+  std::vector<std::array<PilotOutcome, 3>> by_seed(seeds.size());
+  // Progress on stderr only (stdout is the table or the JSON): per seed, pilot and environment,
+  // the learning run and its fixed-gain reference.
+  ProgressReporter progress("table-c1", seeds.size() * kPilots.size() * kSeedOrder.size() * 2);
   std::vector<std::function<void()>> pilot_jobs;
-  for (size_t p = 0; p < kPilots.size(); ++p) {
-    pilot_jobs.push_back([&, p] {
-      const uint64_t seed = seed_base + p;
+  for (size_t job = 0; job < seeds.size() * kPilots.size(); ++job) {
+    pilot_jobs.push_back([&, k = job / kPilots.size(), p = job % kPilots.size()] {
+      const uint64_t seed = seeds[k] + p;
       learning::DdpgAgent agent(learner_config(seed));
       // Per-kind: the knees' learner from its own seed (so its initial weights and noise differ
       // from the hips'), 1'000'003 away from every pilot's.
@@ -169,7 +336,7 @@ int table_c1_command(int argc, char** argv) {
       if (per_kind) knee_agent.emplace(learner_config(seed + 1'000'003));
       const HualexLearners learners_of_run{&agent, per_kind ? &*knee_agent : &agent};
       const int joints_served = per_kind ? 2 : 4;
-      PilotOutcome& out = outcomes[p];
+      PilotOutcome& out = by_seed[k][p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
         HualexScenario sc;
         sc.pilot = kPilots[p];
@@ -182,7 +349,7 @@ int table_c1_command(int argc, char** argv) {
         sc.duration_s = duration_s;
         sc.updates_per_rl_step = updates_per_step;
         out.environment_starts_s.push_back(static_cast<double>(e) * duration_s);
-        const bool record = kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
+        const bool record = k == 0 && kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
         out.runs[e] = run_hualex(assets, sc, learners_of_run, record);
         progress.advance();
         // The reference: the same pilot, seeds and terrain with the default fixed gains.
@@ -198,9 +365,21 @@ int table_c1_command(int argc, char** argv) {
       out.critic_s = learning::convergence_time_s(until(out.critic_loss, duration_s));
       out.actor_whole_run_s = learning::convergence_time_s(out.actor_loss);
       out.critic_whole_run_s = learning::convergence_time_s(out.critic_loss);
+      learning::ConvergenceCriterion settling;
+      settling.band = learning::ConvergenceBand::kExcursion;
+      out.actor_settling_s = learning::convergence_time_s(until(out.actor_loss, duration_s), settling);
+      out.critic_settling_s = learning::convergence_time_s(until(out.critic_loss, duration_s), settling);
     });
   }
   run_parallel(pilot_jobs, jobs);
+  const std::array<PilotOutcome, 3>& outcomes = by_seed.front();  // the figures: the first seed
+  std::array<PilotSeeds, 3> by_pilot;
+  for (const auto& seed_outcomes : by_seed) {
+    for (size_t p = 0; p < kPilots.size(); ++p) by_pilot[p].push_back(&seed_outcomes[p]);
+  }
+  const std::vector<Cell> cells = goal_cells(by_pilot);
+  int cells_better = 0;
+  for (const Cell& c : cells) cells_better += c.learned.mean < c.fixed.mean ? 1 : 0;
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -225,27 +404,11 @@ int table_c1_command(int argc, char** argv) {
   if (json) {
     nlohmann::json j;
     for (size_t p = 0; p < kPilots.size(); ++p) {
-      const auto& o = outcomes[p];
-      nlohmann::json row;
-      row["actor_s"] = optional_json(o.actor_s);
-      row["critic_s"] = optional_json(o.critic_s);
-      row["actor_whole_run_s"] = optional_json(o.actor_whole_run_s);
-      row["critic_whole_run_s"] = optional_json(o.critic_whole_run_s);
-      row["nmse"] = mean_nmse_json(o.runs);
-      row["rms_interaction_torque_nm"] = mean_rms_interaction(o.runs);
-      row["fixed_gains"] = {{"nmse", mean_nmse_json(o.fixed)},
-                            {"rms_interaction_torque_nm", mean_rms_interaction(o.fixed)}};
-      for (size_t e = 0; e < kSeedOrder.size(); ++e) {
-        const auto& run = o.runs[e];
-        row["environments"][to_string(kSeedOrder[e])] = {
-            {"nmse", nmse_json(run.last_window)},
-            {"rms_interaction_torque_nm", rms_interaction(run)},
-            {"phase_agreement", {{"left", run.phase_agreement[0]}, {"right", run.phase_agreement[1]}}},
-            {"diverged", run.diverged},
-            {"saturated_steps", run.controller.saturations},
-            {"fixed_gains",
-             {{"nmse", nmse_json(o.fixed[e].last_window)},
-              {"rms_interaction_torque_nm", rms_interaction(o.fixed[e])}}}};
+      nlohmann::json row = seeds.size() == 1 ? seed_row(*by_pilot[p].front()) : mean_row(by_pilot[p]);
+      for (size_t k = 0; k < seeds.size(); ++k) {
+        nlohmann::json one = seed_row(*by_pilot[p][k]);
+        one["seed"] = seeds[k] + p;
+        row["per_seed"].push_back(one);
       }
       j["pilots"][hualex::pilot_label(kPilots[p])] = row;
       j["paper"][hualex::pilot_label(kPilots[p])] = {{"actor_s", kPaper[p].actor_s},
@@ -254,6 +417,18 @@ int table_c1_command(int argc, char** argv) {
     j["score"] = "nmse and rms_interaction_torque_nm over the last 10 s of each environment, "
                  "averaged over flat, slope and stairs (environments: each one)";
     j["definition"] = kConvergenceDefinition;
+    j["seeds"] = seeds;
+    j["goal"] = {{"cells_better", cells_better},
+                 {"cells", static_cast<int>(cells.size())},
+                 {"definition", "right hip and right knee nMSE per pilot and environment, the mean over the seeds, "
+                                "below the default fixed gains' on the same walks"}};
+    j["goal"]["worse"] = nlohmann::json::array();
+    for (const Cell& c : cells) {
+      if (!(c.learned.mean < c.fixed.mean)) {
+        j["goal"]["worse"].push_back({{"pilot", c.pilot}, {"environment", c.environment}, {"joint", c.joint},
+                                      {"learned", c.learned.mean}, {"fixed", c.fixed.mean}});
+      }
+    }
     j["fixed_gains"] = "reference: the same walks (pilot, seeds, terrain) with the default fixed multi "
                        "gains (hip alpha 4, P 60, D 2; knee alpha 4, P 20, D 0.8), no learning";
     j["updates_per_rl_step"] = updates_per_step;
@@ -263,41 +438,70 @@ int table_c1_command(int argc, char** argv) {
     j["wall_seconds"] = wall;
     std::cout << j.dump() << std::endl;
   } else {
-    auto fmt = [](const std::optional<double>& v) {
-      char b[32];
-      if (v) std::snprintf(b, sizeof b, "%.1f", *v); else std::snprintf(b, sizeof b, "n/c");
+    const bool several = seeds.size() > 1;
+    // One seed: the time or n/c; several: how many seeds settled, and the mean of their times.
+    auto fmt = [&](size_t p, std::optional<double> PilotOutcome::*field) {
+      char b[48];
+      const Detected d = detected(by_pilot[p], field);
+      if (!several) {
+        if (d.mean_s) std::snprintf(b, sizeof b, "%.1f", *d.mean_s); else std::snprintf(b, sizeof b, "n/c");
+      } else if (d.mean_s) {
+        std::snprintf(b, sizeof b, "%d/%zu, %.1f", d.count, seeds.size(), *d.mean_s);
+      } else {
+        std::snprintf(b, sizeof b, "0/%zu", seeds.size());
+      }
       return std::string(b);
     };
+    auto nmse = [&](const MeanSd& m) {
+      char b[48];
+      if (several) std::snprintf(b, sizeof b, "%.4f +- %.4f", m.mean, m.sd); else std::snprintf(b, sizeof b, "%.4f", m.mean);
+      return std::string(b);
+    };
+    std::string seed_list;
+    for (const uint64_t sd : seeds) seed_list += (seed_list.empty() ? "" : ", ") + std::to_string(sd);
     std::printf("HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%, learners "
-                "%s; nMSE and RMS tau_h over the last 10 s of each environment, averaged\n\n",
-                duration_s, 100 * model_error, learners.c_str());
-    std::printf("| pilot | actor (s) [paper] | critic (s) [paper] | nMSE right hip | right knee | "
-                "left hip | left knee | RMS tau_h (N m) |\n|---|---|---|---|---|---|---|---|\n");
+                "%s, learner seed%s %s; nMSE and RMS tau_h over the last 10 s of each environment, "
+                "averaged%s\n\n",
+                duration_s, 100 * model_error, learners.c_str(), several ? "s" : "", seed_list.c_str(),
+                several ? ", then the mean (+- sd) over the seeds" : "");
+    std::printf("| pilot | actor (s) [paper] | critic (s) [paper] | actor settling (s) | critic settling (s) | "
+                "nMSE right hip | right knee | left hip | left knee | RMS tau_h (N m) |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t p = 0; p < kPilots.size(); ++p) {
-      const auto& o = outcomes[p];
-      std::printf("| %s | %s [%.0f] | %s [%.1f] | %.4f | %.4f | %.4f | %.4f | %.1f |\n",
-                  hualex::pilot_label(kPilots[p]), fmt(o.actor_s).c_str(), kPaper[p].actor_s,
-                  fmt(o.critic_s).c_str(), kPaper[p].critic_s,
-                  mean_over_environments(o.runs, control::kRightHip, true),
-                  mean_over_environments(o.runs, control::kRightKnee, true),
-                  mean_over_environments(o.runs, control::kLeftHip, true),
-                  mean_over_environments(o.runs, control::kLeftKnee, true),
-                  mean_rms_interaction(o.runs));
+      const PilotSeeds& o = by_pilot[p];
+      const auto joint = [&](int j) {
+        return nmse(over_seeds(o, [j](const PilotOutcome& x) { return mean_over_environments(x.runs, j, true); }));
+      };
+      std::printf("| %s | %s [%.0f] | %s [%.1f] | %s | %s | %s | %s | %s | %s | %.1f |\n", hualex::pilot_label(kPilots[p]),
+                  fmt(p, &PilotOutcome::actor_s).c_str(), kPaper[p].actor_s, fmt(p, &PilotOutcome::critic_s).c_str(),
+                  kPaper[p].critic_s, fmt(p, &PilotOutcome::actor_settling_s).c_str(),
+                  fmt(p, &PilotOutcome::critic_settling_s).c_str(), joint(control::kRightHip).c_str(),
+                  joint(control::kRightKnee).c_str(), joint(control::kLeftHip).c_str(), joint(control::kLeftKnee).c_str(),
+                  over_seeds(o, [](const PilotOutcome& x) { return mean_rms_interaction(x.runs); }).mean);
     }
-    std::printf("\nConvergence: %s.\n(n/c: not settled)\n\n", kConvergenceDefinition);
+    std::printf("\nConvergence: %s.\n(n/c: not settled%s)\n\n", kConvergenceDefinition,
+                several ? "; k/K, t: k of the K seeds settled, at t s on average" : "");
     std::printf("Per environment, right hip / right knee nMSE, learned vs the default fixed gains "
-                "(same walks):\n\n| pilot | flat | slope | stairs |\n|---|---|---|---|\n");
+                "(same walks%s):\n\n| pilot | flat | slope | stairs |\n|---|---|---|---|\n",
+                several ? ", means over the seeds" : "");
     for (size_t p = 0; p < kPilots.size(); ++p) {
-      const auto& o = outcomes[p];
       std::printf("| %s |", hualex::pilot_label(kPilots[p]));
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
-        const auto& l = o.runs[e].last_window;
-        const auto& f = o.fixed[e].last_window;
-        std::printf(" %.4f / %.4f (fixed %.4f / %.4f) |", l[control::kRightHip].nmse,
-                    l[control::kRightKnee].nmse, f[control::kRightHip].nmse, f[control::kRightKnee].nmse);
+        const Cell& hip = cells[(p * kSeedOrder.size() + e) * 2];
+        const Cell& knee = cells[(p * kSeedOrder.size() + e) * 2 + 1];
+        std::printf(" %.4f / %.4f (fixed %.4f / %.4f) |", hip.learned.mean, knee.learned.mean, hip.fixed.mean,
+                    knee.fixed.mean);
       }
       std::printf("\n");
     }
+    std::printf("\n%d of %zu cells better than the fixed gains", cells_better, cells.size());
+    std::string worse;
+    for (const Cell& c : cells) {
+      if (!(c.learned.mean < c.fixed.mean)) {
+        worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
+      }
+    }
+    std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(), worse.empty() ? "" : ")");
     std::printf("\nwall time %.1f s\n", wall);
   }
   return 0;

@@ -1,5 +1,6 @@
 #include "learning/convergence.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -50,7 +51,14 @@ std::optional<double> convergence_time_s(const std::vector<LossSample>& series, 
   if (std::isnan(final_value)) {
     return std::nullopt;  // shorter than one window
   }
-  const double band = criterion.tolerance_fraction * std::abs(final_value);
+  double reference = std::abs(final_value);
+  if (criterion.band == ConvergenceBand::kExcursion) {
+    reference = 0.0;
+    for (const double a : average) {
+      if (!std::isnan(a)) reference = std::max(reference, std::abs(a - final_value));
+    }
+  }
+  const double band = criterion.tolerance_fraction * reference;
   // Walk back from the end while the moving average is inside the band.
   std::size_t earliest = average.size() - 1;
   while (earliest > 0 && !std::isnan(average[earliest - 1]) && std::abs(average[earliest - 1] - final_value) <= band) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -150,6 +151,59 @@ TEST(ExperimentProgress, TableC1KeepsStdoutTheMarkdownTable) {
   EXPECT_EQ(lines.back().rfind("table-c1: 18/18 runs (100 %)", 0), 0u) << lines.back();
 }
 
+// --seeds K: the table for the learner seeds 1, 11, ...; each pilot's row is the mean of its
+// per_seed rows (nMSE with its sample sd), the goal counts the 18 right hip / right knee cells
+// whose mean is below the fixed gains' mean, and the progress counts every seed's runs.
+TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows) {
+  const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json --seeds 2", "experiment_c1_seeds");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("seeds"), nlohmann::json::array({1, 11}));
+  const auto lines = progress_lines(r.err, "table-c1");
+  EXPECT_EQ(lines.back().rfind("table-c1: 36/36 runs (100 %)", 0), 0u) << lines.back();
+  int better = 0;
+  int cells = 0;
+  for (const char* pilot : {"A", "B", "C"}) {
+    const auto& row = j.at("pilots").at(pilot);
+    const auto& per_seed = row.at("per_seed");
+    ASSERT_EQ(per_seed.size(), 2u) << pilot;
+    const uint64_t offset = pilot[0] - 'A';
+    EXPECT_EQ(per_seed[0].at("seed"), 1 + offset);
+    EXPECT_EQ(per_seed[1].at("seed"), 11 + offset);
+    for (const char* joint : {"right_hip", "right_knee", "left_hip", "left_knee"}) {
+      const double a = per_seed[0].at("nmse").at(joint);
+      const double b = per_seed[1].at("nmse").at(joint);
+      EXPECT_NEAR(row.at("nmse").at(joint).get<double>(), (a + b) / 2.0, 1e-12) << pilot << " " << joint;
+      EXPECT_NEAR(row.at("nmse_std").at(joint).get<double>(), std::abs(a - b) / std::sqrt(2.0), 1e-12);
+      EXPECT_NE(a, b) << "the two seeds walked the same: " << pilot << " " << joint;
+    }
+    for (const char* env : {"flat", "slope", "stairs"}) {
+      const auto& e = row.at("environments").at(env);
+      for (const char* joint : {"right_hip", "right_knee"}) {
+        const double learned = e.at("nmse").at(joint);
+        const double fixed = e.at("fixed_gains").at("nmse").at(joint);
+        EXPECT_NEAR(learned,
+                    (per_seed[0].at("environments").at(env).at("nmse").at(joint).get<double>() +
+                     per_seed[1].at("environments").at(env).at("nmse").at(joint).get<double>()) / 2.0,
+                    1e-12);
+        better += learned < fixed ? 1 : 0;
+        ++cells;
+      }
+    }
+    // Convergence: the count of seeds that settled, and the mean over them (null if none).
+    for (const char* time : {"actor_s", "critic_s", "actor_settling_s", "critic_settling_s"}) {
+      int settled = 0;
+      for (const auto& one : per_seed) settled += one.at(time).is_null() ? 0 : 1;
+      EXPECT_EQ(row.at(std::string(time) + "_converged"), settled) << pilot << " " << time;
+      EXPECT_EQ(row.at(time).is_null(), settled == 0) << pilot << " " << time;
+    }
+  }
+  EXPECT_EQ(cells, 18);
+  EXPECT_EQ(j.at("goal").at("cells"), 18);
+  EXPECT_EQ(j.at("goal").at("cells_better"), better);
+  EXPECT_EQ(j.at("goal").at("worse").size(), static_cast<size_t>(18 - better));
+}
+
 // The learner layouts of Table C1 (--learners; joint-identity when none is given, as HUALEX's
 // learner everywhere): the JSON says which ran; an unknown one is a command-line error (exit 2)
 // naming the choices.
@@ -161,8 +215,12 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndRejectsAnUnknownOne) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j.at("learners"), layout.empty() ? "joint-identity" : layout);
+    EXPECT_EQ(j.at("seeds"), nlohmann::json::array({1}));
     for (const char* pilot : {"A", "B", "C"}) {
       const auto& row = j.at("pilots").at(pilot);
+      // One seed: the row is that seed's, and per_seed holds it once.
+      ASSERT_EQ(row.at("per_seed").size(), 1u);
+      EXPECT_EQ(row.at("per_seed")[0].at("nmse"), row.at("nmse"));
       EXPECT_FALSE(row.at("environments").at("flat").at("diverged").get<bool>()) << layout << " " << pilot;
       EXPECT_GT(row.at("nmse").at("right_knee").get<double>(), 0.0) << layout << " " << pilot;
     }
