@@ -42,9 +42,9 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
   core_config.reward_k1 = sc.reward_k1;
   core_config.reward_k2 = sc.reward_k2;
   // The paper's experiments explore the whole action box (Table B1): the small-gain check only
-  // reports here (its margin is negative in a corner of the box: alpha 10, P 30, D 0); the rest
-  // of the supervisor runs as in the controller service, which enforces the check.
-  core_config.stability_check = controller::StabilityCheck::kReport;
+  // reports by default (its margin is negative in a corner of the box: alpha 10, P 30, D 0); the
+  // rest of the supervisor runs as in the controller service, which enforces the check.
+  core_config.stability_check = sc.stability_check;
   controller::ControllerCore core(core_config, std::move(law), agent);
 
   const double dt = sc.control_period_s;
@@ -106,6 +106,8 @@ OneDofRunResult run_one_dof(const OneDofScenario& sc, controller::RlAgent* agent
   result.last_window = window.summary();
   result.saturations = rig_law.controller().saturations();
   result.invalid_gain_steps = rig_law.controller().invalid_gain_steps();
+  result.stability_violations = core.counters().stability_violations;
+  result.stability_projections = core.counters().stability_projections;
   return result;
 }
 

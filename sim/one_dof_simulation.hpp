@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "control/multi_controller.hpp"
+#include "controller/controller_core.hpp"
 #include "controller/rl_agent.hpp"
 #include "estimation/joint_state_estimator.hpp"
 #include "metrics/tracking_metrics.hpp"
@@ -31,6 +32,10 @@ struct OneDofScenario {
   // carries it (can::kTorqueScale_Nm, 0.01 N m); used to compare the in-process run with the
   // distributed one.
   double command_resolution_nm = 0.0;
+  // The small-gain check of the chosen gains (controller_core.hpp). The paper's experiments
+  // explore the whole action box: kReport. kEnforce / kProject fall back to or project towards
+  // `gains` (the defaults), as exo-controller does with its own defaults.
+  controller::StabilityCheck stability_check = controller::StabilityCheck::kReport;
 };
 
 struct OneDofTraceSample {
@@ -49,6 +54,8 @@ struct OneDofRunResult {
   double sim_seconds = 0.0;
   uint64_t saturations = 0;
   uint64_t invalid_gain_steps = 0;
+  uint64_t stability_violations = 0;   // RL steps whose chosen gains failed the check
+  uint64_t stability_projections = 0;  // of those, joint gains projected (kProject)
   bool diverged = false;  // the state left +-pi or became non-finite; the run stopped there
   std::vector<OneDofTraceSample> trace;  // filled when requested
 };

@@ -31,6 +31,7 @@ struct RunOptions {
   double duration_s = 20.0;
   uint64_t seed = 1;
   bool json = false;
+  std::string stability_check = "report";
   std::string csv_path, plot_path;
   double amplitude = 0.5, frequency = 1.0, variability = 0.03;
 };
@@ -117,6 +118,14 @@ int run_command(int argc, char** argv) {
                      "1dof only: pilot's deviation from the prediction (relative amplitude/phase)")
           ->check(CLI::Range(0.0, 0.3))
           ->default_str("0.03");
+  auto* stability_option =
+      app.add_option("--stability-check", o.stability_check,
+                     "1dof only: the small-gain check of the learner's gains: report (the paper's "
+                     "experiments explore the whole box) | enforce (violated: the --alpha/--p/--d "
+                     "defaults) | project (violated: the gains nearest the choice, on the way from "
+                     "the defaults, that pass), as exo-controller's stability_check")
+          ->check(CLI::IsMember({"report", "enforce", "project"}))
+          ->default_str("report");
   app.add_flag("--json", o.json, "print one JSON object on stdout");
   app.add_option("--csv", o.csv_path, "write the time series to this CSV file");
   app.add_option("--plot", o.plot_path, "write pilot vs exo angle and torques to this PNG file");
@@ -124,7 +133,7 @@ int run_command(int argc, char** argv) {
   if (!parse_command_line(app, argc, argv)) return 0;
 
   if (o.plant == "hualex") {
-    for (const auto* only_1dof : {amplitude_option, frequency_option, variability_option}) {
+    for (const auto* only_1dof : {amplitude_option, frequency_option, variability_option, stability_option}) {
       if (only_1dof->count() > 0) {
         throw UsageError(only_1dof->get_name() + " applies to --plant 1dof only");
       }
@@ -181,6 +190,9 @@ int run_command(int argc, char** argv) {
   sc.pilot.amplitude_rad = o.amplitude;
   sc.pilot.frequency_hz = o.frequency;
   sc.pilot.variability = o.variability;
+  sc.stability_check = o.stability_check == "enforce"   ? controller::StabilityCheck::kEnforce
+                       : o.stability_check == "project" ? controller::StabilityCheck::kProject
+                                                        : controller::StabilityCheck::kReport;
 
   // The learner is Table B1's continuous one: the shared 1-DOF preset, seeded like the pilot.
   std::unique_ptr<learning::DdpgAgent> learner;
@@ -224,6 +236,9 @@ int run_command(int argc, char** argv) {
   j["steps"] = run.steps;
   j["saturated_steps"] = run.saturations;
   j["diverged"] = run.diverged;
+  j["stability_check"] = o.stability_check;
+  j["stability_violations"] = run.stability_violations;
+  j["stability_projections"] = run.stability_projections;
   j["wall_seconds"] = wall;
   if (o.json) {
     std::cout << j.dump() << std::endl;

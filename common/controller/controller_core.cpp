@@ -130,6 +130,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   }
   bool learned = true;
   double margin = std::numeric_limits<double>::infinity();
+  bool projection_failed = false;  // kProject: a joint whose defaults fail the check too
+  int joint_violations = 0;
   for (int j = 0; j < n; ++j) {
     const auto jj = static_cast<size_t>(j);
     const auto& s = state.joints[jj];
@@ -140,8 +142,23 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
       learned = false;
       ++counters_.default_gain_actions;
     }
+    double joint_margin = small_gain_margin(config_.stability_models[jj], g);
+    // NaN (cannot happen for valid gains) counts as violated.
+    if (!(joint_margin >= config_.stability_margin_min)) {
+      ++joint_violations;
+      if (config_.stability_check == StabilityCheck::kProject) {
+        if (const auto projected = project_onto_stability_margin(config_.stability_models[jj], defaults, g,
+                                                                 config_.stability_margin_min)) {
+          g = *projected;
+          joint_margin = small_gain_margin(config_.stability_models[jj], g);
+          ++counters_.stability_projections;
+        } else {
+          projection_failed = true;
+        }
+      }
+    }
     gains_[jj] = g;
-    margin = std::min(margin, small_gain_margin(config_.stability_models[jj], g));
+    margin = std::min(margin, joint_margin);
     previous_state_[jj] = {s.position, s.velocity, s.acceleration};
     previous_action_[jj] = {g.alpha, g.p, g.d};
     reward_sum_[jj] = 0.0;
@@ -151,9 +168,11 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   reward_count_ = 0;
   have_previous_ = true;
   step_unsafe_ = !supervisor_.enabled();  // this sample belongs to the step that starts here
-  // NaN (cannot happen for valid gains) counts as violated.
-  const bool stable = margin >= config_.stability_margin_min;
-  if (!stable) ++counters_.stability_violations;
+  // A violation is an RL step whose chosen gains fail for some joint; kProject then runs the
+  // projected gains (which pass) unless some joint could not be projected.
+  if (joint_violations > 0) ++counters_.stability_violations;
+  const bool stable = joint_violations == 0 ||
+                      (config_.stability_check == StabilityCheck::kProject && !projection_failed);
   supervisor_.on_gains(learned, stable || config_.stability_check == StabilityCheck::kReport);
   stability_margin_ = margin;
   if (supervisor_.use_default_gains()) {
@@ -166,6 +185,30 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     }
     stability_margin_ = default_margin_;
   }
+}
+
+std::optional<control::MultiControllerGains> project_onto_stability_margin(
+    const StabilityJointModel& model, const control::MultiControllerGains& defaults,
+    const control::MultiControllerGains& chosen, double margin_min) {
+  const auto passes = [&](const control::MultiControllerGains& g) {
+    return small_gain_margin(model, g) >= margin_min;  // false for NaN
+  };
+  if (passes(chosen)) return chosen;
+  if (!passes(defaults)) return std::nullopt;
+  const double a_default = 1.0 - 1.0 / defaults.alpha;
+  const double a_chosen = 1.0 - 1.0 / chosen.alpha;
+  const auto at = [&](double l) {
+    const double a = a_default + l * (a_chosen - a_default);  // in [0, 1): alpha >= 1 at both ends
+    return control::MultiControllerGains{1.0 / (1.0 - a), defaults.p + l * (chosen.p - defaults.p),
+                                         defaults.d + l * (chosen.d - defaults.d)};
+  };
+  double lo = 0.0;  // passes
+  double hi = 1.0;  // fails
+  for (int i = 0; i < 24; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (passes(at(mid)) ? lo : hi) = mid;
+  }
+  return lo == 0.0 ? defaults : at(lo);
 }
 
 ControllerStepOutput ControllerCore::step(const JointStateInput& state, const GaitInput& gait,

@@ -15,12 +15,15 @@
 // passive, fault) decides the gains (degraded: the defaults) and whether torque goes out, and its
 // limits bound every command. At every RL step the chosen gains are checked with the small-gain
 // proxy of stability_margin.hpp; with StabilityCheck::kEnforce a violation falls back to the
-// defaults (degraded), with kReport it is only reported (the margin is in the output either way).
+// defaults (degraded), with kProject each failing joint gets the gains closest to its choice that
+// pass (project_onto_stability_margin below; degraded only where the defaults fail too), with
+// kReport it is only reported (the margin is in the output either way).
 //
 // Pure: time is an argument, no I/O, no threads, no allocation in step().
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "controller/joint_space_controller.hpp"
 #include "controller/rl_agent.hpp"
@@ -29,7 +32,19 @@
 
 namespace exo::controller {
 
-enum class StabilityCheck : uint8_t { kEnforce, kReport };
+enum class StabilityCheck : uint8_t { kEnforce, kProject, kReport };
+
+// The gains that pass the small-gain check nearest to `chosen` along the segment from `defaults`:
+// with a = 1 - 1/alpha (the SAC loop's gain |G C|, stability_margin.hpp) the segment is
+//     (a, P, D)(l) = (a, P, D)(defaults) + l ((a, P, D)(chosen) - (a, P, D)(defaults)),  l in [0, 1],
+// and the result is the point at the largest l found by bisection (24 halvings, so within 6e-8 of
+// the segment's length) whose margin is >= margin_min, starting from l = 0 (the defaults), which
+// must pass: nullopt if they do not (nothing on the segment is known to pass). `chosen` itself if
+// it passes. The margin need not be monotone along the segment: the result always passes, it is
+// the largest passing l only where the margin crosses margin_min once. No allocation.
+std::optional<control::MultiControllerGains> project_onto_stability_margin(
+    const StabilityJointModel& model, const control::MultiControllerGains& defaults,
+    const control::MultiControllerGains& chosen, double margin_min);
 
 // Which action a transition records. kChosen: the gains the agent chose. kApplied: the gains that
 // would, unlimited, have produced the torque the joint actually got over the RL step, after the
@@ -101,6 +116,8 @@ struct ControllerCounters {
   uint64_t rewardless_rl_steps = 0;   // RL steps with no reward term: no transition
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
   uint64_t stability_violations = 0;  // RL steps whose chosen gains failed the small-gain check
+  // Joint-RL-steps whose chosen gains were projected onto the check's boundary (kProject).
+  uint64_t stability_projections = 0;
   // RL steps with a passive or fault sample: the torque was not the gains' (zero), so no
   // transition goes to the agent (the data a fault loses, counted).
   uint64_t unsafe_rl_steps = 0;

@@ -350,8 +350,9 @@ int exo::services::controller_main(int argc, char** argv) {
       ->check(service::positive());
   options.add("stability_check", s.stability_check,
               "small-gain check of the chosen gains: auto (1dof enforce, hualex report) | enforce "
-              "(violated: default gains) | report")
-      ->check(CLI::IsMember({"auto", "enforce", "report"}));
+              "(violated: default gains) | project (violated: the gains nearest the choice, on the "
+              "way from the defaults, that pass) | report")
+      ->check(CLI::IsMember({"auto", "enforce", "project", "report"}));
   options.add("stability_margin_min", s.stability_margin_min,
               "the small-gain margin below which the check is violated");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
@@ -390,7 +391,9 @@ int exo::services::controller_main(int argc, char** argv) {
     const bool enforce = s.stability_check == "enforce" || (s.stability_check == "auto" && s.plant == "1dof");
     if (s.reward_without_truth == "skip")
       core_config.reward_without_truth = controller::RewardWithoutTruth::kSkip;
-    core_config.stability_check = enforce ? controller::StabilityCheck::kEnforce : controller::StabilityCheck::kReport;
+    core_config.stability_check = s.stability_check == "project" ? controller::StabilityCheck::kProject
+                                  : enforce                      ? controller::StabilityCheck::kEnforce
+                                                                 : controller::StabilityCheck::kReport;
     core_config.stability_margin_min = s.stability_margin_min;
     core_config.stability_models = controller::stability_models_for(s.plant.c_str());
     controller::SnapshotPolicyAgentConfig agent_config;
@@ -775,7 +778,8 @@ int exo::services::controller_main(int argc, char** argv) {
         "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
         "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
         "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
-        "transition (passive or fault samples), {} stability violations, cuts: {} soft stop {} "
+        "transition (passive or fault samples), {} stability violations ({} joint gains projected), "
+        "cuts: {} soft stop {} "
         "velocity "
         "{} torque {} rate, rejected inputs: {} joint states, {} gait phases, {} snapshots outside "
         "the action box, "
@@ -789,7 +793,7 @@ int exo::services::controller_main(int argc, char** argv) {
         rt::allocation_counter::deallocations(), events.dropped(), policy_foreign.load(),
         policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
         core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
-        core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
+        c.stability_projections, core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
         core->safety().counters().torque_clips, core->safety().counters().rate_clips,
         states_rejected.load(), gaits_rejected.load(), policies.out_of_box(), c.truth_rewards,
         c.fallback_rewards, c.skipped_rewards, c.rewardless_rl_steps);

@@ -54,7 +54,11 @@ class ConstantTorqueLaw final : public JointSpaceController {
 // Gains chosen by the test.
 class FixedAgent final : public RlAgent {
  public:
-  bool observe(const TransitionRecord&) override { return true; }
+  bool observe(const TransitionRecord& t) override {
+    last_transition = t;
+    return true;
+  }
+  TransitionRecord last_transition{};
   bool act(int, const control::JointKinematics&, const control::MultiControllerGains&, double,
            control::MultiControllerGains& gains) override {
     if (!has_action) return false;
@@ -286,6 +290,85 @@ TEST(ControllerCoreSafety, ReportOnlyStabilityCheckKeepsTheGainsAndReportsTheMar
   EXPECT_EQ(out.mode, SafetyMode::kActive);
   EXPECT_EQ(out.gains[0].alpha, 10.0);
   EXPECT_LT(out.stability_margin, 0.0);
+  EXPECT_EQ(core.counters().stability_violations, 1u);
+}
+
+// kProject: the failing choice (alpha 10, P 30, D 0, margin < 0) is replaced by the point of the
+// segment from the defaults (alpha 2, P 10, D 0.5) in (1 - 1/alpha, P, D) that is as far towards it
+// as the check allows: it passes, with a margin at the boundary, and a step further fails. The mode
+// stays active (learned gains, not the defaults), the violation and the projection are counted,
+// and the transition of the step records the gains that ran.
+TEST(ControllerCoreSafety, ProjectedStabilityCheckRunsTheGainsNearestTheChoiceThatPass) {
+  ControllerCoreConfig c;
+  c.stability_check = StabilityCheck::kProject;
+  c.default_gains[0] = {2.0, 10.0, 0.5};
+  FixedAgent agent;
+  agent.action = {10.0, 30.0, 0.0};
+  const StabilityJointModel model{};
+  ASSERT_LT(small_gain_margin(model, agent.action), 0.0);
+  ASSERT_GT(small_gain_margin(model, c.default_gains[0]), 0.0);
+  ControllerCore core(c, std::make_unique<ConstantTorqueLaw>(5.0), &agent);
+  auto out = core.step(one_joint(0), {}, {}, 0.0);
+  EXPECT_EQ(out.mode, SafetyMode::kActive);
+  const auto g = out.gains[0];
+  // On the segment: the same fraction l of the way in a = 1 - 1/alpha, P and D.
+  const double l = (g.p - 10.0) / (30.0 - 10.0);
+  EXPECT_GT(l, 0.0);
+  EXPECT_LT(l, 1.0);
+  EXPECT_NEAR((g.d - 0.5) / (0.0 - 0.5), l, 1e-9);
+  EXPECT_NEAR(((1.0 - 1.0 / g.alpha) - 0.5) / (0.9 - 0.5), l, 1e-9);
+  EXPECT_GE(out.stability_margin, 0.0);
+  EXPECT_NEAR(out.stability_margin, small_gain_margin(model, g), 1e-12);
+  EXPECT_LT(out.stability_margin, 1e-4) << "at the boundary, not well inside it";
+  const double further = l + 1e-4;
+  const double a_further = 0.5 + further * (0.9 - 0.5);
+  EXPECT_LT(small_gain_margin(model, {1.0 / (1.0 - a_further), 10.0 + further * 20.0, 0.5 - further * 0.5}), 0.0)
+      << "a step further towards the choice fails";
+  EXPECT_EQ(core.counters().stability_violations, 1u);
+  EXPECT_EQ(core.counters().stability_projections, 1u);
+  for (uint64_t k = 1; k <= 10; ++k) out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
+  ASSERT_TRUE(out.rl_step);
+  EXPECT_DOUBLE_EQ(agent.last_transition.action[0], g.alpha) << "the transition records the gains that ran";
+  EXPECT_DOUBLE_EQ(agent.last_transition.action[1], g.p);
+  EXPECT_DOUBLE_EQ(agent.last_transition.action[2], g.d);
+  EXPECT_EQ(core.safety().counters().transitions, 1u) << "active from the first state, never degraded";
+  EXPECT_EQ(core.counters().stability_projections, 2u) << "the RL steps at samples 0 and 10";
+
+  // A choice that passes runs as chosen, and is not counted.
+  agent.action = {4.0, 15.0, 1.5};
+  for (uint64_t k = 11; k <= 20; ++k) out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
+  EXPECT_EQ(out.gains[0].alpha, 4.0);
+  EXPECT_EQ(out.gains[0].p, 15.0);
+  EXPECT_EQ(core.counters().stability_projections, 2u);
+  EXPECT_EQ(core.counters().stability_violations, 2u);
+}
+
+// Where the defaults fail the check too (HUALEX's stiff cuffs fail it for every alpha >= 2),
+// nothing on the segment is known to pass: kProject falls back to the defaults, degraded, as
+// kEnforce does; the pure function says so with nullopt.
+TEST(ControllerCoreSafety, ProjectionNeedsDefaultsThatPass) {
+  const StabilityJointModel hip = stability_models_for("hualex")[0];
+  const control::MultiControllerGains defaults{4.0, 60.0, 2.0};
+  ASSERT_LT(small_gain_margin(hip, defaults), 0.0);
+  EXPECT_FALSE(project_onto_stability_margin(hip, defaults, {8.0, 100.0, 4.0}, 0.0).has_value());
+  // A passing choice is returned as it is; NaN gains never pass.
+  const StabilityJointModel rig{};
+  const auto same = project_onto_stability_margin(rig, {2.0, 10.0, 0.5}, {4.0, 15.0, 1.5}, 0.0);
+  ASSERT_TRUE(same.has_value());
+  EXPECT_EQ(same->alpha, 4.0);
+  EXPECT_EQ(same->d, 1.5);
+
+  ControllerCoreConfig c;
+  c.stability_check = StabilityCheck::kProject;
+  c.default_gains[0] = {10.0, 30.0, 0.0};  // fails on the rig's model
+  FixedAgent agent;
+  agent.action = {9.0, 30.0, 0.0};
+  ControllerCore core(c, std::make_unique<ConstantTorqueLaw>(5.0), &agent);
+  const auto out = core.step(one_joint(0), {}, {}, 0.0);
+  EXPECT_EQ(out.mode, SafetyMode::kDegraded);
+  EXPECT_EQ(out.reason, SafetyReason::kStabilityMargin);
+  EXPECT_EQ(out.gains[0].alpha, 10.0);
+  EXPECT_EQ(core.counters().stability_projections, 0u);
   EXPECT_EQ(core.counters().stability_violations, 1u);
 }
 
