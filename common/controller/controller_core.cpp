@@ -132,6 +132,7 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   double margin = std::numeric_limits<double>::infinity();
   bool projection_failed = false;  // kProject: a joint whose defaults fail the check too
   int joint_violations = 0;
+  uint64_t joints_projected = 0;
   for (int j = 0; j < n; ++j) {
     const auto jj = static_cast<size_t>(j);
     const auto& s = state.joints[jj];
@@ -151,7 +152,7 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
                                                                  config_.stability_margin_min)) {
           g = *projected;
           joint_margin = small_gain_margin(config_.stability_models[jj], g);
-          ++counters_.stability_projections;
+          ++joints_projected;
         } else {
           projection_failed = true;
         }
@@ -171,6 +172,7 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   // A violation is an RL step whose chosen gains fail for some joint; kProject then runs the
   // projected gains (which pass) unless some joint could not be projected.
   if (joint_violations > 0) ++counters_.stability_violations;
+  if (!projection_failed) counters_.stability_projections += joints_projected;  // else: the defaults run
   const bool stable = joint_violations == 0 ||
                       (config_.stability_check == StabilityCheck::kProject && !projection_failed);
   supervisor_.on_gains(learned, stable || config_.stability_check == StabilityCheck::kReport);

@@ -116,7 +116,8 @@ struct ControllerCounters {
   uint64_t rewardless_rl_steps = 0;   // RL steps with no reward term: no transition
   uint64_t default_gain_actions = 0;  // joint-RL-steps on the default gains (no agent action)
   uint64_t stability_violations = 0;  // RL steps whose chosen gains failed the small-gain check
-  // Joint-RL-steps whose chosen gains were projected onto the check's boundary (kProject).
+  // Joint-RL-steps that ran projected gains (kProject; not counted where a joint could not be
+  // projected and the defaults ran).
   uint64_t stability_projections = 0;
   // RL steps with a passive or fault sample: the torque was not the gains' (zero), so no
   // transition goes to the agent (the data a fault loses, counted).
