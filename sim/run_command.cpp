@@ -190,9 +190,7 @@ int run_command(int argc, char** argv) {
   sc.pilot.amplitude_rad = o.amplitude;
   sc.pilot.frequency_hz = o.frequency;
   sc.pilot.variability = o.variability;
-  sc.stability_check = o.stability_check == "enforce"   ? controller::StabilityCheck::kEnforce
-                       : o.stability_check == "project" ? controller::StabilityCheck::kProject
-                                                        : controller::StabilityCheck::kReport;
+  sc.stability_check = *controller::stability_check_from_name(o.stability_check);  // CLI::IsMember above
 
   // The learner is Table B1's continuous one: the shared 1-DOF preset, seeded like the pilot.
   std::unique_ptr<learning::DdpgAgent> learner;

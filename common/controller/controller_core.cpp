@@ -189,6 +189,13 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   }
 }
 
+std::optional<StabilityCheck> stability_check_from_name(std::string_view name) {
+  if (name == "enforce") return StabilityCheck::kEnforce;
+  if (name == "project") return StabilityCheck::kProject;
+  if (name == "report") return StabilityCheck::kReport;
+  return std::nullopt;
+}
+
 std::optional<control::MultiControllerGains> project_onto_stability_margin(
     const StabilityJointModel& model, const control::MultiControllerGains& defaults,
     const control::MultiControllerGains& chosen, double margin_min) {

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string_view>
 
 #include "controller/joint_space_controller.hpp"
 #include "controller/rl_agent.hpp"
@@ -33,6 +34,9 @@
 namespace exo::controller {
 
 enum class StabilityCheck : uint8_t { kEnforce, kProject, kReport };
+
+// "enforce", "project", "report" (the configuration's names); nullopt for anything else.
+std::optional<StabilityCheck> stability_check_from_name(std::string_view name);
 
 // The gains that pass the small-gain check nearest to `chosen` along the segment from `defaults`:
 // with a = 1 - 1/alpha (the SAC loop's gain |G C|, stability_margin.hpp) the segment is

@@ -388,12 +388,12 @@ int exo::services::controller_main(int argc, char** argv) {
     // Lock-step is not paced: a slow classifier is not a missing one (gaits are matched by sample).
     core_config.safety.gait_timeout_s =
         s.plant == "hualex" && s.mode == "realtime" ? s.gait_timeout_ms * 1e-3 : 0.0;
-    const bool enforce = s.stability_check == "enforce" || (s.stability_check == "auto" && s.plant == "1dof");
     if (s.reward_without_truth == "skip")
       core_config.reward_without_truth = controller::RewardWithoutTruth::kSkip;
-    core_config.stability_check = s.stability_check == "project" ? controller::StabilityCheck::kProject
-                                  : enforce                      ? controller::StabilityCheck::kEnforce
-                                                                 : controller::StabilityCheck::kReport;
+    // auto: enforced on the rig, reported on HUALEX (whose defaults fail the check).
+    const std::string check =
+        s.stability_check == "auto" ? (s.plant == "1dof" ? "enforce" : "report") : s.stability_check;
+    core_config.stability_check = *controller::stability_check_from_name(check);  // CLI::IsMember above
     core_config.stability_margin_min = s.stability_margin_min;
     core_config.stability_models = controller::stability_models_for(s.plant.c_str());
     controller::SnapshotPolicyAgentConfig agent_config;
