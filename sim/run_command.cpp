@@ -133,7 +133,8 @@ int run_command(int argc, char** argv) {
   if (!parse_command_line(app, argc, argv)) return 0;
 
   if (o.plant == "hualex") {
-    for (const auto* only_1dof : {amplitude_option, frequency_option, variability_option, stability_option}) {
+    for (const auto* only_1dof :
+         {amplitude_option, frequency_option, variability_option, stability_option}) {
       if (only_1dof->count() > 0) {
         throw UsageError(only_1dof->get_name() + " applies to --plant 1dof only");
       }
@@ -190,7 +191,8 @@ int run_command(int argc, char** argv) {
   sc.pilot.amplitude_rad = o.amplitude;
   sc.pilot.frequency_hz = o.frequency;
   sc.pilot.variability = o.variability;
-  sc.stability_check = *controller::stability_check_from_name(o.stability_check);  // CLI::IsMember above
+  sc.stability_check =
+      *controller::stability_check_from_name(o.stability_check);  // CLI::IsMember above
 
   // The learner is Table B1's continuous one: the shared 1-DOF preset, seeded like the pilot.
   std::unique_ptr<learning::DdpgAgent> learner;

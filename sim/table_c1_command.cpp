@@ -132,7 +132,8 @@ MeanSd mean_sd(const std::vector<double>& v) {
 // One pilot's outcomes over the seeds (one per seed, in --seeds order).
 using PilotSeeds = std::vector<const PilotOutcome*>;
 
-MeanSd over_seeds(const PilotSeeds& seeds, const std::function<double(const PilotOutcome&)>& value) {
+MeanSd over_seeds(const PilotSeeds& seeds,
+                  const std::function<double(const PilotOutcome&)>& value) {
   std::vector<double> v;
   for (const PilotOutcome* o : seeds) v.push_back(value(*o));
   return mean_sd(v);
@@ -157,19 +158,20 @@ Detected detected(const PilotSeeds& seeds, std::optional<double> PilotOutcome::*
   return d;
 }
 
-constexpr std::array<std::pair<const char*, std::optional<double> PilotOutcome::*>, 6> kConvergenceFields{{
-    {"actor_s", &PilotOutcome::actor_s},
-    {"critic_s", &PilotOutcome::critic_s},
-    {"actor_whole_run_s", &PilotOutcome::actor_whole_run_s},
-    {"critic_whole_run_s", &PilotOutcome::critic_whole_run_s},
-    {"actor_settling_s", &PilotOutcome::actor_settling_s},
-    {"critic_settling_s", &PilotOutcome::critic_settling_s},
-}};
+constexpr std::array<std::pair<const char*, std::optional<double> PilotOutcome::*>, 6>
+    kConvergenceFields{{
+        {"actor_s", &PilotOutcome::actor_s},
+        {"critic_s", &PilotOutcome::critic_s},
+        {"actor_whole_run_s", &PilotOutcome::actor_whole_run_s},
+        {"critic_whole_run_s", &PilotOutcome::critic_whole_run_s},
+        {"actor_settling_s", &PilotOutcome::actor_settling_s},
+        {"critic_settling_s", &PilotOutcome::critic_settling_s},
+    }};
 
 constexpr std::array<std::pair<const char*, int>, 4> kJoints{{{"right_hip", control::kRightHip},
-                                                            {"right_knee", control::kRightKnee},
-                                                            {"left_hip", control::kLeftHip},
-                                                            {"left_knee", control::kLeftKnee}}};
+                                                              {"right_knee", control::kRightKnee},
+                                                              {"left_hip", control::kLeftHip},
+                                                              {"left_knee", control::kLeftKnee}}};
 
 // One seed's row of the JSON (the whole row when --seeds is 1).
 nlohmann::json seed_row(const PilotOutcome& o) {
@@ -204,26 +206,30 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
     row[name] = optional_json(d.mean_s);
     row[std::string(name) + "_converged"] = d.count;
   }
-  const auto joint_stats = [&](const std::function<double(const PilotOutcome&, int)>& value, nlohmann::json& mean,
-                               nlohmann::json& sd) {
+  const auto joint_stats = [&](const std::function<double(const PilotOutcome&, int)>& value,
+                               nlohmann::json& mean, nlohmann::json& sd) {
     for (const auto& [name, joint] : kJoints) {
-      const MeanSd m = over_seeds(seeds, [&, joint = joint](const PilotOutcome& o) { return value(o, joint); });
+      const MeanSd m =
+          over_seeds(seeds, [&, joint = joint](const PilotOutcome& o) { return value(o, joint); });
       mean[name] = m.mean;
       sd[name] = m.sd;
     }
   };
-  joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.runs, j, true); }, row["nmse"],
-              row["nmse_std"]);
-  row["rms_interaction_torque_nm"] = over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.runs); }).mean;
+  joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.runs, j, true); },
+              row["nmse"], row["nmse_std"]);
+  row["rms_interaction_torque_nm"] =
+      over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.runs); }).mean;
   joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.fixed, j, true); },
               row["fixed_gains"]["nmse"], row["fixed_gains"]["nmse_std"]);
   row["fixed_gains"]["rms_interaction_torque_nm"] =
       over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.fixed); }).mean;
   for (size_t e = 0; e < kSeedOrder.size(); ++e) {
     nlohmann::json env;
-    joint_stats([e](const PilotOutcome& o, int j) { return o.runs[e].last_window[static_cast<size_t>(j)].nmse; },
+    joint_stats([e](const PilotOutcome& o,
+                    int j) { return o.runs[e].last_window[static_cast<size_t>(j)].nmse; },
                 env["nmse"], env["nmse_std"]);
-    env["rms_interaction_torque_nm"] = over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.runs[e]); }).mean;
+    env["rms_interaction_torque_nm"] =
+        over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.runs[e]); }).mean;
     bool diverged = false;
     double saturated = 0.0;
     for (const PilotOutcome* o : seeds) {
@@ -232,7 +238,8 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
     }
     env["diverged"] = diverged;
     env["saturated_steps"] = saturated / static_cast<double>(seeds.size());
-    joint_stats([e](const PilotOutcome& o, int j) { return o.fixed[e].last_window[static_cast<size_t>(j)].nmse; },
+    joint_stats([e](const PilotOutcome& o,
+                    int j) { return o.fixed[e].last_window[static_cast<size_t>(j)].nmse; },
                 env["fixed_gains"]["nmse"], env["fixed_gains"]["nmse_std"]);
     env["fixed_gains"]["rms_interaction_torque_nm"] =
         over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.fixed[e]); }).mean;
@@ -254,9 +261,13 @@ std::vector<Cell> goal_cells(const std::array<PilotSeeds, 3>& by_pilot) {
     for (size_t e = 0; e < kSeedOrder.size(); ++e) {
       for (const int joint : {control::kRightHip, control::kRightKnee}) {
         const auto j = static_cast<size_t>(joint);
-        cells.push_back({hualex::pilot_label(kPilots[p]), to_string(kSeedOrder[e]), control::hualex_joint_name(joint),
-                         over_seeds(by_pilot[p], [&](const PilotOutcome& o) { return o.runs[e].last_window[j].nmse; }),
-                         over_seeds(by_pilot[p], [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; })});
+        cells.push_back(
+            {hualex::pilot_label(kPilots[p]), to_string(kSeedOrder[e]),
+             control::hualex_joint_name(joint),
+             over_seeds(by_pilot[p],
+                        [&](const PilotOutcome& o) { return o.runs[e].last_window[j].nmse; }),
+             over_seeds(by_pilot[p],
+                        [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; })});
       }
     }
   }
@@ -294,9 +305,10 @@ int table_c1_command(int argc, char** argv) {
                  "seed of pilot A's learner and walks (B: seed + 1, C: seed + 2); results depend on it")
       ->check(CLI::Range(uint64_t{1}, uint64_t{1000000}))
       ->default_str("1");
-  app.add_option("--seeds", seed_count,
-                 "run the table for K learner seeds (seed, seed + 10, ...) and report the means over "
-                 "them, each seed's values in the JSON's per_seed")
+  app.add_option(
+         "--seeds", seed_count,
+         "run the table for K learner seeds (seed, seed + 10, ...) and report the means over "
+         "them, each seed's values in the JSON's per_seed")
       ->check(CLI::Range(1, 100))
       ->default_str("1");
   app.add_option("--learners", learners,
@@ -320,7 +332,8 @@ int table_c1_command(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
   std::vector<uint64_t> seeds;
-  for (int k = 0; k < seed_count; ++k) seeds.push_back(seed_base + kSeedStride * static_cast<uint64_t>(k));
+  for (int k = 0; k < seed_count; ++k)
+    seeds.push_back(seed_base + kSeedStride * static_cast<uint64_t>(k));
   std::vector<std::array<PilotOutcome, 3>> by_seed(seeds.size());
   // Progress on stderr only (stdout is the table or the JSON): per seed, pilot and environment,
   // the learning run and its fixed-gain reference.
@@ -349,7 +362,8 @@ int table_c1_command(int argc, char** argv) {
         sc.duration_s = duration_s;
         sc.updates_per_rl_step = updates_per_step;
         out.environment_starts_s.push_back(static_cast<double>(e) * duration_s);
-        const bool record = k == 0 && kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
+        const bool record =
+            k == 0 && kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
         out.runs[e] = run_hualex(assets, sc, learners_of_run, record);
         progress.advance();
         // The reference: the same pilot, seeds and terrain with the default fixed gains.
@@ -367,8 +381,10 @@ int table_c1_command(int argc, char** argv) {
       out.critic_whole_run_s = learning::convergence_time_s(out.critic_loss);
       learning::ConvergenceCriterion settling;
       settling.band = learning::ConvergenceBand::kExcursion;
-      out.actor_settling_s = learning::convergence_time_s(until(out.actor_loss, duration_s), settling);
-      out.critic_settling_s = learning::convergence_time_s(until(out.critic_loss, duration_s), settling);
+      out.actor_settling_s =
+          learning::convergence_time_s(until(out.actor_loss, duration_s), settling);
+      out.critic_settling_s =
+          learning::convergence_time_s(until(out.critic_loss, duration_s), settling);
     });
   }
   run_parallel(pilot_jobs, jobs);
@@ -404,7 +420,8 @@ int table_c1_command(int argc, char** argv) {
   if (json) {
     nlohmann::json j;
     for (size_t p = 0; p < kPilots.size(); ++p) {
-      nlohmann::json row = seeds.size() == 1 ? seed_row(*by_pilot[p].front()) : mean_row(by_pilot[p]);
+      nlohmann::json row =
+          seeds.size() == 1 ? seed_row(*by_pilot[p].front()) : mean_row(by_pilot[p]);
       for (size_t k = 0; k < seeds.size(); ++k) {
         nlohmann::json one = seed_row(*by_pilot[p][k]);
         one["seed"] = seeds[k] + p;
@@ -418,15 +435,20 @@ int table_c1_command(int argc, char** argv) {
                  "averaged over flat, slope and stairs (environments: each one)";
     j["definition"] = kConvergenceDefinition;
     j["seeds"] = seeds;
-    j["goal"] = {{"cells_better", cells_better},
-                 {"cells", static_cast<int>(cells.size())},
-                 {"definition", "right hip and right knee nMSE per pilot and environment, the mean over the seeds, "
-                                "below the default fixed gains' on the same walks"}};
+    j["goal"] = {
+        {"cells_better", cells_better},
+        {"cells", static_cast<int>(cells.size())},
+        {"definition",
+         "right hip and right knee nMSE per pilot and environment, the mean over the seeds, "
+         "below the default fixed gains' on the same walks"}};
     j["goal"]["worse"] = nlohmann::json::array();
     for (const Cell& c : cells) {
       if (!(c.learned.mean < c.fixed.mean)) {
-        j["goal"]["worse"].push_back({{"pilot", c.pilot}, {"environment", c.environment}, {"joint", c.joint},
-                                      {"learned", c.learned.mean}, {"fixed", c.fixed.mean}});
+        j["goal"]["worse"].push_back({{"pilot", c.pilot},
+                                      {"environment", c.environment},
+                                      {"joint", c.joint},
+                                      {"learned", c.learned.mean},
+                                      {"fixed", c.fixed.mean}});
       }
     }
     j["fixed_gains"] = "reference: the same walks (pilot, seeds, terrain) with the default fixed multi "
@@ -444,7 +466,10 @@ int table_c1_command(int argc, char** argv) {
       char b[48];
       const Detected d = detected(by_pilot[p], field);
       if (!several) {
-        if (d.mean_s) std::snprintf(b, sizeof b, "%.1f", *d.mean_s); else std::snprintf(b, sizeof b, "n/c");
+        if (d.mean_s)
+          std::snprintf(b, sizeof b, "%.1f", *d.mean_s);
+        else
+          std::snprintf(b, sizeof b, "n/c");
       } else if (d.mean_s) {
         std::snprintf(b, sizeof b, "%d/%zu, %.1f", d.count, seeds.size(), *d.mean_s);
       } else {
@@ -454,43 +479,55 @@ int table_c1_command(int argc, char** argv) {
     };
     auto nmse = [&](const MeanSd& m) {
       char b[48];
-      if (several) std::snprintf(b, sizeof b, "%.4f +- %.4f", m.mean, m.sd); else std::snprintf(b, sizeof b, "%.4f", m.mean);
+      if (several)
+        std::snprintf(b, sizeof b, "%.4f +- %.4f", m.mean, m.sd);
+      else
+        std::snprintf(b, sizeof b, "%.4f", m.mean);
       return std::string(b);
     };
     std::string seed_list;
-    for (const uint64_t sd : seeds) seed_list += (seed_list.empty() ? "" : ", ") + std::to_string(sd);
-    std::printf("HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%, learners "
-                "%s, learner seed%s %s; nMSE and RMS tau_h over the last 10 s of each environment, "
-                "averaged%s\n\n",
-                duration_s, 100 * model_error, learners.c_str(), several ? "s" : "", seed_list.c_str(),
-                several ? ", then the mean (+- sd) over the seeds" : "");
-    std::printf("| pilot | actor (s) [paper] | critic (s) [paper] | actor settling (s) | critic settling (s) | "
-                "nMSE right hip | right knee | left hip | left knee | RMS tau_h (N m) |\n"
-                "|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const uint64_t sd : seeds)
+      seed_list += (seed_list.empty() ? "" : ", ") + std::to_string(sd);
+    std::printf(
+        "HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%, learners "
+        "%s, learner seed%s %s; nMSE and RMS tau_h over the last 10 s of each environment, "
+        "averaged%s\n\n",
+        duration_s, 100 * model_error, learners.c_str(), several ? "s" : "", seed_list.c_str(),
+        several ? ", then the mean (+- sd) over the seeds" : "");
+    std::printf(
+        "| pilot | actor (s) [paper] | critic (s) [paper] | actor settling (s) | critic settling "
+        "(s) | "
+        "nMSE right hip | right knee | left hip | left knee | RMS tau_h (N m) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t p = 0; p < kPilots.size(); ++p) {
       const PilotSeeds& o = by_pilot[p];
       const auto joint = [&](int j) {
-        return nmse(over_seeds(o, [j](const PilotOutcome& x) { return mean_over_environments(x.runs, j, true); }));
+        return nmse(over_seeds(
+            o, [j](const PilotOutcome& x) { return mean_over_environments(x.runs, j, true); }));
       };
-      std::printf("| %s | %s [%.0f] | %s [%.1f] | %s | %s | %s | %s | %s | %s | %.1f |\n", hualex::pilot_label(kPilots[p]),
-                  fmt(p, &PilotOutcome::actor_s).c_str(), kPaper[p].actor_s, fmt(p, &PilotOutcome::critic_s).c_str(),
-                  kPaper[p].critic_s, fmt(p, &PilotOutcome::actor_settling_s).c_str(),
-                  fmt(p, &PilotOutcome::critic_settling_s).c_str(), joint(control::kRightHip).c_str(),
-                  joint(control::kRightKnee).c_str(), joint(control::kLeftHip).c_str(), joint(control::kLeftKnee).c_str(),
-                  over_seeds(o, [](const PilotOutcome& x) { return mean_rms_interaction(x.runs); }).mean);
+      std::printf(
+          "| %s | %s [%.0f] | %s [%.1f] | %s | %s | %s | %s | %s | %s | %.1f |\n",
+          hualex::pilot_label(kPilots[p]), fmt(p, &PilotOutcome::actor_s).c_str(),
+          kPaper[p].actor_s, fmt(p, &PilotOutcome::critic_s).c_str(), kPaper[p].critic_s,
+          fmt(p, &PilotOutcome::actor_settling_s).c_str(),
+          fmt(p, &PilotOutcome::critic_settling_s).c_str(), joint(control::kRightHip).c_str(),
+          joint(control::kRightKnee).c_str(), joint(control::kLeftHip).c_str(),
+          joint(control::kLeftKnee).c_str(),
+          over_seeds(o, [](const PilotOutcome& x) { return mean_rms_interaction(x.runs); }).mean);
     }
     std::printf("\nConvergence: %s.\n(n/c: not settled%s)\n\n", kConvergenceDefinition,
                 several ? "; k/K, t: k of the K seeds settled, at t s on average" : "");
-    std::printf("Per environment, right hip / right knee nMSE, learned vs the default fixed gains "
-                "(same walks%s):\n\n| pilot | flat | slope | stairs |\n|---|---|---|---|\n",
-                several ? ", means over the seeds" : "");
+    std::printf(
+        "Per environment, right hip / right knee nMSE, learned vs the default fixed gains "
+        "(same walks%s):\n\n| pilot | flat | slope | stairs |\n|---|---|---|---|\n",
+        several ? ", means over the seeds" : "");
     for (size_t p = 0; p < kPilots.size(); ++p) {
       std::printf("| %s |", hualex::pilot_label(kPilots[p]));
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
         const Cell& hip = cells[(p * kSeedOrder.size() + e) * 2];
         const Cell& knee = cells[(p * kSeedOrder.size() + e) * 2 + 1];
-        std::printf(" %.4f / %.4f (fixed %.4f / %.4f) |", hip.learned.mean, knee.learned.mean, hip.fixed.mean,
-                    knee.fixed.mean);
+        std::printf(" %.4f / %.4f (fixed %.4f / %.4f) |", hip.learned.mean, knee.learned.mean,
+                    hip.fixed.mean, knee.fixed.mean);
       }
       std::printf("\n");
     }
@@ -501,7 +538,8 @@ int table_c1_command(int argc, char** argv) {
         worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
       }
     }
-    std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(), worse.empty() ? "" : ")");
+    std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(),
+                worse.empty() ? "" : ")");
     std::printf("\nwall time %.1f s\n", wall);
   }
   return 0;

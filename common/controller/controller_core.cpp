@@ -148,8 +148,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
     if (!(joint_margin >= config_.stability_margin_min)) {
       ++joint_violations;
       if (config_.stability_check == StabilityCheck::kProject) {
-        if (const auto projected = project_onto_stability_margin(config_.stability_models[jj], defaults, g,
-                                                                 config_.stability_margin_min)) {
+        if (const auto projected = project_onto_stability_margin(
+                config_.stability_models[jj], defaults, g, config_.stability_margin_min)) {
           g = *projected;
           joint_margin = small_gain_margin(config_.stability_models[jj], g);
           ++joints_projected;
@@ -172,7 +172,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
   // A violation is an RL step whose chosen gains fail for some joint; kProject then runs the
   // projected gains (which pass) unless some joint could not be projected.
   if (joint_violations > 0) ++counters_.stability_violations;
-  if (!projection_failed) counters_.stability_projections += joints_projected;  // else: the defaults run
+  if (!projection_failed)
+    counters_.stability_projections += joints_projected;  // else: the defaults run
   const bool stable = joint_violations == 0 ||
                       (config_.stability_check == StabilityCheck::kProject && !projection_failed);
   supervisor_.on_gains(learned, stable || config_.stability_check == StabilityCheck::kReport);

@@ -40,7 +40,7 @@ std::optional<StabilityCheck> stability_check_from_name(std::string_view name);
 
 // The gains that pass the small-gain check nearest to `chosen` along the segment from `defaults`:
 // with a = 1 - 1/alpha (the SAC loop's gain |G C|, stability_margin.hpp) the segment is
-//     (a, P, D)(l) = (a, P, D)(defaults) + l ((a, P, D)(chosen) - (a, P, D)(defaults)),  l in [0, 1],
+//     x(l) = x(defaults) + l (x(chosen) - x(defaults)),  x = (a, P, D),  l in [0, 1],
 // and the result is the point at the largest l found by bisection (24 halvings, so within 6e-8 of
 // the segment's length) whose margin is >= margin_min, starting from l = 0 (the defaults), which
 // must pass: nullopt if they do not (nothing on the segment is known to pass). `chosen` itself if

@@ -391,9 +391,11 @@ int exo::services::controller_main(int argc, char** argv) {
     if (s.reward_without_truth == "skip")
       core_config.reward_without_truth = controller::RewardWithoutTruth::kSkip;
     // auto: enforced on the rig, reported on HUALEX (whose defaults fail the check).
-    const std::string check =
-        s.stability_check == "auto" ? (s.plant == "1dof" ? "enforce" : "report") : s.stability_check;
-    core_config.stability_check = *controller::stability_check_from_name(check);  // CLI::IsMember above
+    const std::string check = s.stability_check == "auto"
+                                  ? (s.plant == "1dof" ? "enforce" : "report")
+                                  : s.stability_check;
+    core_config.stability_check =
+        *controller::stability_check_from_name(check);  // CLI::IsMember above
     core_config.stability_margin_min = s.stability_margin_min;
     core_config.stability_models = controller::stability_models_for(s.plant.c_str());
     controller::SnapshotPolicyAgentConfig agent_config;
@@ -778,9 +780,8 @@ int exo::services::controller_main(int argc, char** argv) {
         "{} invalid states, {} gait phases not matched by sample, realtime={} rt_priority={} "
         "allocation_counting={} rt_thread_allocations={} rt_thread_frees={} events_dropped={}, "
         "{} foreign snapshots from {} writer(s), safety {} ({} transitions), {} RL steps without a "
-        "transition (passive or fault samples), {} stability violations ({} joint gains projected), "
-        "cuts: {} soft stop {} "
-        "velocity "
+        "transition (passive or fault samples), {} stability violations ({} joint gains "
+        "projected), cuts: {} soft stop {} velocity "
         "{} torque {} rate, rejected inputs: {} joint states, {} gait phases, {} snapshots outside "
         "the action box, "
         "rewards: {} samples from the truth, {} from the prediction, {} without truth skipped, {} "
@@ -793,10 +794,11 @@ int exo::services::controller_main(int argc, char** argv) {
         rt::allocation_counter::deallocations(), events.dropped(), policy_foreign.load(),
         policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
         core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
-        c.stability_projections, core->safety().counters().soft_stop_cuts, core->safety().counters().velocity_cuts,
-        core->safety().counters().torque_clips, core->safety().counters().rate_clips,
-        states_rejected.load(), gaits_rejected.load(), policies.out_of_box(), c.truth_rewards,
-        c.fallback_rewards, c.skipped_rewards, c.rewardless_rl_steps);
+        c.stability_projections, core->safety().counters().soft_stop_cuts,
+        core->safety().counters().velocity_cuts, core->safety().counters().torque_clips,
+        core->safety().counters().rate_clips, states_rejected.load(), gaits_rejected.load(),
+        policies.out_of_box(), c.truth_rewards, c.fallback_rewards, c.skipped_rewards,
+        c.rewardless_rl_steps);
     if (rt::allocation_counter::backtraces_recorded() > 0) {
       log.flush();
       rt::allocation_counter::print_backtraces(STDERR_FILENO);

@@ -322,21 +322,27 @@ TEST(ControllerCoreSafety, ProjectedStabilityCheckRunsTheGainsNearestTheChoiceTh
   EXPECT_LT(out.stability_margin, 1e-4) << "at the boundary, not well inside it";
   const double further = l + 1e-4;
   const double a_further = 0.5 + further * (0.9 - 0.5);
-  EXPECT_LT(small_gain_margin(model, {1.0 / (1.0 - a_further), 10.0 + further * 20.0, 0.5 - further * 0.5}), 0.0)
+  EXPECT_LT(small_gain_margin(
+                model, {1.0 / (1.0 - a_further), 10.0 + further * 20.0, 0.5 - further * 0.5}),
+            0.0)
       << "a step further towards the choice fails";
   EXPECT_EQ(core.counters().stability_violations, 1u);
   EXPECT_EQ(core.counters().stability_projections, 1u);
-  for (uint64_t k = 1; k <= 10; ++k) out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
+  for (uint64_t k = 1; k <= 10; ++k)
+    out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
   ASSERT_TRUE(out.rl_step);
-  EXPECT_DOUBLE_EQ(agent.last_transition.action[0], g.alpha) << "the transition records the gains that ran";
+  EXPECT_DOUBLE_EQ(agent.last_transition.action[0], g.alpha)
+      << "the transition records the gains that ran";
   EXPECT_DOUBLE_EQ(agent.last_transition.action[1], g.p);
   EXPECT_DOUBLE_EQ(agent.last_transition.action[2], g.d);
-  EXPECT_EQ(core.safety().counters().transitions, 1u) << "active from the first state, never degraded";
+  EXPECT_EQ(core.safety().counters().transitions, 1u)
+      << "active from the first state, never degraded";
   EXPECT_EQ(core.counters().stability_projections, 2u) << "the RL steps at samples 0 and 10";
 
   // A choice that passes runs as chosen, and is not counted.
   agent.action = {4.0, 15.0, 1.5};
-  for (uint64_t k = 11; k <= 20; ++k) out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
+  for (uint64_t k = 11; k <= 20; ++k)
+    out = core.step(one_joint(k), {}, {}, 0.001 * static_cast<double>(k));
   EXPECT_EQ(out.gains[0].alpha, 4.0);
   EXPECT_EQ(out.gains[0].p, 15.0);
   EXPECT_EQ(core.counters().stability_projections, 2u);

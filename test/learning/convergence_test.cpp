@@ -72,7 +72,8 @@ TEST(Convergence, TheExcursionBandIsASettlingTimeIndependentOfTheLossOffset) {
   settling.band = ConvergenceBand::kExcursion;
   const double expected = 2.0 + 2.0 * std::log(20.0);
   for (const double offset : {0.0, 1.0, -50.0, 1000.0}) {
-    const auto series = sampled(60.0, 0.01, [&](double t) { return offset + 9.0 * std::exp(-t / 2.0); });
+    const auto series =
+        sampled(60.0, 0.01, [&](double t) { return offset + 9.0 * std::exp(-t / 2.0); });
     const std::optional<double> time = convergence_time_s(series, settling);
     ASSERT_TRUE(time.has_value()) << offset;
     EXPECT_NEAR(*time, expected, 0.05) << offset;
@@ -82,7 +83,8 @@ TEST(Convergence, TheExcursionBandIsASettlingTimeIndependentOfTheLossOffset) {
   // and with no offset the band shrinks with the curve itself, which then never converges (the
   // excess falls by e^-1 per 2 s at any time): the reason for kExcursion.
   const auto at = [](double offset) {
-    return convergence_time_s(sampled(60.0, 0.01, [&](double t) { return offset + 9.0 * std::exp(-t / 2.0); }));
+    return convergence_time_s(
+        sampled(60.0, 0.01, [&](double t) { return offset + 9.0 * std::exp(-t / 2.0); }));
   };
   ASSERT_TRUE(at(1000.0).has_value());
   EXPECT_DOUBLE_EQ(*at(1000.0), 2.0);
@@ -92,18 +94,25 @@ TEST(Convergence, TheExcursionBandIsASettlingTimeIndependentOfTheLossOffset) {
 TEST(Convergence, TheExcursionBandStillRejectsCurvesThatNeverSettle) {
   ConvergenceCriterion settling;
   settling.band = ConvergenceBand::kExcursion;
-  // Linear to the end: inside 5 % of its travel only for the last 5 % of the time (1.4 s < 2 s hold).
-  EXPECT_FALSE(convergence_time_s(sampled(30.0, 0.01, [](double t) { return 100.0 - 3.0 * t; }), settling).has_value());
+  // Linear to the end: inside 5 % of its travel only for the last 5 % of the time (1.4 s < 2 s
+  // hold).
+  EXPECT_FALSE(
+      convergence_time_s(sampled(30.0, 0.01, [](double t) { return 100.0 - 3.0 * t; }), settling)
+          .has_value());
   // A sustained oscillation keeps returning to its full excursion.
   EXPECT_FALSE(
-      convergence_time_s(sampled(60.0, 0.01, [](double t) { return 1.0 + 0.5 * std::sin(0.6283 * t); }), settling)
+      convergence_time_s(
+          sampled(60.0, 0.01, [](double t) { return 1.0 + 0.5 * std::sin(0.6283 * t); }), settling)
           .has_value());
   // Stationary noise: the moving average wanders over its whole range to the end.
   DeterministicRng rng(7);
   EXPECT_FALSE(
-      convergence_time_s(sampled(60.0, 0.01, [&](double) { return 2.0 + rng.uniform(-1.0, 1.0); }), settling).has_value());
+      convergence_time_s(sampled(60.0, 0.01, [&](double) { return 2.0 + rng.uniform(-1.0, 1.0); }),
+                         settling)
+          .has_value());
   // A constant has no excursion: it settles as soon as its window is full, as with kFinalValue.
-  const std::optional<double> constant = convergence_time_s(sampled(10.0, 0.5, [](double) { return 3.0; }), settling);
+  const std::optional<double> constant =
+      convergence_time_s(sampled(10.0, 0.5, [](double) { return 3.0; }), settling);
   ASSERT_TRUE(constant.has_value());
   EXPECT_DOUBLE_EQ(*constant, 2.0);
 }

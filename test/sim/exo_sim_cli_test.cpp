@@ -122,14 +122,16 @@ TEST(ExoSimCli, OneDofLearnsOnlineWithTheTableB1Learner) {
 // (project: one joint, so every violating RL step projects once); the runs differ from the first
 // violation on.
 TEST(ExoSimCli, OneDofStabilityCheckReportsEnforcesOrProjects) {
-  const std::string base = "run --learn --duration 10 --seed 5 --alpha 2 --p 10 --d 0.5 --json --stability-check ";
+  const std::string base =
+      "run --learn --duration 10 --seed 5 --alpha 2 --p 10 --d 0.5 --json --stability-check ";
   std::map<std::string, nlohmann::json> runs;
   for (const std::string check : {"report", "enforce", "project"}) {
     const auto r = exo_sim(base + check);
     ASSERT_EQ(r.exit_code, 0) << check << ": " << r.err;
     runs[check] = nlohmann::json::parse(r.out);
     EXPECT_EQ(runs[check]["stability_check"], check);
-    EXPECT_GT(runs[check]["stability_violations"].get<int>(), 0) << check << ": the learner reaches the boundary";
+    EXPECT_GT(runs[check]["stability_violations"].get<int>(), 0)
+        << check << ": the learner reaches the boundary";
   }
   EXPECT_EQ(runs["report"]["stability_projections"].get<int>(), 0);
   EXPECT_EQ(runs["enforce"]["stability_projections"].get<int>(), 0);
@@ -138,21 +140,34 @@ TEST(ExoSimCli, OneDofStabilityCheckReportsEnforcesOrProjects) {
   EXPECT_NE(runs["report"]["nmse"], runs["project"]["nmse"]);
   EXPECT_NE(runs["enforce"]["nmse"], runs["project"]["nmse"]);
   // The default is report, as the paper's experiments.
-  const auto plain = nlohmann::json::parse(exo_sim("run --learn --duration 10 --seed 5 --alpha 2 --p 10 --d 0.5 --json").out);
+  const auto plain = nlohmann::json::parse(
+      exo_sim("run --learn --duration 10 --seed 5 --alpha 2 --p 10 --d 0.5 --json").out);
   EXPECT_EQ(plain["stability_check"], "report");
   EXPECT_EQ(plain["nmse"], runs["report"]["nmse"]);
 }
 
 TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
-  for (const std::string args :
-       {"run --bogus", "run --alpha 0.5", "run --controller pid", "run --duration -1",
-        "run --model-error 5", "run --seed abc", "run --csv /nonexistent-dir/x.csv",
-        "run --plot /nonexistent-dir/x.png", "run --learn --controller sac",
-        "run --updates-per-step 2", "run --terrain flat", "frobnicate", "",
-        "run --stability-check off", "run --plant hualex --stability-check project",
-        "experiment adaptation --seeds 0", "experiment adaptation --bogus",
-        "experiment adaptation --before -5", "experiment adaptation --seed 0",
-        "experiment adaptation --out /dev/null/figures", "experiment adaptation --jobs x"}) {
+  for (const std::string args : {"run --bogus",
+                                 "run --alpha 0.5",
+                                 "run --controller pid",
+                                 "run --duration -1",
+                                 "run --model-error 5",
+                                 "run --seed abc",
+                                 "run --csv /nonexistent-dir/x.csv",
+                                 "run --plot /nonexistent-dir/x.png",
+                                 "run --learn --controller sac",
+                                 "run --updates-per-step 2",
+                                 "run --terrain flat",
+                                 "frobnicate",
+                                 "",
+                                 "run --stability-check off",
+                                 "run --plant hualex --stability-check project",
+                                 "experiment adaptation --seeds 0",
+                                 "experiment adaptation --bogus",
+                                 "experiment adaptation --before -5",
+                                 "experiment adaptation --seed 0",
+                                 "experiment adaptation --out /dev/null/figures",
+                                 "experiment adaptation --jobs x"}) {
     const auto r = exo_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;

@@ -5,8 +5,8 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <regex>
@@ -155,7 +155,8 @@ TEST(ExperimentProgress, TableC1KeepsStdoutTheMarkdownTable) {
 // per_seed rows (nMSE with its sample sd), the goal counts the 18 right hip / right knee cells
 // whose mean is below the fixed gains' mean, and the progress counts every seed's runs.
 TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows) {
-  const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json --seeds 2", "experiment_c1_seeds");
+  const auto r =
+      exo_sim("experiment table-c1 --duration 11 --jobs 2 --json --seeds 2", "experiment_c1_seeds");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("seeds"), nlohmann::json::array({1, 11}));
@@ -173,8 +174,10 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
     for (const char* joint : {"right_hip", "right_knee", "left_hip", "left_knee"}) {
       const double a = per_seed[0].at("nmse").at(joint);
       const double b = per_seed[1].at("nmse").at(joint);
-      EXPECT_NEAR(row.at("nmse").at(joint).get<double>(), (a + b) / 2.0, 1e-12) << pilot << " " << joint;
-      EXPECT_NEAR(row.at("nmse_std").at(joint).get<double>(), std::abs(a - b) / std::sqrt(2.0), 1e-12);
+      EXPECT_NEAR(row.at("nmse").at(joint).get<double>(), (a + b) / 2.0, 1e-12)
+          << pilot << " " << joint;
+      EXPECT_NEAR(row.at("nmse_std").at(joint).get<double>(), std::abs(a - b) / std::sqrt(2.0),
+                  1e-12);
       EXPECT_NE(a, b) << "the two seeds walked the same: " << pilot << " " << joint;
     }
     for (const char* env : {"flat", "slope", "stairs"}) {
@@ -184,7 +187,8 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
         const double fixed = e.at("fixed_gains").at("nmse").at(joint);
         EXPECT_NEAR(learned,
                     (per_seed[0].at("environments").at(env).at("nmse").at(joint).get<double>() +
-                     per_seed[1].at("environments").at(env).at("nmse").at(joint).get<double>()) / 2.0,
+                     per_seed[1].at("environments").at(env).at("nmse").at(joint).get<double>()) /
+                        2.0,
                     1e-12);
         better += learned < fixed ? 1 : 0;
         ++cells;
