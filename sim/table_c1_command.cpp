@@ -196,9 +196,10 @@ nlohmann::json seed_row(const PilotOutcome& o) {
   return row;
 }
 
-// The row of the means over the seeds: the same keys as a seed's row (numbers are means), each
-// nMSE with its _std beside it; convergence times are the mean over the seeds where the loss
-// settled, and <name>_converged counts those seeds; an environment diverged if any seed's did.
+// The row of the means over the seeds: a seed's row's keys but the environments'
+// phase_agreement (numbers are means), each nMSE with its _std beside it; convergence times are
+// the mean over the seeds where the loss settled, and <name>_converged counts those seeds; an
+// environment diverged if any seed's did.
 nlohmann::json mean_row(const PilotSeeds& seeds) {
   nlohmann::json row;
   for (const auto& [name, field] : kConvergenceFields) {
