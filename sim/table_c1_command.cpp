@@ -254,8 +254,11 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
 struct Cell {
   std::string pilot, environment, joint;
   MeanSd learned, fixed;
+  bool better() const { return learned.mean < fixed.mean; }
 };
 
+// In pilot, environment (the seed's order), joint (right hip, right knee) order: the markdown
+// table indexes them so.
 std::vector<Cell> goal_cells(const std::array<PilotSeeds, 3>& by_pilot) {
   std::vector<Cell> cells;
   for (size_t p = 0; p < kPilots.size(); ++p) {
@@ -396,7 +399,7 @@ int table_c1_command(int argc, char** argv) {
   }
   const std::vector<Cell> cells = goal_cells(by_pilot);
   int cells_better = 0;
-  for (const Cell& c : cells) cells_better += c.learned.mean < c.fixed.mean ? 1 : 0;
+  for (const Cell& c : cells) cells_better += c.better() ? 1 : 0;
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -444,7 +447,7 @@ int table_c1_command(int argc, char** argv) {
          "below the default fixed gains' on the same walks"}};
     j["goal"]["worse"] = nlohmann::json::array();
     for (const Cell& c : cells) {
-      if (!(c.learned.mean < c.fixed.mean)) {
+      if (!c.better()) {
         j["goal"]["worse"].push_back({{"pilot", c.pilot},
                                       {"environment", c.environment},
                                       {"joint", c.joint},
@@ -535,7 +538,7 @@ int table_c1_command(int argc, char** argv) {
     std::printf("\n%d of %zu cells better than the fixed gains", cells_better, cells.size());
     std::string worse;
     for (const Cell& c : cells) {
-      if (!(c.learned.mean < c.fixed.mean)) {
+      if (!c.better()) {
         worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
       }
     }
