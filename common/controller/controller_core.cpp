@@ -150,8 +150,8 @@ void ControllerCore::end_rl_step(const JointStateInput& state, double now_s) {
       if (config_.stability_check == StabilityCheck::kProject) {
         if (const auto projected = project_onto_stability_margin(
                 config_.stability_models[jj], defaults, g, config_.stability_margin_min)) {
-          g = *projected;
-          joint_margin = small_gain_margin(config_.stability_models[jj], g);
+          g = projected->gains;
+          joint_margin = projected->margin;
           ++joints_projected;
         } else {
           projection_failed = true;
@@ -197,14 +197,18 @@ std::optional<StabilityCheck> stability_check_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-std::optional<control::MultiControllerGains> project_onto_stability_margin(
+std::optional<StabilityProjection> project_onto_stability_margin(
     const StabilityJointModel& model, const control::MultiControllerGains& defaults,
     const control::MultiControllerGains& chosen, double margin_min) {
-  const auto passes = [&](const control::MultiControllerGains& g) {
-    return small_gain_margin(model, g) >= margin_min;  // false for NaN
+  const auto passes = [&](const StabilityProjection& p) {
+    return p.margin >= margin_min;  // false for NaN
   };
-  if (passes(chosen)) return chosen;
-  if (!passes(defaults)) return std::nullopt;
+  const auto with_margin = [&](const control::MultiControllerGains& g) {
+    return StabilityProjection{g, small_gain_margin(model, g)};
+  };
+  if (const auto as_chosen = with_margin(chosen); passes(as_chosen)) return as_chosen;
+  const StabilityProjection at_defaults = with_margin(defaults);
+  if (!passes(at_defaults)) return std::nullopt;
   const double a_default = 1.0 - 1.0 / defaults.alpha;
   const double a_chosen = 1.0 - 1.0 / chosen.alpha;
   const auto at = [&](double l) {
@@ -212,13 +216,20 @@ std::optional<control::MultiControllerGains> project_onto_stability_margin(
     return control::MultiControllerGains{1.0 / (1.0 - a), defaults.p + l * (chosen.p - defaults.p),
                                          defaults.d + l * (chosen.d - defaults.d)};
   };
-  double lo = 0.0;  // passes
-  double hi = 1.0;  // fails
+  StabilityProjection best = at_defaults;  // the passing point at lo
+  double lo = 0.0;                         // passes
+  double hi = 1.0;                         // fails
   for (int i = 0; i < 24; ++i) {
     const double mid = 0.5 * (lo + hi);
-    (passes(at(mid)) ? lo : hi) = mid;
+    const StabilityProjection candidate = with_margin(at(mid));
+    if (passes(candidate)) {
+      lo = mid;
+      best = candidate;
+    } else {
+      hi = mid;
+    }
   }
-  return lo == 0.0 ? defaults : at(lo);
+  return best;
 }
 
 ControllerStepOutput ControllerCore::step(const JointStateInput& state, const GaitInput& gait,

@@ -45,8 +45,13 @@ std::optional<StabilityCheck> stability_check_from_name(std::string_view name);
 // the segment's length) whose margin is >= margin_min, starting from l = 0 (the defaults), which
 // must pass: nullopt if they do not (nothing on the segment is known to pass). `chosen` itself if
 // it passes. The margin need not be monotone along the segment: the result always passes, it is
-// the largest passing l only where the margin crosses margin_min once. No allocation.
-std::optional<control::MultiControllerGains> project_onto_stability_margin(
+// the largest passing l only where the margin crosses margin_min once. No allocation. The margin
+// of the result comes with it (the bisection computed it).
+struct StabilityProjection {
+  control::MultiControllerGains gains;
+  double margin = 0.0;  // small_gain_margin(model, gains), >= margin_min
+};
+std::optional<StabilityProjection> project_onto_stability_margin(
     const StabilityJointModel& model, const control::MultiControllerGains& defaults,
     const control::MultiControllerGains& chosen, double margin_min);
 

@@ -361,8 +361,9 @@ TEST(ControllerCoreSafety, ProjectionNeedsDefaultsThatPass) {
   const StabilityJointModel rig{};
   const auto same = project_onto_stability_margin(rig, {2.0, 10.0, 0.5}, {4.0, 15.0, 1.5}, 0.0);
   ASSERT_TRUE(same.has_value());
-  EXPECT_EQ(same->alpha, 4.0);
-  EXPECT_EQ(same->d, 1.5);
+  EXPECT_EQ(same->gains.alpha, 4.0);
+  EXPECT_EQ(same->gains.d, 1.5);
+  EXPECT_EQ(same->margin, small_gain_margin(rig, same->gains));
 
   ControllerCoreConfig c;
   c.stability_check = StabilityCheck::kProject;
