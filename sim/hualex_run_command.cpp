@@ -79,7 +79,13 @@ int run_hualex_command(const HualexRunOptions& o) {
   sc.plant.encoder_bits = o.encoder_bits;
   sc.estimator.encoder_bits = o.encoder_bits;
   sc.duration_s = o.duration_s;
+  sc.model_can_link = o.can_link;
   sc.updates_per_rl_step = o.updates_per_step;
+  if (o.can_link && o.encoder_bits != estimation::kEncoderBits) {
+    throw UsageError("--can-link: the CAN feedback frames carry " +
+                     std::to_string(estimation::kEncoderBits) +
+                     "-bit encoders, not --encoder-bits " + std::to_string(o.encoder_bits));
+  }
   if (o.learn && sc.controller != control::ControllerMode::kMulti) {
     throw UsageError("--learn adapts SAC + PD gains: use it with --controller multi");
   }
@@ -114,6 +120,7 @@ int run_hualex_command(const HualexRunOptions& o) {
   j["model_error"] = o.model_error;
   j["seed"] = o.seed;
   j["encoder_bits"] = o.encoder_bits;
+  j["can_link"] = o.can_link;
   double rms_sum = 0.0;
   for (int k = 0; k < 4; ++k) {
     const auto jk = static_cast<size_t>(k);
@@ -150,9 +157,10 @@ int run_hualex_command(const HualexRunOptions& o) {
   if (o.json) {
     std::cout << j.dump() << std::endl;
   } else {
-    std::printf("HUALEX pilot %s, %s, controller %s%s, model error %.0f %%, %.1f s\n",
+    std::printf("HUALEX pilot %s, %s, controller %s%s, model error %.0f %%, %.1f s%s\n",
                 hualex::pilot_label(sc.pilot), o.terrain.c_str(), o.controller.c_str(),
-                o.learn ? " (learning)" : "", 100 * o.model_error, run.sim_seconds);
+                o.learn ? " (learning)" : "", 100 * o.model_error, run.sim_seconds,
+                o.can_link ? ", CAN link as the lock-step cluster's" : "");
     for (int k = 0; k < 4; ++k) {
       const auto& s = run.whole_run[static_cast<size_t>(k)];
       const auto& w = run.last_window[static_cast<size_t>(k)];

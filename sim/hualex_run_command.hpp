@@ -20,6 +20,9 @@ struct HualexRunOptions {
   bool learn = false;
   int updates_per_step = kHualexUpdatesPerRlStep;
   int encoder_bits = estimation::kEncoderBits;  // the joints' encoders (plant and estimator)
+  // The distributed system's CAN link as the lock-step cluster runs it (HualexScenario::
+  // model_can_link): 100 Hz plantar frames, the torque as the command frame carries it.
+  bool can_link = false;
   bool json = false;
   std::string csv_path, plot_path;
 };

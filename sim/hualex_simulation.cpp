@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -137,6 +138,7 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   std::array<uint64_t, 2> agree{};
   std::array<double, 4> torque{};
   std::array<uint16_t, 4> plantar{}, plantar_in_flight{};
+  bool plantar_received = !sc.model_can_link;  // the plant's own counts: from the first sample
 
   for (uint64_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -154,14 +156,22 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
       // The gateway holds the newest plantar frames; they arrive after the feedback frames that
       // close their sample's cycle, so they reach the next SensorFrame.
       const auto period = static_cast<uint64_t>(sc.plantar_period_steps);
-      if (k >= 1 && (k - 1) % period == 0) plantar = plantar_in_flight;
+      if (k >= 1 && (k - 1) % period == 0) {
+        plantar = plantar_in_flight;
+        plantar_received = true;
+      }
       if (k % period == 0) plantar_in_flight = readings.plantar_counts;
     }
+    // Before the first plantar frame the gateway sends NaN: not measured.
+    const auto counts = [&](size_t cell) {
+      return plantar_received ? static_cast<double>(plantar[cell])
+                              : std::numeric_limits<double>::quiet_NaN();
+    };
     gait::FootPressures pressures;
-    pressures.left[0] = plantar[0];
-    pressures.left[1] = plantar[1];
-    pressures.right[0] = plantar[2];
-    pressures.right[1] = plantar[3];
+    pressures.left[0] = counts(0);
+    pressures.left[1] = counts(1);
+    pressures.right[0] = counts(2);
+    pressures.right[1] = counts(3);
     const gait::GaitPhaseEstimate phase = classifier.step(pressures, t);
     for (size_t leg = 0; leg < 2; ++leg) {
       const auto& estimate = phase.legs[leg];

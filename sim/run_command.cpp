@@ -140,6 +140,11 @@ int run_command(int argc, char** argv) {
                  "the joint encoders' resolution, bits per revolution (default 17, the nodes' and "
                  "the CAN frames'; finer ones exist in process only)")
       ->check(CLI::Range(estimation::kMinEncoderBits, estimation::kMaxEncoderBits));
+  auto* can_link_option = app.add_flag(
+      "--can-link", hualex.can_link,
+      "hualex only: run the distributed system's CAN link as the lock-step cluster does (the "
+      "plantar frames at 100 Hz, one sample late; the torque as the command frame carries it, "
+      "0.01 N m): a lock-step exo-demo run equals this one bit for bit; 17-bit encoders only");
   app.add_flag("--json", o.json, "print one JSON object on stdout");
   app.add_option("--csv", o.csv_path, "write the time series to this CSV file");
   app.add_option("--plot", o.plot_path, "write pilot vs exo angle and torques to this PNG file");
@@ -171,8 +176,10 @@ int run_command(int argc, char** argv) {
     hualex.plot_path = o.plot_path;
     return run_hualex_command(hualex);
   }
-  if (terrain_option->count() > 0) {
-    throw UsageError(terrain_option->get_name() + " applies to --plant hualex only");
+  for (const auto* only_hualex : {terrain_option, can_link_option}) {
+    if (only_hualex->count() > 0) {
+      throw UsageError(only_hualex->get_name() + " applies to --plant hualex only");
+    }
   }
   if (hualex.learn && o.controller != "multi") {
     throw UsageError("--learn adapts SAC + PD gains: use it with --controller multi");

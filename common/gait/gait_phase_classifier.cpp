@@ -142,8 +142,12 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
     CellState& cell = foot.cells[c];
     double reading = readings[c];
     if (!std::isfinite(reading)) {
-      reading = cell.previous;
       ++foot.counters.non_finite_readings;
+      if (!cell.seeded) continue;  // never measured: no load from it (header comment)
+      reading = cell.previous;
+    } else if (!cell.seeded) {
+      cell = CellState{reading, reading, 0.0, reading, false, true};
+      continue;  // its first reading seeds it, as the first sample seeds the others
     }
     update_cell(cell, reading, dt_s, adapt_phase);
     const double contrast = cell.loaded - cell.floor;
@@ -259,12 +263,16 @@ GaitPhaseEstimate GaitPhaseClassifier::step(const FootPressures& pressures, doub
   const std::array<const std::array<double, kMaxCellsPerFoot>*, kFootCount> readings{
       &pressures.left, &pressures.right};
   if (!started_) {
-    // Seed every tracker with the first reading: floor and loaded level then separate as the
-    // first steps are seen.
+    // Seed every tracker with its first (finite) reading: floor and loaded level then separate
+    // as the first steps are seen. A cell not measured yet is seeded later (header comment).
     for (std::size_t f = 0; f < kFootCount; ++f) {
       for (std::size_t c = 0; c < config_.cells_per_foot; ++c) {
-        const double value = std::isfinite((*readings[f])[c]) ? (*readings[f])[c] : 0.0;
-        feet_[f].cells[c] = CellState{value, value, 0.0, value, false};
+        const double value = (*readings[f])[c];
+        if (std::isfinite(value)) {
+          feet_[f].cells[c] = CellState{value, value, 0.0, value, false, true};
+        } else {
+          ++feet_[f].counters.non_finite_readings;
+        }
       }
     }
     started_ = true;

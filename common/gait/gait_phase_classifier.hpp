@@ -32,6 +32,13 @@
 // below 1 when a stride runs longer than the filtered period (counted in clamped_progress_samples;
 // a few samples per stride are normal because a heel strike is confirmed after the debounce), and
 // a stride longer than overdue_stride_factor x period is counted in overdue_strides.
+//
+// A non-finite reading means "not measured" (a gateway that has not yet received the foot's
+// plantar frame sends NaN): it is counted and replaced by the cell's previous reading. A cell is
+// seeded (floor = loaded = its reading) by its own first finite reading, not by the first sample:
+// seeded with a stand-in such as 0, its floor would sit below the sensor's offset and rise only
+// at floor_rise_s while the foot swings, so for seconds every load fraction would read high (a
+// swinging foot as partly loaded). Until seeded a cell gives no load.
 
 #include <array>
 #include <cstddef>
@@ -111,7 +118,7 @@ struct GaitPhaseCounters {
   std::uint64_t rejected_stride_periods = 0;
   std::uint64_t clamped_progress_samples = 0;
   std::uint64_t overdue_strides = 0;
-  std::uint64_t non_finite_readings = 0;  // replaced by the cell's previous reading
+  std::uint64_t non_finite_readings = 0;  // replaced by the cell's previous (none: not used)
 };
 
 class GaitPhaseClassifier {
@@ -136,6 +143,7 @@ class GaitPhaseClassifier {
     double noise = 0.0;
     double previous = 0.0;
     bool loaded_flag = false;  // cell-level hysteresis, for sub-phases
+    bool seeded = false;       // has had a finite reading (header comment)
   };
   struct FootState {
     std::array<CellState, kMaxCellsPerFoot> cells{};

@@ -10,8 +10,11 @@ GaitCore::GaitCore(const GaitCoreConfig& config)
 const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   ++counters_.frames;
   rejected_ = true;
+  bool unmeasured = false;
   for (const double p : frame.pressure) {
-    if (!std::isfinite(p) || p < 0.0 || p > config_.max_pressure_counts) {
+    if (std::isnan(p)) {
+      unmeasured = true;  // not measured (yet): the classifier holds that cell (header comment)
+    } else if (!std::isfinite(p) || p < 0.0 || p > config_.max_pressure_counts) {
       ++counters_.pressure_invalid;
       counters_.note_rejection(can::SensorFrameRejection::plantar_pressure, frame.sample_index);
       return output_;
@@ -23,6 +26,7 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
     return output_;
   }
   rejected_ = false;
+  if (unmeasured) ++counters_.pressure_unmeasured;
   const std::uint64_t index = frame.sample_index;
   if (started_ && index <= last_index_) {
     if (last_index_ - index > config_.restart_backstep_samples) {

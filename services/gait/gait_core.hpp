@@ -13,8 +13,14 @@
 //
 // The 1-DOF rig has no feet: exo-gait is not needed there (it exits at startup, see main.cpp).
 //
+// A plantar value of NaN means "not measured": the gateway sends it for a leg until that leg's
+// first plantar frame has arrived. The frame is classified; the classifier holds that cell (a cell
+// not measured yet is not seeded, gait::GaitPhaseClassifier), and the frame is counted in
+// pressure_unmeasured. A stand-in 0 there would have seeded the cell's floor below the sensor's
+// offset and made a swinging foot read as loaded for seconds.
+//
 // Input checks (a buggy or compromised gateway; the shell logs the counters when they grow): a
-// frame with a plantar value that is non-finite or outside the 12-bit ADC's 0..4095 counts, a
+// frame with a plantar value that is infinite, negative or above the 12-bit ADC's 4095 counts, a
 // joint_count other than 4, a node_status value no node sends (> 6), or stamped more than
 // max_future_stamp_ns after it was received (when the shell passes both) is rejected whole: not
 // classified, the sample clock does not move, nothing to publish (rejected() is true).
@@ -74,6 +80,8 @@ struct GaitCoreCounters : can::SensorFrameRejections {
   std::uint64_t right_strides = 0;
   // Rejected frames by reason (see "Input checks"): these and can::SensorFrameRejections'.
   std::uint64_t pressure_invalid = 0;
+  // Classified frames with a NaN (not measured) plantar value: not a rejection.
+  std::uint64_t pressure_unmeasured = 0;
   std::uint64_t rejected_frames() const {
     return pressure_invalid + joint_count_mismatches + node_status_invalid + future_stamps;
   }

@@ -173,11 +173,13 @@ int exo::services::gait_main(int argc, char** argv) {
     log_rejections();
     const auto& c = last.counters;
     log.info(
-        "stopped frames={} published={} repeated={} restarts={} rejected_frames={} strides "
-        "left={} right={} rejected_knocks left={} right={} sensor_frames_lost={}",
+        "stopped frames={} published={} repeated={} restarts={} rejected_frames={} "
+        "plantar_unmeasured_frames={} strides left={} right={} rejected_knocks left={} right={} "
+        "sensor_frames_lost={}",
         c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.rejected_frames(),
-        c.left_strides, c.right_strides, last.left_classifier.rejected_knocks,
-        last.right_classifier.rejected_knocks, reader.counters().lost);
+        c.pressure_unmeasured, c.left_strides, c.right_strides,
+        last.left_classifier.rejected_knocks, last.right_classifier.rejected_knocks,
+        reader.counters().lost);
     return exo::service::kExitOk;
   });
 }

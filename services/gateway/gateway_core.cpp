@@ -1,6 +1,7 @@
 #include "gateway_core.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -36,6 +37,8 @@ void GatewayConfig::validate() const {
 GatewayCore::GatewayCore(const GatewayConfig& config) : config_(config) {
   config_.validate();
   current_.joint_count = static_cast<std::uint32_t>(config_.joint_count);
+  // Not measured until the leg's first plantar frame (SensorSample.plantar_pressure).
+  current_.plantar_pressure.fill(std::numeric_limits<float>::quiet_NaN());
   for (auto& status : current_.node_status) {
     status = static_cast<std::uint8_t>(can::NodeStatus::kBooting);
   }

@@ -110,7 +110,9 @@ struct SensorSample {
   std::uint64_t stamp_ns = 0;  // arrival of the cycle's first frame
   std::uint32_t joint_count = 0;
   std::array<std::int32_t, kMaxJoints> encoder_ticks{};
-  std::array<float, 4> plantar_pressure{};  // left heel, left toe, right heel, right toe (counts)
+  // Left heel, left toe, right heel, right toe (counts), the newest frame's: NaN for a leg whose
+  // first plantar frame has not arrived (not measured; the gait classifier must not take it for 0).
+  std::array<float, 4> plantar_pressure{};
   std::array<float, 3> imu_acceleration_mps2{};
   std::array<float, 3> imu_angular_rate_radps{};
   std::uint32_t node_ok_mask = 0;  // bit i: node i's feedback frame is part of this cycle

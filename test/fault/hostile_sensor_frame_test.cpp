@@ -1,7 +1,7 @@
 // A buggy or compromised gateway (the test, on DDS domain 213) sends sensor_frame messages to a
 // real exo-estimator and a real exo-gait: a walking pattern (joint angles on a sine, insoles
 // loaded in stance, IMU at rest) with every 10th frame hostile after the first second:
-// NaN / Inf / negative / beyond-12-bit plantar pressures, NaN / Inf / beyond-range IMU values,
+// Inf / negative / beyond-12-bit plantar pressures, NaN / Inf / beyond-range IMU values,
 // encoder ticks outside the 17-bit range, joint_count 0, 1 and 5, node_status 7 and 255,
 // stamps 10 s and 2^64 ahead, a sample_index 3 behind. Asserted on every joint_state and
 // gait_phase they publish:
@@ -11,6 +11,9 @@
 //   - a frame rejected whole (the estimator: joint_count, node_status, future stamp; exo-gait:
 //     plantar values too) is answered by nothing (no output carries its index); a frame behind
 //     the last one is answered with the previous estimate again (its values exactly);
+//   - a NaN plantar pressure means "not measured" (what the gateway sends before a leg's first
+//     plantar frame): exo-gait classifies the frame, holds that cell and counts it in its summary
+//     (plantar_unmeasured_frames), as many as were sent;
 //   - the rejections are counted, by reason, in both summaries (exactly what was sent minus the
 //     frames the reader lost) and logged as they happen;
 //   - the same counters reach the operator on the status topics (EstimatorStatus, GaitStatus): the
@@ -131,7 +134,7 @@ const char* kKindNames[kKinds] = {
     "joint_count 1", "joint_count 5", "node_status 7", "node_status 255",
     "stamp +10 s",   "stamp 2^64-2",  "index 3 behind"};
 
-bool plantar_bad(Kind k) { return k >= Kind::kNanPlantar && k <= Kind::kPlantarNegative; }
+bool plantar_bad(Kind k) { return k >= Kind::kInfPlantar && k <= Kind::kPlantarNegative; }
 bool imu_bad(Kind k) { return k >= Kind::kNanImuAcceleration && k <= Kind::kImuBeyond; }
 bool ticks_bad(Kind k) { return k >= Kind::kTicksNegative && k <= Kind::kTicksMax; }
 bool shape_bad(Kind k) { return k >= Kind::kJointCountZero && k <= Kind::kJointCountFive; }
@@ -538,11 +541,14 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
   // By reason, against what was sent (less what the reader lost): gait's reasons one by one too.
   expect_count(es.encoder_readings_rejected(), ticks, e_lost, "estimator_status encoder readings");
   expect_count(gs.plantar_pressure_invalid(), plantar, g_lost, "gait_status plantar");
+  ASSERT_TRUE(g.count("plantar_unmeasured_frames")) << glog;
+  expect_count(g.at("plantar_unmeasured_frames"), sent[static_cast<std::size_t>(Kind::kNanPlantar)],
+               g_lost, "gait summary plantar_unmeasured_frames (NaN: classified, not rejected)");
   expect_count(gs.joint_count_mismatches(), shape, g_lost, "gait_status joint_count");
   expect_count(gs.node_status_invalid(), status, g_lost, "gait_status node_status");
   expect_count(gs.future_stamps(), stamps, g_lost, "gait_status future stamps");
   // The last rejection: a reason, and the index of a frame sent with that very fault, among the
-  // last hostile frames (15 of the last 20 are rejected by the estimator, 13 by exo-gait: the
+  // last hostile frames (15 of the last 20 are rejected by the estimator, 10 by exo-gait: the
   // reader would have to lose all of them).
   const auto estimator_reason = [](Kind k) {
     return shape_bad(k)    ? msg::SENSOR_FRAME_REJECTION_JOINT_COUNT

@@ -176,6 +176,26 @@ TEST(ExoSimCli, EncoderBitsReachTheRunAndItsJson) {
   EXPECT_EQ(nlohmann::json::parse(rig.out)["encoder_bits"].get<int>(), 20);
 }
 
+// --can-link runs the CAN link as the lock-step cluster does (the cluster test holds the two equal
+// bit for bit). It costs: the controller's stance weight follows the plantar loads, which now
+// arrive at 100 Hz and one sample late (README, "HUALEX", the CAN link).
+TEST(ExoSimCli, CanLinkReachesTheRunAndItsJson) {
+  const auto direct = exo_sim("run --plant hualex --controller sac --alpha 4 --duration 8 --json");
+  const auto linked =
+      exo_sim("run --plant hualex --controller sac --alpha 4 --duration 8 --can-link --json");
+  ASSERT_EQ(direct.exit_code, 0) << direct.err;
+  ASSERT_EQ(linked.exit_code, 0) << linked.err;
+  const auto d = nlohmann::json::parse(direct.out), l = nlohmann::json::parse(linked.out);
+  EXPECT_FALSE(d["can_link"].get<bool>());
+  EXPECT_TRUE(l["can_link"].get<bool>());
+  EXPECT_GT(l["rms_interaction_torque_nm"].get<double>(),
+            d["rms_interaction_torque_nm"].get<double>());
+  EXPECT_GT(l["saturated_steps"].get<int>(), d["saturated_steps"].get<int>());
+  const auto text = exo_sim("run --plant hualex --duration 1 --can-link");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("CAN link"), std::string::npos) << text.out;
+}
+
 TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
   for (const std::string args : {"run --bogus",
                                  "run --alpha 0.5",
@@ -197,6 +217,8 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
                                  "run --learn --feasibility-weight -1",
                                  "run --plant hualex --encoder-bits 25",
                                  "run --plant hualex --stability-check project",
+                                 "run --can-link",
+                                 "run --plant hualex --can-link --encoder-bits 19",
                                  "experiment adaptation --seeds 0",
                                  "experiment adaptation --bogus",
                                  "experiment adaptation --before -5",

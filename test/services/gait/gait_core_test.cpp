@@ -114,7 +114,7 @@ TEST(GaitCore, IndexFarBehindRestartsTheClassifier) {
   EXPECT_EQ(core.counters().left_strides, 0U);  // a fresh classifier
 }
 
-// A buggy or compromised gateway: NaN / Inf / negative / beyond-12-bit plantar values, a wrong
+// A buggy or compromised gateway: infinite / negative / beyond-12-bit plantar values, a wrong
 // joint_count, a node status no node sends, a stamp from the future: rejected whole, counted, the
 // classification and its sample clock exactly as without them.
 TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
@@ -138,7 +138,7 @@ TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
     bad.received_ns = now;
     switch ((k / 3) % 10) {
       case 0:
-        bad.pressure[0] = std::numeric_limits<double>::quiet_NaN();
+        bad.pressure[0] = -std::numeric_limits<double>::infinity();
         break;
       case 1:
         bad.pressure[1] = std::numeric_limits<double>::infinity();
@@ -184,6 +184,54 @@ TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
   EXPECT_GT(c.future_stamps, 0U);
   EXPECT_EQ(c.left_strides, clean.counters().left_strides);
   EXPECT_GT(c.left_strides, 3U);
+}
+
+// The gateway sends NaN for a leg until its first plantar frame: not measured. Those frames are
+// classified, not rejected, and counted; the classification from the first measured sample on is
+// exactly that of a core that started there (a cell is seeded by its first measured reading, not
+// by a stand-in: seeded with 0, its floor would sit below the sensor's offset for seconds).
+// Afterwards a NaN holds that cell's previous reading.
+TEST(GaitCore, UnmeasuredPlantarIsClassifiedHeldAndCounted) {
+  constexpr std::uint64_t kFirstMeasured = 7;  // the first plantar frame's sample
+  GaitCore core, late, zero;                   // zero: a stand-in 0 where nothing was measured
+  std::uint64_t compared = 0, zero_differs = 0;
+  for (std::uint64_t k = 0; k < 6000; ++k) {
+    PlantarSample s = sample_at(k), stand_in = s;
+    if (k < kFirstMeasured) {
+      s.pressure.fill(std::numeric_limits<double>::quiet_NaN());
+      stand_in.pressure.fill(0.0);
+    }
+    const GaitPhaseSample& out = core.step(s);
+    const GaitPhaseSample& zeroed = zero.step(stand_in);
+    ASSERT_FALSE(core.rejected()) << k;
+    ASSERT_EQ(out.sample_index, k);
+    if (k < kFirstMeasured) {
+      ASSERT_EQ(out.left, gait::LegPhase::unknown) << k;
+      ASSERT_EQ(out.right, gait::LegPhase::unknown) << k;
+      continue;
+    }
+    const GaitPhaseSample& expected = late.step(s);
+    ++compared;
+    ASSERT_EQ(out.left, expected.left) << k;
+    ASSERT_EQ(out.right, expected.right) << k;
+    ASSERT_EQ(out.left_load_fraction, expected.left_load_fraction) << k;
+    ASSERT_EQ(out.right_load_fraction, expected.right_load_fraction) << k;
+    ASSERT_EQ(out.left_progress, expected.left_progress) << k;
+    ASSERT_EQ(out.right_cycle_frequency_hz, expected.right_cycle_frequency_hz) << k;
+    zero_differs += zeroed.left_load_fraction != expected.left_load_fraction;
+  }
+  EXPECT_EQ(compared, 6000U - kFirstMeasured);
+  EXPECT_GT(zero_differs, 1000U) << "a stand-in 0 should have biased the loads for seconds";
+  EXPECT_EQ(core.counters().pressure_unmeasured, kFirstMeasured);
+  EXPECT_EQ(core.counters().rejected_frames(), 0U);
+  EXPECT_GT(core.counters().left_strides, 3U);
+
+  // Once measured, a NaN holds the cell's previous reading: still classified, counted.
+  PlantarSample gap = sample_at(6000);
+  gap.pressure[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(core.step(gap).sample_index, 6000U);
+  EXPECT_FALSE(core.rejected());
+  EXPECT_EQ(core.counters().pressure_unmeasured, kFirstMeasured + 1);
 }
 
 // The newest rejection and its frame's index, whatever the reason (GaitStatus.last_rejection).

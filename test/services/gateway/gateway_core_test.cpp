@@ -975,7 +975,10 @@ TEST(GatewayCore, ImuHalvesArePairedByCounterAndPlantarIsHeld) {
   EXPECT_NEAR(samples[0].imu_angular_rate_radps[1], 0.2, 1e-6);
   EXPECT_EQ(samples[0].plantar_pressure[2], 700.0F);
   EXPECT_EQ(samples[0].plantar_pressure[3], 80.0F);
-  EXPECT_EQ(samples[0].plantar_pressure[0], 0.0F);
+  // No left plantar frame yet: not measured (NaN), not 0 (a stand-in the classifier would seed
+  // its floor with).
+  EXPECT_TRUE(std::isnan(samples[0].plantar_pressure[0]));
+  EXPECT_TRUE(std::isnan(samples[0].plantar_pressure[1]));
 }
 
 TEST(GatewayCore, ANodeThatNeverReportsIsWaitedForThenDeclaredMissing) {
