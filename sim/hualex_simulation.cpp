@@ -138,7 +138,6 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
   std::array<uint64_t, 2> agree{};
   std::array<double, 4> torque{};
   std::array<uint16_t, 4> plantar{}, plantar_in_flight{};
-  bool plantar_received = !sc.model_can_link;  // the plant's own counts: from the first sample
 
   for (uint64_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -150,21 +149,19 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
       const auto e = estimators[j].step(readings.encoder_ticks[j]);
       input.joints[j] = {e.position, e.velocity, e.acceleration};
     }
+    bool plantar_measured = true;
     if (!sc.model_can_link) {
       plantar = readings.plantar_counts;
     } else {
-      // The gateway holds the newest plantar frames; they arrive after the feedback frames that
-      // close their sample's cycle, so they reach the next SensorFrame.
+      // The plantar frames arrive after the feedback frames that close their sample's cycle, so
+      // they reach the next SensorFrame; the others carry NaN (not measured in that cycle).
       const auto period = static_cast<uint64_t>(sc.plantar_period_steps);
-      if (k >= 1 && (k - 1) % period == 0) {
-        plantar = plantar_in_flight;
-        plantar_received = true;
-      }
+      plantar_measured = k >= 1 && (k - 1) % period == 0;
+      if (plantar_measured) plantar = plantar_in_flight;
       if (k % period == 0) plantar_in_flight = readings.plantar_counts;
     }
-    // Before the first plantar frame the gateway sends NaN: not measured.
     const auto counts = [&](size_t cell) {
-      return plantar_received ? static_cast<double>(plantar[cell])
+      return plantar_measured ? static_cast<double>(plantar[cell])
                               : std::numeric_limits<double>::quiet_NaN();
     };
     gait::FootPressures pressures;

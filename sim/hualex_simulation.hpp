@@ -62,11 +62,11 @@ struct HualexScenario {
   bool explore = true;  // with an agent: exploration noise on the actions
   // Model the distributed cluster's CAN link exactly, so a lock-step cluster run equals this one
   // bit for bit (test/cluster): the plantar frames come every plantar_period_steps samples after
-  // that sample's feedback frames, so the gateway's SensorFrame k carries the counts sensed at the
-  // last multiple of the period before k (NaN at k = 0: not measured yet); the torque is quantised
-  // to the command frame's resolution (can/protocol.hpp; out of range: that joint disabled, 0 N m);
-  // a non-finite state disables all four joints (the command's one enable flag). The feedback frame
-  // carries 17-bit encoders: a finer plant.encoder_bits is refused.
+  // that sample's feedback frames, so the gateway's SensorFrame k carries the counts sensed at k -
+  // 1 when k - 1 is a multiple of the period, else NaN (not measured in that cycle); the torque is
+  // quantised to the command frame's resolution (can/protocol.hpp; out of range: that joint
+  // disabled, 0 N m); a non-finite state disables all four joints (the command's one enable flag).
+  // The feedback frame carries 17-bit encoders: a finer plant.encoder_bits is refused.
   bool model_can_link = false;
   int plantar_period_steps = 10;  // the nodes' 100 Hz plantar frames
 

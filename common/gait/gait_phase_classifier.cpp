@@ -1,5 +1,6 @@
 #include "gait/gait_phase_classifier.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -7,6 +8,9 @@
 
 namespace exo::gait {
 namespace {
+
+// The noise tracker's update count stops here (its step is then noise_tracker_step long since).
+constexpr std::uint32_t kNoiseTrackerWarmup = 1'000'000;
 
 // Fraction of the way an exponential filter with time constant tau moves in dt.
 double smoothing(double dt_s, double tau_s) { return 1.0 - std::exp(-dt_s / tau_s); }
@@ -80,17 +84,27 @@ GaitPhaseClassifier::GaitPhaseClassifier(const GaitPhaseClassifierConfig& config
   require(config_.overdue_stride_factor >= 1.0, "overdue_stride_factor must be >= 1");
 }
 
+void GaitPhaseClassifier::seed(CellState& cell, double reading, double time_s) {
+  cell = CellState{};
+  cell.floor = cell.loaded = cell.previous = reading;
+  cell.time_s = time_s;
+  cell.seeded = true;
+}
+
 void GaitPhaseClassifier::update_cell(CellState& cell, double reading, double dt_s,
                                       LegPhase phase) const {
   const double change = std::abs(reading - cell.previous);
   cell.previous = reading;
-  // Median tracker: steps up when the sample is above the estimate, down when below; it rests
-  // where both are equally likely.
+  // Median tracker: steps up when the change is above the estimate, down when below; it rests
+  // where both are equally likely. The step starts at 1 and falls as 1/n to noise_tracker_step,
+  // so the tracker soon forgets its first value (one change, which may be far off).
   if (cell.noise <= 0.0) {
     cell.noise = change;
   } else {
-    cell.noise *=
-        change > cell.noise ? 1.0 + config_.noise_tracker_step : 1.0 - config_.noise_tracker_step;
+    if (cell.noise_updates < kNoiseTrackerWarmup) ++cell.noise_updates;
+    const double step =
+        std::max(config_.noise_tracker_step, 1.0 / static_cast<double>(cell.noise_updates));
+    cell.noise *= change > cell.noise ? 1.0 + step : 1.0 - std::min(step, 0.5);
   }
   // The floor may rise (offset drift) only while the foot is unloaded or not yet classified; the
   // loaded level may decay only while the foot is loaded or not yet classified.
@@ -129,7 +143,7 @@ void GaitPhaseClassifier::record_heel_strike(FootState& foot, LegPhaseEstimate& 
 
 void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
                                       const std::array<double, kMaxCellsPerFoot>& readings,
-                                      double time_s, double dt_s) {
+                                      double time_s) {
   leg.heel_strike = false;
   leg.toe_off = false;
   // Cells adapt with the phase decided at the previous sample; a pending heel-strike candidate
@@ -142,17 +156,25 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
     CellState& cell = foot.cells[c];
     double reading = readings[c];
     if (!std::isfinite(reading)) {
+      // Not measured in this sample (header comment): the cell keeps its state and its load.
       ++foot.counters.non_finite_readings;
-      if (!cell.seeded) continue;  // never measured: no load from it (header comment)
-      reading = cell.previous;
-    } else if (!cell.seeded) {
-      cell = CellState{reading, reading, 0.0, reading, false, true};
+      if (cell.established) {
+        established = true;
+        foot_load = std::max(foot_load, cell.fraction);
+      }
+      continue;
+    }
+    if (!cell.seeded) {
+      seed(cell, reading, time_s);
       continue;  // its first reading seeds it, as the first sample seeds the others
     }
-    update_cell(cell, reading, dt_s, adapt_phase);
+    update_cell(cell, reading, time_s - cell.time_s, adapt_phase);
+    cell.time_s = time_s;
     const double contrast = cell.loaded - cell.floor;
-    if (contrast > config_.min_contrast_to_noise * cell.noise && contrast > 0.0) {
+    cell.established = contrast > config_.min_contrast_to_noise * cell.noise && contrast > 0.0;
+    if (cell.established) {
       const double fraction = (reading - cell.floor) / contrast;
+      cell.fraction = fraction;
       established = true;
       if (fraction > foot_load) foot_load = fraction;
       if (fraction > config_.load_on_fraction) cell.loaded_flag = true;
@@ -269,7 +291,7 @@ GaitPhaseEstimate GaitPhaseClassifier::step(const FootPressures& pressures, doub
       for (std::size_t c = 0; c < config_.cells_per_foot; ++c) {
         const double value = (*readings[f])[c];
         if (std::isfinite(value)) {
-          feet_[f].cells[c] = CellState{value, value, 0.0, value, false, true};
+          seed(feet_[f].cells[c], value, time_s);
         } else {
           ++feet_[f].counters.non_finite_readings;
         }
@@ -279,10 +301,9 @@ GaitPhaseEstimate GaitPhaseClassifier::step(const FootPressures& pressures, doub
     last_time_s_ = time_s;
     return estimate_;
   }
-  const double dt_s = time_s - last_time_s_;
   last_time_s_ = time_s;
   for (std::size_t f = 0; f < kFootCount; ++f) {
-    update_foot(feet_[f], estimate_.legs[f], *readings[f], time_s, dt_s);
+    update_foot(feet_[f], estimate_.legs[f], *readings[f], time_s);
   }
   return estimate_;
 }

@@ -12,7 +12,10 @@
 //   loaded  (loaded level):   follows the signal up quickly (a maximum tracker); decays slowly
 //           towards the signal, only in stance, so a lighter load (ramp, slower walking) is
 //           followed;
-//   noise:  median of |x[k] - x[k-1]| (quantile tracker).
+//   noise:  median of |x[k] - x[k-1]| over the cell's measured readings (quantile tracker). Its
+//           step falls from 1 as 1/n to noise_tracker_step, so its first value (one change, which
+//           may be far off) is soon forgotten: with 100 Hz readings a fixed 2 % step took seconds
+//           to get from a first change of 1 count to the sensor's ~10.
 // A cell's load fraction is (x - floor) / (loaded - floor); it is used only once the contrast
 // loaded - floor exceeds min_contrast_to_noise x noise (until then the leg's phase is `unknown`).
 // A foot's load fraction is the largest of its cells' (heel at heel strike, toe at push-off).
@@ -33,12 +36,14 @@
 // a few samples per stride are normal because a heel strike is confirmed after the debounce), and
 // a stride longer than overdue_stride_factor x period is counted in overdue_strides.
 //
-// A non-finite reading means "not measured" (a gateway that has not yet received the foot's
-// plantar frame sends NaN): it is counted and replaced by the cell's previous reading. A cell is
-// seeded (floor = loaded = its reading) by its own first finite reading, not by the first sample:
-// seeded with a stand-in such as 0, its floor would sit below the sensor's offset and rise only
-// at floor_rise_s while the foot swings, so for seconds every load fraction would read high (a
-// swinging foot as partly loaded). Until seeded a cell gives no load.
+// A non-finite reading means "not measured in this sample": the gateway sends NaN in a
+// SensorFrame whose cycle brought no new plantar frame from that foot (the frames come at 100 Hz,
+// the SensorFrames at 1 kHz), and before the foot's first frame. Such a cell is not updated: it
+// keeps its trackers and its last load fraction, and its trackers' next dt runs from its last
+// reading. (Fed the newest frame again as if measured, a cell counted 9 changes of 0 in every
+// 10; its noise median went to 0 and any wobble passed for contrast: a swinging foot classified
+// as loaded for its whole first stride.) A cell is seeded (floor = loaded = its reading) by its
+// own first finite reading, not by the first sample; until seeded it gives no load.
 
 #include <array>
 #include <cstddef>
@@ -118,7 +123,7 @@ struct GaitPhaseCounters {
   std::uint64_t rejected_stride_periods = 0;
   std::uint64_t clamped_progress_samples = 0;
   std::uint64_t overdue_strides = 0;
-  std::uint64_t non_finite_readings = 0;  // replaced by the cell's previous (none: not used)
+  std::uint64_t non_finite_readings = 0;  // not measured: the cell not updated (header comment)
 };
 
 class GaitPhaseClassifier {
@@ -144,7 +149,12 @@ class GaitPhaseClassifier {
     double previous = 0.0;
     bool loaded_flag = false;  // cell-level hysteresis, for sub-phases
     bool seeded = false;       // has had a finite reading (header comment)
+    std::uint32_t noise_updates = 0;  // changes seen, up to kNoiseTrackerWarmup (the step 1/n)
+    double time_s = 0.0;              // of its last reading (the trackers' dt runs from there)
+    bool established = false;         // its contrast was usable at its last reading
+    double fraction = 0.0;            // its load fraction at its last reading (when established)
   };
+  static void seed(CellState& cell, double reading, double time_s);
   struct FootState {
     std::array<CellState, kMaxCellsPerFoot> cells{};
     bool candidate = false;
@@ -155,8 +165,7 @@ class GaitPhaseClassifier {
 
   void update_cell(CellState& cell, double reading, double dt_s, LegPhase phase) const;
   void update_foot(FootState& foot, LegPhaseEstimate& leg,
-                   const std::array<double, kMaxCellsPerFoot>& readings, double time_s,
-                   double dt_s);
+                   const std::array<double, kMaxCellsPerFoot>& readings, double time_s);
   void record_heel_strike(FootState& foot, LegPhaseEstimate& leg, double event_time_s);
 
   GaitPhaseClassifierConfig config_;

@@ -13,11 +13,12 @@
 //
 // The 1-DOF rig has no feet: exo-gait is not needed there (it exits at startup, see main.cpp).
 //
-// A plantar value of NaN means "not measured": the gateway sends it for a leg until that leg's
-// first plantar frame has arrived. The frame is classified; the classifier holds that cell (a cell
-// not measured yet is not seeded, gait::GaitPhaseClassifier), and the frame is counted in
-// pressure_unmeasured. A stand-in 0 there would have seeded the cell's floor below the sensor's
-// offset and made a swinging foot read as loaded for seconds.
+// A plantar value of NaN means "not measured": the gateway sends a leg's plantar frame (100 Hz)
+// in the SensorFrame of the cycle it arrived in and NaN in the others, and before the first. The
+// frame is classified; the classifier leaves that cell as it was (gait::GaitPhaseClassifier), and
+// the frame is counted in pressure_unmeasured (so 9 in 10 frames on the cluster). Repeating the
+// newest value instead (and a stand-in 0 before the first) made the classifier count repeats as
+// measured changes of 0 and seed a cell below its sensor's offset: a swinging foot read as loaded.
 //
 // Input checks (a buggy or compromised gateway; the shell logs the counters when they grow): a
 // frame with a plantar value that is infinite, negative or above the 12-bit ADC's 4095 counts, a
@@ -80,7 +81,7 @@ struct GaitCoreCounters : can::SensorFrameRejections {
   std::uint64_t right_strides = 0;
   // Rejected frames by reason (see "Input checks"): these and can::SensorFrameRejections'.
   std::uint64_t pressure_invalid = 0;
-  // Classified frames with a NaN (not measured) plantar value: not a rejection.
+  // Classified frames with a NaN (not measured in that cycle) plantar value: not a rejection.
   std::uint64_t pressure_unmeasured = 0;
   std::uint64_t rejected_frames() const {
     return pressure_invalid + joint_count_mismatches + node_status_invalid + future_stamps;

@@ -37,7 +37,7 @@ void GatewayConfig::validate() const {
 GatewayCore::GatewayCore(const GatewayConfig& config) : config_(config) {
   config_.validate();
   current_.joint_count = static_cast<std::uint32_t>(config_.joint_count);
-  // Not measured until the leg's first plantar frame (SensorSample.plantar_pressure).
+  // Not measured until the leg's first plantar frame arrives (SensorSample.plantar_pressure).
   current_.plantar_pressure.fill(std::numeric_limits<float>::quiet_NaN());
   for (auto& status : current_.node_status) {
     status = static_cast<std::uint8_t>(can::NodeStatus::kBooting);
@@ -212,6 +212,8 @@ void GatewayCore::close_cycle(bool timed_out) noexcept {
   if ((cycle_mask_ & expected_mask()) != expected_mask()) ++stats_.cycles_incomplete;
 
   SensorSample sample = current_;
+  // Plantar values go out once, in the cycle their frame arrived in (SensorSample).
+  current_.plantar_pressure.fill(std::numeric_limits<float>::quiet_NaN());
   sample.node_ok_mask = cycle_mask_;
   sample.sample_index = cycle_index_;
   if (cycle_index_ > published_index_) published_index_ = cycle_index_;

@@ -110,8 +110,11 @@ struct SensorSample {
   std::uint64_t stamp_ns = 0;  // arrival of the cycle's first frame
   std::uint32_t joint_count = 0;
   std::array<std::int32_t, kMaxJoints> encoder_ticks{};
-  // Left heel, left toe, right heel, right toe (counts), the newest frame's: NaN for a leg whose
-  // first plantar frame has not arrived (not measured; the gait classifier must not take it for 0).
+  // Left heel, left toe, right heel, right toe (counts) of the plantar frame that arrived since
+  // the previous cycle was published; NaN for a leg none arrived from (the frames come at 100 Hz:
+  // 9 cycles in 10; and before the first). NaN is "not measured in this cycle": repeating the
+  // newest value instead made the gait classifier count it as a measured change of 0
+  // (gait::GaitPhaseClassifier).
   std::array<float, 4> plantar_pressure{};
   std::array<float, 3> imu_acceleration_mps2{};
   std::array<float, 3> imu_angular_rate_radps{};

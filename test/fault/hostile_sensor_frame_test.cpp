@@ -11,9 +11,9 @@
 //   - a frame rejected whole (the estimator: joint_count, node_status, future stamp; exo-gait:
 //     plantar values too) is answered by nothing (no output carries its index); a frame behind
 //     the last one is answered with the previous estimate again (its values exactly);
-//   - a NaN plantar pressure means "not measured" (what the gateway sends before a leg's first
-//     plantar frame): exo-gait classifies the frame, holds that cell and counts it in its summary
-//     (plantar_unmeasured_frames), as many as were sent;
+//   - a NaN plantar pressure means "not measured" (what the gateway sends in a cycle that brought
+//     no plantar frame from that leg): exo-gait classifies the frame, leaves that cell as it was
+//     and counts it in its summary (plantar_unmeasured_frames), as many as were sent;
 //   - the rejections are counted, by reason, in both summaries (exactly what was sent minus the
 //     frames the reader lost) and logged as they happen;
 //   - the same counters reach the operator on the status topics (EstimatorStatus, GaitStatus): the

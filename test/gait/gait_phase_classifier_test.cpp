@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -350,6 +351,58 @@ TEST(GaitPhaseClassifier, UnknownUntilAStepIsSeen) {
     EXPECT_EQ(estimate.left().phase, LegPhase::unknown);
     EXPECT_FALSE(estimate.left().progress_valid);
   }
+}
+
+// The cluster's SensorFrames come at 1 kHz and the insoles' frames at 100 Hz: the gateway sends
+// each reading once, in the sample after it was taken, and NaN (not measured) in the 9 between.
+// Classified that way, the insole trace scores at least as its own 100 Hz samples do (the cells'
+// trackers run on their readings' times, not on the samples'). The HUALEX run with the CAN link
+// shows what the newest reading repeated in every sample cost instead (test_hualex_sim).
+TEST(GaitPhaseClassifier, ReadingsSentOnceAmongNotMeasuredSamplesScoreAsTheReadingsAlone) {
+  GaitTraceSpec spec;
+  spec.signal = PlantarSignal::insole_adc_counts;
+  spec.sample_rate_hz = 100.0;
+  spec.duration_s = 20.0;
+  spec.noise = 10.0;
+  spec.seed = 21;
+  const SyntheticGaitTrace trace = make_gait_trace(spec);
+  // Phase agreement from 1 s on (the first step teaches each cell its levels), scored at every
+  // 1 kHz sample; interleaved: the readings among NaN samples, else the readings alone (each
+  // estimate holding for the 10 samples until the next reading).
+  const auto agreement = [&](bool interleaved) {
+    GaitPhaseClassifier classifier(insole_config());
+    FootPressures not_measured;
+    for (std::size_t c = 0; c < 2; ++c) {
+      not_measured.left[c] = not_measured.right[c] = std::numeric_limits<double>::quiet_NaN();
+    }
+    GaitPhaseEstimate estimate;
+    std::size_t agree = 0, scored = 0;
+    for (std::size_t k = 1; k < 10 * trace.time_s.size(); ++k) {
+      const std::size_t newest = (k - 1) / 10;  // the reading taken at sample 10 x newest
+      const bool arrives = (k - 1) % 10 == 0;
+      const double t = 0.001 * static_cast<double>(k);
+      if (arrives) {
+        estimate = classifier.step(trace.pressures[newest], t);
+      } else if (interleaved) {
+        estimate = classifier.step(not_measured, t);
+      }
+      if (k < 1000) continue;
+      for (std::size_t leg = 0; leg < 2; ++leg) {
+        const bool truth = leg == 0 ? trace.left_stance[newest] : trace.right_stance[newest];
+        ++scored;
+        agree += estimate.legs[leg].phase == (truth ? LegPhase::stance : LegPhase::swing);
+      }
+    }
+    return static_cast<double>(agree) / static_cast<double>(scored);
+  };
+  const double interleaved = agreement(true), alone = agreement(false);
+  std::printf(
+      "insole 100 Hz, phase agreement from 1 s: among NaN samples at 1 kHz %.2f %%, "
+      "alone %.2f %%\n",
+      100.0 * interleaved, 100.0 * alone);
+  EXPECT_GT(interleaved, 0.95);
+  // At least as well: between readings the phase machine's debounce still runs on the 1 kHz clock.
+  EXPECT_GE(interleaved, alone - 0.005);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace exo::sim {
@@ -66,6 +67,39 @@ TEST(HualexSimulation, EncoderBitsMustAgreeAndFitTheCanLink) {
   EXPECT_NO_THROW(run_hualex(assets(), sc));
   sc.model_can_link = true;  // the feedback frame carries 17 bits
   EXPECT_THROW(run_hualex(assets(), sc), std::invalid_argument);
+}
+
+// The CAN link as the cluster has it (plantar frames at 100 Hz, one sample late, NaN between;
+// the torque at the command frame's 0.01 N m) costs SAC nothing in the first seconds. When the
+// gateway repeated the newest plantar frame in every sample (and 0 before the first), the
+// classifier took the repeats for measurements: a swinging foot read as loaded during its first
+// stride, and this run saturated the actuators in 1563 joint-steps (direct: 330), with 24.2 N m
+// RMS interaction (direct: 20.1); now 284 and 19.5 (direct 278, 19.6).
+TEST(HualexSimulation, TheCanLinkCostsSacNothingAtTheStart) {
+  const auto run_with = [](bool link) {
+    auto sc = scenario(control::ControllerMode::kSac, 4.0, 8.0);
+    sc.model_can_link = link;
+    return run_hualex(assets(), sc);
+  };
+  const auto direct = run_with(false), linked = run_with(true);
+  ASSERT_FALSE(direct.diverged);
+  ASSERT_FALSE(linked.diverged);
+  double direct_sq = 0.0, linked_sq = 0.0;
+  for (size_t j = 0; j < 4; ++j) {
+    direct_sq += std::pow(direct.whole_run[j].rms_interaction_torque_nm, 2);
+    linked_sq += std::pow(linked.whole_run[j].rms_interaction_torque_nm, 2);
+  }
+  std::printf(
+      "SAC alpha 4, 8 s: RMS interaction %.2f N m direct, %.2f with the CAN link; "
+      "saturated joint-steps %llu, %llu\n",
+      std::sqrt(direct_sq / 4), std::sqrt(linked_sq / 4),
+      static_cast<unsigned long long>(direct.controller.saturations),
+      static_cast<unsigned long long>(linked.controller.saturations));
+  EXPECT_LT(std::sqrt(linked_sq), 1.03 * std::sqrt(direct_sq));
+  EXPECT_LT(linked.controller.saturations,
+            direct.controller.saturations + direct.controller.saturations / 4);
+  EXPECT_GT(linked.phase_agreement[0], 0.95);
+  EXPECT_GT(linked.phase_agreement[1], 0.95);
 }
 
 TEST(HualexSimulation, ClassifierOnSimulatedPlantarCellsAgreesWithTruePhase) {

@@ -186,11 +186,11 @@ TEST(GaitCore, HostileFramesAreRejectedCountedAndChangeNothing) {
   EXPECT_GT(c.left_strides, 3U);
 }
 
-// The gateway sends NaN for a leg until its first plantar frame: not measured. Those frames are
-// classified, not rejected, and counted; the classification from the first measured sample on is
-// exactly that of a core that started there (a cell is seeded by its first measured reading, not
-// by a stand-in: seeded with 0, its floor would sit below the sensor's offset for seconds).
-// Afterwards a NaN holds that cell's previous reading.
+// The gateway sends NaN for a leg in a cycle without its plantar frame, and before the first:
+// not measured. Those frames are classified, not rejected, and counted; the classification from
+// the first measured sample on is exactly that of a core that started there (a cell is seeded by
+// its first measured reading, not by a stand-in: seeded with 0, its floor would sit below the
+// sensor's offset for seconds). Afterwards a NaN leaves that cell as it was.
 TEST(GaitCore, UnmeasuredPlantarIsClassifiedHeldAndCounted) {
   constexpr std::uint64_t kFirstMeasured = 7;  // the first plantar frame's sample
   GaitCore core, late, zero;                   // zero: a stand-in 0 where nothing was measured
@@ -226,7 +226,7 @@ TEST(GaitCore, UnmeasuredPlantarIsClassifiedHeldAndCounted) {
   EXPECT_EQ(core.counters().rejected_frames(), 0U);
   EXPECT_GT(core.counters().left_strides, 3U);
 
-  // Once measured, a NaN holds the cell's previous reading: still classified, counted.
+  // Once measured, a NaN leaves the cell as it was: still classified, counted.
   PlantarSample gap = sample_at(6000);
   gap.pressure[0] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(core.step(gap).sample_index, 6000U);

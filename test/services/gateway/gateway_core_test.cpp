@@ -952,7 +952,7 @@ TEST(GatewayCore, BusLoadIsTheWorstCaseBitsOfTheObservedFramesOverTheWindow) {
   EXPECT_EQ(core.statistics().frames_sent, 2000U);
 }
 
-TEST(GatewayCore, ImuHalvesArePairedByCounterAndPlantarIsHeld) {
+TEST(GatewayCore, ImuHalvesArePairedByCounterAndPlantarGoesOutOnce) {
   GatewayCore core(GatewayConfig{});
   can_frame frame{};
   ASSERT_EQ(can::encode(can::ImuAcceleration{{1.0, 2.0, 9.8}, 5}, frame), can::EncodeStatus::kOk);
@@ -979,6 +979,13 @@ TEST(GatewayCore, ImuHalvesArePairedByCounterAndPlantarIsHeld) {
   // its floor with).
   EXPECT_TRUE(std::isnan(samples[0].plantar_pressure[0]));
   EXPECT_TRUE(std::isnan(samples[0].plantar_pressure[1]));
+  // The next cycle brought no plantar frame: NaN (not measured in it), not the last value again;
+  // the IMU pair is held.
+  send_cycle(core, 2 * kMs, 1, NodeStatus::kActive);
+  const auto next = drain_samples(core);
+  ASSERT_EQ(next.size(), 1U);
+  for (const float p : next[0].plantar_pressure) EXPECT_TRUE(std::isnan(p));
+  EXPECT_NEAR(next[0].imu_acceleration_mps2[2], 9.8, 1e-5);
 }
 
 TEST(GatewayCore, ANodeThatNeverReportsIsWaitedForThenDeclaredMissing) {
