@@ -60,7 +60,7 @@ TEST(HualexDbc, WorstCaseBusLoadIsBelow70PercentAt1Mbit) {
 // process) does not fit the feedback frame's 32 bits (CRC 8, counter 4, encoder 17, status 3):
 // 19 or 20 bits make it DLC 5, which is over the budget, and still over with the DLC-6 command
 // frames (15-bit torque at 0.02 N m) that would pay for part of it. Kept visible, as above.
-TEST(HualexDbc, AFeedbackFrameWithAFinerEncoderDoesNotFitTheBudget) {
+TEST(HualexDbc, AFinerEncoderFitsTheBudgetOnlyWithShorterCommandsAndASlowerImu) {
   std::vector<PeriodicFrame> dlc5_feedback = periodic_frames(hualex_dbc());
   for (PeriodicFrame& frame : dlc5_feedback) {
     if (frame.id >= kJointFeedbackBaseId && frame.id < kJointFeedbackBaseId + kJointCount) {
@@ -74,6 +74,16 @@ TEST(HualexDbc, AFeedbackFrameWithAFinerEncoderDoesNotFitTheBudget) {
   }
   EXPECT_NEAR(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 70.22, 0.005);
   EXPECT_GT(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 70.0);
+  // What would fit (a protocol option, not built; README "Assistance, measured"): DLC-6 command
+  // frames that keep the 16-bit torques and drop the enable and reserved bits (a disabled joint as
+  // the out-of-range raw -32768), and the backpack IMU's two frames at 50 Hz instead of 100.
+  for (PeriodicFrame& frame : dlc5_feedback) {
+    if (frame.id == kImuAccelerationId || frame.id == kImuAngularRateId) {
+      ASSERT_EQ(frame.rate_hz, 100.0);
+      frame.rate_hz = 50.0;
+    }
+  }
+  EXPECT_NEAR(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 68.87, 0.005);
 }
 
 TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
