@@ -13,7 +13,7 @@ const GaitPhaseSample& GaitCore::step(const PlantarSample& frame) {
   bool unmeasured = false;
   for (const double p : frame.pressure) {
     if (std::isnan(p)) {
-      unmeasured = true;  // not measured (yet): the classifier holds that cell (header comment)
+      unmeasured = true;  // not measured in this cycle: the classifier leaves that cell as it was
     } else if (!std::isfinite(p) || p < 0.0 || p > config_.max_pressure_counts) {
       ++counters_.pressure_invalid;
       counters_.note_rejection(can::SensorFrameRejection::plantar_pressure, frame.sample_index);
