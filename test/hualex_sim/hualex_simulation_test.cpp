@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -14,6 +15,14 @@ namespace {
 const HualexAssets& assets() {
   static const HualexAssets a = HualexAssets::load(std::string(EXO_SOURCE_DIR) + "/deploy");
   return a;
+}
+
+// RMS interaction torque over the four joints (sqrt of the mean of their squared RMS: the joints'
+// samples are equally many), as exo-sim run's JSON reports it.
+double rms_over_joints(const std::array<metrics::TrackingSummary, 4>& joints) {
+  double sum_sq = 0.0;
+  for (const auto& joint : joints) sum_sq += std::pow(joint.rms_interaction_torque_nm, 2);
+  return std::sqrt(sum_sq / 4.0);
 }
 
 HualexScenario scenario(control::ControllerMode mode, double alpha, double duration_s) {
@@ -51,12 +60,7 @@ TEST(HualexSimulation, AFinerEncoderLetsSacCarryMoreOfThePilotsLoad) {
   const auto coarse = with_bits(17), fine = with_bits(19);
   ASSERT_FALSE(coarse.diverged);
   ASSERT_FALSE(fine.diverged);
-  double coarse_sq = 0.0, fine_sq = 0.0;
-  for (size_t j = 0; j < 4; ++j) {
-    coarse_sq += std::pow(coarse.last_window[j].rms_interaction_torque_nm, 2);
-    fine_sq += std::pow(fine.last_window[j].rms_interaction_torque_nm, 2);
-  }
-  EXPECT_LT(std::sqrt(fine_sq), 0.97 * std::sqrt(coarse_sq));
+  EXPECT_LT(rms_over_joints(fine.last_window), 0.97 * rms_over_joints(coarse.last_window));
 }
 
 TEST(HualexSimulation, EncoderBitsMustAgreeAndFitTheCanLink) {
@@ -84,18 +88,14 @@ TEST(HualexSimulation, TheCanLinkCostsSacNothingAtTheStart) {
   const auto direct = run_with(false), linked = run_with(true);
   ASSERT_FALSE(direct.diverged);
   ASSERT_FALSE(linked.diverged);
-  double direct_sq = 0.0, linked_sq = 0.0;
-  for (size_t j = 0; j < 4; ++j) {
-    direct_sq += std::pow(direct.whole_run[j].rms_interaction_torque_nm, 2);
-    linked_sq += std::pow(linked.whole_run[j].rms_interaction_torque_nm, 2);
-  }
+  const double direct_rms = rms_over_joints(direct.whole_run);
+  const double linked_rms = rms_over_joints(linked.whole_run);
   std::printf(
       "SAC alpha 4, 8 s: RMS interaction %.2f N m direct, %.2f with the CAN link; "
       "saturated joint-steps %llu, %llu\n",
-      std::sqrt(direct_sq / 4), std::sqrt(linked_sq / 4),
-      static_cast<unsigned long long>(direct.controller.saturations),
+      direct_rms, linked_rms, static_cast<unsigned long long>(direct.controller.saturations),
       static_cast<unsigned long long>(linked.controller.saturations));
-  EXPECT_LT(std::sqrt(linked_sq), 1.03 * std::sqrt(direct_sq));
+  EXPECT_LT(linked_rms, 1.03 * direct_rms);
   EXPECT_LT(linked.controller.saturations,
             direct.controller.saturations + direct.controller.saturations / 4);
   EXPECT_GT(linked.phase_agreement[0], 0.95);
