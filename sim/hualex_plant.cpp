@@ -174,6 +174,7 @@ void HualexPlant::update_truth_and_sensors() {
     tr.knee_interaction_nm =
         config_.cuff_stiffness_nm_per_rad[2 * l + 1] * (tr.pilot.knee_rad - s.q(1)) +
         config_.cuff_damping_nms_per_rad[2 * l + 1] * (tr.pilot.knee_rate_rad_s - s.qd(1));
+    readings_.encoder_bits = config_.encoder_bits;
     readings_.encoder_ticks[2 * l] = estimation::angle_to_ticks(s.q(0), config_.encoder_bits);
     readings_.encoder_ticks[2 * l + 1] = estimation::angle_to_ticks(s.q(1), config_.encoder_bits);
     if (tr.pilot.stance) {

@@ -36,7 +36,7 @@
 // strapped cuffs of ~10 kN/m at ~0.2 m from the joint give ~400 N m/rad each). With 250 N m/rad
 // at the knee the passive stance knee resonated (RMS tau_h 44 N m).
 //
-// Sensors. Absolute encoders on the four joints (17 bits unless encoder_bits says otherwise).
+// Sensors. Absolute encoders on the four joints (19 bits unless encoder_bits says otherwise).
 // Plantar heel and toe cells per foot: the body weight (pilot + exo) is shared between the stance
 // feet by a loading weight that rises in the first 4 % of stance and falls over the last
 // double-support share of it; the centre of pressure moves from heel to toe (heel share 1 -
@@ -77,7 +77,7 @@ struct HualexPlantConfig {
   double plantar_noise_counts = 12.0;
   // Joint encoders, bits per revolution (estimation/absolute_encoder.hpp). The nodes' and the CAN
   // frames' 17; in process a finer one can be modelled (`exo-sim run --encoder-bits`).
-  int encoder_bits = estimation::kEncoderBits;
+  int encoder_bits = estimation::kHualexEncoderBits;
   // IMU.
   double imu_acceleration_noise_m_s2 = 0.05;
   double imu_rate_noise_rad_s = 0.005;

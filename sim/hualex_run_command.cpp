@@ -81,10 +81,10 @@ int run_hualex_command(const HualexRunOptions& o) {
   sc.duration_s = o.duration_s;
   sc.model_can_link = o.can_link;
   sc.updates_per_rl_step = o.updates_per_step;
-  if (o.can_link && o.encoder_bits != estimation::kEncoderBits) {
-    throw UsageError("--can-link: the CAN feedback frames carry " +
-                     std::to_string(estimation::kEncoderBits) +
-                     "-bit encoders, not --encoder-bits " + std::to_string(o.encoder_bits));
+  if (o.can_link && o.encoder_bits > estimation::kFeedbackTickBits) {
+    throw UsageError("--can-link: the CAN feedback frames carry encoders of up to " +
+                     std::to_string(estimation::kFeedbackTickBits) + " bits, not --encoder-bits " +
+                     std::to_string(o.encoder_bits));
   }
   if (o.learn && sc.controller != control::ControllerMode::kMulti) {
     throw UsageError("--learn adapts SAC + PD gains: use it with --controller multi");

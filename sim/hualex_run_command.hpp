@@ -19,7 +19,7 @@ struct HualexRunOptions {
   uint64_t seed = 1;
   bool learn = false;
   int updates_per_step = kHualexUpdatesPerRlStep;
-  int encoder_bits = estimation::kEncoderBits;  // the joints' encoders (plant and estimator)
+  int encoder_bits = estimation::kHualexEncoderBits;  // the joints' encoders (plant and estimator)
   // The distributed system's CAN link as the lock-step cluster runs it (HualexScenario::
   // model_can_link): 100 Hz plantar frames, the torque as the command frame carries it.
   bool can_link = false;

@@ -24,8 +24,11 @@ gait::GaitPhaseClassifierConfig HualexScenario::default_classifier() {
 
 estimation::JointStateEstimatorConfig HualexScenario::default_estimator() {
   // The rig's default (jerk density 1e5): 1e3 and 1e4 changed HUALEX's SAC results by < 10 %
-  // (measured on pilot B, flat, alpha 4), so one estimator setting serves both plants.
-  return estimation::JointStateEstimatorConfig{};
+  // (measured on pilot B, flat, alpha 4), so one estimator setting serves both plants; the
+  // encoders are HUALEX's 19-bit ones (the plant's default).
+  estimation::JointStateEstimatorConfig config;
+  config.encoder_bits = estimation::kHualexEncoderBits;
+  return config;
 }
 
 HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
@@ -48,10 +51,11 @@ HualexRunResult run_hualex(const HualexAssets& assets, const HualexScenario& sc,
                                 ") must be the plant's (" + std::to_string(sc.plant.encoder_bits) +
                                 "): it reads the plant's encoders");
   }
-  if (sc.model_can_link && sc.plant.encoder_bits != estimation::kEncoderBits) {
-    throw std::invalid_argument("HUALEX run: the CAN link's feedback frames carry " +
-                                std::to_string(estimation::kEncoderBits) + "-bit encoders, not " +
-                                std::to_string(sc.plant.encoder_bits));
+  if (sc.model_can_link && sc.plant.encoder_bits > estimation::kFeedbackTickBits) {
+    throw std::invalid_argument(
+        "HUALEX run: the CAN link's feedback frames carry encoders of up to " +
+        std::to_string(estimation::kFeedbackTickBits) + " bits, not " +
+        std::to_string(sc.plant.encoder_bits));
   }
   if ((learners.hip == nullptr) != (learners.knee == nullptr)) {
     throw std::invalid_argument("HUALEX run: a learner for the hips needs one for the knees (or the same)");

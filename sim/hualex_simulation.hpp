@@ -66,7 +66,8 @@ struct HualexScenario {
   // 1 when k - 1 is a multiple of the period, else NaN (not measured in that cycle); the torque is
   // quantised to the command frame's resolution (can/protocol.hpp; out of range: that joint
   // disabled, 0 N m); a non-finite state disables all four joints (the command's one enable flag).
-  // The feedback frame carries 17-bit encoders: a finer plant.encoder_bits is refused.
+  // The feedback frame carries 19-bit ticks: a finer plant.encoder_bits is refused (a coarser one
+  // goes through it exactly, shifted to the frame's scale and back, as on the cluster).
   bool model_can_link = false;
   int plantar_period_steps = 10;  // the nodes' 100 Hz plantar frames
 

@@ -33,7 +33,7 @@ struct RunOptions {
   uint64_t seed = 1;
   bool json = false;
   std::string stability_check = "report";
-  int encoder_bits = estimation::kEncoderBits;
+  int encoder_bits = 0;  // 0: the plant's (1dof 17, hualex 19)
   double feasibility_weight = 0.0;
   std::string csv_path, plot_path;
   double amplitude = 0.5, frequency = 1.0, variability = 0.03;
@@ -137,14 +137,14 @@ int run_command(int argc, char** argv) {
           ->check(CLI::Range(0.0, 1000.0))
           ->default_str("0");
   app.add_option("--encoder-bits", o.encoder_bits,
-                 "the joint encoders' resolution, bits per revolution (default 17, the nodes' and "
-                 "the CAN frames'; finer ones exist in process only)")
+                 "the joint encoders' resolution, bits per revolution (default: the plant's, 1dof "
+                 "17, hualex 19; the CAN feedback frames carry up to 19)")
       ->check(CLI::Range(estimation::kMinEncoderBits, estimation::kMaxEncoderBits));
   auto* can_link_option = app.add_flag(
       "--can-link", hualex.can_link,
       "hualex only: run the distributed system's CAN link as the lock-step cluster does (the "
       "plantar frames at 100 Hz, one sample late; the torque as the command frame carries it, "
-      "0.01 N m): a lock-step exo-demo run equals this one bit for bit; 17-bit encoders only");
+      "0.01 N m): a lock-step exo-demo run equals this one bit for bit; encoders of up to 19 bits");
   app.add_flag("--json", o.json, "print one JSON object on stdout");
   app.add_option("--csv", o.csv_path, "write the time series to this CSV file");
   app.add_option("--plot", o.plot_path, "write pilot vs exo angle and torques to this PNG file");
@@ -170,7 +170,7 @@ int run_command(int argc, char** argv) {
     hualex.model_error = model_error_option->count() > 0 ? o.model_error : 0.1;
     hualex.duration_s = o.duration_s;
     hualex.seed = o.seed;
-    hualex.encoder_bits = o.encoder_bits;
+    if (o.encoder_bits != 0) hualex.encoder_bits = o.encoder_bits;
     hualex.json = o.json;
     hualex.csv_path = o.csv_path;
     hualex.plot_path = o.plot_path;
@@ -210,6 +210,7 @@ int run_command(int argc, char** argv) {
   if (o.p) sc.gains.p = *o.p;
   if (o.d) sc.gains.d = *o.d;
   sc.model_error = o.model_error;
+  if (o.encoder_bits == 0) o.encoder_bits = estimation::kEncoderBits;  // the rig's
   sc.estimator.encoder_bits = o.encoder_bits;
   sc.duration_s = o.duration_s;
   sc.pilot.pattern = parse_pilot_pattern(o.pilot);

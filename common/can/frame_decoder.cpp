@@ -28,19 +28,17 @@ Rejection decode_payload(const FrameSpec& spec, std::uint64_t word, std::uint8_t
                          FramePayload& payload) noexcept {
   switch (spec.type) {
     case FrameType::kJointTorqueCommand: {
-      if (extract_bits(word, 50, 6) != 0) {
-        return Rejection::kReservedBitsSet;
-      }
       LegTorqueCommand command;
       command.leg = spec.source;
       command.counter = counter;
       for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
-        command.enable[slot] = extract_bits(word, static_cast<unsigned>(48 + slot), 1) != 0;
         const std::int64_t raw = extract_signed(word, static_cast<unsigned>(16 + 16 * slot), 16);
-        if (!signed_in_range(raw, kMaxTorqueRaw)) {
+        command.enable[slot] = raw != kTorqueDisabledRaw;
+        if (command.enable[slot] && !signed_in_range(raw, kMaxTorqueRaw)) {
           return Rejection::kOutOfRange;
         }
-        command.torque_Nm[slot] = raw_to_torque(static_cast<std::int16_t>(raw));
+        command.torque_Nm[slot] =
+            command.enable[slot] ? raw_to_torque(static_cast<std::int16_t>(raw)) : 0.0;
       }
       payload = command;
       return Rejection::kNone;
@@ -54,8 +52,11 @@ Rejection decode_payload(const FrameSpec& spec, std::uint64_t word, std::uint8_t
         return Rejection::kOutOfRange;
       }
       feedback.status = static_cast<NodeStatus>(status);
-      // 17 bits hold exactly 0..kMaxEncoderTicks: no range check needed.
-      feedback.encoder_ticks = static_cast<std::uint32_t>(extract_bits(word, 15, 17));
+      if (extract_bits(word, 15 + kEncoderTickBits, 6) != 0) {
+        return Rejection::kReservedBitsSet;
+      }
+      // 19 bits hold exactly 0..kMaxEncoderTicks: no range check needed.
+      feedback.encoder_ticks = static_cast<std::uint32_t>(extract_bits(word, 15, kEncoderTickBits));
       payload = feedback;
       return Rejection::kNone;
     }

@@ -75,12 +75,14 @@ EncodeStatus encode(const LegTorqueCommand& command, can_frame& out) noexcept {
   }
   std::uint64_t word = 0;
   for (std::size_t slot = 0; slot < kJointsPerLeg; ++slot) {
+    // The torque is checked even for a disabled joint: a NaN or out-of-range torque is a
+    // sender's fault whatever the enable flag says.
     std::int16_t raw = 0;
     if (!torque_to_raw(command.torque_Nm[slot], raw)) {
       return EncodeStatus::kOutOfRange;
     }
-    insert_signed(word, static_cast<unsigned>(16 + 16 * slot), 16, raw);
-    insert_bits(word, static_cast<unsigned>(48 + slot), 1, command.enable[slot] ? 1U : 0U);
+    insert_signed(word, static_cast<unsigned>(16 + 16 * slot), 16,
+                  command.enable[slot] ? raw : kTorqueDisabledRaw);
   }
   start_frame(out, joint_torque_command_id(command.leg), kJointTorqueCommandDlc);
   finish_frame(out, word, command.counter, kCommandCounterBits);
@@ -105,7 +107,7 @@ EncodeStatus encode(const JointFeedback& feedback, can_frame& out) noexcept {
   }
   std::uint64_t word = 0;
   insert_bits(word, 12, 3, status);
-  insert_bits(word, 15, 17, feedback.encoder_ticks);
+  insert_bits(word, 15, kEncoderTickBits, feedback.encoder_ticks);
   start_frame(out, joint_feedback_id(feedback.node), kJointFeedbackDlc);
   finish_frame(out, word, feedback.counter);
   return EncodeStatus::kOk;
@@ -187,8 +189,8 @@ const std::array<FrameSpec, kFrameCount> kFrameTable = {{
      FrameType::kPlantarPressure, 0},
     {"RightPlantarPressure", plantar_pressure_id(1), kPlantarPressureDlc, 10,
      FrameType::kPlantarPressure, 1},
-    {"ImuAcceleration", kImuAccelerationId, kImuDlc, 10, FrameType::kImuAcceleration, 0},
-    {"ImuAngularRate", kImuAngularRateId, kImuDlc, 10, FrameType::kImuAngularRate, 0},
+    {"ImuAcceleration", kImuAccelerationId, kImuDlc, 20, FrameType::kImuAcceleration, 0},
+    {"ImuAngularRate", kImuAngularRateId, kImuDlc, 20, FrameType::kImuAngularRate, 0},
     {"LeftHipHeartbeat", node_heartbeat_id(0), kNodeHeartbeatDlc, 100, FrameType::kNodeHeartbeat,
      0},
     {"LeftKneeHeartbeat", node_heartbeat_id(1), kNodeHeartbeatDlc, 100, FrameType::kNodeHeartbeat,

@@ -14,8 +14,8 @@
 // bits s .. s+l-1 of the 64-bit little-endian word made of data[0..7].
 //
 // Ids are ordered by priority (lower id wins arbitration): the two per-leg torque command frames
-// first (a late command is a safety problem), then the 1 kHz feedback, then the 100 Hz and 10 Hz
-// frames.
+// first (a late command is a safety problem), then the 1 kHz feedback, then the 100 Hz (plantar),
+// 50 Hz (IMU) and 10 Hz (heartbeat) frames.
 //
 // Units: encoder ticks and plantar-pressure counts stay raw (calibration is the estimator's and
 // gait classifier's job); torque, acceleration, angular rate, voltage are converted to SI here.
@@ -38,8 +38,8 @@ constexpr canid_t kJointTorqueCommandBaseId =
     0x010;                                         // gateway -> nodes of leg l, 1 kHz (0x010/0x011)
 constexpr canid_t kJointFeedbackBaseId = 0x020;    // node i -> gateway, 1 kHz (0x020..0x023)
 constexpr canid_t kPlantarPressureBaseId = 0x030;  // knee node of leg l -> gateway, 100 Hz
-constexpr canid_t kImuAccelerationId = 0x040;      // backpack IMU -> gateway, 100 Hz
-constexpr canid_t kImuAngularRateId = 0x041;       // backpack IMU -> gateway, 100 Hz
+constexpr canid_t kImuAccelerationId = 0x040;      // backpack IMU -> gateway, 50 Hz
+constexpr canid_t kImuAngularRateId = 0x041;       // backpack IMU -> gateway, 50 Hz
 constexpr canid_t kNodeHeartbeatBaseId = 0x060;    // node i -> gateway, 10 Hz (0x060..0x063)
 
 constexpr canid_t joint_torque_command_id(std::size_t leg) {
@@ -64,15 +64,16 @@ constexpr canid_t node_heartbeat_id(std::size_t node) {
 constexpr std::size_t plantar_pressure_node(std::size_t leg) { return 2 * leg + 1; }
 
 // Data length codes.
-constexpr std::uint8_t kJointTorqueCommandDlc = 7;
-constexpr std::uint8_t kJointFeedbackDlc = 4;
+constexpr std::uint8_t kJointTorqueCommandDlc = 6;
+constexpr std::uint8_t kJointFeedbackDlc = 5;
 constexpr std::uint8_t kPlantarPressureDlc = 5;
 constexpr std::uint8_t kImuDlc = 8;
 constexpr std::uint8_t kNodeHeartbeatDlc = 5;
 
 // Scaling (physical = raw * scale) and valid ranges. Raw values outside the valid range are
 // rejected by the decoder as out of range (they can only come from a faulty sender).
-// Torque: 16-bit signed at 0.01 N m (raw +-32767 would be +-327.67 N m). Valid: |raw| <= 30000,
+// Torque: 16-bit signed at 0.01 N m (raw +-32767 would be +-327.67 N m). Valid: |raw| <= 30000, and
+// kTorqueDisabledRaw (-32768), which means "joint disabled" (the command frame's only enable bit),
 // +-300 N m: HUALEX's hydraulic actuator model peaks at 243 N m per joint (hip and knee, at the
 // best moment arm; common/hualex/hydraulic_actuator.*), so 300 leaves 23 % margin, and the raw
 // values beyond it stay invalid (a sender gone wrong, not a big torque). 0.01 N m is far below
@@ -80,7 +81,14 @@ constexpr std::uint8_t kNodeHeartbeatDlc = 5;
 constexpr double kTorqueScale_Nm = 0.01;
 constexpr double kMaxTorque_Nm = 300.0;  // |raw| <= 30000
 constexpr std::int32_t kMaxTorqueRaw = 30000;
-constexpr std::uint32_t kMaxEncoderTicks = 131071;  // 17-bit absolute encoder
+constexpr std::int16_t kTorqueDisabledRaw = -32768;
+// Encoder angles travel as 19-bit ticks (2^19 per revolution, 12.0 urad per tick) whatever the
+// node's encoder resolves: a node with a coarser encoder (the 1-DOF rig's 17 bits) sends its ticks
+// shifted left to this scale (estimation/absolute_encoder.hpp, to_feedback_ticks), so a receiver
+// always reads the same angle from the same value and only needs the encoder's resolution for its
+// noise model. 19 bits is HUALEX's encoders (README, "Assistance, measured").
+constexpr unsigned kEncoderTickBits = 19;
+constexpr std::uint32_t kMaxEncoderTicks = (1U << kEncoderTickBits) - 1;  // 524287
 constexpr std::uint16_t kMaxPlantarCounts = 4095;   // 12-bit ADC
 constexpr double kAccelerationScale_mps2 = 0.005;   // 16-bit signed
 constexpr double kMaxAcceleration_mps2 = 160.0;     // > 16 g; |raw| <= 32000
@@ -117,14 +125,16 @@ enum NodeFaultFlag : std::uint8_t {
 // --- Frame contents -------------------------------------------------------------------------
 
 // The torque command of one sample cycle goes out as two frames, one per leg (0x010 left: joints
-// 0, 1; 0x011 right: joints 2, 3), DLC 7:
+// 0, 1; 0x011 right: joints 2, 3), DLC 6:
 //   byte 0       CRC-8 over id and data (the common header)
 //   bits 8..15   8-bit counter: the low 8 bits of the node sample index the command answers
 //   bits 16..31  torque of the leg's hip (joint 2 l), 16-bit signed, kTorqueScale_Nm
 //   bits 32..47  torque of the leg's knee (joint 2 l + 1)
-//   bit  48, 49  enable hip, enable knee
-//   bits 50..55  reserved: sent as 0, a frame with any set is rejected
-// A joint whose enable bit is clear must hold zero torque whatever its torque field says.
+// A torque field of kTorqueDisabledRaw (-32768) disables its joint: the node holds zero torque.
+// There is no enable bit and no reserved bit: with the 19-bit encoders' DLC-5 feedback the bus
+// has no byte to spare at 1 kHz (test/can/dbc_test.cpp, the budget), and -32768 lies outside the
+// valid +-30000, so no torque can be mistaken for "disabled" or the other way round. Any other
+// raw value beyond +-30000 is out of range and rejects the frame.
 //
 // The counter is not a free-running frame counter: it is the low 8 bits of the node sample index
 // the command answers (the gateway's SensorSample.sample_index, which the nodes count the same
@@ -168,9 +178,15 @@ constexpr bool command_answers(std::uint8_t counter, std::uint64_t sample_index)
   return counter == command_counter(sample_index);
 }
 
+// Node i's 1 kHz feedback frame (0x020 + i), DLC 5:
+//   byte 0       CRC-8 over id and data (the common header)
+//   bits 8..11   4-bit rolling counter
+//   bits 12..14  NodeStatus
+//   bits 15..33  the joint angle, 19-bit absolute encoder ticks (kEncoderTickBits)
+//   bits 34..39  reserved: sent as 0, a frame with any set is rejected
 struct JointFeedback {
   std::uint8_t node = 0;            // 0..3
-  std::uint32_t encoder_ticks = 0;  // 0..kMaxEncoderTicks, absolute
+  std::uint32_t encoder_ticks = 0;  // 0..kMaxEncoderTicks, absolute, 19-bit ticks
   NodeStatus status = NodeStatus::kBooting;
   std::uint8_t counter = 0;
 };

@@ -12,6 +12,20 @@ int32_t angle_to_ticks(double angle_rad, int32_t bits) {
   return static_cast<int32_t>(wrapped);
 }
 
+int32_t to_feedback_ticks(int32_t ticks, int32_t bits) {
+  return ticks << (kFeedbackTickBits - bits);
+}
+
+int32_t from_feedback_ticks(int32_t feedback_ticks, int32_t bits) {
+  if (!valid_encoder_bits(bits) || bits > kFeedbackTickBits || feedback_ticks < 0 ||
+      feedback_ticks >= ticks_per_revolution(kFeedbackTickBits)) {
+    return -1;
+  }
+  const int32_t shift = kFeedbackTickBits - bits;
+  const int32_t half = shift == 0 ? 0 : int32_t{1} << (shift - 1);
+  return ((feedback_ticks + half) >> shift) & (ticks_per_revolution(bits) - 1);
+}
+
 int32_t tick_difference(int32_t from, int32_t to, int32_t bits) {
   const int32_t per_revolution = ticks_per_revolution(bits);
   int32_t d = (to - from) % per_revolution;

@@ -16,6 +16,19 @@ EstimatorConfig validated(EstimatorConfig config) {
     throw std::invalid_argument("estimator: joints must be 1 (1-DOF rig) or 4 (HUALEX), got " +
                                 std::to_string(config.joint_count));
   }
+  if (config.encoder_bits == 0) {
+    config.encoder_bits =
+        config.joint_count == 1 ? estimation::kEncoderBits : estimation::kHualexEncoderBits;
+  }
+  if (!estimation::valid_encoder_bits(config.encoder_bits) ||
+      config.encoder_bits > estimation::kFeedbackTickBits) {
+    throw std::invalid_argument("estimator: encoder bits must be 0 (the plant's) or " +
+                                std::to_string(estimation::kMinEncoderBits) + ".." +
+                                std::to_string(estimation::kFeedbackTickBits) +
+                                " (the feedback frame's 19-bit ticks), got " +
+                                std::to_string(config.encoder_bits));
+  }
+  config.joint.encoder_bits = config.encoder_bits;
   config.walking_speed.sample_period_s = config.joint.sample_period_s;
   return config;
 }
@@ -79,7 +92,9 @@ const JointStateSample& EstimatorCore::step(const SensorSample& frame) {
     const bool present = ((frame.node_ok_mask >> j) & 1U) != 0;
     if (present) {
       const std::uint64_t rejected_before = joints_[j].rejected_readings();
-      joints_[j].step(frame.encoder_ticks[j]);
+      // -1 (out of range, rejected and counted by the filter) for a value no 19-bit frame holds.
+      joints_[j].step(
+          estimation::from_feedback_ticks(frame.encoder_ticks[j], config_.encoder_bits));
       if (joints_[j].rejected_readings() != rejected_before) {
         counters_.note_rejection(can::SensorFrameRejection::encoder_reading, index);
       }

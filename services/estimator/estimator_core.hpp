@@ -44,6 +44,10 @@ inline constexpr std::size_t kMaxJoints = 4;  // 0 left hip, 1 left knee, 2 righ
 struct EstimatorConfig {
   std::size_t joint_count = 4;  // 4 (HUALEX) or 1 (1-DOF rig)
   estimation::JointStateEstimatorConfig joint{};  // sample period, jerk density, max step
+  // The joints' encoders, bits per revolution (10..19): SensorFrame ticks are the feedback frame's
+  // 19-bit scale, read back at this resolution for the filter's noise model (it overrides
+  // joint.encoder_bits). 0: the plant's, 17 for the 1-DOF rig (1 joint), 19 for HUALEX (4).
+  int encoder_bits = 0;
   WalkingSpeedConfig walking_speed{};              // used only with 4 joints
   std::uint64_t max_predicted_gap_samples = 50;
   std::uint64_t restart_backstep_samples = 1000;
@@ -53,7 +57,7 @@ struct EstimatorConfig {
 // What the core reads of a SensorFrame.
 struct SensorSample {
   std::uint32_t joint_count = 0;
-  std::array<std::int32_t, kMaxJoints> encoder_ticks{};
+  std::array<std::int32_t, kMaxJoints> encoder_ticks{};  // 19-bit feedback-frame ticks
   std::uint32_t node_ok_mask = 0;  // bit i: node i reported in time with a valid frame
   std::array<double, 3> imu_acceleration_mps2{};  // specific force, backpack frame
   std::array<double, 3> imu_angular_rate_radps{};

@@ -87,11 +87,18 @@ int exo::services::estimator_main(int argc, char** argv) {
   double jerk_density = exo::estimation::JointStateEstimatorConfig{}.jerk_density;
   double leg_length_m = exo::estimator::WalkingSpeedConfig{}.leg_length_m;
   int status_period_ms = 1000;
+  int encoder_bits = 0;
   options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig; walking speed 0)")
       ->check(CLI::IsMember({1, 4}));
   options.add("jerk_density", jerk_density,
               "white-jerk spectral density of the joint filters, rad^2/s^5 (bandwidth vs noise)")
       ->check(exo::service::positive());
+  options
+      .add("encoder_bits", encoder_bits,
+           "the joints' encoders, bits per revolution, 10..19 (sensor_frame carries the feedback "
+           "frame's 19-bit ticks; the filter's noise model needs the true resolution); 0: the "
+           "plant's, 17 with --joints 1, 19 with 4. exo-sim-nodes --encoder-bits must agree")
+      ->check(CLI::Range(0, 19));
   options.add("leg_length_m", leg_length_m, "hip-to-floor leg length for the cadence speed, m")
       ->check(exo::service::positive());
   options.add("status_period_ms", status_period_ms, "EstimatorStatus period")
@@ -100,6 +107,7 @@ int exo::services::estimator_main(int argc, char** argv) {
     exo::estimator::EstimatorConfig config;
     config.joint_count = joints;
     config.joint.jerk_density = jerk_density;
+    config.encoder_bits = encoder_bits;
     config.walking_speed.leg_length_m = leg_length_m;
     auto core = exo::service::validate_config(
         [&] { return std::make_unique<exo::estimator::EstimatorCore>(config); });
@@ -129,8 +137,9 @@ int exo::services::estimator_main(int argc, char** argv) {
     // real-time policy run_node gave this thread; this one only reports: SCHED_OTHER from here.
     exo::rt::make_thread_normal();
     auto& log = node.log();
-    log.info("ready joints={} jerk_density={} domain={} topic_prefix={}", joints, jerk_density,
-             node.common().domain_id, node.common().topic_prefix);
+    log.info("ready joints={} encoder_bits={} jerk_density={} domain={} topic_prefix={}", joints,
+             core->config().encoder_bits, jerk_density, node.common().domain_id,
+             node.common().topic_prefix);
     node.ready("estimating");
     EstimatorReport last;
     std::uint64_t logged_rejections = 0;

@@ -153,6 +153,11 @@ int main(int argc, char** argv) {
   options.add("hualex_pilot", s.plant.hualex_pilot, "hualex pilot: A | B | C")->check(CLI::IsMember({"A", "B", "C"}));
   options.add("terrain", s.plant.terrain, "hualex terrain: flat | slope | stairs")
       ->check(CLI::IsMember({"flat", "slope", "stairs"}));
+  options
+      .add("encoder_bits", s.plant.encoder_bits,
+           "the joints' absolute encoders, bits per revolution, 10..19 (the feedback frame's "
+           "19-bit ticks); 0: the plant's, 1dof 17, hualex 19. exo-estimator must be told the same")
+      ->check(CLI::Range(0, 19));
   options.add("duration", s.duration,
               "seconds to run, 0 = until SIGINT/SIGTERM (realtime: wall time; lockstep: "
               "simulated time; replay: log time)")

@@ -6,6 +6,8 @@
 #include <string>
 #include <variant>
 
+#include "estimation/absolute_encoder.hpp"
+
 namespace exo::sim {
 
 NodeTiming parse_node_timing(const char* name) {
@@ -27,9 +29,9 @@ NodeEmulator::NodeEmulator(NodePlant& plant, const NodeEmulatorConfig& config)
   }
   if (!(config_.control_period_s > 0.0) || config_.command_timeout_ticks == 0 ||
       config_.boot_resend_ticks == 0 || config_.slow_frame_period_samples == 0 ||
-      config_.heartbeat_period == 0) {
+      config_.imu_period_samples == 0 || config_.heartbeat_period == 0) {
     throw std::invalid_argument(
-        "node emulator: control period, command timeout, boot re-send, slow-frame and heartbeat "
+        "node emulator: control period, command timeout, boot re-send, plantar, IMU and heartbeat "
         "periods must all be > 0");
   }
   status_.fill(can::NodeStatus::kBooting);
@@ -91,7 +93,7 @@ void NodeEmulator::step_with(
 }
 
 NodeEmulator::Outcome NodeEmulator::start() {
-  emit_sample(true);
+  emit_sample(0);  // 0: every periodic frame is due
   return Outcome::kBootFrames;
 }
 
@@ -101,7 +103,7 @@ NodeEmulator::Outcome NodeEmulator::realtime_tick() {
   if (!started_) {
     if (!any_new) {
       ++stats_.boot_resends;
-      emit_sample(emissions_ % config_.slow_frame_period_samples == 0);
+      emit_sample(emissions_);
       return Outcome::kBootFrames;
     }
     started_ = true;
@@ -128,7 +130,7 @@ NodeEmulator::Outcome NodeEmulator::realtime_tick() {
     ++stats_.timeout_ticks;
   }
   step_with(commands, fresh);
-  emit_sample(sample_index_ % config_.slow_frame_period_samples == 0);
+  emit_sample(sample_index_);
   return Outcome::kStepped;
 }
 
@@ -145,34 +147,43 @@ NodeEmulator::Outcome NodeEmulator::lockstep_poll(bool resend_due) {
     }
     has_new_command_.fill(false);  // the other leg's frame (the rig's right leg) answered it too
     step_with(commands, fresh);
-    emit_sample(sample_index_ % config_.slow_frame_period_samples == 0);
+    emit_sample(sample_index_);
     return Outcome::kStepped;
   }
   if (!started_ && resend_due) {
     ++stats_.boot_resends;
-    emit_sample(true);
+    emit_sample(0);  // 0: every periodic frame is due
     return Outcome::kBootFrames;
   }
   return Outcome::kNothing;
 }
 
-void NodeEmulator::emit_sample(bool slow_frames) {
+void NodeEmulator::emit_sample(std::uint64_t count) {
+  const bool plantar_due = count % config_.slow_frame_period_samples == 0;
+  const bool imu_due = count % config_.imu_period_samples == 0;
   const NodeSensorReadings readings = plant_.sense();
   can_frame frame{};
   for (std::size_t joint = 0; joint < joints_; ++joint) {
     can::JointFeedback feedback;
     feedback.node = static_cast<std::uint8_t>(joint);
-    feedback.encoder_ticks = static_cast<std::uint32_t>(readings.encoder_ticks[joint]);
+    // The frame's 19-bit scale, whatever the encoder resolves (can/protocol.hpp).
+    const std::int32_t ticks = readings.encoder_ticks[joint];
+    const bool readable = estimation::valid_encoder_bits(readings.encoder_bits) &&
+                          readings.encoder_bits <= estimation::kFeedbackTickBits && ticks >= 0 &&
+                          ticks < estimation::ticks_per_revolution(readings.encoder_bits);
+    feedback.encoder_ticks = readable ? static_cast<std::uint32_t>(estimation::to_feedback_ticks(
+                                            ticks, readings.encoder_bits))
+                                      : 0U;
     feedback.status = status_[joint];
     feedback.counter = feedback_counter_[joint];
     feedback_counter_[joint] = static_cast<std::uint8_t>((feedback_counter_[joint] + 1) & 0x0FU);
-    if (readings.encoder_ticks[joint] < 0 || can::encode(feedback, frame) != can::EncodeStatus::kOk) {
+    if (!readable || can::encode(feedback, frame) != can::EncodeStatus::kOk) {
       ++stats_.encode_failures;
     } else {
       queue(frame);
     }
   }
-  if (slow_frames) {
+  if (plantar_due) {
     for (std::size_t leg = 0; leg < can::kLegCount; ++leg) {
       can::PlantarPressure pressure;
       pressure.leg = static_cast<std::uint8_t>(leg);
@@ -186,6 +197,8 @@ void NodeEmulator::emit_sample(bool slow_frames) {
         ++stats_.encode_failures;
       }
     }
+  }
+  if (imu_due) {
     // Both IMU frames of one sample share a counter so the gateway can pair them.
     const can::ImuAcceleration acceleration{readings.imu_acceleration_m_s2, imu_counter_};
     const can::ImuAngularRate rate{readings.imu_angular_rate_rad_s, imu_counter_};

@@ -48,7 +48,8 @@ struct NodeEmulatorConfig {
   double control_period_s = 0.001;
   std::uint32_t command_timeout_ticks = 20;   // real time: node watchdog
   std::uint32_t boot_resend_ticks = 10;       // lock-step: re-send sample 0 this often
-  std::uint32_t slow_frame_period_samples = 10;  // plantar + IMU: 100 Hz
+  std::uint32_t slow_frame_period_samples = 10;  // plantar: 100 Hz
+  std::uint32_t imu_period_samples = 20;         // backpack IMU: 50 Hz (the CAN budget)
   std::uint32_t heartbeat_period = 100;         // emissions between heartbeats: 10 Hz
 };
 
@@ -103,7 +104,8 @@ class NodeEmulator {
   void step_with(const std::array<const can::LegTorqueCommand*, can::kLegCount>& commands,
                  const std::array<bool, can::kLegCount>& fresh);
   std::size_t legs() const noexcept { return (joints_ + 1) / can::kJointsPerLeg; }
-  void emit_sample(bool slow_frames);
+  // The frames of one sample; `count` (sample or emission index) says which periodic ones are due.
+  void emit_sample(std::uint64_t count);
   void queue(const can_frame& frame) noexcept;
 
   NodePlant& plant_;

@@ -13,7 +13,8 @@ namespace exo::sim {
 constexpr int kMaxNodeJoints = 4;  // 0 left hip, 1 left knee, 2 right hip, 3 right knee
 
 struct NodeSensorReadings {
-  std::array<int32_t, kMaxNodeJoints> encoder_ticks{};      // 17-bit absolute, 0 = joint zero
+  std::array<int32_t, kMaxNodeJoints> encoder_ticks{};  // absolute, 0 = joint zero
+  int32_t encoder_bits = 17;  // the encoders' resolution (ticks 0 .. 2^bits - 1); the rig's 17
   std::array<uint16_t, 4> plantar_counts{};                 // left heel, left toe, right heel, right toe
   std::array<double, 3> imu_acceleration_m_s2{};            // backpack frame, x forward, z up
   std::array<double, 3> imu_angular_rate_rad_s{};

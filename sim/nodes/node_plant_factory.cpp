@@ -1,8 +1,10 @@
 #include "nodes/node_plant_factory.hpp"
 
 #include <stdexcept>
+#include <string>
 #include <utility>
 
+#include "estimation/absolute_encoder.hpp"
 #include "hualex/pilot.hpp"
 #include "hualex/pilot_scaling.hpp"
 #include "hualex_simulation.hpp"
@@ -44,6 +46,13 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
   if (!(settings.model_error >= 0.0 && settings.model_error <= 1.0)) {
     throw std::invalid_argument("model_error must be in [0, 1]");
   }
+  if (settings.encoder_bits != 0 && (settings.encoder_bits < estimation::kMinEncoderBits ||
+                                     settings.encoder_bits > estimation::kFeedbackTickBits)) {
+    throw std::invalid_argument(
+        "encoder_bits must be 0 (the plant's) or " + std::to_string(estimation::kMinEncoderBits) +
+        ".." + std::to_string(estimation::kFeedbackTickBits) +
+        " (the feedback frame carries 19-bit ticks), got " + std::to_string(settings.encoder_bits));
+  }
   if (settings.plant == "1dof") {
     // The same defaults and meaning as `exo-sim run --plant 1dof`.
     OneDofNodePlantConfig config;
@@ -53,6 +62,7 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
     config.pilot.amplitude_rad = settings.amplitude;
     config.pilot.frequency_hz = settings.frequency;
     config.pilot.variability = settings.variability;
+    if (settings.encoder_bits != 0) config.encoder_bits = settings.encoder_bits;
     return std::make_unique<OneDofNodePlant>(config);
   }
   if (settings.plant == "hualex") {
@@ -61,6 +71,7 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
     config.pilot_motion.seed = settings.seed;
     config.pilot_motion.terrain = parse_hualex_terrain(settings.terrain);
     config.sensor_seed = settings.seed;
+    if (settings.encoder_bits != 0) config.encoder_bits = settings.encoder_bits;
     if (settings.duration_s > 0.0) config.max_duration_s = settings.duration_s + 1.0;
     return std::make_unique<OwningHualexNodePlant>(
         HualexAssets::load(find_deploy_dir()),

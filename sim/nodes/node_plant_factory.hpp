@@ -20,6 +20,7 @@ struct NodePlantSettings {
   std::string hualex_pilot = "B";  // hualex: pilot A | B | C
   std::string terrain = "flat";    // hualex: flat | slope | stairs
   double duration_s = 0.0;         // hualex: the pilot's schedule is precomputed this long (0: 600 s)
+  int encoder_bits = 0;  // the joints' encoders, 10..19; 0: the plant's (1dof 17, hualex 19)
 };
 
 // Throws std::invalid_argument with a message a user can act on (unknown plant, bad value), and

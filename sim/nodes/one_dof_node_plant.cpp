@@ -8,10 +8,19 @@
 namespace exo::sim {
 
 OneDofNodePlant::OneDofNodePlant(const OneDofNodePlantConfig& config)
-    : truth_((config.identified.validate(), config.identified.with_model_error(config.model_error))),
+    : truth_(
+          (config.identified.validate(), config.identified.with_model_error(config.model_error))),
+      encoder_bits_(config.encoder_bits),
       pilot_(config.pilot) {
   if (!(config.model_error >= 0.0 && config.model_error <= 1.0)) {
     throw std::invalid_argument("model_error must be in [0, 1]");
+  }
+  if (!estimation::valid_encoder_bits(encoder_bits_) ||
+      encoder_bits_ > estimation::kFeedbackTickBits) {
+    throw std::invalid_argument(
+        "encoder_bits must be " + std::to_string(estimation::kMinEncoderBits) + ".." +
+        std::to_string(estimation::kFeedbackTickBits) +
+        " (the feedback frame carries 19-bit ticks), got " + std::to_string(encoder_bits_));
   }
 }
 
@@ -37,7 +46,8 @@ void OneDofNodePlant::step(const std::array<double, kMaxNodeJoints>& torque_nm, 
 
 NodeSensorReadings OneDofNodePlant::sense() const {
   NodeSensorReadings readings;
-  readings.encoder_ticks[0] = estimation::angle_to_ticks(state_.position);
+  readings.encoder_bits = encoder_bits_;
+  readings.encoder_ticks[0] = estimation::angle_to_ticks(state_.position, readings.encoder_bits);
   readings.imu_acceleration_m_s2 = {0.0, 0.0, truth_.gravity_m_s2};
   return readings;
 }

@@ -21,6 +21,7 @@ struct OneDofNodePlantConfig {
   rig::OneDofParameters identified;  // the controller's model; the plant adds model_error
   double model_error = 0.0;          // true J, B, m = (1 + model_error) x identified
   PilotMotionConfig pilot;
+  int encoder_bits = 17;  // the rig's encoder (estimation::kEncoderBits); 10 .. 19 (the frame's)
 };
 
 class OneDofNodePlant final : public NodePlant {
@@ -43,6 +44,7 @@ class OneDofNodePlant final : public NodePlant {
 
  private:
   rig::OneDofParameters truth_;
+  int encoder_bits_;
   PilotMotion pilot_;
   rig::OneDofState state_{};
   std::uint64_t steps_ = 0;

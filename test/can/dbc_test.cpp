@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -37,9 +38,9 @@ TEST(HualexDbc, WorstCaseBusLoadIsBelow70PercentAt1Mbit) {
   // The codec's own table must give the same number (they describe the same schedule).
   const BusLoad codec_load = compute_bus_load(protocol_periodic_frames(), kBitrate_bps);
   EXPECT_DOUBLE_EQ(load.bits_per_second, codec_load.bits_per_second);
-  // 68.2 %: 2 x 125 (command, DLC 7) + 4 x 95 (feedback) bits per ms, plus the 100 Hz / 10 Hz
-  // frames (README, CAN).
-  EXPECT_NEAR(load.load_percent, 68.22, 0.005);
+  // 68.9 %: 2 x 115 (command, DLC 6) + 4 x 105 (feedback, DLC 5: the 19-bit encoder) bits per ms,
+  // plus the 100 Hz plantar, 50 Hz IMU and 10 Hz heartbeat frames (README, CAN).
+  EXPECT_NEAR(load.load_percent, 68.87, 0.005);
   // The naive design (a command frame per joint, DLC 5 with the same fields) would not fit, nor
   // would the per-leg frames at DLC 8 (a 16-bit counter): keep the reasons visible.
   std::vector<PeriodicFrame> per_joint_commands = periodic_frames(hualex_dbc());
@@ -56,34 +57,36 @@ TEST(HualexDbc, WorstCaseBusLoadIsBelow70PercentAt1Mbit) {
   EXPECT_GT(compute_bus_load(dlc8_commands, kBitrate_bps).load_percent, 70.0);
 }
 
-// A finer joint encoder (README "Assistance, measured": 19 bits let SAC meet the HUALEX goal in
-// process) does not fit the feedback frame's 32 bits (CRC 8, counter 4, encoder 17, status 3):
-// 19 or 20 bits make it DLC 5, which is over the budget, and still over with the DLC-6 command
-// frames (15-bit torque at 0.02 N m) that would pay for part of it. Kept visible, as above.
-TEST(HualexDbc, AFinerEncoderFitsTheBudgetOnlyWithShorterCommandsAndASlowerImu) {
-  std::vector<PeriodicFrame> dlc5_feedback = periodic_frames(hualex_dbc());
-  for (PeriodicFrame& frame : dlc5_feedback) {
-    if (frame.id >= kJointFeedbackBaseId && frame.id < kJointFeedbackBaseId + kJointCount) {
-      ASSERT_EQ(frame.dlc, 4);
-      frame.dlc = 5;
+// The 19-bit encoder (README "Assistance, measured": 17 bits leave SAC short of the HUALEX goal)
+// makes the feedback frame DLC 5, 10 more bit times per frame. It is paid for by the command
+// frames' enable and reserved bits (DLC 7 -> 6, a disabled joint sent as the raw -32768) and by
+// the backpack IMU at 50 Hz instead of 100. Either alone would not do: kept visible.
+TEST(HualexDbc, TheNineteenBitFeedbackFitsOnlyWithShorterCommandsAndASlowerImu) {
+  std::vector<PeriodicFrame> dlc7_commands = periodic_frames(hualex_dbc());
+  for (PeriodicFrame& frame : dlc7_commands) {
+    if (is_joint_torque_command_id(frame.id)) {
+      ASSERT_EQ(frame.dlc, 6);
+      frame.dlc = 7;
     }
   }
-  EXPECT_NEAR(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 72.22, 0.005);
-  for (PeriodicFrame& frame : dlc5_feedback) {
-    if (is_joint_torque_command_id(frame.id)) frame.dlc = 6;
-  }
-  EXPECT_NEAR(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 70.22, 0.005);
-  EXPECT_GT(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 70.0);
-  // What would fit (a protocol option, not built; README "Assistance, measured"): DLC-6 command
-  // frames that keep the 16-bit torques and drop the enable and reserved bits (a disabled joint as
-  // the out-of-range raw -32768), and the backpack IMU's two frames at 50 Hz instead of 100.
-  for (PeriodicFrame& frame : dlc5_feedback) {
+  EXPECT_NEAR(compute_bus_load(dlc7_commands, kBitrate_bps).load_percent, 70.87, 0.005);
+  std::vector<PeriodicFrame> imu_100hz = periodic_frames(hualex_dbc());
+  for (PeriodicFrame& frame : imu_100hz) {
     if (frame.id == kImuAccelerationId || frame.id == kImuAngularRateId) {
-      ASSERT_EQ(frame.rate_hz, 100.0);
-      frame.rate_hz = 50.0;
+      ASSERT_EQ(frame.rate_hz, 50.0);
+      frame.rate_hz = 100.0;
     }
   }
-  EXPECT_NEAR(compute_bus_load(dlc5_feedback, kBitrate_bps).load_percent, 68.87, 0.005);
+  EXPECT_NEAR(compute_bus_load(imu_100hz, kBitrate_bps).load_percent, 70.22, 0.005);
+  // The 17-bit feedback frame of before (DLC 4) with the DLC-7 commands and the 100 Hz IMU: 68.2 %.
+  for (PeriodicFrame& frame : imu_100hz) {
+    if (is_joint_torque_command_id(frame.id)) frame.dlc = 7;
+    if (frame.id >= kJointFeedbackBaseId && frame.id < kJointFeedbackBaseId + kJointCount) {
+      ASSERT_EQ(frame.dlc, 5);
+      frame.dlc = 4;
+    }
+  }
+  EXPECT_NEAR(compute_bus_load(imu_100hz, kBitrate_bps).load_percent, 68.22, 0.005);
 }
 
 TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
@@ -123,7 +126,10 @@ TEST(HualexDbc, MessagesMatchTheCodecFrameTable) {
 
 // Decodes every DBC signal of `frame` with the DBC's own start bit, length, sign and factor and
 // compares it with what the codec put there: the DBC is a true description of the codec.
-void expect_signals(const can_frame& frame, const std::map<std::string, double>& expected) {
+// A signal whose raw value is one of the DBC's named special values (VAL_, e.g. a torque's
+// "Disabled" -32768) lies outside the physical range on purpose: list it in `special`.
+void expect_signals(const can_frame& frame, const std::map<std::string, double>& expected,
+                    const std::set<std::string>& special = {}) {
   const DbcMessage* message = hualex_dbc().find_message(frame.can_id);
   ASSERT_NE(message, nullptr);
   ASSERT_EQ(message->signals.size(), expected.size()) << message->name;
@@ -131,6 +137,11 @@ void expect_signals(const can_frame& frame, const std::map<std::string, double>&
     const auto value = expected.find(signal.name);
     ASSERT_NE(value, expected.end()) << message->name << "." << signal.name;
     EXPECT_NEAR(signal.decode(frame), value->second, 1e-9) << message->name << "." << signal.name;
+    if (special.count(signal.name) != 0) {
+      EXPECT_TRUE(value->second < signal.minimum || value->second > signal.maximum)
+          << message->name << "." << signal.name;
+      continue;
+    }
     EXPECT_GE(value->second, signal.minimum) << message->name << "." << signal.name;
     EXPECT_LE(value->second, signal.maximum) << message->name << "." << signal.name;
   }
@@ -144,20 +155,20 @@ TEST(HualexDbc, SignalLayoutsDecodeWhatTheCodecEncodes) {
   command.counter = 211;
   std::array<can_frame, kLegCount> frames{};
   ASSERT_EQ(encode(command, frames), EncodeStatus::kOk);
-  expect_signals(frames[0], {{"Crc", frames[0].data[0]},
-                             {"Counter", 211},
-                             {"EnableHip", 1},
-                             {"EnableKnee", 0},
-                             {"TorqueHip", -300.0},
-                             {"TorqueKnee", 37.51}});
-  expect_signals(frames[1], {{"Crc", frames[1].data[0]},
-                             {"Counter", 211},
-                             {"EnableHip", 0},
-                             {"EnableKnee", 1},
-                             {"TorqueHip", 243.0},
-                             {"TorqueKnee", -0.01}});
-  // The bits no DBC signal covers (50..55) are the reserved ones: zero.
-  for (const can_frame& leg : frames) EXPECT_EQ(leg.data[6] & 0xFC, 0) << std::hex << leg.can_id;
+  // A disabled joint's torque field is the raw -32768 (-327.68 N m): the DBC's "Disabled".
+  expect_signals(frames[0],
+                 {{"Crc", frames[0].data[0]},
+                  {"Counter", 211},
+                  {"TorqueHip", -300.0},
+                  {"TorqueKnee", kTorqueDisabledRaw * kTorqueScale_Nm}},
+                 {"TorqueKnee"});
+  expect_signals(frames[1],
+                 {{"Crc", frames[1].data[0]},
+                  {"Counter", 211},
+                  {"TorqueHip", kTorqueDisabledRaw * kTorqueScale_Nm},
+                  {"TorqueKnee", -0.01}},
+                 {"TorqueHip"});
+  for (const can_frame& leg : frames) EXPECT_EQ(leg.len, 6) << std::hex << leg.can_id;
 
   for (std::uint8_t node = 0; node < kJointCount; ++node) {
     JointFeedback feedback{node, kMaxEncoderTicks - node, NodeStatus::kBooting, node};
@@ -166,6 +177,8 @@ TEST(HualexDbc, SignalLayoutsDecodeWhatTheCodecEncodes) {
                            {"Counter", node},
                            {"Status", 6},
                            {"EncoderTicks", kMaxEncoderTicks - node}});
+    // The bits no DBC signal covers (34..39) are the reserved ones: zero.
+    EXPECT_EQ(frame.data[4] & 0xFC, 0) << std::hex << frame.can_id;
   }
 
   for (std::uint8_t leg = 0; leg < kLegCount; ++leg) {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <variant>
 #include <vector>
 
 #include "can/bit_field.hpp"
@@ -104,8 +105,10 @@ TEST(Protocol, TorqueCommandRoundTripsAtTheLimits) {
   command.enable = {true, false, true, false};
   command.counter = 255;
   const auto back = round_trip(command);
+  // A disabled joint's field carries "disabled" (raw -32768), not its torque: it decodes as 0.
   for (std::size_t joint = 0; joint < kJointCount; ++joint) {
-    EXPECT_NEAR(back.torque_Nm[joint], command.torque_Nm[joint], 1e-9) << joint;
+    EXPECT_NEAR(back.torque_Nm[joint], command.enable[joint] ? command.torque_Nm[joint] : 0.0, 1e-9)
+        << joint;
     EXPECT_EQ(back.enable[joint], command.enable[joint]) << joint;
   }
   EXPECT_EQ(back.counter, 255);
@@ -114,9 +117,10 @@ TEST(Protocol, TorqueCommandRoundTripsAtTheLimits) {
   command.enable = {false, true, false, true};
   command.counter = 0;
   const auto swapped = round_trip(command);
-  EXPECT_NEAR(swapped.torque_Nm[0], kMaxTorque_Nm, 1e-9);
+  EXPECT_EQ(swapped.torque_Nm[0], 0.0);
   EXPECT_NEAR(swapped.torque_Nm[1], -kMaxTorque_Nm, 1e-9);
-  EXPECT_NEAR(swapped.torque_Nm[2], kTorqueScale_Nm, 1e-9);
+  EXPECT_EQ(swapped.torque_Nm[2], 0.0);
+  EXPECT_EQ(swapped.torque_Nm[3], 0.0);
   EXPECT_EQ(swapped.enable, command.enable);
   EXPECT_EQ(swapped.counter, 0);
 }
@@ -153,6 +157,7 @@ TEST(Protocol, TorqueIsRoundedToTheNearestStep) {
   for (double torque = -299.99; torque < 300.0; torque += 17.3) {
     JointTorqueCommand command;
     command.torque_Nm = {torque, -torque, torque / 2, 0.0};
+    command.enable = {true, true, true, true};
     const auto back = round_trip(command);
     for (std::size_t joint = 0; joint < kJointCount; ++joint) {
       EXPECT_LE(std::fabs(back.torque_Nm[joint] - command.torque_Nm[joint]),
@@ -338,8 +343,9 @@ TEST(Protocol, MalformedFramesAreRejectedWithTheirReason) {
   frame = good;
   frame.can_id |= CAN_RTR_FLAG;
   EXPECT_EQ(decode(frame, out), Rejection::kUnsupportedFormat);
+  // The 17-bit feedback frame of before 2026-12-24 (DLC 4) is no longer valid.
   frame = good;
-  frame.len = 5;
+  frame.len = 4;
   seal_frame(frame);
   EXPECT_EQ(decode(frame, out), Rejection::kWrongDlc);
   frame = good;
@@ -348,23 +354,34 @@ TEST(Protocol, MalformedFramesAreRejectedWithTheirReason) {
 
   // Status 7 is not a NodeStatus.
   EXPECT_EQ(decode(with_bits(good, 12, 3, 7), out), Rejection::kOutOfRange);
+  // Bits 34..39 are reserved; 15..33 are the 19-bit angle (all ones is a valid reading).
+  for (unsigned bit = 34; bit < 40; ++bit) {
+    EXPECT_EQ(decode(with_bits(good, bit, 1, 1), out), Rejection::kReservedBitsSet) << bit;
+  }
+  EXPECT_EQ(decode(with_bits(good, 15, 19, kMaxEncoderTicks), out), Rejection::kNone);
+  EXPECT_EQ(std::get<JointFeedback>(out.payload).encoder_ticks, kMaxEncoderTicks);
 
   const can_frame command_frame = encoded(LegTorqueCommand{});
   EXPECT_EQ(decode(with_bits(command_frame, 16, 16, 30001), out), Rejection::kOutOfRange);
-  EXPECT_EQ(decode(with_bits(command_frame, 32, 16, 0x8000), out),
-            Rejection::kOutOfRange);                                                   // -32768
+  EXPECT_EQ(decode(with_bits(command_frame, 32, 16, 0x8001), out),
+            Rejection::kOutOfRange);                                                   // -32767
   EXPECT_EQ(decode(with_bits(command_frame, 32, 16, 0x8AD0), out), Rejection::kNone);  // -30000
   EXPECT_EQ(decode(with_bits(command_frame, 16, 16, 30000), out), Rejection::kNone);
-  // Bits 50..55 are reserved; 48, 49 are the enable bits.
-  for (unsigned bit = 50; bit < 56; ++bit) {
-    EXPECT_EQ(decode(with_bits(command_frame, bit, 1, 1), out), Rejection::kReservedBitsSet) << bit;
+  // -32768 is "disabled": that joint decodes disabled at 0 N m, the other one as sent.
+  ASSERT_EQ(decode(with_bits(with_bits(command_frame, 32, 16, 0x8000), 16, 16, 1234), out),
+            Rejection::kNone);
+  const auto& half = std::get<LegTorqueCommand>(out.payload);
+  EXPECT_EQ(half.enable, (std::array<bool, kJointsPerLeg>{true, false}));
+  EXPECT_EQ(half.torque_Nm[1], 0.0);
+  EXPECT_NEAR(half.torque_Nm[0], 12.34, 1e-9);
+  // Neither the old single 8-byte command frame nor the per-leg DLC-7 frames of before 2026-12-24
+  // (enable bits) are valid under 0x010 any more.
+  for (const std::uint8_t len : {7, 8}) {
+    can_frame long_command = command_frame;
+    long_command.len = len;
+    seal_frame(long_command);
+    EXPECT_EQ(decode(long_command, out), Rejection::kWrongDlc) << int{len};
   }
-  EXPECT_EQ(decode(with_bits(command_frame, 49, 1, 1), out), Rejection::kNone);
-  // The old single 8-byte command frame is no longer valid under 0x010.
-  can_frame long_command = command_frame;
-  long_command.len = 8;
-  seal_frame(long_command);
-  EXPECT_EQ(decode(long_command, out), Rejection::kWrongDlc);
 
   const can_frame imu_frame = encoded(ImuAcceleration{});
   EXPECT_EQ(decode(with_bits(imu_frame, 48, 16, 32001), out), Rejection::kOutOfRange);

@@ -30,6 +30,7 @@ namespace exo::test {
 namespace {
 
 constexpr double kVelocityFaultLimit = 1.5 * 15.0;  // controller.yaml: 1.5 x velocity_limit_rad_s
+constexpr int kFaultPersistenceSamples = 20;        // SafetyLimits::fault_persistence_samples
 constexpr double kWarmUp_s = 6.0;  // boot, the classifier's stride period, the DMP prediction
 
 const hualex::HualexAssets& assets() {
@@ -183,12 +184,22 @@ TEST(ClusterCoresStallSafety, ARealOverVelocityStillLatchesAFault) {
     ASSERT_FALSE(r.plant_diverged);
     double beyond_from = -1.0, fault_from = -1.0, fault_until = -1.0;
     int beyond_samples = 0;
+    // The first run of samples beyond the limit long enough for the supervisor's persistence (20
+    // in a row): with the 19-bit encoders the estimate follows the knee within ~0.1 rad/s, so a
+    // shorter excursion (the runaway's first, ~19 ms before the knee nears its stop) does not
+    // fault, as it should not; the release's does.
+    double long_run_from = -1.0, run_from = -1.0;
+    int run = 0;
     controller::SafetyReason reason = controller::SafetyReason::kNone;
     for (const auto& s : r.trace) {
       if (s.time_s < runaway_at) continue;
       if (std::abs(s.exo_velocity[1]) > kVelocityFaultLimit) {
         if (beyond_from < 0) beyond_from = s.time_s;
         ++beyond_samples;
+        if (run++ == 0) run_from = s.time_s;
+        if (run == kFaultPersistenceSamples && long_run_from < 0) long_run_from = run_from;
+      } else {
+        run = 0;
       }
       if (s.mode == controller::SafetyMode::kFault) {
         if (fault_from < 0) {
@@ -199,10 +210,13 @@ TEST(ClusterCoresStallSafety, ARealOverVelocityStillLatchesAFault) {
       }
     }
     // The premise: the knee really was beyond the fault limit for longer than the persistence.
-    ASSERT_GT(beyond_samples, 25) << "the runaway did not over-speed the knee";
+    ASSERT_GE(long_run_from, 0.0) << "the runaway did not over-speed the knee for "
+                                  << kFaultPersistenceSamples << " samples in a row";
     ASSERT_GE(fault_from, 0.0) << "no fault for a real over-velocity";
-    // The estimator sees the knee from the end of the stall on.
-    double seen_from = beyond_from;
+    // Without a stall the fault is due once the knee has been beyond the limit for the
+    // persistence. With one, the estimator sees the knee from the end of the stall on, already
+    // beyond its range (no persistence for that check).
+    double seen_from = c.stalls.empty() ? long_run_from : beyond_from;
     for (const auto& st : c.stalls) seen_from = std::max(seen_from, st.start_s + st.duration_s);
     std::printf(
         "%s: knee beyond %.1f rad/s from %.3f s (%d samples), fault (%s) from %.3f s (%.0f "

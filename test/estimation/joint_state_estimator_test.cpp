@@ -37,6 +37,33 @@ TEST(AbsoluteEncoder, AFinerEncoderQuantisesAndWrapsAtItsOwnResolution) {
   EXPECT_TRUE(valid_encoder_bits(kEncoderBits));
 }
 
+// The feedback frame's 19-bit scale: a coarser encoder's ticks go out shifted and come back
+// exactly; values between its steps round to the nearest one (wrapping at the top); values no
+// frame holds, and resolutions the frame cannot carry, give -1, which the estimator rejects.
+TEST(AbsoluteEncoder, FeedbackTicksCarryAnyEncoderUpToNineteenBitsExactly) {
+  EXPECT_EQ(kFeedbackTickBits, 19);
+  for (const int32_t bits : {kMinEncoderBits, 17, 18, 19}) {
+    const int32_t top = ticks_per_revolution(bits) - 1;
+    for (const int32_t ticks : {0, 1, 12345 % (top + 1), top / 2, top}) {
+      const int32_t sent = to_feedback_ticks(ticks, bits);
+      EXPECT_GE(sent, 0);
+      EXPECT_LT(sent, ticks_per_revolution(kFeedbackTickBits));
+      EXPECT_EQ(from_feedback_ticks(sent, bits), ticks) << bits << " bits, " << ticks;
+      // The same angle whatever the resolution.
+      EXPECT_NEAR(sent * radians_per_tick(kFeedbackTickBits), ticks * radians_per_tick(bits),
+                  1e-12);
+    }
+  }
+  EXPECT_EQ(to_feedback_ticks(131071, 17), 524284);
+  EXPECT_EQ(from_feedback_ticks(5, 17), 1);       // 1.25 ticks of 17 bits
+  EXPECT_EQ(from_feedback_ticks(6, 17), 2);       // 1.5: half up
+  EXPECT_EQ(from_feedback_ticks(524287, 17), 0);  // 131071.75 wraps to 0
+  EXPECT_EQ(from_feedback_ticks(-1, 17), -1);
+  EXPECT_EQ(from_feedback_ticks(524288, 19), -1);
+  EXPECT_EQ(from_feedback_ticks(100, 20), -1);
+  EXPECT_EQ(from_feedback_ticks(100, kMinEncoderBits - 1), -1);
+}
+
 // The same jerk density with less quantisation noise: a larger gain, so less lag AND less noise
 // in the derivatives (what lets SAC on HUALEX carry more of the pilot: README "Assistance").
 TEST(JointStateEstimator, AFinerEncoderGivesFasterAndLessNoisyDerivatives) {

@@ -178,7 +178,8 @@ class SensorStream {
         const std::uint64_t k = ++index_;
         const double t = 0.001 * static_cast<double>(k);
         for (std::uint32_t j = 0; j < joints_; ++j) {
-          frame.encoder_ticks()[j] = estimation::angle_to_ticks(0.3 + 0.1 * std::sin(6.28 * t + j));
+          frame.encoder_ticks()[j] = estimation::angle_to_ticks(0.3 + 0.1 * std::sin(6.28 * t + j),
+                                                                estimation::kFeedbackTickBits);
         }
         const bool left_heel = static_cast<std::uint64_t>(t) % 2 == 0;
         frame.plantar_pressure({left_heel ? 3000.f : 300.f, left_heel ? 300.f : 3000.f,

@@ -96,7 +96,7 @@ void good_frame(std::uint64_t s, msg::SensorFrame& f) {
   f = msg::SensorFrame{};
   f.joint_count(4);
   for (std::size_t j = 0; j < 4; ++j)
-    f.encoder_ticks()[j] = estimation::angle_to_ticks(angle(j, s));
+    f.encoder_ticks()[j] = estimation::angle_to_ticks(angle(j, s), estimation::kFeedbackTickBits);
   insoles(s, f);
   f.imu_acceleration({0.0f, 0.0f, 9.81f});
   f.imu_angular_rate({0.0f, 0.0f, 0.0f});
@@ -115,7 +115,7 @@ enum class Kind {
   kInfImuRate,
   kImuBeyond,  // 1e6 m/s^2
   kTicksNegative,
-  kTicksBeyond,  // 131072
+  kTicksBeyond,  // 524288 (2^19: the feedback frame's ticks end at 2^19 - 1)
   kTicksMax,     // 2^31 - 1
   kJointCountZero,
   kJointCountOne,
@@ -130,7 +130,7 @@ constexpr int kKinds = 19;
 const char* kKindNames[kKinds] = {
     "good",          "NaN plantar",   "+Inf plantar",  "plantar 5000",
     "plantar -1",    "NaN IMU acc",   "+Inf IMU rate", "IMU 1e6",
-    "ticks -1",      "ticks 131072",  "ticks 2^31-1",  "joint_count 0",
+    "ticks -1",      "ticks 524288",  "ticks 2^31-1",  "joint_count 0",
     "joint_count 1", "joint_count 5", "node_status 7", "node_status 255",
     "stamp +10 s",   "stamp 2^64-2",  "index 3 behind"};
 
@@ -257,7 +257,7 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
         f.encoder_ticks()[j] = -1;
         break;
       case Kind::kTicksBeyond:
-        f.encoder_ticks()[j] = 131072;
+        f.encoder_ticks()[j] = 524288;
         break;
       case Kind::kTicksMax:
         f.encoder_ticks()[j] = std::numeric_limits<std::int32_t>::max();

@@ -268,7 +268,7 @@ TEST(StallProcess, AGapAfterWhichTheExtrapolationIsOffLatchesNoFault) {
     for (std::size_t j = 0; j < 4; ++j) {
       const double angle =
           j == 1 ? knee_angle(t) : 0.3 + 0.1 * std::sin(M_PI * t + static_cast<double>(j));
-      frame.encoder_ticks()[j] = estimation::angle_to_ticks(angle);
+      frame.encoder_ticks()[j] = estimation::angle_to_ticks(angle, estimation::kFeedbackTickBits);
     }
     // Heel and toe loaded alternately per leg (the classifier reports phases; the controller
     // needs a fresh one).

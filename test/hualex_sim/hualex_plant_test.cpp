@@ -122,7 +122,8 @@ TEST(HualexPlant, SensorsReflectContactAndMotion) {
       ++swing_n;
     }
     vertical_sum += r.imu_acceleration_m_s2[2];
-    for (int j = 0; j < 4; ++j) EXPECT_LT(r.encoder_ticks[static_cast<size_t>(j)], 1 << 17);
+    for (int j = 0; j < 4; ++j)
+      EXPECT_LT(r.encoder_ticks[static_cast<size_t>(j)], 1 << 19);  // 19-bit
   }
   EXPECT_GT(stance_heel / stance_n, swing_heel / swing_n + 1000.0);  // loaded foot: many counts
   EXPECT_NEAR(vertical_sum / 5000.0, 9.81, 0.1);  // the accelerometer's mean is gravity

@@ -161,9 +161,10 @@ TEST(ExoSimCli, TheFeasibilityWeightReachesTheLearner) {
 }
 
 TEST(ExoSimCli, EncoderBitsReachTheRunAndItsJson) {
-  const auto coarse = exo_sim("run --plant hualex --controller sac --alpha 4 --duration 8 --json");
-  const auto fine = exo_sim(
-      "run --plant hualex --controller sac --alpha 4 --duration 8 --encoder-bits 19 --json");
+  // HUALEX's encoders have 19 bits by default; 17 (the rig's) is coarser and costs SAC its goal.
+  const auto coarse = exo_sim(
+      "run --plant hualex --controller sac --alpha 4 --duration 8 --encoder-bits 17 --json");
+  const auto fine = exo_sim("run --plant hualex --controller sac --alpha 4 --duration 8 --json");
   ASSERT_EQ(coarse.exit_code, 0) << coarse.err;
   ASSERT_EQ(fine.exit_code, 0) << fine.err;
   const auto c = nlohmann::json::parse(coarse.out), f = nlohmann::json::parse(fine.out);
@@ -216,7 +217,7 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
                                  "run --plant hualex --encoder-bits 25",
                                  "run --plant hualex --stability-check project",
                                  "run --can-link",
-                                 "run --plant hualex --can-link --encoder-bits 19",
+                                 "run --plant hualex --can-link --encoder-bits 20",
                                  "experiment adaptation --seeds 0",
                                  "experiment adaptation --bogus",
                                  "experiment adaptation --before -5",

@@ -176,9 +176,78 @@ TEST_F(Fixture, LockstepIsDeterministicWhateverTheBootResends) {
   };
   const auto a = run(0), b = run(7);
   EXPECT_EQ(a.first, b.first);
-  EXPECT_EQ(a.second, b.second) << "plantar/IMU every 10th sample, by sample not by emission";
+  EXPECT_EQ(a.second, b.second) << "plantar every 10th sample, by sample not by emission";
   EXPECT_EQ(a.second[9], 2U);   // sample 10
   EXPECT_EQ(a.second[10], 0U);  // sample 11
+}
+
+// A four-joint plant whose encoders read fixed ticks at a given resolution.
+class FixedTicksPlant final : public NodePlant {
+ public:
+  FixedTicksPlant(int bits, std::array<int32_t, kMaxNodeJoints> ticks)
+      : bits_(bits), ticks_(ticks) {}
+  int joint_count() const override { return 4; }
+  double time_s() const override { return 0.0; }
+  void step(const std::array<double, kMaxNodeJoints>&, double) override {}
+  NodeSensorReadings sense() const override {
+    NodeSensorReadings r;
+    r.encoder_bits = bits_;
+    r.encoder_ticks = ticks_;
+    return r;
+  }
+  NodeTruth truth() const override { return {}; }
+  bool diverged() const override { return false; }
+
+ private:
+  int bits_;
+  std::array<int32_t, kMaxNodeJoints> ticks_;
+};
+
+// The feedback frame carries 19-bit ticks whatever the encoder resolves: a 19-bit reading as it
+// is, a 17-bit one x 4, and a reading no encoder of that resolution gives is not sent (counted).
+TEST(NodeEmulatorFourJoints, FeedbackCarriesNineteenBitTicksWhateverTheEncoder) {
+  auto first_feedback = [](NodePlant& plant) {
+    NodeEmulator emulator(plant, NodeEmulatorConfig{});
+    emulator.start();
+    std::vector<std::uint32_t> ticks;
+    for (const auto& f : feedback_of(drain(emulator))) ticks.push_back(f.encoder_ticks);
+    return std::make_pair(ticks, emulator.statistics().encode_failures);
+  };
+  FixedTicksPlant fine(19, {0, 1, 262144, 524287});
+  EXPECT_EQ(first_feedback(fine).first, (std::vector<std::uint32_t>{0, 1, 262144, 524287}));
+  FixedTicksPlant rig_like(17, {0, 1, 65536, 131071});
+  EXPECT_EQ(first_feedback(rig_like).first, (std::vector<std::uint32_t>{0, 4, 262144, 524284}));
+  FixedTicksPlant beyond(17, {5, 131072, -1, 7});
+  const auto sent = first_feedback(beyond);
+  EXPECT_EQ(sent.first, (std::vector<std::uint32_t>{20, 28}));
+  EXPECT_EQ(sent.second, 2U);
+  FixedTicksPlant too_fine(20, {0, 0, 0, 0});
+  EXPECT_EQ(first_feedback(too_fine).second, 4U);
+}
+
+// Plantar frames at 100 Hz, the IMU's two at 50 Hz (the CAN budget, test/can/dbc_test.cpp).
+TEST_F(Fixture, PlantarEveryTenthSampleImuEveryTwentieth) {
+  config.timing = NodeTiming::kLockstep;
+  NodeEmulator emulator(plant, config);
+  emulator.start();
+  drain(emulator);
+  std::size_t plantar = 0, acceleration = 0, rate = 0;
+  for (int k = 0; k < 100; ++k) {
+    emulator.on_frame(command_frame(0.0, true, static_cast<std::uint8_t>(k)));
+    ASSERT_EQ(emulator.lockstep_poll(false), Outcome::kStepped);
+    const auto frames = drain(emulator);
+    const std::uint64_t sample = emulator.sample_index();
+    const std::size_t imu = count_type(frames, can::FrameType::kImuAcceleration);
+    EXPECT_EQ(imu, sample % 20 == 0 ? 1U : 0U) << sample;
+    EXPECT_EQ(count_type(frames, can::FrameType::kPlantarPressure), sample % 10 == 0 ? 2U : 0U)
+        << sample;
+    plantar += count_type(frames, can::FrameType::kPlantarPressure);
+    acceleration += imu;
+    rate += count_type(frames, can::FrameType::kImuAngularRate);
+  }
+  EXPECT_EQ(plantar, 20U);
+  EXPECT_EQ(acceleration, 5U);
+  EXPECT_EQ(rate, 5U);
 }
 
 TEST_F(Fixture, RealtimeHoldsTheNewestCommandThenTimesOutToZeroTorque) {

@@ -21,8 +21,8 @@ void BM_EstimatorStep(benchmark::State& state) {
     f.joint_count = 4;
     f.node_ok_mask = 0xF;
     for (std::size_t j = 0; j < kMaxJoints; ++j) {
-      f.encoder_ticks[j] =
-          estimation::angle_to_ticks(0.4 * std::sin(w * t + static_cast<double>(j)));
+      f.encoder_ticks[j] = estimation::angle_to_ticks(
+          0.4 * std::sin(w * t + static_cast<double>(j)), estimation::kFeedbackTickBits);
     }
     f.imu_acceleration_mps2 = {0.3 * std::sin(w * t), 0.0, 9.81 + 0.5 * std::sin(2 * w * t)};
     f.imu_angular_rate_radps = {0.0, 0.1 * std::cos(w * t), 0.0};

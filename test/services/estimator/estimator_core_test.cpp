@@ -23,7 +23,8 @@ SensorSample frame_at(std::uint64_t index, double (*angle)(std::size_t, double),
   SensorSample s;
   s.joint_count = 4;
   const double t = 0.001 * static_cast<double>(index);
-  for (std::size_t j = 0; j < 4; ++j) s.encoder_ticks[j] = estimation::angle_to_ticks(angle(j, t));
+  for (std::size_t j = 0; j < 4; ++j)
+    s.encoder_ticks[j] = estimation::angle_to_ticks(angle(j, t), estimation::kFeedbackTickBits);
   s.node_ok_mask = ok_mask;
   s.imu_acceleration_mps2 = {0.0, 0.0, kGravity};
   s.sample_index = index;
@@ -39,6 +40,41 @@ TEST(EstimatorCore, RejectsJointCountsOtherThanOneOrFour) {
   EXPECT_THROW(EstimatorCore core(config), std::invalid_argument);
   config.joint_count = 1;
   EXPECT_NO_THROW(EstimatorCore core(config));
+}
+
+// sensor_frame carries the feedback frame's 19-bit ticks; the core reads them at the encoders'
+// resolution: the plant's by default (the rig 17, HUALEX 19), or as configured (10..19).
+TEST(EstimatorCore, ReadsNineteenBitTicksAtTheEncodersResolution) {
+  EstimatorConfig rig;
+  rig.joint_count = 1;
+  EXPECT_EQ(EstimatorCore(rig).config().encoder_bits, 17);
+  EXPECT_EQ(EstimatorCore(rig).config().joint.encoder_bits, 17);
+  EXPECT_EQ(EstimatorCore(EstimatorConfig{}).config().encoder_bits, 19);
+  for (const int bad : {-1, 9, 20, 24}) {
+    EstimatorConfig config;
+    config.encoder_bits = bad;
+    EXPECT_THROW(EstimatorCore core(config), std::invalid_argument) << bad;
+  }
+  // The rig over the bus equals a 17-bit filter fed the encoder directly, bit for bit.
+  EstimatorCore core(rig);
+  estimation::JointStateEstimatorConfig direct_config;
+  direct_config.encoder_bits = 17;
+  estimation::JointStateEstimator direct(direct_config);
+  for (std::uint64_t k = 0; k < 1000; ++k) {
+    const double angle = 0.4 * std::sin(6.0 * 0.001 * static_cast<double>(k));
+    const int32_t ticks = estimation::angle_to_ticks(angle, 17);
+    SensorSample s;
+    s.joint_count = 1;
+    s.node_ok_mask = 0x1;
+    s.sample_index = k;
+    s.encoder_ticks[0] = estimation::to_feedback_ticks(ticks, 17);
+    core.step(s);
+    const auto e = direct.step(ticks);
+    ASSERT_EQ(core.output().position_rad[0], e.position) << k;
+    ASSERT_EQ(core.output().velocity_radps[0], e.velocity) << k;
+    ASSERT_EQ(core.output().acceleration_radps2[0], e.acceleration) << k;
+  }
+  EXPECT_EQ(core.counters().rejected_frames(), 0U);
 }
 
 TEST(EstimatorCore, TracksRampsAndCopiesTheSampleIndex) {
@@ -166,7 +202,7 @@ TEST(EstimatorCore, RepeatedIndexIsNotAFilterStep) {
   const JointStateSample before = core.output();
   // The same index again, with a different reading (e.g. a lock-step re-send).
   SensorSample repeat = frame_at(499, ramp);
-  repeat.encoder_ticks[0] = estimation::angle_to_ticks(1.0);
+  repeat.encoder_ticks[0] = estimation::angle_to_ticks(1.0, estimation::kFeedbackTickBits);
   core.step(repeat);
   EXPECT_EQ(core.counters().repeated_frames, 1U);
   EXPECT_EQ(core.output().sample_index, 499U);
@@ -344,7 +380,7 @@ TEST(EstimatorCore, HostileFramesAreRejectedCountedAndLeaveNoTrace) {
         ++readings;
         break;
       case 5:
-        s.encoder_ticks[2] = 131072;
+        s.encoder_ticks[2] = 524288;  // 2^19: beyond the frame's ticks
         ++readings;
         break;
       case 6:

@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 using SensorFrameWriter = dds::Writer<exo::msg::SensorFrame, exo::msg::SensorFramePubSubType>;
 using JointStateReader = dds::Reader<exo::msg::JointState, exo::msg::JointStatePubSubType>;
 
-constexpr double kTicksPerRad = 131072.0 / 6.283185307179586;
+constexpr double kTicksPerRad = 524288.0 / 6.283185307179586;  // sensor_frame: 19-bit ticks
 
 TEST(EstimatorService, HelpExitsZero) {
   std::string err;

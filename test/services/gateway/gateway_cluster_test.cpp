@@ -181,9 +181,9 @@ void run_cluster(bool lockstep) {
     while (statuses.take_next(status)) ++statuses_seen;
     const bool stalled = answered_any && std::chrono::steady_clock::now() - last_answer > 50ms;
     if (fresh || (lockstep && stalled)) {
-      // A small restoring torque from the raw ticks (ticks near 2^17 are negative angles).
+      // A small restoring torque from the raw 19-bit ticks (ticks near 2^19 are negative angles).
       const std::int32_t ticks = frame.encoder_ticks()[0];
-      const double angle = (ticks > 65536 ? ticks - 131072 : ticks) * (6.283185307179586 / 131072);
+      const double angle = (ticks > 262144 ? ticks - 524288 : ticks) * (6.283185307179586 / 524288);
       command.torque()[0] = -5.0 * angle;
       command.sample_index(frame.sample_index());
       commands.publish(command);

@@ -947,7 +947,7 @@ TEST(GatewayCore, BusLoadIsTheWorstCaseBitsOfTheObservedFramesOverTheWindow) {
   EXPECT_EQ(core.statistics().bus_load_percent, 0.0) << "no complete window yet";
   core.poll(1000 * kMs);
   const double bits =
-      1000.0 * (4 * can::worst_case_frame_bits(4) + 2 * can::worst_case_frame_bits(7));
+      1000.0 * (4 * can::worst_case_frame_bits(5) + 2 * can::worst_case_frame_bits(6));
   EXPECT_NEAR(core.statistics().bus_load_percent, 100.0 * bits / 1e6, 1e-9);
   EXPECT_EQ(core.statistics().frames_sent, 2000U);
 }

@@ -63,7 +63,10 @@ TEST(GatewayWithNodes, SampleIndexMatchesTheNodesAndCommandsReachThePlant) {
     ASSERT_TRUE(gateway.take_sample(sample));
     EXPECT_EQ(sample.sample_index, nodes.sample_index());
     EXPECT_EQ(sample.node_ok_mask, 1U);
-    EXPECT_EQ(sample.encoder_ticks[0], plant.sense().encoder_ticks[0]);
+    // The rig's 17-bit reading, in the feedback frame's 19-bit scale (x 4).
+    const sim::NodeSensorReadings sensed = plant.sense();
+    ASSERT_EQ(sensed.encoder_bits, 17);
+    EXPECT_EQ(sample.encoder_ticks[0], 4 * sensed.encoder_ticks[0]);
     gateway.poll(now);
   }
   const auto stats = gateway.statistics();
