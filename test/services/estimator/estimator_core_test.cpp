@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -285,10 +286,46 @@ TEST(WalkingSpeedEstimator, ForwardAccelerationIsIntegratedThenLeaksToTheCadence
   EXPECT_LT(std::abs(speed.speed_mps()), 0.05);
 }
 
+// The backpack IMU's frames come at 50 Hz (the CAN budget) and the gateway holds each value for
+// the 20 samples until the next: the walking speed from a walking trunk's motion (2 Hz steps with
+// harmonics, pitch sway) and a 1 Hz hip sweep stays within 2 % of the one from 1 kHz readings.
+TEST(WalkingSpeedEstimator, AFiftyHertzImuHeldBetweenFramesGivesTheSameSpeed) {
+  WalkingSpeedEstimator every_sample, held_50hz;
+  double held_force[3] = {0.0, 0.0, kGravity}, held_rate[3] = {0.0, 0.0, 0.0};
+  double largest_difference = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const double t = 0.001 * k;
+    const double pitch = 0.05 * std::sin(2 * kPi * 2.0 * t);
+    const double pitch_rate = 0.05 * 2 * kPi * 2.0 * std::cos(2 * kPi * 2.0 * t);
+    const double forward =
+        0.8 * std::sin(2 * kPi * 2.0 * t) + 0.3 * std::sin(2 * kPi * 4.0 * t + 1.0);
+    const double force[3] = {forward - kGravity * std::sin(pitch), 0.0,
+                             kGravity * std::cos(pitch) + 1.5 * std::sin(2 * kPi * 4.0 * t)};
+    const double rate[3] = {0.0, pitch_rate, 0.0};
+    const double hip = 0.35 * std::sin(2 * kPi * 1.0 * t);
+    if (k % 20 == 0) {
+      for (int axis = 0; axis < 3; ++axis) {
+        held_force[axis] = force[axis];
+        held_rate[axis] = rate[axis];
+      }
+    }
+    const double a = every_sample.step(force, rate, hip);
+    const double b = held_50hz.step(held_force, held_rate, hip);
+    if (t > 5.0) largest_difference = std::max(largest_difference, std::abs(a - b));
+  }
+  EXPECT_GE(held_50hz.counters().strides, 15U);
+  EXPECT_GT(every_sample.speed_mps(), 0.5);  // walking
+  // 2 % of the speed, a tenth of the estimator's stated +-20 % against a treadmill.
+  EXPECT_LT(largest_difference, 0.02 * every_sample.speed_mps());
+  std::printf("50 Hz held IMU: walking speed (%.3f m/s) within %.4f m/s of the 1 kHz one\n",
+              every_sample.speed_mps(), largest_difference);
+}
+
 // A buggy or compromised gateway: frames with a wrong joint_count, a node status no node sends
 // or a stamp from the future are rejected whole (nothing changes, nothing to publish); NaN / Inf
-// or out-of-range IMU values never reach the walking speed; encoder ticks outside the 17-bit range
-// are rejected per joint. No output value is non-finite or derived from the bad input.
+// or out-of-range IMU values never reach the walking speed; encoder ticks outside the feedback
+// frame's 19-bit range are rejected per joint. No output value is non-finite or derived from the
+// bad input.
 TEST(EstimatorCore, HostileFramesAreRejectedCountedAndLeaveNoTrace) {
   EstimatorCore core(EstimatorConfig{});
   EstimatorCore clean(EstimatorConfig{});  // the same good frames only
