@@ -73,7 +73,7 @@ constexpr std::uint8_t kNodeHeartbeatDlc = 5;
 // Scaling (physical = raw * scale) and valid ranges. Raw values outside the valid range are
 // rejected by the decoder as out of range (they can only come from a faulty sender).
 // Torque: 16-bit signed at 0.01 N m (raw +-32767 would be +-327.67 N m). Valid: |raw| <= 30000, and
-// kTorqueDisabledRaw (-32768), which means "joint disabled" (the command frame's only enable bit),
+// kTorqueDisabledRaw (-32768), which means "joint disabled" (the command frame has no enable bit),
 // +-300 N m: HUALEX's hydraulic actuator model peaks at 243 N m per joint (hip and knee, at the
 // best moment arm; common/hualex/hydraulic_actuator.*), so 300 leaves 23 % margin, and the raw
 // values beyond it stay invalid (a sender gone wrong, not a big torque). 0.01 N m is far below
@@ -103,7 +103,7 @@ constexpr std::int8_t kMaxTemperature_degC = 125;
 // State a node reports in its feedback and heartbeat (3 bits; 7 is invalid).
 enum class NodeStatus : std::uint8_t {
   kActive = 0,          // enabled, applying the commanded torque
-  kDisabled = 1,        // healthy, enable bit clear: holding zero torque
+  kDisabled = 1,        // healthy, commanded disabled (raw -32768): holding zero torque
   kCommandTimeout = 2,  // node watchdog: no valid command within its timeout, zero torque
   kEncoderFault = 3,
   kActuatorFault = 4,  // hydraulic pressure or valve driver

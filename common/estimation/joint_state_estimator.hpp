@@ -68,9 +68,9 @@ struct JointStateEstimatorConfig {
   // filter on the newest ("No lock-out"); >= 2.
   int reacquire_after_rejections = 3;
   // The encoder's resolution, bits per revolution (absolute_encoder.hpp): the readings' range and
-  // the quantisation noise the gain is computed for. The nodes' encoders and the CAN frames have
-  // 17; a finer one (in-process only) lowers the noise, so the same jerk density gives a faster
-  // filter.
+  // the quantisation noise the gain is computed for: 17 on the rig (the default), 19 on HUALEX
+  // (the feedback frame's 19-bit ticks are read back at this resolution: absolute_encoder.hpp). A
+  // finer one lowers the noise, so the same jerk density gives a faster filter.
   int32_t encoder_bits = kEncoderBits;
 };
 

@@ -305,7 +305,7 @@ GatewayCore::CommandVerdict GatewayCore::on_command(const CommandRequest& comman
     withholding_ = false;
     queue_event(GatewayEvent::Kind::kCommandsForwarded, 0, 0.0, now_ns);
   }
-  can::JointTorqueCommand frame_command;  // all torques 0, all enable bits clear
+  can::JointTorqueCommand frame_command;  // all torques 0, every joint disabled
   if (command.enable && !withholding_) {
     // Every joint first: one bad torque rejects the whole command (sent disabled, never clamped).
     GatewayEvent rejection;
@@ -373,7 +373,7 @@ void GatewayCore::send_disable(std::uint64_t now_ns) noexcept {
       (frame_index_used_ && newest_cycle_.sample_index <= last_frame_index_)) {
     return;
   }
-  can::JointTorqueCommand disable;  // all torques 0, all enable bits clear
+  can::JointTorqueCommand disable;  // all torques 0, every joint disabled (raw -32768 on the bus)
   disable.counter = can::command_counter(newest_cycle_.sample_index);
   newest_cycle_.answered = true;
   frame_index_used_ = true;

@@ -17,7 +17,7 @@
 //
 // Commands come as one frame per leg (0x010 joints 0-1, 0x011 joints 2-3); the rig's single
 // joint is joint 0, so it needs only the left leg's frame.
-// Real time: each tick applies, per leg, the newest valid command frame (enable bit clear ->
+// Real time: each tick applies, per leg, the newest valid command frame (joint disabled ->
 // 0 N m), steps the plant, sends the new sample. A frame is valid when it passes the rolling
 // counter check of its leg's stream (8-bit counter, can::kCommandCounterMaxDelta): a repeated,
 // replayed or held-back frame is behind the last one accepted and is rejected. Node watchdog, per
@@ -95,7 +95,7 @@ class NodeEmulator {
   std::uint64_t sample_index() const noexcept { return sample_index_; }
   const NodeEmulatorStatistics& statistics() const noexcept { return stats_; }
   const NodeEmulatorConfig& config() const noexcept { return config_; }
-  // The torques applied at the last step (after enable bits and the watchdog).
+  // The torques applied at the last step (after the disabled joints and the watchdog).
   const std::array<double, kMaxNodeJoints>& applied_torque() const noexcept { return applied_; }
   can::NodeStatus joint_status(std::size_t joint) const noexcept { return status_[joint]; }
 

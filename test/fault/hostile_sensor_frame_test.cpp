@@ -2,7 +2,7 @@
 // real exo-estimator and a real exo-gait: a walking pattern (joint angles on a sine, insoles
 // loaded in stance, IMU at rest) with every 10th frame hostile after the first second:
 // Inf / negative / beyond-12-bit plantar pressures, NaN / Inf / beyond-range IMU values,
-// encoder ticks outside the 17-bit range, joint_count 0, 1 and 5, node_status 7 and 255,
+// encoder ticks outside the feedback frame's 19-bit range, joint_count 0, 1 and 5, node_status 7 and 255,
 // stamps 10 s and 2^64 ahead, a sample_index 3 behind. Asserted on every joint_state and
 // gait_phase they publish:
 //   - nothing non-finite, no position off the true angle by more than 5 mrad, no velocity beyond

@@ -49,7 +49,8 @@ TEST(HualexSimulation, SacReducesInteractionTorqueVersusNoController) {
 
 // A finer encoder lowers the estimator's noise, so the same jerk density gives a faster filter and
 // SAC, which feeds the estimated acceleration back, leaves the pilot less (README "Assistance,
-// measured": 20 s, pilot B, alpha 4: 0.367 of the unassisted interaction at 17 bits, 0.342 at 19).
+// measured": 20 s, pilot B, alpha 4: 0.367 of the unassisted interaction at 17 bits, 0.343 at 19,
+// HUALEX's encoders).
 TEST(HualexSimulation, AFinerEncoderLetsSacCarryMoreOfThePilotsLoad) {
   auto with_bits = [](int bits) {
     auto sc = scenario(control::ControllerMode::kSac, 4.0, 10.0);

@@ -80,7 +80,7 @@ TEST(IdlRoundTrip, SensorFrameAndGaitPhase) {
   exo::msg::SensorFrame f;
   f.header(header(99, 7));
   f.joint_count(4);
-  f.encoder_ticks({0, 131071, 65536, 12});
+  f.encoder_ticks({0, 524287, 65536, 12});
   f.plantar_pressure({1.f, 2.f, 3.f, 4.f});
   f.imu_acceleration({0.f, 0.f, 9.81f});
   f.imu_angular_rate({0.1f, -0.1f, 0.f});

@@ -1,5 +1,5 @@
 // Cost of one estimator step (reported by `deploy/exo bench`, never asserted): EstimatorCore on a
-// HUALEX SensorFrame, four Kalman filters on 17-bit encoder ticks plus the IMU walking speed.
+// HUALEX SensorFrame, four Kalman filters on 19-bit encoder ticks plus the IMU walking speed.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

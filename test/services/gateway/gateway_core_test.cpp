@@ -933,7 +933,7 @@ TEST(GatewayCore, RejectedFramesAreCountedByReason) {
 
 TEST(GatewayCore, BusLoadIsTheWorstCaseBitsOfTheObservedFramesOverTheWindow) {
   GatewayCore core(GatewayConfig{});
-  // One second of 4 feedback frames (DLC 4) received and 1 command (2 frames, DLC 7) sent per ms.
+  // One second of 4 feedback frames (DLC 5) received and 1 command (2 frames, DLC 6) sent per ms.
   std::uint8_t counter = 0;
   std::array<can_frame, can::kLegCount> command{};
   ASSERT_EQ(can::encode(can::JointTorqueCommand{}, command), can::EncodeStatus::kOk);
