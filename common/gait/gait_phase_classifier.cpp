@@ -82,6 +82,8 @@ GaitPhaseClassifier::GaitPhaseClassifier(const GaitPhaseClassifierConfig& config
               config_.max_stride_period_s > config_.min_stride_period_s,
           "need 0 < min_stride_period_s < max_stride_period_s");
   require(config_.overdue_stride_factor >= 1.0, "overdue_stride_factor must be >= 1");
+  require(config_.max_unmeasured_s >= 0.0 && std::isfinite(config_.max_unmeasured_s),
+          "max_unmeasured_s must be >= 0 (0: off)");
 }
 
 void GaitPhaseClassifier::seed(CellState& cell, double reading, double time_s) {
@@ -122,7 +124,7 @@ void GaitPhaseClassifier::update_cell(CellState& cell, double reading, double dt
 
 void GaitPhaseClassifier::record_heel_strike(FootState& foot, LegPhaseEstimate& leg,
                                              double event_time_s) {
-  if (leg.stride_count > 0) {
+  if (leg.stride_count > 0 && !foot.period_broken) {
     const double period = event_time_s - leg.last_heel_strike_time_s;
     if (period >= config_.min_stride_period_s && period <= config_.max_stride_period_s) {
       leg.stride_period_s =
@@ -135,6 +137,7 @@ void GaitPhaseClassifier::record_heel_strike(FootState& foot, LegPhaseEstimate& 
       ++foot.counters.rejected_stride_periods;
     }
   }
+  foot.period_broken = false;
   leg.last_heel_strike_time_s = event_time_s;
   ++leg.stride_count;
   leg.heel_strike = true;
@@ -152,6 +155,23 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
       (leg.phase == LegPhase::swing && foot.candidate) ? LegPhase::stance : leg.phase;
   double foot_load = -std::numeric_limits<double>::infinity();
   bool established = false;
+  bool any_reading = false;
+  for (std::size_t c = 0; c < config_.cells_per_foot; ++c)
+    any_reading |= std::isfinite(readings[c]);
+  if (any_reading) {
+    foot.measured = true;
+    foot.last_reading_s = time_s;
+    foot.stale = false;
+  } else if (foot.measured && config_.max_unmeasured_s > 0.0 &&
+             time_s - foot.last_reading_s > config_.max_unmeasured_s) {
+    // Stale (header comment): unknown, no load, until the next reading.
+    if (!foot.stale) ++foot.counters.stale_episodes;
+    foot.stale = true;
+    foot.period_broken = true;
+    ++foot.counters.stale_samples;
+    foot.candidate = false;
+    leg.phase = LegPhase::unknown;
+  }
   for (std::size_t c = 0; c < config_.cells_per_foot; ++c) {
     CellState& cell = foot.cells[c];
     double reading = readings[c];
@@ -168,7 +188,11 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
       seed(cell, reading, time_s);
       continue;  // its first reading seeds it, as the first sample seeds the others
     }
-    update_cell(cell, reading, time_s - cell.time_s, adapt_phase);
+    // After a gap longer than the stale timeout the trackers step as if max_unmeasured_s had
+    // passed: a 2 s silence must not pull a floor 86 % of the way up to a stance reading.
+    double dt_s = time_s - cell.time_s;
+    if (config_.max_unmeasured_s > 0.0) dt_s = std::min(dt_s, config_.max_unmeasured_s);
+    update_cell(cell, reading, dt_s, adapt_phase);
     cell.time_s = time_s;
     const double contrast = cell.loaded - cell.floor;
     cell.established = contrast > config_.min_contrast_to_noise * cell.noise && contrast > 0.0;
@@ -181,9 +205,9 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
       if (fraction < config_.load_off_fraction) cell.loaded_flag = false;
     }
   }
-  if (!established) {
+  if (!established || foot.stale) {
     // No usable contrast (not yet seen a step, or standing still for long): keep the last
-    // decided phase.
+    // decided phase. Stale: `unknown`, set above.
     leg.load_fraction = 0.0;
   } else {
     leg.load_fraction = foot_load;

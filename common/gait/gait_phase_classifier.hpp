@@ -44,6 +44,17 @@
 // 10; its noise median went to 0 and any wobble passed for contrast: a swinging foot classified
 // as loaded for its whole first stride.) A cell is seeded (floor = loaded = its reading) by its
 // own first finite reading, not by the first sample; until seeded it gives no load.
+//
+// A foot whose cells have all been unmeasured for longer than max_unmeasured_s, after it was
+// measured once, is stale: its plantar source stopped (a lost frame stream, a dead sensor or
+// node), so its last phase and load say nothing about the foot now. Its phase becomes `unknown`
+// and its load 0 (the law then treats the leg as at its start-up, with the swing model and no
+// load share, rather than holding a stance model on a leg that may swing), counted once per
+// episode in stale_episodes and per sample in stale_samples. Its next finite reading ends the
+// episode and classifies the foot again from its load, as at start-up; the trackers then step by
+// at most max_unmeasured_s, not by the whole gap (which pulled a floor up to a stance reading),
+// and the first heel strike after it gives no stride period (the strides in the silence were not
+// seen: the gap would pass for one long stride).
 
 #include <array>
 #include <cstddef>
@@ -90,6 +101,9 @@ struct GaitPhaseClassifierConfig {
   double min_stride_period_s = 0.3;  // periods outside [min, max] are rejected (counted)
   double max_stride_period_s = 4.0;
   double overdue_stride_factor = 1.5;
+  // Longer without a finite reading from any of its cells: the foot is stale (header comment).
+  // 0.1 s is 10 of the 100 Hz plantar frames in a row; 0 turns the rule off.
+  double max_unmeasured_s = 0.1;
 };
 
 struct LegPhaseEstimate {
@@ -124,6 +138,8 @@ struct GaitPhaseCounters {
   std::uint64_t clamped_progress_samples = 0;
   std::uint64_t overdue_strides = 0;
   std::uint64_t non_finite_readings = 0;  // not measured: the cell not updated (header comment)
+  std::uint64_t stale_episodes = 0;       // the foot unmeasured for > max_unmeasured_s
+  std::uint64_t stale_samples = 0;        // samples classified `unknown` for it
 };
 
 class GaitPhaseClassifier {
@@ -160,6 +176,10 @@ class GaitPhaseClassifier {
     bool candidate = false;
     double candidate_start_s = 0.0;
     bool overdue_counted = false;
+    bool measured = false;        // a finite reading of any of its cells has come
+    double last_reading_s = 0.0;  // of its newest finite reading
+    bool stale = false;           // in a stale episode (header comment)
+    bool period_broken = false;   // a stale episode since the last heel strike: no period from it
     GaitPhaseCounters counters;
   };
 

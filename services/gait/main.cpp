@@ -66,6 +66,7 @@ int exo::services::gait_main(int argc, char** argv) {
   double load_on_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_on_fraction;
   double load_off_fraction = exo::gait::GaitPhaseClassifierConfig{}.load_off_fraction;
   int status_period_ms = 1000;
+  double plantar_timeout_ms = 1e3 * exo::gait::GaitPhaseClassifierConfig{}.max_unmeasured_s;
   options.add("joints", joints, "active joints: 4 (HUALEX) or 1 (1-DOF rig: nothing to classify, "
                                 "exits 0)")
       ->check(CLI::IsMember({1, 4}));
@@ -75,6 +76,11 @@ int exo::services::gait_main(int argc, char** argv) {
   options.add("load_off_fraction", load_off_fraction,
               "foot load fraction that ends a stance (hysteresis: < load_on_fraction)")
       ->check(CLI::Range(0.0, 1.0));
+  options
+      .add("plantar_timeout_ms", plantar_timeout_ms,
+           "a foot without a plantar value this long (its source stopped) is classified "
+           "unknown, no load, until it reports again (logged, counted); 0: off")
+      ->check(CLI::Range(0.0, 10000.0));
   options.add("status_period_ms", status_period_ms, "GaitStatus period")
       ->check(CLI::Range(10, 3600000));
   return exo::service::run_node(options, argc, argv, [&](exo::service::Node& node) {
@@ -89,6 +95,7 @@ int exo::services::gait_main(int argc, char** argv) {
     exo::gait::GaitCoreConfig config;
     config.classifier.load_on_fraction = load_on_fraction;
     config.classifier.load_off_fraction = load_off_fraction;
+    config.classifier.max_unmeasured_s = 1e-3 * plantar_timeout_ms;
     auto core = exo::service::validate_config(
         [&] { return std::make_unique<exo::gait::GaitCore>(config); });
 
@@ -148,6 +155,22 @@ int exo::services::gait_main(int argc, char** argv) {
           "future_stamp={}",
           c.pressure_invalid, c.joint_count_mismatches, c.node_status_invalid, c.future_stamps);
     };
+    // A foot whose plantar values stopped (gait_phase_classifier.hpp, "stale") is logged once per
+    // episode: its phase is unknown until it reports again.
+    std::array<std::uint64_t, 2> logged_stale{};
+    auto log_stale = [&] {
+      const std::array<const exo::gait::GaitPhaseCounters*, 2> feet{&last.left_classifier,
+                                                                    &last.right_classifier};
+      for (std::size_t f = 0; f < 2; ++f) {
+        if (feet[f]->stale_episodes == logged_stale[f]) continue;
+        logged_stale[f] = feet[f]->stale_episodes;
+        log.warn(
+            "{} foot: no plantar value for over {:.0f} ms (its source stopped?): phase unknown "
+            "until it reports again ({} episodes)",
+            f == 0 ? "left" : "right", 1e3 * core->classifier().config().max_unmeasured_s,
+            logged_stale[f]);
+      }
+    };
     exo::msg::GaitStatus status;
     exo::service::PeriodicSchedule status_due(static_cast<std::uint64_t>(status_period_ms) *
                                               1'000'000ULL);
@@ -158,6 +181,7 @@ int exo::services::gait_main(int argc, char** argv) {
       node.watchdog();
       report.take(last);
       log_rejections();
+      log_stale();
       if (status_due.due()) {
         to_status(last, reader.counters().lost, status);
         status_writer.publish(status);
@@ -171,14 +195,18 @@ int exo::services::gait_main(int argc, char** argv) {
     node.stopping();
     report.take(last);
     log_rejections();
+    log_stale();
     const auto& c = last.counters;
     log.info(
         "stopped frames={} published={} repeated={} restarts={} rejected_frames={} "
         "plantar_unmeasured_frames={} strides left={} right={} rejected_knocks left={} right={} "
+        "plantar_stale_episodes left={} right={} plantar_stale_samples left={} right={} "
         "sensor_frames_lost={}",
         c.frames, writer.counters().written, c.repeated_frames, c.restarts, c.rejected_frames(),
         c.pressure_unmeasured, c.left_strides, c.right_strides,
         last.left_classifier.rejected_knocks, last.right_classifier.rejected_knocks,
+        last.left_classifier.stale_episodes, last.right_classifier.stale_episodes,
+        last.left_classifier.stale_samples, last.right_classifier.stale_samples,
         reader.counters().lost);
     return exo::service::kExitOk;
   });

@@ -573,5 +573,90 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
   EXPECT_GE(gs.last_rejection_sample_index(), kLast - 200);
 }
 
+// The left foot's plantar source stops (NaN in every frame: what the gateway sends when no
+// plantar frame comes) for 1 s while everything else goes on: the real exo-gait classifies the
+// left leg `unknown` with no load once it has been silent for its plantar_timeout_ms (100 ms),
+// logs it once, counts it in its stopped line, leaves the right leg alone, and classifies the left
+// leg again when its values come back.
+TEST(HostileSensorFrame, AStoppedPlantarSourceReadsUnknownAfterTheTimeoutAndIsLogged) {
+  const std::string dir = output_directory("hostile_sensor_frame_stale");
+  ServiceProcess gait(EXO_GAIT_EXE, {"--joints", "4", "--status-period-ms", "200"}, kDomain,
+                      "hostile_sf_stale", dir + "/gait");
+  dds::DdsContext context(context_config(kDomain, "hostile_sf_stale", "gateway-peer"));
+  dds::Writer frames(context, topics::kSensorFrame);
+  std::mutex mutex;
+  std::vector<PhaseRecord> phases;
+  phases.reserve(8000);
+  dds::Reader phase_reader(
+      context, topics::kGaitPhase.with_profile(dds::qos::kStream1kHzLog),
+      [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        phases.push_back({g.sample_index(), g.left(), g.right(), g.left_progress(),
+                          g.right_progress(), g.left_cycle_frequency_hz(),
+                          g.right_cycle_frequency_hz(), g.left_load_fraction(),
+                          g.right_load_fraction()});
+      });
+  ASSERT_TRUE(exo::test::wait_for_matched(frames, 1, 15s)) << gait.stderr_text();
+  ASSERT_TRUE(exo::test::wait_for_matched(phase_reader, 1, 15s)) << gait.stderr_text();
+  std::this_thread::sleep_for(300ms);
+
+  constexpr std::uint64_t kStop = 4000, kResume = 5000, kEnd = 7500;
+  msg::SensorFrame f;
+  auto next = Clock::now();
+  for (std::uint64_t s = kFirst; s <= kEnd; ++s) {
+    good_frame(s, f);
+    if (s >= kStop && s < kResume) {
+      f.plantar_pressure()[0] = kNanF;
+      f.plantar_pressure()[1] = kNanF;
+    }
+    frames.publish(f);
+    next += 1ms;
+    std::this_thread::sleep_until(next);
+  }
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(gait.signal_and_wait(SIGTERM, 10s), 0) << gait.stderr_text();
+  std::vector<PhaseRecord> ph;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ph = phases;
+  }
+  // Per window: outputs received, the left leg unknown among them, the right leg unknown, and
+  // (after the return) the left leg on the pattern.
+  std::size_t held = 0, held_unknown = 0, stale = 0, stale_unknown = 0, stale_loaded = 0,
+              right_unknown = 0, back = 0, back_agree = 0;
+  for (const PhaseRecord& r : ph) {
+    const double t = 0.001 * static_cast<double>(r.index);
+    if (r.index > 2000) right_unknown += r.right == msg::LegPhase::PHASE_UNKNOWN;
+    if (r.index >= kStop && r.index < kStop + 90) {
+      ++held;
+      held_unknown += r.left == msg::LegPhase::PHASE_UNKNOWN;
+    } else if (r.index >= kStop + 110 && r.index < kResume) {
+      ++stale;
+      stale_unknown += r.left == msg::LegPhase::PHASE_UNKNOWN;
+      stale_loaded += r.left_load > 0.0;
+    } else if (r.index >= kResume + 1500) {
+      ++back;
+      const bool stance = in_stance(t, 0.0);
+      back_agree += r.left == (stance ? msg::LegPhase::PHASE_STANCE : msg::LegPhase::PHASE_SWING);
+    }
+  }
+  std::printf(
+      "left plantar stopped 1 s: first 90 ms %zu of %zu outputs unknown, from 110 ms %zu of %zu "
+      "unknown (%zu with a load), right leg unknown %zu, left after the return %zu of %zu on "
+      "the pattern\n",
+      held_unknown, held, stale_unknown, stale, stale_loaded, right_unknown, back_agree, back);
+  ASSERT_GT(stale, 500U) << "too few gait_phase outputs received";
+  ASSERT_GT(back, 500U);
+  EXPECT_EQ(held_unknown, 0U) << "unknown before the timeout";
+  EXPECT_EQ(stale_unknown, stale) << "a known phase for a foot silent beyond the timeout";
+  EXPECT_EQ(stale_loaded, 0U);
+  EXPECT_EQ(right_unknown, 0U);
+  EXPECT_GT(static_cast<double>(back_agree), 0.9 * static_cast<double>(back));
+  const std::string glog = gait.stderr_text();
+  EXPECT_TRUE(has(glog, "left foot: no plantar value for over 100 ms")) << glog;
+  EXPECT_FALSE(has(glog, "right foot: no plantar value")) << glog;
+  EXPECT_TRUE(has(glog, "plantar_stale_episodes left=1 right=0")) << glog;
+}
+
 }  // namespace
 }  // namespace exo::fault_test

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -403,6 +404,95 @@ TEST(GaitPhaseClassifier, ReadingsSentOnceAmongNotMeasuredSamplesScoreAsTheReadi
   EXPECT_GT(interleaved, 0.95);
   // At least as well: between readings the phase machine's debounce still runs on the 1 kHz clock.
   EXPECT_GE(interleaved, alone - 0.005);
+}
+
+// The left foot's plantar source stops for 2 s (NaN: what the gateway sends when no frame
+// comes) in mid-walk while the right foot's goes on: the left leg holds its phase for up to
+// max_unmeasured_s (0.1 s), then reads `unknown` with no load (stale, one episode), the right leg
+// is untouched; when the readings come back the left leg is classified again from its load and
+// agrees with the truth as before. With the rule off the left leg held its last phase and load
+// for the whole 2 s.
+TEST(GaitPhaseClassifier, AFootWhosePlantarSourceStopsGoesUnknownAfterTheTimeout) {
+  GaitTraceSpec spec;
+  spec.signal = PlantarSignal::insole_adc_counts;
+  spec.duration_s = 16.0;
+  spec.noise = 10.0;
+  spec.seed = 5;
+  const SyntheticGaitTrace trace = make_gait_trace(spec);
+  const double stop_s = 8.0, resume_s = 10.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Run {
+    double held_max_s = 0.0;          // longest time the left leg kept a known phase while stopped
+    std::size_t unknown_samples = 0;  // left unknown while stopped
+    double load_while_stopped = 0.0;  // largest left load fraction 0.2 s after the stop
+    double right_agreement = 0.0;     // while the left was stopped
+    double left_agreement_after = 0.0;  // from 1.5 s after the readings came back
+    GaitPhaseCounters counters;
+  };
+  const auto run = [&](double max_unmeasured_s, bool stop = true) {
+    GaitPhaseClassifierConfig config = insole_config();
+    config.max_unmeasured_s = max_unmeasured_s;
+    GaitPhaseClassifier classifier(config);
+    Run r;
+    std::size_t right_agree = 0, right_scored = 0, left_agree = 0, left_scored = 0;
+    for (std::size_t k = 0; k < trace.time_s.size(); ++k) {
+      const double t = trace.time_s[k];
+      FootPressures p = trace.pressures[k];
+      const bool stopped = stop && t >= stop_s && t < resume_s;
+      if (stopped) std::fill(p.left.begin(), p.left.end(), nan);
+      const GaitPhaseEstimate e = classifier.step(p, t);
+      if (t >= stop_s && t < resume_s) {
+        if (e.left().phase == LegPhase::unknown) {
+          ++r.unknown_samples;
+        } else {
+          r.held_max_s = std::max(r.held_max_s, t - stop_s);
+        }
+        if (t > stop_s + 0.2)
+          r.load_while_stopped = std::max(r.load_while_stopped, e.left().load_fraction);
+        ++right_scored;
+        right_agree +=
+            e.right().phase == (trace.right_stance[k] ? LegPhase::stance : LegPhase::swing);
+      } else if (t >= resume_s + 1.5) {
+        ++left_scored;
+        left_agree += e.left().phase == (trace.left_stance[k] ? LegPhase::stance : LegPhase::swing);
+      }
+    }
+    r.right_agreement = static_cast<double>(right_agree) / static_cast<double>(right_scored);
+    r.left_agreement_after = static_cast<double>(left_agree) / static_cast<double>(left_scored);
+    r.counters = classifier.counters(Foot::left);
+    return r;
+  };
+  const Run on = run(0.1), off = run(0.0), never_stopped = run(0.1, false);
+  std::printf(
+      "left plantar source stopped 2 s: known phase held %.3f s, then unknown %zu samples "
+      "(%llu episode); right leg agreement %.3f; left agreement after %.3f (never stopped %.3f; "
+      "rule off: held %.3f s, %zu unknown)\n",
+      on.held_max_s, on.unknown_samples,
+      static_cast<unsigned long long>(on.counters.stale_episodes), on.right_agreement,
+      on.left_agreement_after, never_stopped.left_agreement_after, off.held_max_s,
+      off.unknown_samples);
+  // The last reading at 7.999 s: stale once more than 0.1 s later (the sample at 8.099 or 8.100,
+  // by rounding), so 1900 +- 1 of the 2000 stopped samples are unknown.
+  EXPECT_LE(on.held_max_s, 0.1 + 1e-9);
+  EXPECT_GE(on.held_max_s, 0.098);
+  EXPECT_NEAR(static_cast<double>(on.unknown_samples), 1900.0, 1.0);
+  EXPECT_EQ(on.load_while_stopped, 0.0);
+  EXPECT_EQ(on.counters.stale_episodes, 1U);
+  EXPECT_EQ(on.counters.stale_samples, on.unknown_samples);
+  EXPECT_GT(on.right_agreement, 0.95);
+  // Classified again as well as in the same window of a walk whose source never stopped.
+  EXPECT_GE(on.left_agreement_after, never_stopped.left_agreement_after - 0.01);
+  EXPECT_EQ(never_stopped.counters.stale_episodes, 0U);
+  EXPECT_EQ(never_stopped.unknown_samples, 0U);
+  EXPECT_EQ(off.unknown_samples, 0U);  // the rule off: the last phase held throughout
+  EXPECT_GT(off.held_max_s, 1.99);
+  EXPECT_EQ(off.counters.stale_episodes, 0U);
+  EXPECT_THROW(GaitPhaseClassifier([] {
+                 GaitPhaseClassifierConfig c;
+                 c.max_unmeasured_s = -1.0;
+                 return c;
+               }()),
+               std::invalid_argument);
 }
 
 }  // namespace
