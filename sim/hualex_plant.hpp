@@ -75,8 +75,9 @@ struct HualexPlantConfig {
   double plantar_offset_counts = 150.0;
   double plantar_counts_per_newton = 3500.0 / 600.0;  // ~4000 counts at 0.9 x body weight of 70 kg
   double plantar_noise_counts = 12.0;
-  // Joint encoders, bits per revolution (estimation/absolute_encoder.hpp). The nodes' and the CAN
-  // frames' 17; in process a finer one can be modelled (`exo-sim run --encoder-bits`).
+  // Joint encoders, bits per revolution (estimation/absolute_encoder.hpp): HUALEX's 19, what the
+  // CAN feedback frames carry; others can be modelled (`exo-sim run --encoder-bits`, up to 19
+  // with the CAN link).
   int encoder_bits = estimation::kHualexEncoderBits;
   // IMU.
   double imu_acceleration_noise_m_s2 = 0.05;

@@ -22,9 +22,9 @@
 //    node sends (> can::NodeStatus::kBooting = 6), or stamped more than max_future_stamp_ns
 //    after it was received (when the shell passes both times) is rejected whole: no filter
 //    step, the sample clock does not move, nothing to publish (rejected() is true);
-//  - an encoder reading outside the feedback frame's 19-bit range or an implausible jump is rejected per joint by
-//    the joint filter (rejected_readings; the joint is predicted; readings that keep agreeing
-//    with each other but not with the prediction restart it: reacquisitions);
+//  - an encoder reading outside the feedback frame's 19-bit range or an implausible jump is
+//    rejected per joint by the joint filter (rejected_readings; the joint is predicted; readings
+//    that keep agreeing with each other but not with the prediction restart it: reacquisitions);
 //  - a non-finite IMU value or one beyond the protocol's range (|a| <= 160 m/s^2, |w| <= 32
 //    rad/s) is not given to the walking-speed estimator (imu_rejected; the speed is held).
 // Every rejection, whole frame or value, is also noted as counters().last_rejection with its
