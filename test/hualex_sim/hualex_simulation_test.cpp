@@ -83,7 +83,7 @@ TEST(HualexSimulation, EncoderBitsMustAgreeAndFitTheCanLink) {
 // [--can-link]` measures it (model error 10 %, seed 1): SAC alpha 4 leaves every pilot <= 0.35 of
 // the unassisted RMS interaction torque with < 1 % of joint-steps saturated, over the CAN link as
 // the cluster has it too. Measured 2026-12-24 (19-bit encoders): 0.348 / 0.343 / 0.338 with the
-// link, 0.65-0.81 % saturated; with 17-bit encoders it was 0.363 / 0.363 / 0.356.
+// link, 0.67-0.81 % saturated; with 17-bit encoders it was 0.363 / 0.363 / 0.356.
 TEST(HualexSimulation, SacAlpha4CarriesTwoThirdsOfEveryPilotsLoadThroughTheCanLink) {
   for (const auto pilot : {hualex::PilotId::kA, hualex::PilotId::kB, hualex::PilotId::kC}) {
     const auto run_with = [pilot](control::ControllerMode mode) {
