@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "metrics/tracking_metrics.hpp"
 #include "parallel_jobs.hpp"
 #include "plot/figure.hpp"
 
@@ -220,13 +221,10 @@ HualexScenario adaptation_scenario(const AdaptationCondition& condition, std::ui
 
 AdaptationScore adaptation_score(const HualexRunResult& run) {
   AdaptationScore s;
-  double nmse = 0.0, sq = 0.0;
-  for (const auto& j : run.last_window) {
-    nmse += j.nmse;
-    sq += j.rms_interaction_torque_nm * j.rms_interaction_torque_nm;
-  }
+  double nmse = 0.0;
+  for (const auto& j : run.last_window) nmse += j.nmse;
   s.nmse = nmse / 4.0;
-  s.rms_interaction_nm = std::sqrt(sq / 4.0);
+  s.rms_interaction_nm = metrics::rms_interaction_over_joints(run.last_window);
   s.diverged = run.diverged;
   return s;
 }

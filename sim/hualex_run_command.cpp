@@ -11,6 +11,7 @@
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
 #include "io/csv_writer.hpp"
+#include "metrics/tracking_metrics.hpp"
 
 namespace exo::sim {
 namespace {
@@ -121,7 +122,6 @@ int run_hualex_command(const HualexRunOptions& o) {
   j["seed"] = o.seed;
   j["encoder_bits"] = o.encoder_bits;
   j["can_link"] = o.can_link;
-  double rms_sum = 0.0;
   for (int k = 0; k < 4; ++k) {
     const auto jk = static_cast<size_t>(k);
     const char* name = control::hualex_joint_name(k);
@@ -130,9 +130,8 @@ int run_hualex_command(const HualexRunOptions& o) {
     if (!o.learn) {
       j["joints"][name]["gains"] = {{"alpha", sc.gains[jk].alpha}, {"p", sc.gains[jk].p}, {"d", sc.gains[jk].d}};
     }
-    rms_sum += run.whole_run[jk].rms_interaction_torque_nm * run.whole_run[jk].rms_interaction_torque_nm;
   }
-  j["rms_interaction_torque_nm"] = std::sqrt(rms_sum / 4.0);
+  j["rms_interaction_torque_nm"] = metrics::rms_interaction_over_joints(run.whole_run);
   j["phase_agreement"] = {{"left", run.phase_agreement[0]}, {"right", run.phase_agreement[1]}};
   if (agent) {
     const auto actor_s = learning::convergence_time_s(hualex_actor_loss(*agent));

@@ -16,6 +16,7 @@
 #include "cli_error.hpp"
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
+#include "metrics/tracking_metrics.hpp"
 #include "parallel_jobs.hpp"
 #include "progress_reporter.hpp"
 
@@ -84,9 +85,7 @@ double mean_over_environments(const std::array<HualexRunResult, 3>& runs, int jo
 }
 
 double rms_interaction(const HualexRunResult& run) {
-  double sum = 0.0;
-  for (const auto& s : run.last_window) sum += s.rms_interaction_torque_nm * s.rms_interaction_torque_nm;
-  return std::sqrt(sum / 4.0);
+  return metrics::rms_interaction_over_joints(run.last_window);
 }
 
 double mean_rms_interaction(const std::array<HualexRunResult, 3>& runs) {

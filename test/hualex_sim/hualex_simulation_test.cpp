@@ -17,12 +17,9 @@ const HualexAssets& assets() {
   return a;
 }
 
-// RMS interaction torque over the four joints (sqrt of the mean of their squared RMS: the joints'
-// samples are equally many), as exo-sim run's JSON reports it.
+// RMS interaction torque over the four joints, as exo-sim run's JSON reports it.
 double rms_over_joints(const std::array<metrics::TrackingSummary, 4>& joints) {
-  double sum_sq = 0.0;
-  for (const auto& joint : joints) sum_sq += std::pow(joint.rms_interaction_torque_nm, 2);
-  return std::sqrt(sum_sq / 4.0);
+  return metrics::rms_interaction_over_joints(joints);
 }
 
 HualexScenario scenario(control::ControllerMode mode, double alpha, double duration_s) {

@@ -1,0 +1,1 @@
+exo_test(test_tracking_metrics SOURCES tracking_metrics_test.cpp LIBS exo_metrics)
