@@ -159,6 +159,13 @@ struct PhaseRecord {
   msg::LegPhase left, right;
   double left_progress, right_progress, left_frequency, right_frequency, left_load, right_load;
 };
+PhaseRecord record_of(const msg::GaitPhase& g) {
+  return {g.sample_index(),        g.left(),
+          g.right(),               g.left_progress(),
+          g.right_progress(),      g.left_cycle_frequency_hz(),
+          g.right_cycle_frequency_hz(), g.left_load_fraction(),
+          g.right_load_fraction()};
+}
 
 // key=value tokens of the last line containing `marker`.
 std::map<std::string, std::uint64_t> summary(const std::string& log, const std::string& marker) {
@@ -208,10 +215,7 @@ TEST(HostileSensorFrame, NothingNonFiniteOrDerivedFromBadFramesReachesJointState
       context, topics::kGaitPhase.with_profile(dds::qos::kStream1kHzLog),
       [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
         std::lock_guard<std::mutex> lock(mutex);
-        phases.push_back({g.sample_index(), g.left(), g.right(), g.left_progress(),
-                          g.right_progress(), g.left_cycle_frequency_hz(),
-                          g.right_cycle_frequency_hz(), g.left_load_fraction(),
-                          g.right_load_fraction()});
+        phases.push_back(record_of(g));
       });
   LatestReader estimator_status(context, topics::kEstimatorStatus);
   LatestReader gait_status(context, topics::kGaitStatus);
@@ -591,10 +595,7 @@ TEST(HostileSensorFrame, AStoppedPlantarSourceReadsUnknownAfterTheTimeoutAndIsLo
       context, topics::kGaitPhase.with_profile(dds::qos::kStream1kHzLog),
       [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
         std::lock_guard<std::mutex> lock(mutex);
-        phases.push_back({g.sample_index(), g.left(), g.right(), g.left_progress(),
-                          g.right_progress(), g.left_cycle_frequency_hz(),
-                          g.right_cycle_frequency_hz(), g.left_load_fraction(),
-                          g.right_load_fraction()});
+        phases.push_back(record_of(g));
       });
   ASSERT_TRUE(exo::test::wait_for_matched(frames, 1, 15s)) << gait.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(phase_reader, 1, 15s)) << gait.stderr_text();
