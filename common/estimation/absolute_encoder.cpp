@@ -12,13 +12,23 @@ int32_t angle_to_ticks(double angle_rad, int32_t bits) {
   return static_cast<int32_t>(wrapped);
 }
 
+namespace {
+
+// The resolutions the feedback frame can carry, and a reading's range at one of them.
+bool fits_feedback_frame(int32_t ticks, int32_t bits) {
+  return valid_encoder_bits(bits) && bits <= kFeedbackTickBits && ticks >= 0 &&
+         ticks < ticks_per_revolution(bits);
+}
+
+}  // namespace
+
 int32_t to_feedback_ticks(int32_t ticks, int32_t bits) {
-  return ticks << (kFeedbackTickBits - bits);
+  return fits_feedback_frame(ticks, bits) ? ticks << (kFeedbackTickBits - bits) : -1;
 }
 
 int32_t from_feedback_ticks(int32_t feedback_ticks, int32_t bits) {
-  if (!valid_encoder_bits(bits) || bits > kFeedbackTickBits || feedback_ticks < 0 ||
-      feedback_ticks >= ticks_per_revolution(kFeedbackTickBits)) {
+  if (!fits_feedback_frame(feedback_ticks, kFeedbackTickBits) || !valid_encoder_bits(bits) ||
+      bits > kFeedbackTickBits) {
     return -1;
   }
   const int32_t shift = kFeedbackTickBits - bits;

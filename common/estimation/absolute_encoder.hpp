@@ -35,8 +35,9 @@ constexpr double radians_per_tick(int32_t bits) {
 // must be valid_encoder_bits().
 int32_t angle_to_ticks(double angle_rad, int32_t bits = kEncoderBits);
 
-// A `bits`-bit reading in the feedback frame's 19-bit scale (ticks << (19 - bits)). `bits` must be
-// valid_encoder_bits() and <= kFeedbackTickBits, `ticks` in 0 .. 2^bits - 1.
+// A `bits`-bit reading in the feedback frame's 19-bit scale (ticks << (19 - bits)); -1 (nothing to
+// send) when `bits` is not valid_encoder_bits() and <= kFeedbackTickBits or `ticks` is outside
+// 0 .. 2^bits - 1.
 int32_t to_feedback_ticks(int32_t ticks, int32_t bits);
 // A feedback frame's 19-bit value as a `bits`-bit reading, rounded to the nearest tick of that
 // encoder (modulo 2^bits): exact for what to_feedback_ticks() sent. -1 (an out-of-range reading,

@@ -166,18 +166,15 @@ void NodeEmulator::emit_sample(std::uint64_t count) {
   for (std::size_t joint = 0; joint < joints_; ++joint) {
     can::JointFeedback feedback;
     feedback.node = static_cast<std::uint8_t>(joint);
-    // The frame's 19-bit scale, whatever the encoder resolves (can/protocol.hpp).
-    const std::int32_t ticks = readings.encoder_ticks[joint];
-    const bool readable = estimation::valid_encoder_bits(readings.encoder_bits) &&
-                          readings.encoder_bits <= estimation::kFeedbackTickBits && ticks >= 0 &&
-                          ticks < estimation::ticks_per_revolution(readings.encoder_bits);
-    feedback.encoder_ticks = readable ? static_cast<std::uint32_t>(estimation::to_feedback_ticks(
-                                            ticks, readings.encoder_bits))
-                                      : 0U;
+    // The frame's 19-bit scale, whatever the encoder resolves (can/protocol.hpp); -1: a reading
+    // no such encoder gives, not sent.
+    const std::int32_t sent =
+        estimation::to_feedback_ticks(readings.encoder_ticks[joint], readings.encoder_bits);
+    feedback.encoder_ticks = sent < 0 ? 0U : static_cast<std::uint32_t>(sent);
     feedback.status = status_[joint];
     feedback.counter = feedback_counter_[joint];
     feedback_counter_[joint] = static_cast<std::uint8_t>((feedback_counter_[joint] + 1) & 0x0FU);
-    if (!readable || can::encode(feedback, frame) != can::EncodeStatus::kOk) {
+    if (sent < 0 || can::encode(feedback, frame) != can::EncodeStatus::kOk) {
       ++stats_.encode_failures;
     } else {
       queue(frame);

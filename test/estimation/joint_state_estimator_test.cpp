@@ -62,6 +62,9 @@ TEST(AbsoluteEncoder, FeedbackTicksCarryAnyEncoderUpToNineteenBitsExactly) {
   EXPECT_EQ(from_feedback_ticks(524288, 19), -1);
   EXPECT_EQ(from_feedback_ticks(100, 20), -1);
   EXPECT_EQ(from_feedback_ticks(100, kMinEncoderBits - 1), -1);
+  EXPECT_EQ(to_feedback_ticks(131072, 17), -1);  // no 17-bit encoder reads that
+  EXPECT_EQ(to_feedback_ticks(-1, 19), -1);
+  EXPECT_EQ(to_feedback_ticks(0, 20), -1);  // finer than the frame carries
 }
 
 // The same jerk density with less quantisation noise: a larger gain, so less lag AND less noise
