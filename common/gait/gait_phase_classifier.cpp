@@ -155,15 +155,17 @@ void GaitPhaseClassifier::update_foot(FootState& foot, LegPhaseEstimate& leg,
       (leg.phase == LegPhase::swing && foot.candidate) ? LegPhase::stance : leg.phase;
   double foot_load = -std::numeric_limits<double>::infinity();
   bool established = false;
+  // The foot's newest reading is its seeded cells' newest (a cell's time_s is its last reading's).
   bool any_reading = false;
-  for (std::size_t c = 0; c < config_.cells_per_foot; ++c)
+  double last_reading_s = -std::numeric_limits<double>::infinity();  // none yet: never stale
+  for (std::size_t c = 0; c < config_.cells_per_foot; ++c) {
     any_reading |= std::isfinite(readings[c]);
+    if (foot.cells[c].seeded) last_reading_s = std::max(last_reading_s, foot.cells[c].time_s);
+  }
   if (any_reading) {
-    foot.measured = true;
-    foot.last_reading_s = time_s;
     foot.stale = false;
-  } else if (foot.measured && config_.max_unmeasured_s > 0.0 &&
-             time_s - foot.last_reading_s > config_.max_unmeasured_s) {
+  } else if (std::isfinite(last_reading_s) && config_.max_unmeasured_s > 0.0 &&
+             time_s - last_reading_s > config_.max_unmeasured_s) {
     // Stale (header comment): unknown, no load, until the next reading.
     if (!foot.stale) ++foot.counters.stale_episodes;
     foot.stale = true;

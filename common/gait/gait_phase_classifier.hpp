@@ -176,8 +176,6 @@ class GaitPhaseClassifier {
     bool candidate = false;
     double candidate_start_s = 0.0;
     bool overdue_counted = false;
-    bool measured = false;        // a finite reading of any of its cells has come
-    double last_reading_s = 0.0;  // of its newest finite reading
     bool stale = false;           // in a stale episode (header comment)
     bool period_broken = false;   // a stale episode since the last heel strike: no period from it
     GaitPhaseCounters counters;
