@@ -1,6 +1,7 @@
 #include "can_fault/can_fault_injector.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -38,6 +39,14 @@ void CanFaultConfig::validate() const {
   if (silent_node < -1 || silent_node >= static_cast<int>(can::kJointCount)) {
     throw std::invalid_argument("silent_node must be 0..3 (or -1: none), got " +
                                 std::to_string(silent_node));
+  }
+  for (std::size_t id = 0; id < drop_ids.size(); ++id) {
+    if (drop_ids.test(id) && can::frame_index(static_cast<canid_t>(id)) < 0) {
+      char text[8];
+      std::snprintf(text, sizeof text, "0x%03zX", id);
+      throw std::invalid_argument(std::string("drop id ") + text +
+                                  " is not a frame of the protocol (nothing would be dropped)");
+    }
   }
   if (!(flood_fps >= 0.0 && flood_fps <= 100000.0)) {
     throw std::invalid_argument("flood_fps must be in 0..100000, got " + std::to_string(flood_fps));
@@ -123,6 +132,10 @@ void CanFaultInjector::on_frame(const can_frame& frame, std::uint64_t now_ns) {
   if (faulted) {
     if (is_frame_of_node(frame.can_id, config_.silent_node)) {
       ++stats_.silenced;
+      return;
+    }
+    if (config_.drop_ids.test(frame.can_id & CAN_SFF_MASK)) {
+      ++stats_.id_dropped;
       return;
     }
     if (hit(config_.drop_percent)) {

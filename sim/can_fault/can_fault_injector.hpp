@@ -6,6 +6,8 @@
 // Each received frame draws its fate from a seeded RNG (std::mt19937_64), in this order, the
 // first that hits wins (a test configures one fault at a time):
 //   silent node   every frame of that node (feedback, heartbeat, its plantar frame) is dropped
+//   dropped id    every frame of a chosen protocol id is dropped (one source stops: a foot's
+//                 plantar frame, the IMU, one node's heartbeat, a leg's commands)
 //   drop          the frame is lost
 //   corrupt       one bit of the payload flipped, CRC left as it was (-> bad CRC at the receiver)
 //   wrong DLC     one byte more (or, at 8, one less), resealed (-> wrong DLC)
@@ -24,6 +26,7 @@
 #include <linux/can.h>
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <deque>
 #include <random>
@@ -44,6 +47,9 @@ struct CanFaultConfig {
   double stale_percent = 0.0;
   double unknown_id_percent = 0.0;
   int silent_node = -1;  // 0..3, -1: none
+  // Protocol ids whose every frame is dropped (can::frame_index(id) >= 0; validate() refuses any
+  // other id: nothing would be dropped).
+  std::bitset<CAN_SFF_MASK + 1> drop_ids;
   double flood_fps = 0.0;
   canid_t flood_id = 0x000;  // the highest priority, not a protocol id
   double start_s = 0.0;      // fault window start, from the first frame
@@ -64,6 +70,7 @@ struct CanFaultStatistics {
   std::uint64_t frames_out = 0;  // everything handed to the shell, injected frames included
   std::uint64_t dropped = 0;
   std::uint64_t silenced = 0;  // dropped as the silent node's
+  std::uint64_t id_dropped = 0;  // dropped as a frame of drop_ids
   std::uint64_t corrupted = 0;
   std::uint64_t wrong_dlc = 0;
   std::uint64_t delayed = 0;

@@ -68,25 +68,36 @@ void forward(Direction& direction, std::uint64_t stop_at_ns) {
   }
 }
 
+// An 11-bit CAN id in decimal or 0x hex; false for anything else.
+bool parse_can_id(const std::string& text, canid_t& id) {
+  try {
+    std::size_t used = 0;
+    const unsigned long value = std::stoul(text, &used, 0);
+    if (used != text.size() || value > CAN_SFF_MASK) return false;
+    id = static_cast<canid_t>(value);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 void print_summary(const Direction& d) {
   const exo::sim::CanFaultStatistics& s = d.injector.statistics();
-  std::printf("exo-can-fault: summary direction=%s frames_in=%llu frames_out=%llu dropped=%llu "
-              "silenced=%llu corrupted=%llu wrong_dlc=%llu delayed=%llu reordered=%llu "
-              "duplicated=%llu stale_injected=%llu unknown_id_injected=%llu flood_injected=%llu "
-              "send_failures=%llu\n",
-              d.name, static_cast<unsigned long long>(s.frames_in),
-              static_cast<unsigned long long>(s.frames_out),
-              static_cast<unsigned long long>(s.dropped),
-              static_cast<unsigned long long>(s.silenced),
-              static_cast<unsigned long long>(s.corrupted),
-              static_cast<unsigned long long>(s.wrong_dlc),
-              static_cast<unsigned long long>(s.delayed),
-              static_cast<unsigned long long>(s.reordered),
-              static_cast<unsigned long long>(s.duplicated),
-              static_cast<unsigned long long>(s.stale_injected),
-              static_cast<unsigned long long>(s.unknown_id_injected),
-              static_cast<unsigned long long>(s.flood_injected),
-              static_cast<unsigned long long>(d.send_failures));
+  std::printf(
+      "exo-can-fault: summary direction=%s frames_in=%llu frames_out=%llu dropped=%llu "
+      "silenced=%llu id_dropped=%llu corrupted=%llu wrong_dlc=%llu delayed=%llu reordered=%llu "
+      "duplicated=%llu stale_injected=%llu unknown_id_injected=%llu flood_injected=%llu "
+      "send_failures=%llu\n",
+      d.name, static_cast<unsigned long long>(s.frames_in),
+      static_cast<unsigned long long>(s.frames_out), static_cast<unsigned long long>(s.dropped),
+      static_cast<unsigned long long>(s.silenced), static_cast<unsigned long long>(s.id_dropped),
+      static_cast<unsigned long long>(s.corrupted), static_cast<unsigned long long>(s.wrong_dlc),
+      static_cast<unsigned long long>(s.delayed), static_cast<unsigned long long>(s.reordered),
+      static_cast<unsigned long long>(s.duplicated),
+      static_cast<unsigned long long>(s.stale_injected),
+      static_cast<unsigned long long>(s.unknown_id_injected),
+      static_cast<unsigned long long>(s.flood_injected),
+      static_cast<unsigned long long>(d.send_failures));
 }
 
 }  // namespace
@@ -95,13 +106,15 @@ int main(int argc, char** argv) {
   CLI::App app(
       "exo-can-fault: forwards CAN frames between the nodes' bus and the gateway's bus, injecting "
       "faults (drop, corrupt, wrong DLC, delay, reorder, duplicate, stale counters, unknown ids, a "
-      "silent node, a flood) with a seeded RNG; prints what it did per direction when it stops. "
+      "silent node, one id's frames dropped, a flood) with a seeded RNG; prints what it did per "
+      "direction when it stops. "
       "Percentages apply to every frame of a faulted direction inside the fault window.");
   std::string nodes_bus, gateway_bus, faulted = "to-gateway";
   exo::sim::CanFaultConfig config;
   std::uint64_t seed = 1;
   double duration_s = 0.0;
   std::string flood_id = "0x000";
+  std::vector<std::string> drop_ids;
   std::string injection_log;
   app.add_option("--nodes-bus", nodes_bus, "the node controllers' bus URI, e.g. udp://239.0.0.2:47001")
       ->required();
@@ -128,6 +141,10 @@ int main(int argc, char** argv) {
                  "frames followed by a sealed copy under an id outside the protocol")->check(percent);
   app.add_option("--silent-node", config.silent_node, "drop every frame of this node (0..3)")
       ->check(CLI::Range(0, 3));
+  app.add_option(
+      "--drop-id", drop_ids,
+      "drop every frame of this protocol id (decimal or 0x hex; repeatable), e.g. 0x030: "
+      "the left foot's plantar frame");
   app.add_option("--flood-fps", config.flood_fps, "inject this many frames per second")
       ->check(CLI::Range(0.0, 100000.0));
   app.add_option("--flood-id", flood_id, "11-bit id of the flood frames (decimal or 0x hex)")
@@ -145,19 +162,25 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
-    std::size_t used = 0;
-    const unsigned long id = std::stoul(flood_id, &used, 0);
-    if (used != flood_id.size() || id > CAN_SFF_MASK) throw std::invalid_argument("");
-    config.flood_id = static_cast<canid_t>(id);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "exo-can-fault: %s\n", e.what());
     return 2;
-  } catch (const std::exception&) {
+  }
+  if (!parse_can_id(flood_id, config.flood_id)) {
     std::fprintf(stderr, "exo-can-fault: --flood-id: '%s' is not an 11-bit id (0..0x7FF)\n",
                  flood_id.c_str());
     return 2;
+  }
+  for (const std::string& text : drop_ids) {
+    canid_t id = 0;
+    if (!parse_can_id(text, id)) {
+      std::fprintf(stderr, "exo-can-fault: --drop-id: '%s' is not an 11-bit id (0..0x7FF)\n",
+                   text.c_str());
+      return 2;
+    }
+    config.drop_ids.set(id);
   }
 
   std::unique_ptr<exo::can::CanBus> nodes, gateway;

@@ -3,6 +3,7 @@
 // nothing happens outside the fault window.
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include "can/frame_decoder.hpp"
@@ -143,6 +144,25 @@ TEST(CanFaultInjector, ASilentNodeLosesEveryFrameOfItsOwnOnlyInsideTheWindow) {
   EXPECT_TRUE(is_frame_of_node(can::node_heartbeat_id(2), 2));
 }
 
+TEST(CanFaultInjector, ADroppedIdLosesEveryFrameOfThatIdOnlyInsideTheWindow) {
+  CanFaultConfig config;
+  config.drop_ids.set(can::joint_feedback_id(1));
+  config.start_s = 0.1;
+  config.duration_s = 0.2;
+  InjectedStream run(config);
+  run.feed(500);
+  EXPECT_EQ(run.injector.statistics().id_dropped, 200U);
+  EXPECT_EQ(run.injector.statistics().dropped, 0U);
+  EXPECT_EQ(run.out.size(), 2000U - 200U);
+  std::size_t of_node_1 = 0;
+  for (const can_frame& f : run.out) of_node_1 += f.can_id == can::joint_feedback_id(1);
+  EXPECT_EQ(of_node_1, 300U) << "only the window's frames of the id are lost";
+  // Nothing else changed: at most the first frame of the id after the gap reads stale to a
+  // decoder that never resets its stream (its 4-bit counter moved 201 steps).
+  EXPECT_LE(run.decoder.rejected_total(), 1U);
+  EXPECT_EQ(run.decoder.rejected_total(), run.decoder.rejected(can::Rejection::kStaleCounter));
+}
+
 TEST(CanFaultInjector, AFloodAddsFramesAtItsRateAllRejected) {
   CanFaultConfig config;
   config.flood_fps = 5000.0;
@@ -162,6 +182,17 @@ TEST(CanFaultInjector, BadConfigurationsNameTheValue) {
   config = {};
   config.silent_node = 4;
   EXPECT_THROW(CanFaultInjector(config, 1), std::invalid_argument);
+  config = {};
+  config.drop_ids.set(0x123);  // no frame of the protocol: nothing would be dropped
+  try {
+    CanFaultInjector injector(config, 1);
+    ADD_FAILURE() << "a drop id outside the protocol was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0x123"), std::string::npos) << e.what();
+  }
+  config.drop_ids.reset(0x123);
+  config.drop_ids.set(can::plantar_pressure_id(0));
+  EXPECT_NO_THROW(CanFaultInjector(config, 1));
 }
 
 }  // namespace

@@ -39,14 +39,17 @@ target_compile_definitions(test_hostile_dds PRIVATE EXO_CONTROLLER_EXE="$<TARGET
   EXO_LEARNER_EXE="$<TARGET_FILE:exo-learner>" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")
 # CAN faults: exo-sim-nodes and exo-gateway on two udp CAN groups with exo-can-fault between
 # them, one fault per case (drops 1/10/50 %, corrupt, wrong DLC, unknown ids, duplicates,
-# reorder, stale counters, delay, a silent node, a flood), the test as the controller and as a
-# listener on both groups. Domains 200-204.
-if(TARGET exo-gateway AND TARGET exo-sim-nodes AND TARGET exo-can-fault)
+# reorder, stale counters, delay, a silent node, a flood; one id's frames dropped, with exo-gait on
+# the gateway's sensor_frame), the test as the controller and as a listener on both groups.
+# Domains 200-204 and 212.
+if(TARGET exo-gateway AND TARGET exo-sim-nodes AND TARGET exo-can-fault AND TARGET exo-gait)
   exo_test(test_can_fault_process SOURCES can_fault_process_test.cpp
            LIBS exo_fault_test_support exo_test_child_process exo_can LABELS fault TIMEOUT 240 RUN_SERIAL)
-  add_dependencies(test_can_fault_process exo-gateway exo-sim-nodes exo-can-fault exo_security_credentials)
+  add_dependencies(test_can_fault_process exo-gateway exo-sim-nodes exo-can-fault exo-gait
+                   exo_security_credentials)
   target_compile_definitions(test_can_fault_process PRIVATE EXO_GATEWAY_EXE="$<TARGET_FILE:exo-gateway>"
-    EXO_SIM_NODES_EXE="$<TARGET_FILE:exo-sim-nodes>" EXO_CAN_FAULT_EXE="$<TARGET_FILE:exo-can-fault>")
+    EXO_SIM_NODES_EXE="$<TARGET_FILE:exo-sim-nodes>" EXO_CAN_FAULT_EXE="$<TARGET_FILE:exo-can-fault>"
+    EXO_GAIT_EXE="$<TARGET_FILE:exo-gait>")
 endif()
 # The command path through exo-gateway and exo-sim-nodes (HUALEX, one udp CAN group), the test as
 # the controller and a listener on the bus: hostile joint_command messages never become an

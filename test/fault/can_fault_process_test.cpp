@@ -1,8 +1,8 @@
 // CAN faults through the real processes: exo-sim-nodes (HUALEX, 4 nodes, real time) on one udp
 // CAN group, exo-gateway on another, exo-can-fault forwarding between them and injecting one
-// fault; this test plays the controller over DDS (DDS domains 200-204) and listens on both groups
-// like any bus participant. Asserted per fault, from what the processes count and log and from
-// the frames on the wire:
+// fault; this test plays the controller over DDS (DDS domains 200-204 and 212) and listens on both
+// groups like any bus participant (one case adds exo-gait on the gateway's sensor_frame). Asserted
+// per fault, from what the processes count and log and from the frames on the wire:
 //   - every frame the stand-in corrupted, cut, replayed, duplicated, reordered or invented (its
 //     --injection-log) is rejected by its receiver with the matching reason; none is accepted
 //     (the command frames' 8-bit counter tells a replayed or held-back command from a new one;
@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -61,6 +62,7 @@ constexpr std::uint32_t kCorruptDomain = 201;   // corrupt, wrong DLC, unknown i
 constexpr std::uint32_t kOrderDomain = 202;     // delay, duplicates, reorder, stale counters
 constexpr std::uint32_t kSilentDomain = 203;    // a silent node
 constexpr std::uint32_t kFloodDomain = 204;     // the flood
+constexpr std::uint32_t kDroppedIdDomain = 212;  // one id's frames dropped (a plantar source stops)
 
 constexpr std::size_t kJoints = 4;
 constexpr int kGatewayNodeTimeouts_AtStop = 4;  // the stand-in's stop silences every node
@@ -160,6 +162,14 @@ struct RunResult {
   std::uint64_t commands_published = 0;
   std::int64_t fault_start_ns = 0, fault_end_ns = 0;  // of the fault window (test clock)
   std::string name;
+  // With FaultCase::with_gait: exo-gait's log (stopped before the stand-in) and its gait_phase.
+  struct Phase {
+    std::uint64_t index;
+    msg::LegPhase left, right;
+    double left_load;
+  };
+  std::string gait_log;
+  std::vector<Phase> phases;
 };
 
 struct FaultCase {
@@ -169,6 +179,7 @@ struct FaultCase {
   double fault_start_s = 1.5;                // after the first frame: the loop runs by then
   double fault_duration_s = 2.0;
   double clean_tail_s = 0.7;                 // after the window: recovery
+  bool with_gait = false;                    // exo-gait on the gateway's sensor_frame as well
 };
 
 // A udp group and port of this process and case (tests running at once never share a bus).
@@ -198,6 +209,25 @@ RunResult run_case(const FaultCase& c) {
   if (!exo::test::wait_for_matched(commands, 1, 15s) || !exo::test::wait_for_matched(sensors, 1, 15s)) {
     ADD_FAILURE() << "the gateway did not match\n" << gateway.stderr_text();
     return r;
+  }
+  std::optional<ServiceProcess> gait;
+  std::optional<dds::Reader<msg::GaitPhase, msg::GaitPhasePubSubType>> phase_reader;
+  std::mutex phase_mutex;
+  if (c.with_gait) {
+    r.phases.reserve(8000);
+    gait.emplace(EXO_GAIT_EXE,
+                 std::vector<std::string>{"--joints", "4", "--status-period-ms", "200"}, c.domain,
+                 c.name, dir + "/gait");
+    phase_reader.emplace(
+        context, topics::kGaitPhase.with_profile(dds::qos::kStream1kHzLog),
+        [&](const msg::GaitPhase& g, const dds::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(phase_mutex);
+          r.phases.push_back({g.sample_index(), g.left(), g.right(), g.left_load_fraction()});
+        });
+    if (!exo::test::wait_for_matched(*phase_reader, 1, 15s)) {
+      ADD_FAILURE() << "exo-gait did not match\n" << gait->stderr_text();
+      return r;
+    }
   }
   ServiceProcess nodes(EXO_SIM_NODES_EXE, {"--mode", "realtime", "--plant", "hualex", "--can-bus", nodes_bus},
                        c.domain, c.name, dir + "/nodes");
@@ -240,6 +270,12 @@ RunResult run_case(const FaultCase& c) {
   }
   // The gateway logs from a thread every 20 ms: what it logged during the run is out by now.
   std::this_thread::sleep_for(100ms);
+  if (gait) {
+    // Before the stand-in's stop silences every source.
+    EXPECT_EQ(gait->signal_and_wait(SIGTERM, 10s), 0) << gait->stderr_text();
+    r.gait_log = gait->stderr_text();
+    phase_reader.reset();
+  }
   {
     // Lines logged within 10 ms of a group's first one (the logger drains every 20 ms) join it.
     std::vector<std::set<int>> groups;
@@ -736,16 +772,122 @@ TEST(CanFaultProcess, AFloodIsRejectedAndTheLoopKeepsRunning) {
   expect_no_fault_became_motion(r);
 }
 
+// --- One id's frames dropped: a foot's plantar source stops
+// ----------------------------------------
+
+// The left foot's plantar frame (0x030) stops reaching the gateway for 2 s while every other frame
+// goes through: the gateway sends NaN for that foot (it holds no value it did not receive), and
+// the real exo-gait, on the gateway's sensor_frame, reads the left leg `unknown` with no load once
+// it has had no value for 100 ms (its --plantar-timeout-ms), logs it once and counts it, leaves
+// the right leg alone, and classifies the left leg again when its frames come back. The chain
+// of gait_phase_classifier.hpp's "stale" rule, end to end over CAN.
+TEST(CanFaultProcess, ADroppedPlantarFrameMakesTheFootUnknownDownstreamUntilItComesBack) {
+  FaultCase c{kDroppedIdDomain, "dropped_id", {"--faulted", "to-gateway", "--drop-id", "0x030"}};
+  c.clean_tail_s = 1.5;
+  c.with_gait = true;
+  const RunResult r = run_case(c);
+  report(r, "drop id 0x030");
+  // 100 Hz for 2 s, fewer when the emulated nodes fall behind real time on a loaded machine (as
+  // in the silent-node case).
+  EXPECT_GE(field(r.to_gateway, "id_dropped"), 120U);
+  EXPECT_LE(field(r.to_gateway, "id_dropped"), 201U);
+  EXPECT_EQ(field(r.to_gateway, "dropped"), 0U);
+  std::size_t left_frames_in_window = 0, right_frames_in_window = 0;
+  for (const RecordedFrame& f : r.gateway_bus) {
+    if (f.time_ns < r.fault_start_ns + 20'000'000 || f.time_ns > r.fault_end_ns - 20'000'000)
+      continue;
+    left_frames_in_window += f.frame.can_id == can::plantar_pressure_id(0);
+    right_frames_in_window += f.frame.can_id == can::plantar_pressure_id(1);
+  }
+  EXPECT_EQ(left_frames_in_window, 0U)
+      << "a left plantar frame reached the gateway inside the window";
+  EXPECT_GT(right_frames_in_window, 100U);
+
+  // The gateway's sensor_frame (a foot's values only in the cycle its frame arrived, NaN between):
+  // the longest run of samples without a left value is the window, never a held value meanwhile,
+  // while the right foot's values keep coming.
+  std::uint64_t last_left = 0, gap_first = 0,
+                gap_last = 0;  // the gap: samples without a left value
+  for (const msg::SensorFrame& s : r.sensor_frames) {
+    if (std::isnan(s.plantar_pressure()[0]) || std::isnan(s.plantar_pressure()[1])) continue;
+    if (last_left != 0 && s.sample_index() - last_left > gap_last + 1 - gap_first) {
+      gap_first = last_left + 1;
+      gap_last = s.sample_index() - 1;
+    }
+    last_left = s.sample_index();
+  }
+  std::size_t right_values_in_gap = 0;
+  for (const msg::SensorFrame& s : r.sensor_frames) {
+    right_values_in_gap += s.sample_index() >= gap_first && s.sample_index() <= gap_last &&
+                           std::isfinite(s.plantar_pressure()[2]);
+  }
+  ASSERT_GT(gap_last, gap_first + 1000) << "no gap in the left foot's values";
+  EXPECT_GT(right_values_in_gap, 100U) << "the right foot's values missing too";
+
+  ASSERT_FALSE(r.phases.empty()) << r.gait_log;
+  // exo-gait's left leg: unknown from 100 ms after its last value (its --plantar-timeout-ms) to
+  // the end of the gap, with no load; the right leg known meanwhile; the left known again after.
+  std::uint64_t first_unknown = 0, last_unknown = 0;
+  std::size_t unknown = 0, unknown_outside = 0, unknown_loaded = 0, right_unknown_meanwhile = 0,
+              known_after = 0;
+  for (const RunResult::Phase& p : r.phases) {
+    const bool left_unknown = p.left == msg::LegPhase::PHASE_UNKNOWN;
+    if (p.index + 500 < gap_first) continue;  // start-up: unknown until the first readings
+    if (left_unknown && p.index >= gap_first && p.index <= gap_last) {
+      if (first_unknown == 0) first_unknown = p.index;
+      last_unknown = p.index;
+      ++unknown;
+      unknown_loaded += p.left_load > 0.0;
+      right_unknown_meanwhile += p.right == msg::LegPhase::PHASE_UNKNOWN;
+    } else if (left_unknown) {
+      ++unknown_outside;
+    } else if (p.index > gap_last) {
+      ++known_after;
+    }
+  }
+  std::printf(
+      "[drop id 0x030] no left value for samples %llu..%llu; left leg unknown %llu..%llu "
+      "(%zu outputs, %zu with a load, %zu outside the gap), right leg unknown meanwhile %zu, "
+      "left known after %zu\n",
+      static_cast<unsigned long long>(gap_first), static_cast<unsigned long long>(gap_last),
+      static_cast<unsigned long long>(first_unknown), static_cast<unsigned long long>(last_unknown),
+      unknown, unknown_loaded, unknown_outside, right_unknown_meanwhile, known_after);
+  ASSERT_GT(first_unknown, 0U) << "the left leg never read unknown\n" << r.gait_log;
+  // 100 ms after the last value (the gait_phase reader may miss a few outputs at either end).
+  EXPECT_GE(first_unknown, gap_first + 99);
+  EXPECT_LE(first_unknown, gap_first + 130);
+  EXPECT_GE(last_unknown + 30, gap_last);
+  EXPECT_EQ(unknown_outside, 0U) << "unknown before the timeout or after the values came back";
+  EXPECT_EQ(unknown_loaded, 0U);
+  EXPECT_EQ(right_unknown_meanwhile, 0U);
+  EXPECT_GT(known_after, 300U) << "the left leg was not classified again";
+  EXPECT_NE(r.gait_log.find("left foot: no plantar value for over 100 ms"), std::string::npos)
+      << r.gait_log;
+  EXPECT_EQ(r.gait_log.find("right foot: no plantar value"), std::string::npos) << r.gait_log;
+  EXPECT_NE(r.gait_log.find("plantar_stale_episodes left=1 right=0"), std::string::npos)
+      << r.gait_log;
+  expect_no_fault_became_motion(r);
+}
+
 TEST(CanFaultProcess, BadArgumentsExitTwoWithOneLine) {
   const std::vector<std::vector<std::string>> bad = {
       {"--gateway-bus", "udp://239.0.0.1:47000"},
-      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--drop-percent", "101"},
-      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--silent-node", "4"},
-      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--flood-id", "0x800"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--drop-percent", "101"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--silent-node", "4"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--flood-id", "0x800"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--drop-id", "0x30x"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--drop-id", "0x123"},
       {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.2:47000"},
       {"--nodes-bus", "tcp://x", "--gateway-bus", "udp://239.0.0.1:47000"},
-      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--delay-percent", "5"},
-      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000", "--faulted", "up"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--delay-percent", "5"},
+      {"--nodes-bus", "udp://239.0.0.2:47000", "--gateway-bus", "udp://239.0.0.1:47000",
+       "--faulted", "up"},
       {"--bogus"},
   };
   for (const auto& arguments : bad) {
