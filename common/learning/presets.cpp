@@ -56,9 +56,24 @@ DdpgConfig hualex_ddpg_config(std::uint64_t seed, HualexLearnerState state) {
     c.state_scale = (Eigen::VectorXd(3) << 0.6, 5.0, 50.0).finished();
   }
   // alpha in [1, 8]: the estimator's SAC stability margin (joint_state_estimator.hpp) holds to
-  // ~16 on the rig; P, D sized to the hip's cuff (900 N m/rad): at most a quarter of it.
+  // ~16 on the rig. P in [0, 100]: the PD pulls the exo towards the DMP *prediction*, not the
+  // pilot, so every N m/rad of P turns the prediction's miss into interaction torque the cuff
+  // must carry; 100 is a ninth of the hip's cuff (900 N m/rad) and a sixth of the knee's (600).
+  // The old bound, 200 (a quarter of the hip's cuff, for both joints), let the knees' gains run
+  // to P 12-164 on the stairs (17-bit encoders), where the default P 20 tracked better. Measured
+  // 2026-12-24, table-c1 over learner seeds 1, 51 and 101, 5 seeds each: with 200, 15 of 18 cells
+  // better than the fixed gains on every set, the three stairs knees worse; with 100, 17, 18, 17.
+  // D in [0, 8] as before.
   c.action_low = (Eigen::VectorXd(3) << 1.0, 0.0, 0.0).finished();
-  c.action_high = (Eigen::VectorXd(3) << 8.0, 200.0, 8.0).finished();
+  c.action_high = (Eigen::VectorXd(3) << 8.0, 100.0, 8.0).finished();
+  // Reward scale x10 (measured with the P bound of 100, the same three seed sets: x1 17 / 18 / 17
+  // cells, x10 18 / 18 / 17; the mean nMSE of the four joints 7-14 % lower and the RMS interaction
+  // torque 0.4-0.8 N m lower on each set; x3 and x30 in the README). Why was not isolated: it
+  // scales Q, and with it the action gradient the actor follows, against the actor's smoothness
+  // and saturation terms (fixed weights), and the critic's TD errors against its gradient clip.
+  // The HUALEX rewards are not small as the rig's were (default gains, pilot B: -0.45 per sample
+  // at the hip, -1.2 at the knee, mostly the velocity error).
+  c.reward_scale = 10.0;
   // Four transitions per RL step: decay the exploration over ~10 s of walking.
   c.exploration_decay_steps = 4000.0;
   // Why correlated noise and a smoothness term (measured with tune runs of table-c1's sequence,

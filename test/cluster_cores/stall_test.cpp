@@ -4,16 +4,16 @@
 // latches no safety fault while the pilot walks normally, and a real over-velocity still does.
 //
 // What a stall did before the estimator's fix (measured here, 8 stalls per run, gains alpha 8,
-// P 200, D 8, a corner the learner visits): the gateway reads its backlog in one pass and its
-// 8-sample queue keeps the oldest, so the estimator gets those and then a gap (42 samples for a
-// 50 ms stall); a stopped estimator keeps only the newest frame. Through the gap it predicted,
-// then (a) the steady-state gain turned the extrapolation error into an estimated velocity of
-// 16-120 rad/s and an acceleration of 1e4-5e4 rad/s^2 (SAC demanded up to 1.2e5 N m; the
-// supervisor's torque and rate limits kept the applied torque at +-52 N m per ms), and (b) where
-// the extrapolation was more than max_step_rad (0.2 rad) off the first reading, that joint's
-// filter rejected every reading from then on: its velocity estimate ramped with the last
-// acceleration estimate, crossed 1.5 x 15 rad/s, and the velocity fault latched for the rest of
-// the run (43 % of the commands disabled in a 19.5 s run) while the exo's true velocity never
+// P 200, D 8, a corner the learner visited while its P bound was 200): the gateway reads its
+// backlog in one pass and its 8-sample queue keeps the oldest, so the estimator gets those and then
+// a gap (42 samples for a 50 ms stall); a stopped estimator keeps only the newest frame. Through
+// the gap it predicted, then (a) the steady-state gain turned the extrapolation error into an
+// estimated velocity of 16-120 rad/s and an acceleration of 1e4-5e4 rad/s^2 (SAC demanded up
+// to 1.2e5 N m; the supervisor's torque and rate limits kept the applied torque at +-52 N m per
+// ms), and (b) where the extrapolation was more than max_step_rad (0.2 rad) off the first reading,
+// that joint's filter rejected every reading from then on: its velocity estimate ramped with the
+// last acceleration estimate, crossed 1.5 x 15 rad/s, and the velocity fault latched for the rest
+// of the run (43 % of the commands disabled in a 19.5 s run) while the exo's true velocity never
 // exceeded 10.3 rad/s.
 #include <gtest/gtest.h>
 
@@ -105,7 +105,8 @@ const RunSummary& walk_without_stall(const control::MultiControllerGains& gains)
 
 TEST_P(ClusterCoresStall, LatchesNoFaultWhileThePilotWalksNormally) {
   const StallCase c = GetParam();
-  // The frozen initial actor of the measured demo runs, and a corner of the learner's box.
+  // The frozen initial actor of the demo runs measured while the learner's P bound was 200 (its
+  // mid-range), and that box's corner: stiffer than the learner can choose now (P <= 100).
   for (const control::MultiControllerGains gains :
        {control::MultiControllerGains{4.5, 100.0, 4.0},
         control::MultiControllerGains{8.0, 200.0, 8.0}}) {

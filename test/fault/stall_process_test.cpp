@@ -95,8 +95,9 @@ TEST(StallProcess, GatewayAndEstimatorStallsLatchNoFaultAndCommandsContinue) {
   RecordingReader<msg::SimTruth, msg::SimTruthPubSubType, TruthRecord> truths(
       context, topics::kSimTruth.with_profile(dds::qos::kStream1kHzLog), &to_truth_record);
 
-  // A corner of the learner's box the learning runs visit (README, "HUALEX learning on the
-  // cluster": alpha 1 <-> 8, P 0 <-> 200, D 0 <-> 8), fixed: no learner in this chain.
+  // A corner of the learner's box the learning runs visited while its P bound was 200 (README,
+  // "HUALEX learning on the cluster": alpha 1 <-> 8, P 0 <-> 200, D 0 <-> 8; now P <= 100, so
+  // stiffer than it can choose), fixed: no learner in this chain.
   ServiceProcess controller(EXO_CONTROLLER_EXE,
                             {"--plant", "hualex", "--mode", "realtime", "--learning", "false",
                              "--alpha", "8", "--p", "200", "--d", "8", "--status-period-ms", "50"},
