@@ -14,14 +14,14 @@ foreach(exe exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-mo
 endforeach()
 
 # Learning on the demo's default path against its frozen-actor control run (issue 12, item 2): two
-# HUALEX demos of 60 s with the same seed (~2.3 min), labels cluster and learning, serial. With the
-# gateway's sample index fixed (the reward is the truth's again) it passed on seed 1, but by 0.2 % in
-# nMSE, and 2 of 6 measured runs latched the controller's velocity fault after a machine stall
-# (README, "HUALEX learning on the cluster"; that fault is fixed since: "The velocity fault after a
-# stall"): not reliable, so it is kept out of the default set until the lead decides;
-# -DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON builds and registers it.
-option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (not reliable yet)" OFF)
-if(EXO_HUALEX_CLUSTER_LEARNING_TEST)
+# HUALEX demos of 60 s with the same seed (~2.3 min), labels cluster and learning, serial. Kept out
+# of the default set while it failed about one run in three; with the learner preset of 2026-12-24
+# (P <= 100, reward x10) it passed 5 of 5 runs on this 2-core machine (README, "HUALEX learning on
+# the cluster"), so it is in it. Not in the sanitizer trees: its claim is about what the learner
+# learns at its real update rate, which ASan and TSan slow several times (the chain itself runs
+# under ASan in test_cluster). -DEXO_HUALEX_CLUSTER_LEARNING_TEST=OFF leaves it out.
+option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (not in sanitizer trees)" ON)
+if(EXO_HUALEX_CLUSTER_LEARNING_TEST AND NOT EXO_SANITIZE)
   exo_test(test_cluster_hualex_learning
     SOURCES hualex_learning_cluster_test.cpp
     LIBS nlohmann_json::nlohmann_json

@@ -29,9 +29,10 @@ namespace {
 const std::string kRoot = EXO_SOURCE_DIR;
 const std::string kBuild = EXO_BINARY_DIR;
 
-// The demo's default duration. The claim held at 60 s only on seed 1 when measured, by 0.2 % in
-// nMSE (README, "HUALEX learning on the cluster"), so no shorter run was tried; one seed keeps the
-// test near 2.5 minutes on two cores.
+// The demo's default duration, at which the claim was measured (README, "HUALEX learning on the
+// cluster": with the learner preset of 2026-12-24 seeds 1-3 won, and seed 1 in five runs, the
+// four whose numbers were kept by 11-24 % in nMSE and 0.4-1.1 N m over the second halves); no
+// shorter run was tried; one seed keeps the test near 2.5 minutes on two cores.
 constexpr int kDurationS = 60;
 constexpr int kSeed = 1;
 
