@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "cli_error.hpp"
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
+#include "learning/presets.hpp"
 #include "metrics/tracking_metrics.hpp"
 #include "parallel_jobs.hpp"
 #include "progress_reporter.hpp"
@@ -292,6 +294,7 @@ int table_c1_command(int argc, char** argv) {
   uint64_t seed_base = 1;
   int seed_count = 1;
   std::string learners = "joint-identity";
+  std::vector<std::string> learner_sets;
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -322,15 +325,41 @@ int table_c1_command(int argc, char** argv) {
                  "convergence times are the hips' learner's)")
       ->check(CLI::IsMember({"shared", "joint-identity", "per-kind"}))
       ->default_str("joint-identity");
+  app.add_option(
+      "--learner-set", learner_sets,
+      "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
+      "last of a field wins), e.g. p_max=200 or reward_scale=1; the fields: " +
+          [] {
+            std::string names;
+            for (const std::string& n : learning::ddpg_setting_names())
+              names += (names.empty() ? "" : ", ") + n;
+            return names;
+          }());
   if (!parse_command_line(app, argc, argv)) return 0;
   if (!out_dir.empty()) create_output_directory(out_dir);
   const bool per_kind = learners == "per-kind";
   // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
   // per-kind's learners each serve one kind of joint and see the state alone, as measured.
+  // --learner-set: checked once here (a usage error before anything runs), applied to every
+  // learner; the JSON's learner_settings holds the changes, by field.
+  std::map<std::string, double> learner_settings;
   const auto learner_config = [&](uint64_t seed) {
-    return hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity
-                                                                 : HualexLearnerState::kShared);
+    learning::DdpgConfig config =
+        hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity
+                                                              : HualexLearnerState::kShared);
+    for (const std::string& assignment : learner_sets)
+      learning::apply_ddpg_setting(config, assignment);
+    return config;
   };
+  try {
+    learning::DdpgConfig config = learner_config(seed_base);
+    for (const std::string& assignment : learner_sets) {
+      learner_settings[learning::apply_ddpg_setting(config, assignment)] =
+          std::stod(assignment.substr(assignment.find('=') + 1));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--learner-set: ") + e.what());
+  }
 
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
@@ -460,6 +489,8 @@ int table_c1_command(int argc, char** argv) {
     j["seconds_per_environment"] = duration_s;
     j["model_error"] = model_error;
     j["learners"] = learners;
+    j["learner_settings"] = nlohmann::json::object();
+    for (const auto& [field, value] : learner_settings) j["learner_settings"][field] = value;
     j["wall_seconds"] = wall;
     std::cout << j.dump() << std::endl;
   } else {
@@ -493,9 +524,17 @@ int table_c1_command(int argc, char** argv) {
       seed_list += (seed_list.empty() ? "" : ", ") + std::to_string(sd);
     std::printf(
         "HUALEX, %.0f s per environment (flat, slope, stairs), model error %.0f %%, learners "
-        "%s, learner seed%s %s; nMSE and RMS tau_h over the last 10 s of each environment, "
+        "%s%s, learner seed%s %s; nMSE and RMS tau_h over the last 10 s of each environment, "
         "averaged%s\n\n",
-        duration_s, 100 * model_error, learners.c_str(), several ? "s" : "", seed_list.c_str(),
+        duration_s, 100 * model_error, learners.c_str(),
+        [&] {
+          std::string changed;
+          for (const std::string& a : learner_sets)
+            changed += (changed.empty() ? " (preset changed: " : ", ") + a;
+          return changed.empty() ? changed : changed + ")";
+        }()
+            .c_str(),
+        several ? "s" : "", seed_list.c_str(),
         several ? ", then the mean (+- sd) over the seeds" : "");
     std::printf(
         "| pilot | actor (s) [paper] | critic (s) [paper] | actor settling (s) | critic settling "

@@ -1,6 +1,10 @@
 #include "learning/presets.hpp"
 
+#include <cmath>
+#include <cstdlib>
+#include <functional>
 #include <stdexcept>
+#include <utility>
 
 namespace exo::learning {
 
@@ -126,6 +130,92 @@ int updates_per_rl_step(const std::string& plant) {
 double learner_updates_per_second(const std::string& plant) {
   constexpr double kRlStepsPerSecond = 100.0;  // the 10 ms RL step
   return updates_per_rl_step(plant) * kRlStepsPerSecond;
+}
+
+namespace {
+
+// A setting: its name and where it goes (integer settings take a whole number).
+struct DdpgSetting {
+  const char* name;
+  bool integer;
+  std::function<void(DdpgConfig&, double)> set;
+};
+
+const std::vector<DdpgSetting>& ddpg_settings() {
+  static const std::vector<DdpgSetting> settings = {
+      {"discount", false, [](DdpgConfig& c, double v) { c.discount = v; }},
+      {"target_mix", false, [](DdpgConfig& c, double v) { c.target_mix = v; }},
+      {"actor_learning_rate", false, [](DdpgConfig& c, double v) { c.actor_learning_rate = v; }},
+      {"critic_learning_rate", false, [](DdpgConfig& c, double v) { c.critic_learning_rate = v; }},
+      {"gradient_clip_norm", false, [](DdpgConfig& c, double v) { c.gradient_clip_norm = v; }},
+      {"actor_saturation_penalty", false,
+       [](DdpgConfig& c, double v) { c.actor_saturation_penalty = v; }},
+      {"action_smoothness_weight", false,
+       [](DdpgConfig& c, double v) { c.action_smoothness_weight = v; }},
+      {"reward_scale", false, [](DdpgConfig& c, double v) { c.reward_scale = v; }},
+      {"exploration_std_initial", false,
+       [](DdpgConfig& c, double v) { c.exploration_std_initial = v; }},
+      {"exploration_std_final", false,
+       [](DdpgConfig& c, double v) { c.exploration_std_final = v; }},
+      {"exploration_decay_steps", false,
+       [](DdpgConfig& c, double v) { c.exploration_decay_steps = v; }},
+      {"exploration_correlation", false,
+       [](DdpgConfig& c, double v) { c.exploration_correlation = v; }},
+      {"alpha_max", false, [](DdpgConfig& c, double v) { c.action_high[0] = v; }},
+      {"p_max", false, [](DdpgConfig& c, double v) { c.action_high[1] = v; }},
+      {"d_max", false, [](DdpgConfig& c, double v) { c.action_high[2] = v; }},
+      {"state_scale_theta", false, [](DdpgConfig& c, double v) { c.state_scale[0] = v; }},
+      {"state_scale_theta_dot", false, [](DdpgConfig& c, double v) { c.state_scale[1] = v; }},
+      {"state_scale_theta_ddot", false, [](DdpgConfig& c, double v) { c.state_scale[2] = v; }},
+      {"batch_size", true,
+       [](DdpgConfig& c, double v) { c.batch_size = static_cast<Eigen::Index>(v); }},
+      {"min_replay_size", true,
+       [](DdpgConfig& c, double v) { c.min_replay_size = static_cast<Eigen::Index>(v); }},
+  };
+  return settings;
+}
+
+}  // namespace
+
+std::vector<std::string> ddpg_setting_names() {
+  std::vector<std::string> names;
+  for (const DdpgSetting& s : ddpg_settings()) names.emplace_back(s.name);
+  return names;
+}
+
+std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment) {
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("learner setting '" + assignment + "': " + why);
+  };
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos) throw bad("expected FIELD=VALUE");
+  const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  const DdpgSetting* setting = nullptr;
+  for (const DdpgSetting& s : ddpg_settings()) {
+    if (name == s.name) setting = &s;
+  }
+  if (setting == nullptr) {
+    std::string known;
+    for (const std::string& n : ddpg_setting_names()) known += (known.empty() ? "" : ", ") + n;
+    throw bad("unknown field '" + name + "' (known: " + known + ")");
+  }
+  char* end = nullptr;
+  const double value = text.empty() ? NAN : std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
+    throw bad("'" + text + "' is not a finite number");
+  }
+  if (setting->integer && (value != std::floor(value) || value < 0.0 || value > 1e9)) {
+    throw bad("'" + text + "' is not a whole number");
+  }
+  DdpgConfig changed = config;
+  setting->set(changed, value);
+  try {
+    changed.validate();
+  } catch (const std::invalid_argument& e) {
+    throw bad(e.what());
+  }
+  config = std::move(changed);
+  return name;
 }
 
 }  // namespace exo::learning

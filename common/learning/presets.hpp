@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "joints/hualex_joints.hpp"
 #include "learning/ddpg_agent.hpp"
@@ -52,5 +53,17 @@ JointFeatures joint_features(const std::string& plant);
 int updates_per_rl_step(const std::string& plant);
 // Training updates per second that match the experiments' updates per 10 ms RL step.
 double learner_updates_per_second(const std::string& plant);
+
+// One "field=value" change of a preset's scalar settings, for experiments that sweep it
+// (`exo-sim experiment table-c1 --learner-set`). The fields are named as exo-learner's keys where
+// it has one (discount, target_mix, actor_learning_rate, critic_learning_rate, alpha_max, p_max,
+// d_max, batch_size); the others after DdpgConfig's members, the state scales as
+// state_scale_theta / state_scale_theta_dot / state_scale_theta_ddot. Returns the field's name.
+// Throws std::invalid_argument naming the assignment: no '=', an unknown field (listing the known
+// ones), a value that is not a finite number (an integer for batch_size and min_replay_size), or
+// a config the change makes invalid (DdpgConfig::validate()'s message).
+std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment);
+// The fields apply_ddpg_setting() knows, in a fixed order.
+std::vector<std::string> ddpg_setting_names();
 
 }  // namespace exo::learning

@@ -235,4 +235,39 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndRejectsAnUnknownOne) {
   EXPECT_TRUE(bad.out.empty()) << bad.out;
 }
 
+// --learner-set changes the learner preset for every learner of the table and says so in the JSON;
+// the fixed-gain references do not depend on it (bit for bit), the learned results do; a bad
+// setting is one line and exit 2 before anything runs.
+TEST(ExperimentProgress, TableC1LearnerSetChangesThePresetAndRefusesABadSetting) {
+  const std::string base = "experiment table-c1 --duration 11 --jobs 2 --json";
+  const auto preset = exo_sim(base, "experiment_c1_preset");
+  const auto changed = exo_sim(base + " --learner-set p_max=200 --learner-set reward_scale=1",
+                               "experiment_c1_learner_set");
+  ASSERT_EQ(preset.exit_code, 0) << preset.err;
+  ASSERT_EQ(changed.exit_code, 0) << changed.err;
+  const auto a = nlohmann::json::parse(preset.out), b = nlohmann::json::parse(changed.out);
+  EXPECT_EQ(a.at("learner_settings"), nlohmann::json::object());
+  EXPECT_EQ(b.at("learner_settings"),
+            nlohmann::json::parse(R"({"p_max": 200.0, "reward_scale": 1.0})"));
+  int differ = 0;
+  for (const char* pilot : {"A", "B", "C"}) {
+    for (const char* env : {"flat", "slope", "stairs"}) {
+      const auto& ea = a.at("pilots").at(pilot).at("environments").at(env);
+      const auto& eb = b.at("pilots").at(pilot).at("environments").at(env);
+      EXPECT_EQ(ea.at("fixed_gains"), eb.at("fixed_gains")) << pilot << " " << env;
+      differ += ea.at("nmse") != eb.at("nmse");
+    }
+  }
+  EXPECT_EQ(differ, 9) << "a learner with another preset learned the same";
+  for (const std::string setting : {"p_maximum=5", "reward_scale=0", "p_max=abc"}) {
+    const auto r =
+        exo_sim("experiment table-c1 --learner-set " + setting, "experiment_c1_bad_setting");
+    EXPECT_EQ(r.exit_code, 2) << setting << ": " << r.err;
+    EXPECT_NE(r.err.find("--learner-set: learner setting '" + setting + "'"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
 }  // namespace

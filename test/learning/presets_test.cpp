@@ -1,0 +1,90 @@
+// The presets' settings changed one at a time (apply_ddpg_setting, for `exo-sim experiment
+// table-c1 --learner-set`): each field lands where its name says, the rest of the preset is left
+// as it was, and a bad assignment is refused with a message naming it, leaving the config alone.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "learning/presets.hpp"
+
+namespace exo::learning {
+namespace {
+
+std::string refusal(DdpgConfig& config, const std::string& assignment) {
+  try {
+    apply_ddpg_setting(config, assignment);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << assignment << " was accepted";
+  return {};
+}
+
+TEST(LearningPresets, EachSettingLandsInItsFieldAndNothingElseChanges) {
+  const DdpgConfig preset = hualex_ddpg_config(7);
+  DdpgConfig c = preset;
+  EXPECT_EQ(apply_ddpg_setting(c, "p_max=200"), "p_max");
+  EXPECT_EQ(c.action_high[1], 200.0);
+  EXPECT_EQ(c.action_high[0], preset.action_high[0]);
+  EXPECT_EQ(c.action_high[2], preset.action_high[2]);
+  EXPECT_EQ(c.reward_scale, preset.reward_scale);
+  apply_ddpg_setting(c, "reward_scale=1");
+  apply_ddpg_setting(c, "state_scale_theta_ddot=150");
+  apply_ddpg_setting(c, "batch_size=32");
+  apply_ddpg_setting(c, "discount=0.95");
+  apply_ddpg_setting(c, "alpha_max=6");
+  apply_ddpg_setting(c, "d_max=4");
+  apply_ddpg_setting(c, "exploration_correlation=0.5");
+  EXPECT_EQ(c.reward_scale, 1.0);
+  EXPECT_EQ(c.state_scale[2], 150.0);
+  EXPECT_EQ(c.state_scale[0], preset.state_scale[0]);
+  EXPECT_EQ(c.state_scale[3], preset.state_scale[3]);  // the joint feature's scale
+  EXPECT_EQ(c.batch_size, 32);
+  EXPECT_EQ(c.discount, 0.95);
+  EXPECT_EQ(c.action_high[0], 6.0);
+  EXPECT_EQ(c.action_high[2], 4.0);
+  EXPECT_EQ(c.exploration_correlation, 0.5);
+  EXPECT_EQ(c.seed, preset.seed);
+  EXPECT_EQ(c.actor_learning_rate, preset.actor_learning_rate);
+  // Every listed field is accepted with a value valid for it.
+  for (const std::string& name : ddpg_setting_names()) {
+    DdpgConfig d = preset;
+    const std::string value =
+        name == "discount" || name == "target_mix" || name == "exploration_correlation"
+            ? "0.5"
+            : (name == "alpha_max" ? "5" : "64");
+    EXPECT_EQ(apply_ddpg_setting(d, name + "=" + value), name);
+  }
+}
+
+TEST(LearningPresets, ABadAssignmentIsRefusedNamingItAndChangesNothing) {
+  const DdpgConfig preset = hualex_ddpg_config(7);
+  DdpgConfig c = preset;
+  const std::string unknown = refusal(c, "p_maximum=5");
+  EXPECT_NE(unknown.find("unknown field 'p_maximum'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("reward_scale"), std::string::npos)
+      << "the known fields are listed: " << unknown;
+  EXPECT_NE(refusal(c, "p_max").find("expected FIELD=VALUE"), std::string::npos);
+  EXPECT_NE(refusal(c, "p_max=abc").find("'abc' is not a finite number"), std::string::npos);
+  EXPECT_NE(refusal(c, "p_max=").find("is not a finite number"), std::string::npos);
+  EXPECT_NE(refusal(c, "p_max=nan").find("is not a finite number"), std::string::npos);
+  EXPECT_NE(refusal(c, "p_max=1e999").find("is not a finite number"), std::string::npos);
+  EXPECT_NE(refusal(c, "batch_size=1.5").find("not a whole number"), std::string::npos);
+  // Valid numbers the config cannot take: DdpgConfig::validate()'s reason.
+  EXPECT_NE(refusal(c, "reward_scale=0").find("reward_scale must be finite and positive"),
+            std::string::npos);
+  EXPECT_NE(refusal(c, "discount=1").find("discount must be in [0, 1)"), std::string::npos);
+  EXPECT_NE(refusal(c, "p_max=0").find("action_low < action_high"), std::string::npos);
+  EXPECT_NE(refusal(c, "batch_size=0").find("batch_size"), std::string::npos);
+  // The message names the assignment, and the refused changes left the config as it was.
+  EXPECT_NE(refusal(c, "reward_scale=-2").find("learner setting 'reward_scale=-2'"),
+            std::string::npos);
+  EXPECT_EQ(c.reward_scale, preset.reward_scale);
+  EXPECT_EQ(c.action_high[1], preset.action_high[1]);
+  EXPECT_EQ(c.batch_size, preset.batch_size);
+  EXPECT_EQ(c.discount, preset.discount);
+}
+
+}  // namespace
+}  // namespace exo::learning
