@@ -340,9 +340,7 @@ int table_c1_command(int argc, char** argv) {
   const bool per_kind = learners == "per-kind";
   // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
   // per-kind's learners each serve one kind of joint and see the state alone, as measured.
-  // --learner-set: checked once here (a usage error before anything runs), applied to every
-  // learner; the JSON's learner_settings holds the changes, by field.
-  std::map<std::string, double> learner_settings;
+  // --learner-set's changes go to every learner.
   const auto learner_config = [&](uint64_t seed) {
     learning::DdpgConfig config =
         hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity
@@ -351,14 +349,17 @@ int table_c1_command(int argc, char** argv) {
       learning::apply_ddpg_setting(config, assignment);
     return config;
   };
+  // A bad setting is a usage error before anything runs (the jobs' learner_config calls cannot
+  // throw after this one); the JSON's learner_settings holds the changes, by field.
   try {
-    learning::DdpgConfig config = learner_config(seed_base);
-    for (const std::string& assignment : learner_sets) {
-      learner_settings[learning::apply_ddpg_setting(config, assignment)] =
-          std::stod(assignment.substr(assignment.find('=') + 1));
-    }
+    (void)learner_config(seed_base);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--learner-set: ") + e.what());
+  }
+  std::map<std::string, double> learner_settings;
+  for (const std::string& assignment : learner_sets) {
+    const std::size_t eq = assignment.find('=');
+    learner_settings[assignment.substr(0, eq)] = std::stod(assignment.substr(eq + 1));
   }
 
   const auto start = std::chrono::steady_clock::now();

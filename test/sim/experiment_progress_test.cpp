@@ -211,13 +211,21 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
 // The learner layouts of Table C1 (--learners; joint-identity when none is given, as HUALEX's
 // learner everywhere): the JSON says which ran; an unknown one is a command-line error (exit 2)
 // naming the choices.
-TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndRejectsAnUnknownOne) {
+//
+// --learner-set (here with the default layout's run as the reference, to keep the test short under
+// the sanitizers) changes the preset for every learner and says so in the JSON; the fixed-gain
+// references do not depend on it (bit for bit), the learned results do; a bad setting is one line
+// and exit 2 before anything runs.
+TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndPresetChangeAndRejectsBadOnes) {
+  nlohmann::json preset;
   for (const std::string layout : {"", "shared", "per-kind"}) {
     const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json" +
                                (layout.empty() ? std::string() : " --learners " + layout),
                            "experiment_c1_" + (layout.empty() ? std::string("default") : layout));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
+    if (layout.empty()) preset = j;
+    EXPECT_EQ(j.at("learner_settings"), nlohmann::json::object());
     EXPECT_EQ(j.at("learners"), layout.empty() ? "joint-identity" : layout);
     EXPECT_EQ(j.at("seeds"), nlohmann::json::array({1}));
     for (const char* pilot : {"A", "B", "C"}) {
@@ -233,26 +241,19 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndRejectsAnUnknownOne) {
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("per-joint"), std::string::npos) << bad.err;
   EXPECT_TRUE(bad.out.empty()) << bad.out;
-}
 
-// --learner-set changes the learner preset for every learner of the table and says so in the JSON;
-// the fixed-gain references do not depend on it (bit for bit), the learned results do; a bad
-// setting is one line and exit 2 before anything runs.
-TEST(ExperimentProgress, TableC1LearnerSetChangesThePresetAndRefusesABadSetting) {
-  const std::string base = "experiment table-c1 --duration 11 --jobs 2 --json";
-  const auto preset = exo_sim(base, "experiment_c1_preset");
-  const auto changed = exo_sim(base + " --learner-set p_max=200 --learner-set reward_scale=1",
-                               "experiment_c1_learner_set");
-  ASSERT_EQ(preset.exit_code, 0) << preset.err;
+  const auto changed = exo_sim(
+      "experiment table-c1 --duration 11 --jobs 2 --json --learner-set p_max=200 --learner-set "
+      "reward_scale=1",
+      "experiment_c1_learner_set");
   ASSERT_EQ(changed.exit_code, 0) << changed.err;
-  const auto a = nlohmann::json::parse(preset.out), b = nlohmann::json::parse(changed.out);
-  EXPECT_EQ(a.at("learner_settings"), nlohmann::json::object());
+  const auto b = nlohmann::json::parse(changed.out);
   EXPECT_EQ(b.at("learner_settings"),
             nlohmann::json::parse(R"({"p_max": 200.0, "reward_scale": 1.0})"));
   int differ = 0;
   for (const char* pilot : {"A", "B", "C"}) {
     for (const char* env : {"flat", "slope", "stairs"}) {
-      const auto& ea = a.at("pilots").at(pilot).at("environments").at(env);
+      const auto& ea = preset.at("pilots").at(pilot).at("environments").at(env);
       const auto& eb = b.at("pilots").at(pilot).at("environments").at(env);
       EXPECT_EQ(ea.at("fixed_gains"), eb.at("fixed_gains")) << pilot << " " << env;
       differ += ea.at("nmse") != eb.at("nmse");
