@@ -5,9 +5,11 @@ if(TARGET exo-sim)
   add_dependencies(test_exo_sim_cli exo-sim)
 endif()
 if(TARGET exo-sim AND TARGET exo_sim_experiments)
-  # Progress of the long experiments: on stderr only, stdout stays the JSON or the table.
+  # Progress of the long experiments: on stderr only, stdout stays the JSON or the table. 360 s
+  # (x4 under the sanitizers): 68 s here, 775 s under ASan alone on 2 cores (2026-12-24, with the
+  # --learner-set run; 518 s before it), near the 960 s that 240 gave.
   exo_test(test_exo_sim_progress SOURCES experiment_progress_test.cpp
-           LIBS exo_sim_experiments nlohmann_json::nlohmann_json LABELS unit threaded TIMEOUT 240)
+           LIBS exo_sim_experiments nlohmann_json::nlohmann_json LABELS unit threaded TIMEOUT 360)
   target_compile_definitions(test_exo_sim_progress PRIVATE EXO_SIM_BINARY="$<TARGET_FILE:exo-sim>")
   add_dependencies(test_exo_sim_progress exo-sim)
 endif()
