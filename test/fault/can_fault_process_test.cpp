@@ -211,8 +211,10 @@ RunResult run_case(const FaultCase& c) {
     return r;
   }
   std::optional<ServiceProcess> gait;
-  std::optional<dds::Reader<msg::GaitPhase, msg::GaitPhasePubSubType>> phase_reader;
+  // The mutex before the reader: on an early return the reader (whose callback locks it) goes
+  // first.
   std::mutex phase_mutex;
+  std::optional<dds::Reader<msg::GaitPhase, msg::GaitPhasePubSubType>> phase_reader;
   if (c.with_gait) {
     r.phases.reserve(8000);
     gait.emplace(EXO_GAIT_EXE,
