@@ -3,12 +3,14 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "adaptation_experiment.hpp"
 #include "cli_error.hpp"
+#include "learning/presets.hpp"
 #include "progress_reporter.hpp"
 
 namespace exo::sim {
@@ -43,7 +45,25 @@ int adaptation_command(int argc, char** argv) {
   app.add_option("--updates-per-step", o.updates_per_step, "actor-critic updates per 10 ms RL step")
       ->check(CLI::Range(0, 100))
       ->default_str(std::to_string(kHualexUpdatesPerRlStep));
+  app.add_option(
+      "--learner-set", o.learner_settings,
+      "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
+      "last of a field wins), as table-c1's; the tuning grid must stay inside the "
+      "action box it leaves; the fields: " +
+          [] {
+            std::string names;
+            for (const std::string& n : learning::ddpg_setting_names())
+              names += (names.empty() ? "" : ", ") + n;
+            return names;
+          }());
   if (!parse_command_line(app, argc, argv)) return 0;
+  // A bad setting, or a grid the changed action box no longer holds, is a usage error before
+  // anything runs.
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--learner-set: ") + e.what());
+  }
   if (!out_dir.empty()) create_output_directory(out_dir);
   o.record_first_seed = !out_dir.empty();
   // Progress on stderr only: stdout is the table or the JSON.

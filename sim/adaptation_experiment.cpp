@@ -141,6 +141,13 @@ std::vector<AdaptationCondition> adaptation_changes() {
   return changes;
 }
 
+learning::DdpgConfig AdaptationOptions::learner_config(std::uint64_t seed) const {
+  learning::DdpgConfig config = hualex_ddpg_config(seed);
+  for (const std::string& assignment : learner_settings)
+    learning::apply_ddpg_setting(config, assignment);
+  return config;
+}
+
 void AdaptationOptions::validate() const {
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
   if (seeds < 1) throw std::invalid_argument("adaptation: seeds must be >= 1");
@@ -168,7 +175,7 @@ void AdaptationOptions::validate() const {
   if (updates_per_step < 0)
     throw std::invalid_argument("adaptation: updates per step must be >= 0");
   // Every grid point's gains must be ones the learner could choose.
-  const learning::DdpgConfig box = hualex_ddpg_config();
+  const learning::DdpgConfig box = learner_config(first_seed);
   for (double a : grid_alpha) {
     for (double ps : grid_p_scale) {
       for (double ds : grid_d_scale) {
@@ -313,7 +320,7 @@ AdaptationResult run_adaptation(const AdaptationOptions& o) {
     for (size_t s = 0; s < seeds; ++s) {
       jobs.push_back([&, s] {
         const std::uint64_t seed = o.first_seed + s;
-        auto agent = std::make_unique<learning::DdpgAgent>(hualex_ddpg_config(seed));
+        auto agent = std::make_unique<learning::DdpgAgent>(o.learner_config(seed));
         HualexScenario sc =
             adaptation_scenario(result.before, walk_seed(seed, 0), o.before_s, o.after_s);
         sc.updates_per_rl_step = o.updates_per_step;
@@ -441,6 +448,12 @@ nlohmann::json adaptation_json(const AdaptationResult& r) {
   j["before_s"] = o.before_s;
   j["after_s"] = o.after_s;
   j["updates_per_rl_step"] = o.updates_per_step;
+  // The preset changes by field (the last of a field wins); {} for none.
+  j["learner_settings"] = nlohmann::json::object();
+  for (const std::string& assignment : o.learner_settings) {
+    const std::size_t eq = assignment.find('=');
+    j["learner_settings"][assignment.substr(0, eq)] = std::stod(assignment.substr(eq + 1));
+  }
   j["tuning"] = {{"search",
                   "exhaustive grid: alpha x P scale x D scale of the default multi gains "
                   "(hip P 60, D 2; knee P 20, D 0.8), one alpha for all joints; score: mean "
@@ -462,9 +475,17 @@ void print_adaptation_markdown(const AdaptationResult& r, std::FILE* out) {
   const auto& o = r.options;
   std::fprintf(
       out,
-      "HUALEX adaptation: %d seeds, learner %.0f s on the before condition (%s), then %.0f s "
+      "HUALEX adaptation: %d seeds, learner %.0f s on the before condition (%s)%s, then %.0f s "
       "scored after the change; nMSE (mean of 4 joints), mean +- sd over seeds\n\n",
-      o.seeds, o.before_s, r.before.description.c_str(), o.after_s);
+      o.seeds, o.before_s, r.before.description.c_str(),
+      [&] {
+        std::string changed;
+        for (const std::string& a : o.learner_settings)
+          changed += (changed.empty() ? " (learner preset changed: " : ", ") + a;
+        return changed.empty() ? changed : changed + ")";
+      }()
+          .c_str(),
+      o.after_s);
   std::fprintf(out,
                "| change | fixed tuned before (a) | online (b) | frozen at change (c) | fixed "
                "tuned after (d) "

@@ -59,13 +59,16 @@ struct AdaptationOptions {
   double tuning_walk_s = 12.0;
   double tuning_score_s = 10.0;  // the last part of the tuning walk
   std::uint64_t tuning_walk_seed = 9001;
-  // The tuning grid, inside the HUALEX learner's action box (alpha 1..8, P 0..200, D 0..8:
-  // learning::hualex_ddpg_config), so the oracle has no gains the learner could not choose;
-  // validate() rejects a grid that leaves it.
+  // The tuning grid, inside the HUALEX learner's action box (alpha 1..8, P 0..100, D 0..8:
+  // learning::hualex_ddpg_config, with learner_settings), so the oracle has no gains the learner
+  // could not choose; validate() rejects a grid that leaves it.
   std::vector<double> grid_alpha{2.0, 4.0, 6.0, 8.0};
   std::vector<double> grid_p_scale{0.5, 1.0, 1.5};       // hip P up to 90
   std::vector<double> grid_d_scale{1.0, 2.0, 3.0, 4.0};  // hip D up to 8
   int updates_per_step = kHualexUpdatesPerRlStep;  // pre-change and online (frozen: 0)
+  // FIELD=VALUE changes of the HUALEX learner preset (learning::apply_ddpg_setting), in order;
+  // the action box they leave is the one the grid must stay inside.
+  std::vector<std::string> learner_settings;
   int jobs = 0;                                    // 0: one per core
   std::string deploy_dir;                          // the assets; empty: hualex::find_deploy_dir()
   bool record_first_seed = false;                  // traces of the first seed (figures)
@@ -76,6 +79,8 @@ struct AdaptationOptions {
 
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;
+  // The learner preset for a seed with learner_settings applied (throws as apply_ddpg_setting).
+  learning::DdpgConfig learner_config(std::uint64_t seed) const;
 };
 
 struct FixedGainSet {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -183,39 +184,59 @@ std::vector<std::string> ddpg_setting_names() {
   return names;
 }
 
-std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment) {
-  const auto bad = [&](const std::string& why) {
-    return std::invalid_argument("learner setting '" + assignment + "': " + why);
-  };
-  const std::size_t eq = assignment.find('=');
-  if (eq == std::string::npos) throw bad("expected FIELD=VALUE");
-  const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
-  const DdpgSetting* setting = nullptr;
+namespace {
+
+std::invalid_argument bad_setting(const std::string& what, const std::string& why) {
+  return std::invalid_argument("learner setting '" + what + "': " + why);
+}
+
+// The setting called `field`; throws for an unknown one, listing the known ones.
+const DdpgSetting& find_setting(const std::string& field, const std::string& what) {
   for (const DdpgSetting& s : ddpg_settings()) {
-    if (name == s.name) setting = &s;
+    if (field == s.name) return s;
   }
-  if (setting == nullptr) {
-    std::string known;
-    for (const std::string& n : ddpg_setting_names()) known += (known.empty() ? "" : ", ") + n;
-    throw bad("unknown field '" + name + "' (known: " + known + ")");
-  }
-  char* end = nullptr;
-  const double value = text.empty() ? NAN : std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-    throw bad("'" + text + "' is not a finite number");
-  }
-  if (setting->integer && (value != std::floor(value) || value < 0.0 || value > 1e9)) {
-    throw bad("'" + text + "' is not a whole number");
+  std::string known;
+  for (const std::string& n : ddpg_setting_names()) known += (known.empty() ? "" : ", ") + n;
+  throw bad_setting(what, "unknown field '" + field + "' (known: " + known + ")");
+}
+
+// Checks the value (`text` is how it was written), sets it on a copy, validates that and only
+// then replaces config: a refused change changes nothing.
+void set_validated(DdpgConfig& config, const DdpgSetting& setting, double value,
+                   const std::string& text, const std::string& what) {
+  if (!std::isfinite(value)) throw bad_setting(what, "'" + text + "' is not a finite number");
+  if (setting.integer && (value != std::floor(value) || value < 0.0 || value > 1e9)) {
+    throw bad_setting(what, "'" + text + "' is not a whole number");
   }
   DdpgConfig changed = config;
-  setting->set(changed, value);
+  setting.set(changed, value);
   try {
     changed.validate();
   } catch (const std::invalid_argument& e) {
-    throw bad(e.what());
+    throw bad_setting(what, e.what());
   }
   config = std::move(changed);
+}
+
+}  // namespace
+
+std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos) throw bad_setting(assignment, "expected FIELD=VALUE");
+  const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  const DdpgSetting& setting = find_setting(name, assignment);
+  char* end = nullptr;
+  double value = text.empty() ? NAN : std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size()) value = NAN;  // trailing characters
+  set_validated(config, setting, value, text, assignment);
   return name;
+}
+
+void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double value) {
+  std::ostringstream text;
+  text << value;
+  const std::string what = field + "=" + text.str();
+  set_validated(config, find_setting(field, what), value, text.str(), what);
 }
 
 }  // namespace exo::learning

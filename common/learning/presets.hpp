@@ -63,6 +63,9 @@ double learner_updates_per_second(const std::string& plant);
 // ones), a value that is not a finite number (an integer for batch_size and min_replay_size), or
 // a config the change makes invalid (DdpgConfig::validate()'s message).
 std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment);
+// The same for a field and a value already parsed (exo-learner's keys): throws as above for an
+// unknown field, a value that is not finite or not whole where it must be, or an invalid config.
+void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double value);
 // The fields apply_ddpg_setting() knows, in a fixed order.
 std::vector<std::string> ddpg_setting_names();
 

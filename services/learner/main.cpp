@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "checkpoint_file.hpp"
 #include "controller/controller_core.hpp"
@@ -38,7 +39,7 @@ struct Settings {
   double checkpoint_period_s = 10.0;
   bool fresh = false;            // ignore an existing checkpoint
   uint64_t seed = 1;
-  double actor_learning_rate = -1, critic_learning_rate = -1;  // < 0: library default
+  double actor_learning_rate = -1, critic_learning_rate = -1;  // < 0: the preset's
   double discount = -1, target_mix = -1;          // < 0: the preset's (paper: 0.9, 0.9)
   double alpha_max = -1, p_max = -1, d_max = -1;  // < 0: the preset's action box
   int batch_size = 0;                             // 0: the preset's
@@ -78,8 +79,9 @@ int main(int argc, char** argv) {
   options.add("checkpoint_period_s", s.checkpoint_period_s, "checkpoint period")->check(service::positive());
   options.add_flag("fresh", s.fresh, "start from random weights even if a checkpoint exists");
   options.add("seed", s.seed, "initialisation seed");
-  options.add("actor_learning_rate", s.actor_learning_rate, "actor Adam step (< 0: default)");
-  options.add("critic_learning_rate", s.critic_learning_rate, "critic Adam step (< 0: default)");
+  options.add("actor_learning_rate", s.actor_learning_rate, "actor Adam step, > 0 (< 0: preset)");
+  options.add("critic_learning_rate", s.critic_learning_rate,
+              "critic Adam step, > 0 (< 0: preset)");
   options.add("discount", s.discount, "discount factor (< 0: preset, paper 0.9)");
   options.add("target_mix", s.target_mix, "target soft-update step (< 0: preset, paper 0.9)");
   options.add("alpha_max", s.alpha_max, "upper bound of alpha (< 0: preset)");
@@ -106,14 +108,21 @@ int main(int argc, char** argv) {
     learning::DdpgConfig config;
     auto core = service::validate_config([&] {
       config = learning::ddpg_preset(s.plant, s.seed);
-      if (s.discount >= 0) config.discount = s.discount;
-      if (s.target_mix >= 0) config.target_mix = s.target_mix;
-      if (s.actor_learning_rate > 0) config.actor_learning_rate = s.actor_learning_rate;
-      if (s.critic_learning_rate > 0) config.critic_learning_rate = s.critic_learning_rate;
-      if (s.alpha_max >= 0) config.action_high(0) = s.alpha_max;
-      if (s.p_max >= 0) config.action_high(1) = s.p_max;
-      if (s.d_max >= 0) config.action_high(2) = s.d_max;
-      if (s.batch_size > 0) config.batch_size = s.batch_size;
+      // The preset's fields these keys change, by the name mapping `exo-sim experiment
+      // table-c1 --learner-set` uses; each change is validated on its own.
+      const std::pair<const char*, double> changes[] = {
+          {"discount", s.discount},
+          {"target_mix", s.target_mix},
+          {"actor_learning_rate", s.actor_learning_rate},
+          {"critic_learning_rate", s.critic_learning_rate},
+          {"alpha_max", s.alpha_max},
+          {"p_max", s.p_max},
+          {"d_max", s.d_max},
+          {"batch_size", s.batch_size > 0 ? s.batch_size : -1.0},
+      };
+      for (const auto& [field, value] : changes) {
+        if (value >= 0) learning::apply_ddpg_setting(config, field, value);
+      }
       if (s.updates_per_second < 0) s.updates_per_second = learning::learner_updates_per_second(s.plant);
       if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
           !(s.checkpoint_period_s > 0)) {

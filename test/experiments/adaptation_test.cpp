@@ -139,12 +139,6 @@ TEST(AdaptationExperiment, PayloadAndCadenceChangeThePlantAndThePilot) {
   EXPECT_THROW(HualexPlant(identified, pilot, assets.gait_data, config), std::invalid_argument);
 }
 
-}  // namespace
-}  // namespace exo::sim
-
-namespace exo::sim {
-namespace {
-
 // The oracle has no gains the learner could not choose: the default grid lies inside the HUALEX
 // learner's action box, and a grid point outside it is rejected naming the point and the box.
 TEST(AdaptationExperiment, TheTuningGridStaysInsideTheLearnersActionBox) {
@@ -160,6 +154,49 @@ TEST(AdaptationExperiment, TheTuningGridStaysInsideTheLearnersActionBox) {
   }
   o = AdaptationOptions{};
   o.grid_d_scale = {5.0};  // hip D 10 > 8
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+// --learner-set: the changes reach the learner (both branches and the pre-change walk), not the
+// fixed gains; the box they leave is the one the grid is checked against; a bad one is refused.
+TEST(AdaptationExperiment, LearnerSettingsChangeTheLearnerOnlyAndMoveTheBoxTheGridIsCheckedIn) {
+  AdaptationOptions o = short_options();
+  o.seeds = 1;
+  const AdaptationResult plain = run_adaptation(o);
+  o.learner_settings = {"reward_scale=1", "exploration_std_final=0.01"};
+  EXPECT_EQ(o.learner_config(1).reward_scale, 1.0);
+  EXPECT_EQ(o.learner_config(1).exploration_std_final, 0.01);
+  EXPECT_EQ(o.learner_config(1).action_high[1], hualex_ddpg_config(1).action_high[1]);
+  const AdaptationResult changed = run_adaptation(o);
+  EXPECT_NE(changed.learner_before_change[0].nmse, plain.learner_before_change[0].nmse);
+  for (size_t c = 0; c < plain.changes.size(); ++c) {
+    SCOPED_TRACE(plain.changes[c].condition.name);
+    EXPECT_EQ(changed.changes[c].fixed_tuned_before[0].nmse,
+              plain.changes[c].fixed_tuned_before[0].nmse);
+    EXPECT_EQ(changed.changes[c].fixed_tuned_after[0].nmse,
+              plain.changes[c].fixed_tuned_after[0].nmse);
+    EXPECT_NE(changed.changes[c].online[0].nmse, plain.changes[c].online[0].nmse);
+    EXPECT_NE(changed.changes[c].frozen_at_change[0].nmse,
+              plain.changes[c].frozen_at_change[0].nmse);
+  }
+  const auto j = adaptation_json(changed);
+  EXPECT_EQ(j["learner_settings"]["reward_scale"].get<double>(), 1.0);
+  EXPECT_EQ(j["learner_settings"]["exploration_std_final"].get<double>(), 0.01);
+  EXPECT_TRUE(adaptation_json(plain)["learner_settings"].empty());
+
+  // The short grid's largest P is the hip's 60: a box of P <= 50 no longer holds it, 60 does.
+  o.learner_settings = {"p_max=50"};
+  try {
+    o.validate();
+    ADD_FAILURE() << "a grid outside the changed box was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("P 60, outside the learner's action box [0, 50]"),
+              std::string::npos)
+        << e.what();
+  }
+  o.learner_settings = {"p_max=60"};
+  EXPECT_NO_THROW(o.validate());
+  o.learner_settings = {"p_maximum=5"};
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 

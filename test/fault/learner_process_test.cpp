@@ -5,13 +5,15 @@
 //   - a stale temporary file, and a writer SIGKILLed in the middle of a checkpoint write, leave
 //     the previous checkpoint valid: the learner resumes from it; the learner itself SIGKILLed
 //     at arbitrary moments while it checkpoints every 50 ms always leaves one it resumes from;
-//   - bad arguments: exit 2 with one line; so is a checkpoint of another state size (domain 232).
+//   - bad arguments, preset changes the config cannot take among them: exit 2 with one error
+//     line; so is a checkpoint of another state size (domain 232).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -274,6 +276,29 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
     SCOPED_TRACE(bad[0] + " " + bad[1]);
     EXPECT_EQ(run_to_completion(EXO_LEARNER_EXE, args, &err), 2) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  // Preset changes the config cannot take (learning::apply_ddpg_setting validates each key): exit
+  // 2 with one error line naming the setting and the reason (found after the node's start-up
+  // line, which says how it runs in real time).
+  const std::vector<std::array<std::string, 3>> bad_presets = {
+      {"--actor-learning-rate", "0",
+       "learner setting 'actor_learning_rate=0': DdpgConfig: learning rates must be positive"},
+      {"--p-max", "0", "learner setting 'p_max=0'"},
+      {"--discount", "1", "learner setting 'discount=1': DdpgConfig: discount must be in [0, 1)"},
+  };
+  for (const auto& [key, value, reason] : bad_presets) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), {key, value});
+    std::string err;
+    SCOPED_TRACE(key + " " + value);
+    EXPECT_EQ(run_to_completion(EXO_LEARNER_EXE, args, &err), 2) << err;
+    std::size_t error_lines = 0;
+    for (std::size_t at = err.find("level=error"); at != std::string::npos;
+         at = err.find("level=error", at + 1)) {
+      ++error_lines;
+    }
+    EXPECT_EQ(error_lines, 1u) << err;
+    EXPECT_NE(err.find(reason), std::string::npos) << err;
   }
   // An unusable checkpoint is a runtime failure (1), said in one error line, and --fresh runs
   // past it: the check is real.

@@ -3,6 +3,7 @@
 // as it was, and a bad assignment is refused with a message naming it, leaving the config alone.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -84,6 +85,44 @@ TEST(LearningPresets, ABadAssignmentIsRefusedNamingItAndChangesNothing) {
   EXPECT_EQ(c.action_high[1], preset.action_high[1]);
   EXPECT_EQ(c.batch_size, preset.batch_size);
   EXPECT_EQ(c.discount, preset.discount);
+}
+
+// exo-learner's keys: a field and a number already parsed take the same way, with the same
+// validation and the same refusals.
+TEST(LearningPresets, AParsedValueTakesTheSameWayAndIsRefusedTheSameWay) {
+  const DdpgConfig preset = hualex_ddpg_config(7);
+  DdpgConfig by_text = preset, by_value = preset;
+  apply_ddpg_setting(by_text, "p_max=150");
+  apply_ddpg_setting(by_value, "p_max", 150.0);
+  apply_ddpg_setting(by_text, "critic_learning_rate=0.0003");
+  apply_ddpg_setting(by_value, "critic_learning_rate", 3e-4);
+  apply_ddpg_setting(by_text, "batch_size=128");
+  apply_ddpg_setting(by_value, "batch_size", 128.0);
+  EXPECT_EQ(by_value.action_high[1], by_text.action_high[1]);
+  EXPECT_EQ(by_value.critic_learning_rate, by_text.critic_learning_rate);
+  EXPECT_EQ(by_value.batch_size, by_text.batch_size);
+  EXPECT_EQ(by_value.action_high[1], 150.0);
+  EXPECT_EQ(by_value.batch_size, 128);
+
+  DdpgConfig c = preset;
+  const auto refused = [&](const std::string& field, double value) -> std::string {
+    try {
+      apply_ddpg_setting(c, field, value);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << field << "=" << value << " was accepted";
+    return {};
+  };
+  EXPECT_NE(refused("actor_learning_rate", 0.0).find("learning rates must be positive"),
+            std::string::npos);
+  EXPECT_NE(refused("p_max", 0.0).find("learner setting 'p_max=0'"), std::string::npos);
+  EXPECT_NE(refused("batch_size", 2.5).find("not a whole number"), std::string::npos);
+  EXPECT_NE(refused("discount", std::nan("")).find("not a finite number"), std::string::npos);
+  EXPECT_NE(refused("p_maximum", 5.0).find("unknown field 'p_maximum'"), std::string::npos);
+  EXPECT_EQ(c.actor_learning_rate, preset.actor_learning_rate);
+  EXPECT_EQ(c.action_high[1], preset.action_high[1]);
+  EXPECT_EQ(c.batch_size, preset.batch_size);
 }
 
 }  // namespace

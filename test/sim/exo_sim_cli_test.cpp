@@ -223,7 +223,10 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
                                  "experiment adaptation --before -5",
                                  "experiment adaptation --seed 0",
                                  "experiment adaptation --out /dev/null/figures",
-                                 "experiment adaptation --jobs x"}) {
+                                 "experiment adaptation --jobs x",
+                                 "experiment adaptation --learner-set p_maximum=5",
+                                 "experiment adaptation --learner-set reward_scale=0",
+                                 "experiment adaptation --learner-set p_max=50"}) {
     const auto r = exo_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
@@ -238,4 +241,13 @@ TEST(ExoSimCli, HelpExitsZero) {
   const auto adaptation = exo_sim("experiment adaptation --help");
   EXPECT_EQ(adaptation.exit_code, 0);
   EXPECT_NE(adaptation.out.find("--seeds"), std::string::npos);
+  EXPECT_NE(adaptation.out.find("--learner-set"), std::string::npos);
+  EXPECT_NE(adaptation.out.find("reward_scale"), std::string::npos) << "the fields are listed";
+}
+
+// The refusal of a setting that shrinks the action box below the tuning grid names the point.
+TEST(ExoSimCli, AdaptationRefusesALearnerBoxTheTuningGridLeaves) {
+  const auto r = exo_sim("experiment adaptation --learner-set p_max=50");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("outside the learner's action box [0, 50]"), std::string::npos) << r.err;
 }
