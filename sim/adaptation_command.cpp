@@ -45,6 +45,14 @@ int adaptation_command(int argc, char** argv) {
   app.add_option("--updates-per-step", o.updates_per_step, "actor-critic updates per 10 ms RL step")
       ->check(CLI::Range(0, 100))
       ->default_str(std::to_string(kHualexUpdatesPerRlStep));
+  app.add_option("--reward-k1", o.reward_k1,
+                 "weight of e^2 in the learner's reward -(k1 e^2 + k2 e'^2) (the score is the "
+                 "position nMSE whatever the weights)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->default_str("1");
+  app.add_option("--reward-k2", o.reward_k2, "weight of e'^2 in the learner's reward")
+      ->check(CLI::Range(0.0, 1e6))
+      ->default_str("2");
   app.add_option(
       "--learner-set", o.learner_settings,
       "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
@@ -62,7 +70,7 @@ int adaptation_command(int argc, char** argv) {
   try {
     o.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--learner-set: ") + e.what());
+    throw UsageError(e.what());
   }
   if (!out_dir.empty()) create_output_directory(out_dir);
   o.record_first_seed = !out_dir.empty();

@@ -174,6 +174,11 @@ void AdaptationOptions::validate() const {
   }
   if (updates_per_step < 0)
     throw std::invalid_argument("adaptation: updates per step must be >= 0");
+  if (!(reward_k1 >= 0.0) || !(reward_k2 >= 0.0) || !std::isfinite(reward_k1) ||
+      !std::isfinite(reward_k2) || reward_k1 + reward_k2 <= 0.0) {
+    throw std::invalid_argument(
+        "adaptation: the reward weights must be finite, >= 0 and not both 0");
+  }
   // Every grid point's gains must be ones the learner could choose.
   const learning::DdpgConfig box = learner_config(first_seed);
   for (double a : grid_alpha) {
@@ -324,6 +329,8 @@ AdaptationResult run_adaptation(const AdaptationOptions& o) {
         HualexScenario sc =
             adaptation_scenario(result.before, walk_seed(seed, 0), o.before_s, o.after_s);
         sc.updates_per_rl_step = o.updates_per_step;
+        sc.reward_k1 = o.reward_k1;
+        sc.reward_k2 = o.reward_k2;
         const bool record = o.record_first_seed && s == 0;
         const auto run = run_hualex(assets, sc, agent.get(), record);
         result.learner_before_change[s] = adaptation_score(run);
@@ -377,6 +384,8 @@ AdaptationResult run_adaptation(const AdaptationOptions& o) {
             HualexScenario sc =
                 adaptation_scenario(changes[c], walk_seed(seed, c + 1), o.after_s, o.after_s);
             sc.updates_per_rl_step = which == 1 ? o.updates_per_step : 0;
+            sc.reward_k1 = o.reward_k1;
+            sc.reward_k2 = o.reward_k2;
             const bool record = o.record_first_seed && s == 0;
             const auto run = run_hualex(assets, sc, &agent, record);
             auto& ch = result.changes[c];
@@ -448,6 +457,7 @@ nlohmann::json adaptation_json(const AdaptationResult& r) {
   j["before_s"] = o.before_s;
   j["after_s"] = o.after_s;
   j["updates_per_rl_step"] = o.updates_per_step;
+  j["reward_weights"] = {{"k1", o.reward_k1}, {"k2", o.reward_k2}};
   // The preset changes by field (the last of a field wins); {} for none.
   j["learner_settings"] = nlohmann::json::object();
   for (const std::string& assignment : o.learner_settings) {

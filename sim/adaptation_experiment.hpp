@@ -66,6 +66,10 @@ struct AdaptationOptions {
   std::vector<double> grid_p_scale{0.5, 1.0, 1.5};       // hip P up to 90
   std::vector<double> grid_d_scale{1.0, 2.0, 3.0, 4.0};  // hip D up to 8
   int updates_per_step = kHualexUpdatesPerRlStep;  // pre-change and online (frozen: 0)
+  // The learner's reward r = -(k1 e^2 + k2 e'^2) (DESIGN.md; the paper's weights 1 and 2). The
+  // score is the position nMSE whatever the weights; the fixed gains do not use them.
+  double reward_k1 = 1.0;
+  double reward_k2 = 2.0;
   // FIELD=VALUE changes of the HUALEX learner preset (learning::apply_ddpg_setting), in order;
   // the action box they leave is the one the grid must stay inside.
   std::vector<std::string> learner_settings;

@@ -5,6 +5,7 @@
 // its own tuning walk.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -157,13 +158,15 @@ TEST(AdaptationExperiment, TheTuningGridStaysInsideTheLearnersActionBox) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
-// --learner-set: the changes reach the learner (both branches and the pre-change walk), not the
-// fixed gains; the box they leave is the one the grid is checked against; a bad one is refused.
+// --learner-set and the reward weights: the changes reach the learner (both branches and the
+// pre-change walk), not the fixed gains; the box the settings leave is the one the grid is checked
+// against; a bad setting or weight is refused.
 TEST(AdaptationExperiment, LearnerSettingsChangeTheLearnerOnlyAndMoveTheBoxTheGridIsCheckedIn) {
   AdaptationOptions o = short_options();
   o.seeds = 1;
   const AdaptationResult plain = run_adaptation(o);
   o.learner_settings = {"reward_scale=1", "exploration_std_final=0.01"};
+  o.reward_k2 = 0.5;
   EXPECT_EQ(o.learner_config(1).reward_scale, 1.0);
   EXPECT_EQ(o.learner_config(1).exploration_std_final, 0.01);
   EXPECT_EQ(o.learner_config(1).action_high[1], hualex_ddpg_config(1).action_high[1]);
@@ -183,6 +186,9 @@ TEST(AdaptationExperiment, LearnerSettingsChangeTheLearnerOnlyAndMoveTheBoxTheGr
   EXPECT_EQ(j["learner_settings"]["reward_scale"].get<double>(), 1.0);
   EXPECT_EQ(j["learner_settings"]["exploration_std_final"].get<double>(), 0.01);
   EXPECT_TRUE(adaptation_json(plain)["learner_settings"].empty());
+  EXPECT_EQ(j["reward_weights"]["k1"].get<double>(), 1.0);
+  EXPECT_EQ(j["reward_weights"]["k2"].get<double>(), 0.5);
+  EXPECT_EQ(adaptation_json(plain)["reward_weights"]["k2"].get<double>(), 2.0);
 
   // The short grid's largest P is the hip's 60: a box of P <= 50 no longer holds it, 60 does.
   o.learner_settings = {"p_max=50"};
@@ -198,6 +204,14 @@ TEST(AdaptationExperiment, LearnerSettingsChangeTheLearnerOnlyAndMoveTheBoxTheGr
   EXPECT_NO_THROW(o.validate());
   o.learner_settings = {"p_maximum=5"};
   EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.learner_settings.clear();
+  o.reward_k1 = 0.0;
+  o.reward_k2 = 0.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.reward_k2 = std::nan("");
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.reward_k2 = 1.0;
+  EXPECT_NO_THROW(o.validate());
 }
 
 }  // namespace

@@ -226,7 +226,9 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
                                  "experiment adaptation --jobs x",
                                  "experiment adaptation --learner-set p_maximum=5",
                                  "experiment adaptation --learner-set reward_scale=0",
-                                 "experiment adaptation --learner-set p_max=50"}) {
+                                 "experiment adaptation --learner-set p_max=50",
+                                 "experiment adaptation --reward-k1 0 --reward-k2 0",
+                                 "experiment adaptation --reward-k2 -1"}) {
     const auto r = exo_sim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1u) << args << ": " << r.err;
