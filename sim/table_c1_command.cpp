@@ -295,6 +295,7 @@ int table_c1_command(int argc, char** argv) {
   int seed_count = 1;
   std::string learners = "joint-identity";
   std::vector<std::string> learner_sets;
+  double reward_k1 = 1.0, reward_k2 = 2.0;
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -325,6 +326,14 @@ int table_c1_command(int argc, char** argv) {
                  "convergence times are the hips' learner's)")
       ->check(CLI::IsMember({"shared", "joint-identity", "per-kind"}))
       ->default_str("joint-identity");
+  app.add_option("--reward-k1", reward_k1,
+                 "weight of e^2 in the learner's reward -(k1 e^2 + k2 e'^2) (the table's nMSE is "
+                 "the position's whatever the weights; the fixed gains use no reward)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->default_str("1");
+  app.add_option("--reward-k2", reward_k2, "weight of e'^2 in the learner's reward")
+      ->check(CLI::Range(0.0, 1e6))
+      ->default_str("2");
   app.add_option(
       "--learner-set", learner_sets,
       "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
@@ -336,6 +345,8 @@ int table_c1_command(int argc, char** argv) {
             return names;
           }());
   if (!parse_command_line(app, argc, argv)) return 0;
+  if (reward_k1 + reward_k2 <= 0.0)
+    throw UsageError("--reward-k1 and --reward-k2 are both 0: no reward");
   if (!out_dir.empty()) create_output_directory(out_dir);
   const bool per_kind = learners == "per-kind";
   // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
@@ -394,6 +405,8 @@ int table_c1_command(int argc, char** argv) {
         sc.plant.sensor_seed = 100 * seed + e;
         sc.duration_s = duration_s;
         sc.updates_per_rl_step = updates_per_step;
+        sc.reward_k1 = reward_k1;
+        sc.reward_k2 = reward_k2;
         out.environment_starts_s.push_back(static_cast<double>(e) * duration_s);
         const bool record =
             k == 0 && kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
@@ -492,6 +505,7 @@ int table_c1_command(int argc, char** argv) {
     j["learners"] = learners;
     j["learner_settings"] = nlohmann::json::object();
     for (const auto& [field, value] : learner_settings) j["learner_settings"][field] = value;
+    j["reward_weights"] = {{"k1", reward_k1}, {"k2", reward_k2}};
     j["wall_seconds"] = wall;
     std::cout << j.dump() << std::endl;
   } else {
@@ -532,6 +546,12 @@ int table_c1_command(int argc, char** argv) {
           std::string changed;
           for (const std::string& a : learner_sets)
             changed += (changed.empty() ? " (preset changed: " : ", ") + a;
+          if (reward_k1 != 1.0 || reward_k2 != 2.0) {
+            char weights[96];
+            std::snprintf(weights, sizeof weights, "reward -(%g e^2 + %g e'^2)", reward_k1,
+                          reward_k2);
+            changed += (changed.empty() ? " (" : ", ") + std::string(weights);
+          }
           return changed.empty() ? changed : changed + ")";
         }()
             .c_str(),

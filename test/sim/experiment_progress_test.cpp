@@ -212,10 +212,10 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
 // learner everywhere): the JSON says which ran; an unknown one is a command-line error (exit 2)
 // naming the choices.
 //
-// --learner-set (here with the default layout's run as the reference, to keep the test short under
-// the sanitizers) changes the preset for every learner and says so in the JSON; the fixed-gain
-// references do not depend on it (bit for bit), the learned results do; a bad setting is one line
-// and exit 2 before anything runs.
+// --learner-set and the reward weights (here with the default layout's run as the reference, to
+// keep the test short under the sanitizers) change the preset and the reward for every learner and
+// say so in the JSON; the fixed-gain references do not depend on them (bit for bit), the learned
+// results do; a bad setting or weight is one line and exit 2 before anything runs.
 TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndPresetChangeAndRejectsBadOnes) {
   nlohmann::json preset;
   for (const std::string layout : {"", "shared", "per-kind"}) {
@@ -244,12 +244,14 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndPresetChangeAndRejectsBa
 
   const auto changed = exo_sim(
       "experiment table-c1 --duration 11 --jobs 2 --json --learner-set p_max=200 --learner-set "
-      "reward_scale=1",
+      "reward_scale=1 --reward-k2 1",
       "experiment_c1_learner_set");
   ASSERT_EQ(changed.exit_code, 0) << changed.err;
   const auto b = nlohmann::json::parse(changed.out);
   EXPECT_EQ(b.at("learner_settings"),
             nlohmann::json::parse(R"({"p_max": 200.0, "reward_scale": 1.0})"));
+  EXPECT_EQ(b.at("reward_weights"), nlohmann::json::parse(R"({"k1": 1.0, "k2": 1.0})"));
+  EXPECT_EQ(preset.at("reward_weights"), nlohmann::json::parse(R"({"k1": 1.0, "k2": 2.0})"));
   int differ = 0;
   for (const char* pilot : {"A", "B", "C"}) {
     for (const char* env : {"flat", "slope", "stairs"}) {
@@ -266,6 +268,13 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndPresetChangeAndRejectsBa
     EXPECT_EQ(r.exit_code, 2) << setting << ": " << r.err;
     EXPECT_NE(r.err.find("--learner-set: learner setting '" + setting + "'"), std::string::npos)
         << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  for (const std::string weights : {"--reward-k1 0 --reward-k2 0", "--reward-k2 -1"}) {
+    const auto r = exo_sim("experiment table-c1 " + weights, "experiment_c1_bad_weights");
+    EXPECT_EQ(r.exit_code, 2) << weights << ": " << r.err;
+    EXPECT_NE(r.err.find("--reward-k"), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
