@@ -492,6 +492,12 @@ void print_adaptation_markdown(const AdaptationResult& r, std::FILE* out) {
         std::string changed;
         for (const std::string& a : o.learner_settings)
           changed += (changed.empty() ? " (learner preset changed: " : ", ") + a;
+        if (o.reward_k1 != 1.0 || o.reward_k2 != 2.0) {
+          char weights[96];
+          std::snprintf(weights, sizeof weights, "reward -(%g e^2 + %g e'^2)", o.reward_k1,
+                        o.reward_k2);
+          changed += (changed.empty() ? " (" : ", ") + std::string(weights);
+        }
         return changed.empty() ? changed : changed + ")";
       }()
           .c_str(),
