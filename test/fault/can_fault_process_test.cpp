@@ -832,9 +832,19 @@ TEST(CanFaultProcess, ADroppedPlantarFrameMakesTheFootUnknownDownstreamUntilItCo
   std::uint64_t first_unknown = 0, last_unknown = 0;
   std::size_t unknown = 0, unknown_outside = 0, unknown_loaded = 0, right_unknown_meanwhile = 0,
               known_after = 0;
+  // Start-up: the left leg is unknown until exo-gait first classifies it, which takes the
+  // classifier's own time from its first input (when that is depends on discovery and load: 70
+  // outputs fell within 500 samples of the gap once). Counted from its first known output, which
+  // must come before the gap.
+  bool left_classified = false;
+  std::uint64_t first_classified = 0;
   for (const RunResult::Phase& p : r.phases) {
     const bool left_unknown = p.left == msg::LegPhase::PHASE_UNKNOWN;
-    if (p.index + 500 < gap_first) continue;  // start-up: unknown until the first readings
+    if (!left_classified) {
+      if (left_unknown) continue;
+      left_classified = true;
+      first_classified = p.index;
+    }
     if (left_unknown && p.index >= gap_first && p.index <= gap_last) {
       if (first_unknown == 0) first_unknown = p.index;
       last_unknown = p.index;
@@ -849,12 +859,14 @@ TEST(CanFaultProcess, ADroppedPlantarFrameMakesTheFootUnknownDownstreamUntilItCo
   }
   std::printf(
       "[drop id 0x030] no left value for samples %llu..%llu; left leg unknown %llu..%llu "
-      "(%zu outputs, %zu with a load, %zu outside the gap), right leg unknown meanwhile %zu, "
-      "left known after %zu\n",
+      "(%zu outputs, %zu with a load, %zu outside the gap after its first classification at "
+      "%llu), right leg unknown meanwhile %zu, left known after %zu\n",
       static_cast<unsigned long long>(gap_first), static_cast<unsigned long long>(gap_last),
       static_cast<unsigned long long>(first_unknown), static_cast<unsigned long long>(last_unknown),
-      unknown, unknown_loaded, unknown_outside, right_unknown_meanwhile, known_after);
+      unknown, unknown_loaded, unknown_outside, static_cast<unsigned long long>(first_classified),
+      right_unknown_meanwhile, known_after);
   ASSERT_GT(first_unknown, 0U) << "the left leg never read unknown\n" << r.gait_log;
+  ASSERT_LT(first_classified, gap_first) << "the left leg was first classified inside the gap";
   // 100 ms after the last value (the gait_phase reader may miss a few outputs at either end).
   EXPECT_GE(first_unknown, gap_first + 99);
   EXPECT_LE(first_unknown, gap_first + 130);
