@@ -865,8 +865,9 @@ TEST(CanFaultProcess, ADroppedPlantarFrameMakesTheFootUnknownDownstreamUntilItCo
       static_cast<unsigned long long>(first_unknown), static_cast<unsigned long long>(last_unknown),
       unknown, unknown_loaded, unknown_outside, static_cast<unsigned long long>(first_classified),
       right_unknown_meanwhile, known_after);
-  ASSERT_GT(first_unknown, 0U) << "the left leg never read unknown\n" << r.gait_log;
+  ASSERT_TRUE(left_classified) << "exo-gait never classified the left leg\n" << r.gait_log;
   ASSERT_LT(first_classified, gap_first) << "the left leg was first classified inside the gap";
+  ASSERT_GT(first_unknown, 0U) << "the left leg never read unknown\n" << r.gait_log;
   // 100 ms after the last value (the gait_phase reader may miss a few outputs at either end).
   EXPECT_GE(first_unknown, gap_first + 99);
   EXPECT_LE(first_unknown, gap_first + 130);
