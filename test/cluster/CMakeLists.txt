@@ -14,13 +14,15 @@ foreach(exe exo-gateway exo-estimator exo-gait exo-controller exo-learner exo-mo
 endforeach()
 
 # Learning on the demo's default path against its frozen-actor control run (issue 12, item 2): two
-# HUALEX demos of 60 s with the same seed (~2.3 min), labels cluster and learning, serial. Kept out
-# of the default set while it failed about one run in three; with the learner preset of 2026-12-24
-# (P <= 100, reward x10) it passed 5 of 5 runs on this 2-core machine (README, "HUALEX learning on
-# the cluster"), so it is in it. Not in the sanitizer trees: its claim is about what the learner
-# learns at its real update rate, which ASan and TSan slow several times (the chain itself runs
-# under ASan in test_cluster). -DEXO_HUALEX_CLUSTER_LEARNING_TEST=OFF leaves it out.
-option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (not in sanitizer trees)" ON)
+# HUALEX demos of 60 s with the same seed (~2.3 min), labels cluster and learning, serial. Opt-in
+# (-DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON): it failed about one run in three with the preset before
+# 2026-12-24; with the preset of 2026-12-24 (P <= 100, reward x10) it passed 5 runs in a row and
+# was made default, then failed the 7th (a fresh-clone CI run, 2026-12-24 night: the learning
+# run's second half 12.31 N m against the frozen run's 11.98; nMSE still better). A test that
+# fails one run in several cannot gate CI (README, "HUALEX learning on the cluster"). Not in the
+# sanitizer trees: its claim is about what the learner learns at its real update rate, which ASan
+# and TSan slow several times (the chain itself runs under ASan in test_cluster).
+option(EXO_HUALEX_CLUSTER_LEARNING_TEST "register test_cluster_hualex_learning (not in sanitizer trees)" OFF)
 if(EXO_HUALEX_CLUSTER_LEARNING_TEST AND NOT EXO_SANITIZE)
   exo_test(test_cluster_hualex_learning
     SOURCES hualex_learning_cluster_test.cpp
