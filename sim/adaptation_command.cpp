@@ -10,7 +10,7 @@
 
 #include "adaptation_experiment.hpp"
 #include "cli_error.hpp"
-#include "learning/presets.hpp"
+#include "learner_options.hpp"
 #include "progress_reporter.hpp"
 
 namespace exo::sim {
@@ -45,25 +45,9 @@ int adaptation_command(int argc, char** argv) {
   app.add_option("--updates-per-step", o.updates_per_step, "actor-critic updates per 10 ms RL step")
       ->check(CLI::Range(0, 100))
       ->default_str(std::to_string(kHualexUpdatesPerRlStep));
-  app.add_option("--reward-k1", o.reward_k1,
-                 "weight of e^2 in the learner's reward -(k1 e^2 + k2 e'^2) (the score is the "
-                 "position nMSE whatever the weights)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->default_str("1");
-  app.add_option("--reward-k2", o.reward_k2, "weight of e'^2 in the learner's reward")
-      ->check(CLI::Range(0.0, 1e6))
-      ->default_str("2");
-  app.add_option(
-      "--learner-set", o.learner_settings,
-      "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
-      "last of a field wins), as table-c1's; the tuning grid must stay inside the "
-      "action box it leaves; the fields: " +
-          [] {
-            std::string names;
-            for (const std::string& n : learning::ddpg_setting_names())
-              names += (names.empty() ? "" : ", ") + n;
-            return names;
-          }());
+  add_learner_options(app, o.reward_k1, o.reward_k2, o.learner_settings,
+                      "the score is the position nMSE whatever the weights",
+                      "as table-c1's; the tuning grid must stay inside the action box it leaves");
   if (!parse_command_line(app, argc, argv)) return 0;
   // A bad setting, or a grid the changed action box no longer holds, is a usage error before
   // anything runs.

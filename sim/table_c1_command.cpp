@@ -17,6 +17,7 @@
 #include "cli_error.hpp"
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
+#include "learner_options.hpp"
 #include "learning/presets.hpp"
 #include "metrics/tracking_metrics.hpp"
 #include "parallel_jobs.hpp"
@@ -326,24 +327,10 @@ int table_c1_command(int argc, char** argv) {
                  "convergence times are the hips' learner's)")
       ->check(CLI::IsMember({"shared", "joint-identity", "per-kind"}))
       ->default_str("joint-identity");
-  app.add_option("--reward-k1", reward_k1,
-                 "weight of e^2 in the learner's reward -(k1 e^2 + k2 e'^2) (the table's nMSE is "
-                 "the position's whatever the weights; the fixed gains use no reward)")
-      ->check(CLI::Range(0.0, 1e6))
-      ->default_str("1");
-  app.add_option("--reward-k2", reward_k2, "weight of e'^2 in the learner's reward")
-      ->check(CLI::Range(0.0, 1e6))
-      ->default_str("2");
-  app.add_option(
-      "--learner-set", learner_sets,
-      "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
-      "last of a field wins), e.g. p_max=200 or reward_scale=1; the fields: " +
-          [] {
-            std::string names;
-            for (const std::string& n : learning::ddpg_setting_names())
-              names += (names.empty() ? "" : ", ") + n;
-            return names;
-          }());
+  add_learner_options(app, reward_k1, reward_k2, learner_sets,
+                      "the table's nMSE is the position's whatever the weights; the fixed gains "
+                      "use no reward",
+                      "e.g. p_max=200 or reward_scale=1");
   if (!parse_command_line(app, argc, argv)) return 0;
   if (reward_k1 + reward_k2 <= 0.0)
     throw UsageError("--reward-k1 and --reward-k2 are both 0: no reward");

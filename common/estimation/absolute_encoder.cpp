@@ -16,8 +16,7 @@ namespace {
 
 // The resolutions the feedback frame can carry, and a reading's range at one of them.
 bool fits_feedback_frame(int32_t ticks, int32_t bits) {
-  return valid_encoder_bits(bits) && bits <= kFeedbackTickBits && ticks >= 0 &&
-         ticks < ticks_per_revolution(bits);
+  return fits_feedback_frame_bits(bits) && ticks >= 0 && ticks < ticks_per_revolution(bits);
 }
 
 }  // namespace
@@ -27,8 +26,7 @@ int32_t to_feedback_ticks(int32_t ticks, int32_t bits) {
 }
 
 int32_t from_feedback_ticks(int32_t feedback_ticks, int32_t bits) {
-  if (!fits_feedback_frame(feedback_ticks, kFeedbackTickBits) || !valid_encoder_bits(bits) ||
-      bits > kFeedbackTickBits) {
+  if (!fits_feedback_frame(feedback_ticks, kFeedbackTickBits) || !fits_feedback_frame_bits(bits)) {
     return -1;
   }
   const int32_t shift = kFeedbackTickBits - bits;

@@ -26,6 +26,10 @@ inline constexpr int32_t kMaxEncoderBits = 24;
 constexpr bool valid_encoder_bits(int32_t bits) {
   return bits >= kMinEncoderBits && bits <= kMaxEncoderBits;
 }
+// The resolutions a feedback frame can carry: valid_encoder_bits() and at most its 19 bits.
+constexpr bool fits_feedback_frame_bits(int32_t bits) {
+  return valid_encoder_bits(bits) && bits <= kFeedbackTickBits;
+}
 constexpr int32_t ticks_per_revolution(int32_t bits) { return int32_t{1} << bits; }
 constexpr double radians_per_tick(int32_t bits) {
   return 6.283185307179586 / ticks_per_revolution(bits);
@@ -36,13 +40,13 @@ constexpr double radians_per_tick(int32_t bits) {
 int32_t angle_to_ticks(double angle_rad, int32_t bits = kEncoderBits);
 
 // A `bits`-bit reading in the feedback frame's 19-bit scale (ticks << (19 - bits)); -1 (nothing to
-// send) when `bits` is not valid_encoder_bits() and <= kFeedbackTickBits or `ticks` is outside
+// send) when `bits` is not fits_feedback_frame_bits() or `ticks` is outside
 // 0 .. 2^bits - 1.
 int32_t to_feedback_ticks(int32_t ticks, int32_t bits);
 // A feedback frame's 19-bit value as a `bits`-bit reading, rounded to the nearest tick of that
 // encoder (modulo 2^bits): exact for what to_feedback_ticks() sent. -1 (an out-of-range reading,
 // which the estimator rejects) when `feedback_ticks` is outside 0 .. 2^19 - 1 or `bits` is not
-// valid_encoder_bits() and <= kFeedbackTickBits.
+// fits_feedback_frame_bits().
 int32_t from_feedback_ticks(int32_t feedback_ticks, int32_t bits);
 
 // Shortest signed difference b - a of two tick readings, in (-2^(bits-1), 2^(bits-1)].

@@ -184,6 +184,12 @@ std::vector<std::string> ddpg_setting_names() {
   return names;
 }
 
+std::string ddpg_setting_list() {
+  std::string list;
+  for (const std::string& n : ddpg_setting_names()) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
 namespace {
 
 std::invalid_argument bad_setting(const std::string& what, const std::string& why) {
@@ -195,9 +201,7 @@ const DdpgSetting& find_setting(const std::string& field, const std::string& wha
   for (const DdpgSetting& s : ddpg_settings()) {
     if (field == s.name) return s;
   }
-  std::string known;
-  for (const std::string& n : ddpg_setting_names()) known += (known.empty() ? "" : ", ") + n;
-  throw bad_setting(what, "unknown field '" + field + "' (known: " + known + ")");
+  throw bad_setting(what, "unknown field '" + field + "' (known: " + ddpg_setting_list() + ")");
 }
 
 // Checks the value (`text` is how it was written), sets it on a copy, validates that and only

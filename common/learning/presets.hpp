@@ -68,5 +68,7 @@ std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment
 void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double value);
 // The fields apply_ddpg_setting() knows, in a fixed order.
 std::vector<std::string> ddpg_setting_names();
+// The same as one line, "a, b, c" (for --help and error messages).
+std::string ddpg_setting_list();
 
 }  // namespace exo::learning

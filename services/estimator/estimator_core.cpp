@@ -20,8 +20,7 @@ EstimatorConfig validated(EstimatorConfig config) {
     config.encoder_bits =
         config.joint_count == 1 ? estimation::kEncoderBits : estimation::kHualexEncoderBits;
   }
-  if (!estimation::valid_encoder_bits(config.encoder_bits) ||
-      config.encoder_bits > estimation::kFeedbackTickBits) {
+  if (!estimation::fits_feedback_frame_bits(config.encoder_bits)) {
     throw std::invalid_argument("estimator: encoder bits must be 0 (the plant's) or " +
                                 std::to_string(estimation::kMinEncoderBits) + ".." +
                                 std::to_string(estimation::kFeedbackTickBits) +

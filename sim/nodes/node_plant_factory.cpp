@@ -46,8 +46,7 @@ std::unique_ptr<NodePlant> make_node_plant(const NodePlantSettings& settings) {
   if (!(settings.model_error >= 0.0 && settings.model_error <= 1.0)) {
     throw std::invalid_argument("model_error must be in [0, 1]");
   }
-  if (settings.encoder_bits != 0 && (settings.encoder_bits < estimation::kMinEncoderBits ||
-                                     settings.encoder_bits > estimation::kFeedbackTickBits)) {
+  if (settings.encoder_bits != 0 && !estimation::fits_feedback_frame_bits(settings.encoder_bits)) {
     throw std::invalid_argument(
         "encoder_bits must be 0 (the plant's) or " + std::to_string(estimation::kMinEncoderBits) +
         ".." + std::to_string(estimation::kFeedbackTickBits) +

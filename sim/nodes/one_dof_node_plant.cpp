@@ -15,8 +15,7 @@ OneDofNodePlant::OneDofNodePlant(const OneDofNodePlantConfig& config)
   if (!(config.model_error >= 0.0 && config.model_error <= 1.0)) {
     throw std::invalid_argument("model_error must be in [0, 1]");
   }
-  if (!estimation::valid_encoder_bits(encoder_bits_) ||
-      encoder_bits_ > estimation::kFeedbackTickBits) {
+  if (!estimation::fits_feedback_frame_bits(encoder_bits_)) {
     throw std::invalid_argument(
         "encoder_bits must be " + std::to_string(estimation::kMinEncoderBits) + ".." +
         std::to_string(estimation::kFeedbackTickBits) +

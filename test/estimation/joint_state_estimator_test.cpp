@@ -35,6 +35,12 @@ TEST(AbsoluteEncoder, AFinerEncoderQuantisesAndWrapsAtItsOwnResolution) {
   EXPECT_FALSE(valid_encoder_bits(kMinEncoderBits - 1));
   EXPECT_FALSE(valid_encoder_bits(kMaxEncoderBits + 1));
   EXPECT_TRUE(valid_encoder_bits(kEncoderBits));
+  // What a feedback frame carries: valid, and at most its 19 bits (20 is valid, too fine for it).
+  EXPECT_TRUE(fits_feedback_frame_bits(kMinEncoderBits));
+  EXPECT_TRUE(fits_feedback_frame_bits(kFeedbackTickBits));
+  EXPECT_FALSE(fits_feedback_frame_bits(kFeedbackTickBits + 1));
+  EXPECT_TRUE(valid_encoder_bits(kFeedbackTickBits + 1));
+  EXPECT_FALSE(fits_feedback_frame_bits(kMinEncoderBits - 1));
 }
 
 // The feedback frame's 19-bit scale: a coarser encoder's ticks go out shifted and come back

@@ -3,6 +3,7 @@
 // as it was, and a bad assignment is refused with a message naming it, leaving the config alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,12 @@ TEST(LearningPresets, ABadAssignmentIsRefusedNamingItAndChangesNothing) {
   EXPECT_NE(unknown.find("unknown field 'p_maximum'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("reward_scale"), std::string::npos)
       << "the known fields are listed: " << unknown;
+  EXPECT_NE(unknown.find("(known: " + ddpg_setting_list() + ")"), std::string::npos) << unknown;
+  const std::string list = ddpg_setting_list();
+  EXPECT_EQ(list.rfind(ddpg_setting_names().front() + ", ", 0), 0u) << list;
+  EXPECT_EQ(std::count(list.begin(), list.end(), ','),
+            static_cast<long>(ddpg_setting_names().size()) - 1)
+      << list;
   EXPECT_NE(refusal(c, "p_max").find("expected FIELD=VALUE"), std::string::npos);
   EXPECT_NE(refusal(c, "p_max=abc").find("'abc' is not a finite number"), std::string::npos);
   EXPECT_NE(refusal(c, "p_max=").find("is not a finite number"), std::string::npos);
