@@ -57,6 +57,23 @@ namespace {
 
 using namespace exo;
 
+// The policy the control loop runs, its version and state in one word (version << 8 | state) that
+// the loop stores once per cycle: the status thread's one load then never pairs one cycle's version
+// with another's state (two atomics did: a status with the new snapshot's version but "default
+// gains", seen once in the ASan tree). 56 bits of version: an update every millisecond for two
+// million years.
+constexpr uint64_t pack_policy(uint64_t version, controller::PolicyState state) {
+  return version << 8 | static_cast<uint8_t>(state);
+}
+constexpr uint64_t policy_version_of(uint64_t word) { return word >> 8; }
+constexpr controller::PolicyState policy_state_of(uint64_t word) {
+  return static_cast<controller::PolicyState>(word & 0xFF);
+}
+static_assert(policy_version_of(pack_policy(123456789, controller::PolicyState::kStale)) ==
+              123456789);
+static_assert(policy_state_of(pack_policy(123456789, controller::PolicyState::kStale)) ==
+              controller::PolicyState::kStale);
+
 struct Settings {
   std::string plant = "1dof";
   std::string pilot = "sine";  // 1dof: the rig's reference motion (the prediction th_d)
@@ -565,8 +582,7 @@ int exo::services::controller_main(int argc, char** argv) {
     // Shared with the publisher thread (written by the control thread only).
     std::atomic<uint64_t> deadline_misses{0}, commands{0}, disabled_commands{0};
     std::atomic<double> period_mean_us{0.0}, period_jitter_us{0.0};
-    std::atomic<uint64_t> policy_version{0};
-    std::atomic<int> policy_state{0};
+    std::atomic<uint64_t> policy{pack_policy(0, controller::PolicyState::kMissing)};
     std::atomic<bool> loop_fifo{false}, allocations_counted{false};
     std::atomic<int> safety_mode{static_cast<int>(controller::SafetyMode::kPassive)};
     std::atomic<int> safety_reason{static_cast<int>(controller::SafetyReason::kStarting)};
@@ -606,9 +622,10 @@ int exo::services::controller_main(int argc, char** argv) {
         if (!batch.transitions().empty()) batch_writer.publish(batch);
         if (status_schedule.due()) {
           msg::ControllerStatus st;
-          const auto ps = static_cast<controller::PolicyState>(policy_state.load());
+          const uint64_t policy_now = policy.load();
+          const controller::PolicyState ps = policy_state_of(policy_now);
           st.policy_source(ps == controller::PolicyState::kLearned ? msg::POLICY_LEARNED : msg::POLICY_DEFAULT_GAINS);
-          st.policy_version(policy_version.load());
+          st.policy_version(policy_version_of(policy_now));
           st.deadline_misses(deadline_misses.load());
           st.loop_period_mean_us(period_mean_us.load());
           st.loop_jitter_us(period_jitter_us.load());
@@ -637,7 +654,7 @@ int exo::services::controller_main(int argc, char** argv) {
           st.policy_snapshots_out_of_box(policies.out_of_box());
           status_writer.publish(st);
           node.status("commands " + std::to_string(commands.load()) + ", policy v" +
-                      std::to_string(policy_version.load()));
+                      std::to_string(policy_version_of(policy_now)));
         }
       }
     });
@@ -765,8 +782,8 @@ int exo::services::controller_main(int argc, char** argv) {
         period_mean_us = timing.mean_period_us();
         period_jitter_us = timing.jitter_us();
       }
-      policy_version = agent ? agent->policy_version() : 0;
-      policy_state = static_cast<int>(agent ? agent->policy_state() : controller::PolicyState::kMissing);
+      policy = agent ? pack_policy(agent->policy_version(), agent->policy_state())
+                     : pack_policy(0, controller::PolicyState::kMissing);
     }
 
     rt::allocation_counter::count_this_thread(false);
@@ -790,9 +807,9 @@ int exo::services::controller_main(int argc, char** argv) {
         "RL steps without a reward",
         commands.load(), disabled_commands.load(), timing.samples(), c.rl_steps,
         c.transitions_queued, c.transitions_dropped, deadline_misses.load(), period_mean_us.load(),
-        period_jitter_us.load(), policy_version.load(), policies.received(), policies.rejected(),
-        c.invalid_states, gait_mismatches, loop_fifo.load(), loop_priority.load(),
-        allocations_counted.load(), rt::allocation_counter::allocations(),
+        period_jitter_us.load(), policy_version_of(policy.load()), policies.received(),
+        policies.rejected(), c.invalid_states, gait_mismatches, loop_fifo.load(),
+        loop_priority.load(), allocations_counted.load(), rt::allocation_counter::allocations(),
         rt::allocation_counter::deallocations(), events.dropped(), policy_foreign.load(),
         policy_foreign_writers.load(), controller::to_string(core->safety().mode()),
         core->safety().counters().transitions, c.unsafe_rl_steps, c.stability_violations,
