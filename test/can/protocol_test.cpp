@@ -2,12 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
-#include <new>
 #include <variant>
 #include <vector>
 
@@ -16,21 +14,7 @@
 #include "can/frame_decoder.hpp"
 #include "can/protocol.hpp"
 #include "can/rolling_counter.hpp"
-
-// Counts heap allocations so the hot-path test can assert there are none.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) {
-    return memory;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* memory) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
+#include "support/allocation_counter.hpp"
 
 namespace exo::can {
 namespace {
@@ -541,7 +525,7 @@ TEST(FrameDecoder, EncodeAndDecodeAllocateNothing) {
   std::array<can_frame, kLegCount> command_frames{};
   JointFeedback feedback;
   NodeHeartbeat heartbeat;
-  const long before = g_allocations.load();
+  const exo::test::AllocationCounter allocations;  // operator new and malloc, this thread
   for (std::uint8_t step = 0; step < 100; ++step) {
     feedback.counter = heartbeat.counter = step & 0x0F;
     command.counter = step;
@@ -556,7 +540,7 @@ TEST(FrameDecoder, EncodeAndDecodeAllocateNothing) {
     ASSERT_EQ(encode(heartbeat, frame), EncodeStatus::kOk);
     ASSERT_EQ(decoder.decode(frame, out), Rejection::kNone);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocations.count(), 0);
 }
 
 }  // namespace

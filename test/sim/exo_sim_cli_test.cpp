@@ -1,41 +1,22 @@
 // exo-sim as a user runs it: JSON output, files, and one-line usage errors with exit code 2.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "sim/exo_sim_process.hpp"
+
 namespace {
 
-struct Result {
-  int exit_code;
-  std::string out, err;
-};
+using exo::sim_test::Result;
 
-Result exo_sim(const std::string& args) {
-  const std::string err_path = std::string(EXO_BINARY_DIR) + "/exo_sim_cli_test.stderr";
-  const std::string cmd = std::string(EXO_SIM_BINARY) + " " + args + " 2>" + err_path;
-  Result r{};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  return r;
-}
+Result exo_sim(const std::string& args) { return exo::sim_test::exo_sim(args, "exo_sim_cli_test"); }
 
 size_t lines(const std::string& s) {
   size_t n = 0;
