@@ -174,11 +174,8 @@ void AdaptationOptions::validate() const {
   }
   if (updates_per_step < 0)
     throw std::invalid_argument("adaptation: updates per step must be >= 0");
-  if (!(reward_k1 >= 0.0) || !(reward_k2 >= 0.0) || !std::isfinite(reward_k1) ||
-      !std::isfinite(reward_k2) || reward_k1 + reward_k2 <= 0.0) {
-    throw std::invalid_argument(
-        "adaptation: the reward weights must be finite, >= 0 and not both 0");
-  }
+  if (const std::string why = controller::reward_weights_error(reward_k1, reward_k2); !why.empty())
+    throw std::invalid_argument("adaptation: " + why);
   // Every grid point's gains must be ones the learner could choose.
   const learning::DdpgConfig box = learner_config(first_seed);
   for (double a : grid_alpha) {
@@ -492,12 +489,9 @@ void print_adaptation_markdown(const AdaptationResult& r, std::FILE* out) {
         std::string changed;
         for (const std::string& a : o.learner_settings)
           changed += (changed.empty() ? " (learner preset changed: " : ", ") + a;
-        if (o.reward_k1 != 1.0 || o.reward_k2 != 2.0) {
-          char weights[96];
-          std::snprintf(weights, sizeof weights, "reward -(%g e^2 + %g e'^2)", o.reward_k1,
-                        o.reward_k2);
-          changed += (changed.empty() ? " (" : ", ") + std::string(weights);
-        }
+        if (!controller::are_paper_reward_weights(o.reward_k1, o.reward_k2))
+          changed += (changed.empty() ? " (" : ", ") +
+                     controller::reward_weights_text(o.reward_k1, o.reward_k2);
         return changed.empty() ? changed : changed + ")";
       }()
           .c_str(),

@@ -34,6 +34,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "controller/controller_core.hpp"
 #include "hualex_simulation.hpp"
 
 namespace exo::sim {
@@ -68,8 +69,8 @@ struct AdaptationOptions {
   int updates_per_step = kHualexUpdatesPerRlStep;  // pre-change and online (frozen: 0)
   // The learner's reward r = -(k1 e^2 + k2 e'^2) (DESIGN.md; the paper's weights 1 and 2). The
   // score is the position nMSE whatever the weights; the fixed gains do not use them.
-  double reward_k1 = 1.0;
-  double reward_k2 = 2.0;
+  double reward_k1 = controller::kPaperRewardK1;
+  double reward_k2 = controller::kPaperRewardK2;
   // FIELD=VALUE changes of the HUALEX learner preset (learning::apply_ddpg_setting), in order;
   // the action box they leave is the one the grid must stay inside.
   std::vector<std::string> learner_settings;

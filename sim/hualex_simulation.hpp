@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "control/hualex_controller.hpp"
+#include "controller/controller_core.hpp"
 #include "controller/default_gains.hpp"
 #include "controller/hualex_joint_controller.hpp"
 #include "estimation/joint_state_estimator.hpp"
@@ -55,8 +56,8 @@ struct HualexScenario {
   double duration_s = 20.0;
   double control_period_s = 0.001;
   int rl_period_steps = 10;
-  double reward_k1 = 1.0;
-  double reward_k2 = 2.0;
+  double reward_k1 = controller::kPaperRewardK1;
+  double reward_k2 = controller::kPaperRewardK2;
   int updates_per_rl_step = kHualexUpdatesPerRlStep;
   double score_window_s = 10.0;
   bool explore = true;  // with an agent: exploration noise on the actions

@@ -26,8 +26,8 @@ struct OneDofScenario {
   double duration_s = 20.0;
   double control_period_s = 0.001;
   int rl_period_steps = 10;       // the RL step is 10 ms over the 1 ms control loop
-  double reward_k1 = 1.0;         // r = -(k1 e^2 + k2 e'^2), e = th_h - th_e
-  double reward_k2 = 2.0;
+  double reward_k1 = controller::kPaperRewardK1;  // r = -(k1 e^2 + k2 e'^2), e = th_h - th_e
+  double reward_k2 = controller::kPaperRewardK2;
   double score_window_s = 10.0;   // metrics are also reported over the last this-many seconds
   // > 0: the actuator gets the torque rounded to this resolution, as the CAN command frame
   // carries it (can::kTorqueScale_Nm, 0.01 N m); used to compare the in-process run with the

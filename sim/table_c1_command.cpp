@@ -296,7 +296,7 @@ int table_c1_command(int argc, char** argv) {
   int seed_count = 1;
   std::string learners = "joint-identity";
   std::vector<std::string> learner_sets;
-  double reward_k1 = 1.0, reward_k2 = 2.0;
+  double reward_k1 = controller::kPaperRewardK1, reward_k2 = controller::kPaperRewardK2;
   app.add_flag("--json", json, "print one JSON object instead of the markdown table");
   app.add_option("--out", out_dir, "write the figures (PNG) into this directory");
   app.add_option("--duration", duration_s, "seconds of walking per environment")
@@ -332,8 +332,8 @@ int table_c1_command(int argc, char** argv) {
                       "use no reward",
                       "e.g. p_max=200 or reward_scale=1");
   if (!parse_command_line(app, argc, argv)) return 0;
-  if (reward_k1 + reward_k2 <= 0.0)
-    throw UsageError("--reward-k1 and --reward-k2 are both 0: no reward");
+  if (const std::string why = controller::reward_weights_error(reward_k1, reward_k2); !why.empty())
+    throw UsageError("--reward-k1 / --reward-k2: " + why);
   if (!out_dir.empty()) create_output_directory(out_dir);
   const bool per_kind = learners == "per-kind";
   // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
@@ -533,12 +533,9 @@ int table_c1_command(int argc, char** argv) {
           std::string changed;
           for (const std::string& a : learner_sets)
             changed += (changed.empty() ? " (preset changed: " : ", ") + a;
-          if (reward_k1 != 1.0 || reward_k2 != 2.0) {
-            char weights[96];
-            std::snprintf(weights, sizeof weights, "reward -(%g e^2 + %g e'^2)", reward_k1,
-                          reward_k2);
-            changed += (changed.empty() ? " (" : ", ") + std::string(weights);
-          }
+          if (!controller::are_paper_reward_weights(reward_k1, reward_k2))
+            changed += (changed.empty() ? " (" : ", ") +
+                       controller::reward_weights_text(reward_k1, reward_k2);
           return changed.empty() ? changed : changed + ")";
         }()
             .c_str(),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -24,7 +25,26 @@ std::array<double, 3> applied_action(const std::array<double, 3>& chosen, double
   return {1.0 / (1.0 - amplification), s * chosen[1], s * chosen[2]};
 }
 
+// A weight as the reports print it: %g (1, 2, 0.002).
+std::string format_weight(double k) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", k);
+  return text;
+}
+
 }  // namespace
+
+std::string reward_weights_error(double k1, double k2) {
+  if (!std::isfinite(k1) || !std::isfinite(k2) || !(k1 >= 0.0) || !(k2 >= 0.0))
+    return "the reward weights must be finite and >= 0 (k1 " + format_weight(k1) + ", k2 " +
+           format_weight(k2) + ")";
+  if (k1 + k2 <= 0.0) return "the reward weights are both 0: no reward";
+  return {};
+}
+
+std::string reward_weights_text(double k1, double k2) {
+  return "reward -(" + format_weight(k1) + " e^2 + " + format_weight(k2) + " e'^2)";
+}
 
 ControllerCore::ControllerCore(const ControllerCoreConfig& config,
                                std::unique_ptr<JointSpaceController> law, RlAgent* agent)
@@ -38,6 +58,9 @@ ControllerCore::ControllerCore(const ControllerCoreConfig& config,
     throw std::invalid_argument("controller: RL period must be >= 1 sample");
   if (!(config_.sample_period_s > 0.0))
     throw std::invalid_argument("controller: sample period must be > 0 s");
+  if (const std::string why = reward_weights_error(config_.reward_k1, config_.reward_k2);
+      !why.empty())
+    throw std::invalid_argument("controller: " + why);
   for (const auto& g : config_.default_gains) {
     if (!control::gains_are_valid(g)) {
       throw std::invalid_argument("controller: default gains must have alpha >= 1, P >= 0, D >= 0");

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "controller/joint_space_controller.hpp"
@@ -82,14 +83,25 @@ enum class TransitionAction : uint8_t { kApplied, kChosen };
 // no transition (counted in rewardless_rl_steps).
 enum class RewardWithoutTruth : uint8_t { kPrediction, kSkip };
 
+// The reward of a sample, r = -(k1 e^2 + k2 e'^2): the paper's weights (DESIGN.md), the one check
+// of a pair of weights (empty: usable, i.e. finite, >= 0 and not both 0; else why not), and how
+// the reports name a pair ("reward -(K1 e^2 + K2 e'^2)").
+inline constexpr double kPaperRewardK1 = 1.0;
+inline constexpr double kPaperRewardK2 = 2.0;
+std::string reward_weights_error(double k1, double k2);
+std::string reward_weights_text(double k1, double k2);
+inline bool are_paper_reward_weights(double k1, double k2) {
+  return k1 == kPaperRewardK1 && k2 == kPaperRewardK2;
+}
+
 struct ControllerCoreConfig {
   int rl_period_samples = 10;  // RL step 10 ms over the 1 ms loop
   double sample_period_s = 0.001;
   // Per joint; what runs without an agent or a usable action. Conservative: alpha 2, soft PD.
   std::array<control::MultiControllerGains, kMaxJoints> default_gains =
       uniform_gains({2.0, 10.0, 0.5});
-  double reward_k1 = 1.0;
-  double reward_k2 = 2.0;
+  double reward_k1 = kPaperRewardK1;
+  double reward_k2 = kPaperRewardK2;
   SafetySupervisorConfig safety;
   StabilityCheck stability_check = StabilityCheck::kEnforce;
   double stability_margin_min = 0.0;  // below: violated

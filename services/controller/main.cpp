@@ -86,7 +86,7 @@ struct Settings {
   int batch_period_ms = 100;
   int status_period_ms = 1000;
   std::string mode = "realtime";  // realtime | lockstep (timing statistics only in realtime)
-  double reward_k1 = 1.0, reward_k2 = 2.0;
+  double reward_k1 = controller::kPaperRewardK1, reward_k2 = controller::kPaperRewardK2;
   // prediction | skip | auto. Default prediction: in the simulated cluster most samples' truth can
   // fail to match (README, "HUALEX"), and skip then leaves the learner almost no transitions.
   std::string reward_without_truth = "prediction";
@@ -386,6 +386,9 @@ int exo::services::controller_main(int argc, char** argv) {
     limits.soft_stop_margin_rad = s.soft_stop_margin_rad;
     limits.range_fault_margin_rad = s.range_fault_margin_rad;
     service::validate_config([&] {
+      if (const std::string why = controller::reward_weights_error(s.reward_k1, s.reward_k2);
+          !why.empty())
+        throw service::ConfigError("config keys 'reward_k1' / 'reward_k2': " + why);
       const int plant_joints = s.plant == "hualex" ? static_cast<int>(controller::kMaxJoints) : 1;
       limits.torque_limit_nm = per_joint("torque_limit_nm", s.torque_limit_nm, plant_joints);
       limits.position_min_rad = per_joint("joint_min_rad", s.joint_min_rad, plant_joints);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "controller/controller_core.hpp"
@@ -495,6 +496,22 @@ TEST(ControllerCore, RejectsBadConfig) {
   c.default_gains[2].alpha = 0.5;
   EXPECT_THROW(ControllerCore(c, rig_law(), nullptr), std::invalid_argument);
   EXPECT_THROW(ControllerCore(ControllerCoreConfig{}, nullptr, nullptr), std::invalid_argument);
+  // The reward's weights: finite, >= 0, not both 0 (one check: the core, exo-controller's config
+  // and exo-sim's experiments all call reward_weights_error).
+  for (const auto& [k1, k2] : std::vector<std::pair<double, double>>{
+           {0.0, 0.0}, {-1.0, 2.0}, {1.0, NAN}, {INFINITY, 2.0}}) {
+    ControllerCoreConfig w;
+    w.reward_k1 = k1;
+    w.reward_k2 = k2;
+    EXPECT_FALSE(reward_weights_error(k1, k2).empty()) << k1 << ", " << k2;
+    EXPECT_THROW(ControllerCore(w, rig_law(), nullptr), std::invalid_argument) << k1 << ", " << k2;
+  }
+  EXPECT_NE(reward_weights_error(0.0, 0.0).find("both 0"), std::string::npos);
+  EXPECT_TRUE(reward_weights_error(0.0, 2.0).empty());
+  EXPECT_TRUE(reward_weights_error(1.0, 0.0).empty());
+  EXPECT_TRUE(
+      are_paper_reward_weights(ControllerCoreConfig{}.reward_k1, ControllerCoreConfig{}.reward_k2));
+  EXPECT_EQ(reward_weights_text(1.0, 0.002), "reward -(1 e^2 + 0.002 e'^2)");
   RecordingSink sink(1);
   SnapshotPolicyAgentConfig ac;
   ac.action_high[1] = ac.action_low[1];

@@ -600,6 +600,14 @@ TEST(ControllerProcess, BadArgumentsExitTwoWithOneLine) {
   for (std::size_t at = err.find("level=error"); at != std::string::npos; at = err.find("level=error", at + 1)) ++errors;
   EXPECT_EQ(errors, 1U) << err;
   EXPECT_NE(err.find("/nonexistent"), std::string::npos) << err;
+  // Weights each in range but both 0: no reward to learn from, refused by the same check as the
+  // core's, naming the keys.
+  args = base;
+  args.insert(args.end(), {"--reward-k1", "0", "--reward-k2", "0"});
+  err.clear();
+  EXPECT_EQ(run_to_completion(EXO_CONTROLLER_EXE, args, &err), 2) << err;
+  EXPECT_NE(err.find("reward_k1"), std::string::npos) << err;
+  EXPECT_NE(err.find("both 0"), std::string::npos) << err;
 }
 
 }  // namespace
