@@ -318,7 +318,8 @@ int exo::services::controller_main(int argc, char** argv) {
   options.add("status_period_ms", s.status_period_ms, "status period")->check(CLI::Range(10, 3600000));
   options.add("mode", s.mode, "realtime | lockstep")->check(CLI::IsMember({"realtime", "lockstep"}));
   options.add("reward_k1", s.reward_k1, "reward weight of e^2")->check(service::non_negative());
-  options.add("reward_k2", s.reward_k2, "reward weight of e'^2")->check(service::non_negative());
+  options.add("reward_k2", s.reward_k2, "reward weight of e'^2 (with reward_k1 not both 0)")
+      ->check(service::non_negative());
   options
       .add("reward_without_truth", s.reward_without_truth,
            "a sample without truth (sim_truth): prediction (reward from th_d - th_e) | skip (left "

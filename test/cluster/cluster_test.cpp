@@ -142,8 +142,10 @@ std::map<uint64_t, exo::msg::SimTruth> record_lockstep_truth(uint32_t domain, co
 }  // namespace
 
 // ~20 s of the 1-DOF cluster in real time with learning, watched by a UDP-only observer that also
-// keeps the last controller and gateway status.
-TEST(Cluster, RealTimeRunFlowsKeepsRateLearnsAndStaysOnLoopback) {
+// keeps the last controller and gateway status. The learner's updates reach the controller; that
+// they make it better than not learning is test_cluster_hualex_learning's claim, against its
+// frozen-actor run.
+TEST(Cluster, RealTimeRunFlowsKeepsRateUpdatesThePolicyAndStaysOnLoopback) {
   const uint32_t domain = domain_for(0);
   const fs::path out = fs::path(kBuild) / "test-output/cluster/realtime";
   exo::dds::DdsContext observer(observer_config(domain, "cluster_test_observer"));
@@ -369,8 +371,10 @@ TEST(Cluster, ControllerFallsBackToDefaultGainsWhenTheLearnerDies) {
   EXPECT_NE(s["default_gains_reason"].get<std::string>().find("stale"), std::string::npos) << s.dump();
 }
 
-// The learner on "another machine": its own network namespace behind a veth pair, UDP only.
-TEST(Cluster, LearnerInAnotherNetworkNamespaceStillLearns) {
+// The learner on "another machine": its own network namespace behind a veth pair, UDP only. The
+// transitions and policies cross the veth pair (whether learning helps:
+// test_cluster_hualex_learning).
+TEST(Cluster, LearnerInAnotherNetworkNamespaceStillUpdatesThePolicy) {
   if (geteuid() != 0 || std::system((kRoot + "/deploy/exo-netns check").c_str()) != 0) {
     GTEST_SKIP() << "cannot create network namespaces here (needs root, iproute2 and veth)";
   }

@@ -29,11 +29,13 @@ namespace {
 const std::string kRoot = EXO_SOURCE_DIR;
 const std::string kBuild = EXO_BINARY_DIR;
 
-// The demo's default duration, at which the claim was measured (README, "HUALEX learning on the
-// cluster": with the learner preset of 2026-12-24 seeds 1-3 won, and seed 1 in five runs, the
-// four whose numbers were kept by 11-24 % in nMSE and 0.4-1.1 N m over the second halves); no
-// shorter run was tried; one seed keeps the test near 2.5 minutes on two cores.
-constexpr int kDurationS = 60;
+// 120 s per run, twice the demo's default. At 60 s the claim held in 6 of 7 runs on seed 1: the
+// learning run's second half (30-60 s) varied from 10.9 to 12.3 N m between runs, the frozen
+// run's from 11.6 to 12.0, and a margin of 0.4-1 N m was lost once. Over 60-120 s the learner has
+// learned twice as long: seed 1 won 4 of 4 pairs (2026-12-25; learning 10.53-10.85 N m against
+// frozen 11.62-11.66, 22-29 % lower nMSE), but seed 2 lost its pair to a ~10 s excursion of the
+// learned gains (README, "HUALEX learning on the cluster"), so the test stays opt-in. ~4.5 min.
+constexpr int kDurationS = 120;
 constexpr int kSeed = 1;
 
 // Domains 160.. + index like test_cluster: 177 and 178 by default (free: README, "Tests").

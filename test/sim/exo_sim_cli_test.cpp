@@ -84,7 +84,7 @@ TEST(ExoSimCli, LearningRunPlotIsDrawnBesideTheDefaultGains) {
   EXPECT_GT(cv::countNonZero(mask), 500);  // a legend sample alone is ~120 pixels in two panels
 }
 
-TEST(ExoSimCli, OneDofLearnsOnlineWithTheTableB1Learner) {
+TEST(ExoSimCli, OneDofLearnRunUpdatesTheTableB1LearnerOnline) {
   const auto r = exo_sim("run --learn --duration 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
