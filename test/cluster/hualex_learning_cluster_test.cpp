@@ -33,8 +33,9 @@ const std::string kBuild = EXO_BINARY_DIR;
 // learning run's second half (30-60 s) varied from 10.9 to 12.3 N m between runs, the frozen
 // run's from 11.6 to 12.0, and a margin of 0.4-1 N m was lost once. Over 60-120 s the learner has
 // learned twice as long: seed 1 won 4 of 4 pairs (2026-12-25; learning 10.53-10.85 N m against
-// frozen 11.62-11.66, 22-29 % lower nMSE), but seed 2 lost its pair to a ~10 s excursion of the
-// learned gains (README, "HUALEX learning on the cluster"), so the test stays opt-in. ~4.5 min.
+// frozen 11.62-11.66, 22-29 % lower nMSE), but one of two seed-2 pairs lost to a ~10 s excursion
+// of the learned gains (README, "HUALEX learning on the cluster"), so the test stays opt-in.
+// ~4.5 min.
 constexpr int kDurationS = 120;
 constexpr int kSeed = 1;
 
