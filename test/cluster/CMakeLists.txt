@@ -17,10 +17,10 @@ endforeach()
 # HUALEX demos of 120 s with the same seed (~4.5 min), labels cluster and learning, serial.
 # Opt-in (-DEXO_HUALEX_CLUSTER_LEARNING_TEST=ON). With 60 s runs it failed about one run in three
 # with the preset before 2026-12-24 and one in seven with the preset of 2026-12-24 (the margin over
-# 30-60 s was 0.4-1 N m and was lost once). With 120 s runs (2026-12-25) 6 of 7 pairs won (seed 1
-# 4 of 4 by 0.8-1.1 N m, seeds 2 and 3 once each), but one of seed 2's lost: its learner dropped
+# 30-60 s was 0.4-1 N m and was lost once). With 120 s runs (2026-12-25) 8 of 9 pairs won (seed 1
+# 4 of 4 by 0.8-1.1 N m, seeds 2-5 once each), but one of seed 2's two lost: its learner dropped
 # the hips' alpha from 8 to 6 for ~10 s at 62-72 s and the hips' torque rose to 30-40 N m (README,
-# "HUALEX learning on the cluster", "Longer runs"). A test that fails about one run in seven does
+# "HUALEX learning on the cluster", "Longer runs"). A test that fails about one run in eight does
 # not gate CI. Not in the sanitizer trees: its claim is about what the learner learns at its
 # real update rate, which ASan and TSan slow several times (the chain itself runs under ASan in
 # test_cluster).
