@@ -1,7 +1,6 @@
 #pragma once
 // The learner options that exo-sim's HUALEX experiments share: the reward weights and the preset
 // changes (--learner-set), with one help text and one range each.
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -20,18 +19,13 @@ namespace exo::sim {
 inline void add_learner_options(CLI::App& app, double& reward_k1, double& reward_k2,
                                 std::vector<std::string>& learner_settings,
                                 const std::string& score_note, const std::string& set_note) {
-  const auto weight_text = [](double k) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", k);
-    return std::string(text);
-  };
   app.add_option("--reward-k1", reward_k1,
                  "weight of e^2 in the learner's reward -(k1 e^2 + k2 e'^2) (" + score_note + ")")
       ->check(CLI::Range(0.0, 1e6))
-      ->default_str(weight_text(controller::kPaperRewardK1));
+      ->default_str(controller::reward_weight_text(controller::kPaperRewardK1));
   app.add_option("--reward-k2", reward_k2, "weight of e'^2 in the learner's reward")
       ->check(CLI::Range(0.0, 1e6))
-      ->default_str(weight_text(controller::kPaperRewardK2));
+      ->default_str(controller::reward_weight_text(controller::kPaperRewardK2));
   app.add_option("--learner-set", learner_settings,
                  "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
                  "last of a field wins), " +

@@ -25,25 +25,24 @@ std::array<double, 3> applied_action(const std::array<double, 3>& chosen, double
   return {1.0 / (1.0 - amplification), s * chosen[1], s * chosen[2]};
 }
 
-// A weight as the reports print it: %g (1, 2, 0.002).
-std::string format_weight(double k) {
+}  // namespace
+
+std::string reward_weight_text(double k) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", k);
   return text;
 }
 
-}  // namespace
-
 std::string reward_weights_error(double k1, double k2) {
   if (!std::isfinite(k1) || !std::isfinite(k2) || !(k1 >= 0.0) || !(k2 >= 0.0))
-    return "the reward weights must be finite and >= 0 (k1 " + format_weight(k1) + ", k2 " +
-           format_weight(k2) + ")";
+    return "the reward weights must be finite and >= 0 (k1 " + reward_weight_text(k1) + ", k2 " +
+           reward_weight_text(k2) + ")";
   if (k1 + k2 <= 0.0) return "the reward weights are both 0: no reward";
   return {};
 }
 
 std::string reward_weights_text(double k1, double k2) {
-  return "reward -(" + format_weight(k1) + " e^2 + " + format_weight(k2) + " e'^2)";
+  return "reward -(" + reward_weight_text(k1) + " e^2 + " + reward_weight_text(k2) + " e'^2)";
 }
 
 ControllerCore::ControllerCore(const ControllerCoreConfig& config,

@@ -85,10 +85,11 @@ enum class RewardWithoutTruth : uint8_t { kPrediction, kSkip };
 
 // The reward of a sample, r = -(k1 e^2 + k2 e'^2): the paper's weights (DESIGN.md), the one check
 // of a pair of weights (empty: usable, i.e. finite, >= 0 and not both 0; else why not), and how
-// the reports name a pair ("reward -(K1 e^2 + K2 e'^2)").
+// the reports name a weight (%g: 1, 2, 0.002) and a pair ("reward -(K1 e^2 + K2 e'^2)").
 inline constexpr double kPaperRewardK1 = 1.0;
 inline constexpr double kPaperRewardK2 = 2.0;
 std::string reward_weights_error(double k1, double k2);
+std::string reward_weight_text(double k);
 std::string reward_weights_text(double k1, double k2);
 inline bool are_paper_reward_weights(double k1, double k2) {
   return k1 == kPaperRewardK1 && k2 == kPaperRewardK2;
