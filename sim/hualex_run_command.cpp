@@ -11,6 +11,7 @@
 #include "hualex_plots.hpp"
 #include "hualex_simulation.hpp"
 #include "io/csv_writer.hpp"
+#include "learner_options.hpp"
 #include "metrics/tracking_metrics.hpp"
 
 namespace exo::sim {
@@ -96,7 +97,10 @@ int run_hualex_command(const HualexRunOptions& o) {
   // the speed `deploy/exo bench` reports.
   const auto wall_start = std::chrono::steady_clock::now();
   std::unique_ptr<learning::DdpgAgent> agent;
-  if (o.learn) agent = std::make_unique<learning::DdpgAgent>(hualex_ddpg_config(o.seed));
+  const learning::DdpgConfig preset = hualex_ddpg_config(o.seed);
+  learning::DdpgConfig learner_config = preset;
+  apply_learner_settings(learner_config, o.learner_settings);
+  if (o.learn) agent = std::make_unique<learning::DdpgAgent>(learner_config);
   const bool want_trace = !o.csv_path.empty() || !o.plot_path.empty();
   const HualexRunResult run = run_hualex(assets, sc, agent.get(), want_trace);
   const double wall =
@@ -141,6 +145,7 @@ int run_hualex_command(const HualexRunOptions& o) {
     j["updates"] = agent->update_count();
     // As table-c1's --learners (the preset's default: the joint's identity as a 4th state).
     j["learners"] = agent->config().state_dim == 4 ? "joint-identity" : "shared";
+    j["learner_settings"] = learner_settings_json(preset, learner_config);
     j["mean_reward"] = run.mean_reward;
   }
   j["saturated_steps"] = run.controller.saturations;  // the actuators' range or rate

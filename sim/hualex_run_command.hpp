@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "estimation/absolute_encoder.hpp"
 #include "hualex_simulation.hpp"
@@ -19,6 +20,7 @@ struct HualexRunOptions {
   uint64_t seed = 1;
   bool learn = false;
   int updates_per_step = kHualexUpdatesPerRlStep;
+  std::vector<std::string> learner_settings;          // --learner-set: preset changes, FIELD=VALUE
   int encoder_bits = estimation::kHualexEncoderBits;  // the joints' encoders (plant and estimator)
   // The distributed system's CAN link as the lock-step cluster runs it (HualexScenario::
   // model_can_link): 100 Hz plantar frames, the torque as the command frame carries it.

@@ -6,6 +6,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
+#include "cli_error.hpp"
 #include "controller/controller_core.hpp"
 #include "learning/presets.hpp"
 
@@ -30,6 +33,26 @@ inline void add_learner_options(CLI::App& app, double& reward_k1, double& reward
                  "change one setting of the HUALEX learner preset, FIELD=VALUE (repeatable; the "
                  "last of a field wins), " +
                      set_note + "; the fields: " + learning::ddpg_setting_list());
+}
+
+// `exo-sim run --learner-set`: the assignments applied to `config` in order (the last of a field
+// wins); a refused one is a UsageError "--learner-set: <why>" (learning::apply_ddpg_setting's
+// reason, naming the assignment).
+inline void apply_learner_settings(learning::DdpgConfig& config,
+                                   const std::vector<std::string>& settings) {
+  try {
+    for (const std::string& assignment : settings) learning::apply_ddpg_setting(config, assignment);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--learner-set: ") + e.what());
+  }
+}
+
+// What a learner runs differently from its preset, by field ({} for nothing): a run's JSON.
+inline nlohmann::json learner_settings_json(const learning::DdpgConfig& preset,
+                                            const learning::DdpgConfig& config) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, value] : learning::ddpg_setting_changes(preset, config)) j[name] = value;
+  return j;
 }
 
 }  // namespace exo::sim

@@ -16,6 +16,7 @@
 #include "estimation/absolute_encoder.hpp"
 #include "hualex_run_command.hpp"
 #include "io/csv_writer.hpp"
+#include "learner_options.hpp"
 #include "learning/presets.hpp"
 #include "one_dof_plots.hpp"
 #include "one_dof_simulation.hpp"
@@ -90,6 +91,12 @@ int run_command(int argc, char** argv) {
           ->check(CLI::Range(0, 100))
           ->default_str(std::to_string(learning::kOneDofUpdatesPerRlStep) + " (1dof), " +
                         std::to_string(kHualexUpdatesPerRlStep) + " (hualex)");
+  auto* learner_set_option = app.add_option(
+      "--learner-set", hualex.learner_settings,
+      "--learn: change one setting of the plant's learner preset, FIELD=VALUE (repeatable; the "
+      "last of a field wins; as exo-learner's --learner-set; the JSON's learner_settings lists "
+      "the changes); the fields: " +
+          learning::ddpg_setting_list());
   app.add_option("--controller", o.controller, "none | sac | pd | multi (SAC + PD)")
       ->check(CLI::IsMember({"none", "sac", "pd", "multi"}))
       ->default_str("multi");
@@ -151,6 +158,9 @@ int run_command(int argc, char** argv) {
 
   if (!parse_command_line(app, argc, argv)) return 0;
 
+  if (learner_set_option->count() > 0 && !hualex.learn) {
+    throw UsageError("--learner-set applies to --learn runs only");
+  }
   if (o.plant == "hualex") {
     for (const auto* only_1dof : {amplitude_option, frequency_option, variability_option,
                                   stability_option, feasibility_option}) {
@@ -226,6 +236,7 @@ int run_command(int argc, char** argv) {
   std::unique_ptr<controller::DdpgRlAgent> agent;
   if (hualex.learn) {
     learning::DdpgConfig config = learning::one_dof_ddpg_config(o.seed);
+    apply_learner_settings(config, hualex.learner_settings);
     config.feasibility_weight = o.feasibility_weight;
     learner = std::make_unique<learning::DdpgAgent>(config);
     if (o.feasibility_weight > 0.0) {
@@ -267,7 +278,11 @@ int run_command(int argc, char** argv) {
   j["seed"] = o.seed;
   j["encoder_bits"] = o.encoder_bits;
   j["learn"] = hualex.learn;
-  if (learner) j["updates"] = learner->update_count();
+  if (learner) {
+    j["updates"] = learner->update_count();
+    j["learner_settings"] =
+        learner_settings_json(learning::one_dof_ddpg_config(o.seed), learner->config());
+  }
   j["last_10s"] = summary_json(run.last_window);
   j["sim_seconds"] = run.sim_seconds;
   j["steps"] = run.steps;

@@ -66,6 +66,11 @@ void DdpgConfig::validate() const {
           "output_layer_init_limit must be finite and >= 0");
   require(discount >= 0.0 && discount < 1.0, "discount must be in [0, 1)");
   require(target_mix > 0.0 && target_mix <= 1.0, "target_mix must be in (0, 1]");
+  require(actor_update_interval >= 1, "actor_update_interval must be >= 1");
+  require(std::isfinite(target_policy_noise) && target_policy_noise >= 0.0,
+          "target_policy_noise must be finite and >= 0");
+  require(std::isfinite(target_noise_clip) && target_noise_clip > 0.0,
+          "target_noise_clip must be finite and positive");
   require(actor_learning_rate > 0.0 && critic_learning_rate > 0.0, "learning rates must be positive");
   require(gradient_clip_norm > 0.0, "gradient_clip_norm must be positive (use infinity to disable clipping)");
   require(std::isfinite(actor_saturation_penalty) && actor_saturation_penalty >= 0.0,
@@ -102,13 +107,16 @@ DdpgAgent::DdpgAgent(DdpgConfig config)
       // Its own stream, so a run without updates (the frozen-actor control) explores with exactly
       // the noise of the learning run of the same seed; training draws only from rng_.
       noise_rng_(config_.seed ^ kNoiseSeedSalt),
-      actor_(layer_sizes(config_.state_dim, config_.actor_hidden_sizes, config_.action_dim), config_.hidden_activation),
+      actor_(layer_sizes(config_.state_dim, config_.actor_hidden_sizes, config_.action_dim),
+             config_.hidden_activation),
       critic_(layer_sizes(config_.state_dim + config_.action_dim, config_.critic_hidden_sizes, 1),
               config_.hidden_activation),
       target_actor_(actor_),
       target_critic_(critic_),
-      actor_optimizer_(actor_.parameter_count(), AdamConfig{config_.actor_learning_rate, 0.9, 0.999, 1e-8}),
-      critic_optimizer_(critic_.parameter_count(), AdamConfig{config_.critic_learning_rate, 0.9, 0.999, 1e-8}),
+      actor_optimizer_(actor_.parameter_count(),
+                       AdamConfig{config_.actor_learning_rate, 0.9, 0.999, 1e-8}),
+      critic_optimizer_(critic_.parameter_count(),
+                        AdamConfig{config_.critic_learning_rate, 0.9, 0.999, 1e-8}),
       replay_(config_.state_dim, config_.action_dim, config_.replay_capacity),
       act_workspace_(actor_, 1),
       batch_(config_.state_dim, config_.action_dim, config_.batch_size),
@@ -119,7 +127,8 @@ DdpgAgent::DdpgAgent(DdpgConfig config)
       normalised_state_(Eigen::VectorXd::Zero(config_.state_dim)),
       normalised_next_state_(Eigen::VectorXd::Zero(config_.state_dim)),
       clamped_action_(Eigen::VectorXd::Zero(config_.action_dim)),
-      exploration_noise_(Eigen::VectorXd::Zero(config_.action_dim)) {
+      exploration_noise_(Eigen::VectorXd::Zero(config_.action_dim)),
+      target_action_noise_(Eigen::MatrixXd::Zero(config_.action_dim, config_.batch_size)) {
   actor_.initialise(rng_, config_.output_layer_init_limit);
   critic_.initialise(rng_, config_.output_layer_init_limit);
   // Targets start as exact copies of the online networks.
@@ -191,8 +200,19 @@ void DdpgAgent::observe(const Eigen::Ref<const Eigen::VectorXd>& state,
 void DdpgAgent::update_once(double& actor_loss, double& critic_loss) {
   replay_.sample(rng_, batch_);
 
-  critic_loss = critic_loss_and_gradient(critic_, target_actor_, target_critic_, batch_, config_.discount,
-                                         loss_workspace_, &critic_gradient_);
+  const bool smooth_target = config_.target_policy_noise > 0.0;
+  if (smooth_target) {
+    const double clip = config_.target_noise_clip;
+    for (Eigen::Index col = 0; col < target_action_noise_.cols(); ++col) {
+      for (Eigen::Index row = 0; row < target_action_noise_.rows(); ++row) {
+        target_action_noise_(row, col) =
+            std::clamp(config_.target_policy_noise * rng_.standard_normal(), -clip, clip);
+      }
+    }
+  }
+  critic_loss = critic_loss_and_gradient(critic_, target_actor_, target_critic_, batch_,
+                                         config_.discount, loss_workspace_, &critic_gradient_,
+                                         smooth_target ? &target_action_noise_ : nullptr);
   if (clip_by_global_norm(critic_gradient_, config_.gradient_clip_norm) > config_.gradient_clip_norm) {
     ++critic_gradient_clip_count_;
   }
@@ -210,13 +230,16 @@ void DdpgAgent::update_once(double& actor_loss, double& critic_loss) {
                                                 config_.feasibility_weight, loss_workspace_,
                                                 &actor_gradient_);
   }
-  if (clip_by_global_norm(actor_gradient_, config_.gradient_clip_norm) > config_.gradient_clip_norm) {
-    ++actor_gradient_clip_count_;
+  // Delayed policy updates: the actor and the targets on every actor_update_interval-th update.
+  if (update_count_ % config_.actor_update_interval == 0) {
+    if (clip_by_global_norm(actor_gradient_, config_.gradient_clip_norm) >
+        config_.gradient_clip_norm) {
+      ++actor_gradient_clip_count_;
+    }
+    actor_optimizer_.step(actor_.mutable_parameters(), actor_gradient_);
+    target_critic_.blend_towards(critic_, config_.target_mix);
+    target_actor_.blend_towards(actor_, config_.target_mix);
   }
-  actor_optimizer_.step(actor_.mutable_parameters(), actor_gradient_);
-
-  target_critic_.blend_towards(critic_, config_.target_mix);
-  target_actor_.blend_towards(actor_, config_.target_mix);
   ++update_count_;
 }
 

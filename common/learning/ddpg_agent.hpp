@@ -38,6 +38,20 @@ struct DdpgConfig {
   // (Lillicrap et al.'s tau; their own default is 0.001), so 0.9 makes the targets lag one update
   // by only 10 %. For the other reading (targets keep 90 % of themselves) set target_mix = 0.1.
   double target_mix = 0.9;
+  // Two of TD3's stabilisers of the actor (Fujimoto, van Hoof and Meger, "Addressing Function
+  // Approximation Error in Actor-Critic Methods", ICML 2018), both off by default (plain DDPG, as
+  // the presets):
+  // - Delayed policy updates: the actor and both target networks step on every
+  //   actor_update_interval-th update only, the critic on every one, so the actor follows a
+  //   critic that had a few steps to absorb the newest transitions. The actor's loss is computed
+  //   (and recorded) on every update. 1: every update.
+  // - Target policy smoothing: the target actor's unit action in the TD target gets Gaussian noise
+  //   of standard deviation target_policy_noise, clipped to +-target_noise_clip, the noisy action
+  //   clipped to [-1, 1]: the critic's target values a neighbourhood of actions rather than a
+  //   sharp peak of its own error the actor could climb. 0: off (nothing is drawn).
+  int actor_update_interval = 1;
+  double target_policy_noise = 0.0;
+  double target_noise_clip = 0.5;
 
   double actor_learning_rate = 1e-3;
   double critic_learning_rate = 1e-3;
@@ -197,6 +211,7 @@ class DdpgAgent {
   Eigen::VectorXd clamped_action_;
 
   Eigen::VectorXd exploration_noise_;
+  Eigen::MatrixXd target_action_noise_;  // action_dim x batch_size: target policy smoothing
   std::int64_t exploration_steps_ = 0;
   std::int64_t update_count_ = 0;
   std::int64_t exploration_clip_count_ = 0;

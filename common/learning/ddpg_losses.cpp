@@ -26,11 +26,17 @@ DdpgLossWorkspace::DdpgLossWorkspace(const Mlp& actor_network, const Mlp& critic
   }
 }
 
-double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor, const Mlp& target_critic,
-                                const ReplayBatch& batch, double discount, DdpgLossWorkspace& workspace,
-                                Eigen::VectorXd* gradient) {
+double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
+                                const Mlp& target_critic, const ReplayBatch& batch, double discount,
+                                DdpgLossWorkspace& workspace, Eigen::VectorXd* gradient,
+                                const Eigen::MatrixXd* target_action_noise) {
   if (batch.size() != workspace.batch_size()) {
     throw std::invalid_argument("critic_loss_and_gradient: batch and workspace sizes differ");
+  }
+  if (target_action_noise != nullptr && (target_action_noise->rows() != batch.actions.rows() ||
+                                         target_action_noise->cols() != batch.size())) {
+    throw std::invalid_argument(
+        "critic_loss_and_gradient: target_action_noise is not action_dim x batch");
   }
   const Eigen::Index state_dim = batch.states.rows();
   const Eigen::Index action_dim = batch.actions.rows();
@@ -40,6 +46,12 @@ double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor, cons
   target_actor.forward(workspace.target_actor);
   workspace.target_critic.input().topRows(state_dim) = batch.next_states;
   workspace.target_critic.input().bottomRows(action_dim) = workspace.target_actor.output().array().tanh().matrix();
+  if (target_action_noise != nullptr) {
+    workspace.target_critic.input().bottomRows(action_dim) =
+        (workspace.target_critic.input().bottomRows(action_dim) + *target_action_noise)
+            .cwiseMax(-1.0)
+            .cwiseMin(1.0);
+  }
   target_critic.forward(workspace.target_critic);
   workspace.td_targets = batch.rewards + discount * workspace.target_critic.output().row(0).transpose();
 

@@ -32,10 +32,13 @@ struct DdpgLossWorkspace {
 
 // Critic loss L_c = (1/B) sum_i (Q(s_i, a_i) - y_i)^2 with the TD target
 // y_i = r_i + discount * Q'(s'_i, tanh(mu'(s'_i))) from the target networks, held constant
-// (no gradient through y). Writes dL_c/dtheta_critic into *gradient when non-null.
-double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor, const Mlp& target_critic,
-                                const ReplayBatch& batch, double discount, DdpgLossWorkspace& workspace,
-                                Eigen::VectorXd* gradient);
+// (no gradient through y). Writes dL_c/dtheta_critic into *gradient when non-null. With
+// target_action_noise (action_dim x batch, non-null: target policy smoothing) the target action
+// is clip(tanh(mu'(s'_i)) + noise_i, -1, 1).
+double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
+                                const Mlp& target_critic, const ReplayBatch& batch, double discount,
+                                DdpgLossWorkspace& workspace, Eigen::VectorXd* gradient,
+                                const Eigen::MatrixXd* target_action_noise = nullptr);
 
 // Actor loss L_a = -(1/B) sum_i Q(s_i, tanh(u_i)) + saturation_penalty * (1/B) sum_i |u_i|^2,
 // u_i = mu(s_i) the pre-squash output. The penalty keeps u out of the flat tails of tanh, where the

@@ -5,6 +5,7 @@
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace exo::learning {
@@ -140,39 +141,45 @@ struct DdpgSetting {
   const char* name;
   bool integer;
   std::function<void(DdpgConfig&, double)> set;
+  std::function<double(const DdpgConfig&)> get;
 };
 
 const std::vector<DdpgSetting>& ddpg_settings() {
+  // A scalar member `m` of the config, read and written by name.
+#define EXO_DDPG_SETTING(name, integer, member)                           \
+  DdpgSetting {                                                           \
+    name, integer,                                                        \
+        [](DdpgConfig& c, double v) {                                     \
+          c.member = static_cast<std::decay_t<decltype(c.member)>>(v);    \
+        },                                                                \
+        [](const DdpgConfig& c) { return static_cast<double>(c.member); } \
+  }
   static const std::vector<DdpgSetting> settings = {
-      {"discount", false, [](DdpgConfig& c, double v) { c.discount = v; }},
-      {"target_mix", false, [](DdpgConfig& c, double v) { c.target_mix = v; }},
-      {"actor_learning_rate", false, [](DdpgConfig& c, double v) { c.actor_learning_rate = v; }},
-      {"critic_learning_rate", false, [](DdpgConfig& c, double v) { c.critic_learning_rate = v; }},
-      {"gradient_clip_norm", false, [](DdpgConfig& c, double v) { c.gradient_clip_norm = v; }},
-      {"actor_saturation_penalty", false,
-       [](DdpgConfig& c, double v) { c.actor_saturation_penalty = v; }},
-      {"action_smoothness_weight", false,
-       [](DdpgConfig& c, double v) { c.action_smoothness_weight = v; }},
-      {"reward_scale", false, [](DdpgConfig& c, double v) { c.reward_scale = v; }},
-      {"exploration_std_initial", false,
-       [](DdpgConfig& c, double v) { c.exploration_std_initial = v; }},
-      {"exploration_std_final", false,
-       [](DdpgConfig& c, double v) { c.exploration_std_final = v; }},
-      {"exploration_decay_steps", false,
-       [](DdpgConfig& c, double v) { c.exploration_decay_steps = v; }},
-      {"exploration_correlation", false,
-       [](DdpgConfig& c, double v) { c.exploration_correlation = v; }},
-      {"alpha_max", false, [](DdpgConfig& c, double v) { c.action_high[0] = v; }},
-      {"p_max", false, [](DdpgConfig& c, double v) { c.action_high[1] = v; }},
-      {"d_max", false, [](DdpgConfig& c, double v) { c.action_high[2] = v; }},
-      {"state_scale_theta", false, [](DdpgConfig& c, double v) { c.state_scale[0] = v; }},
-      {"state_scale_theta_dot", false, [](DdpgConfig& c, double v) { c.state_scale[1] = v; }},
-      {"state_scale_theta_ddot", false, [](DdpgConfig& c, double v) { c.state_scale[2] = v; }},
-      {"batch_size", true,
-       [](DdpgConfig& c, double v) { c.batch_size = static_cast<Eigen::Index>(v); }},
-      {"min_replay_size", true,
-       [](DdpgConfig& c, double v) { c.min_replay_size = static_cast<Eigen::Index>(v); }},
+      EXO_DDPG_SETTING("discount", false, discount),
+      EXO_DDPG_SETTING("target_mix", false, target_mix),
+      EXO_DDPG_SETTING("actor_learning_rate", false, actor_learning_rate),
+      EXO_DDPG_SETTING("critic_learning_rate", false, critic_learning_rate),
+      EXO_DDPG_SETTING("gradient_clip_norm", false, gradient_clip_norm),
+      EXO_DDPG_SETTING("actor_saturation_penalty", false, actor_saturation_penalty),
+      EXO_DDPG_SETTING("action_smoothness_weight", false, action_smoothness_weight),
+      EXO_DDPG_SETTING("reward_scale", false, reward_scale),
+      EXO_DDPG_SETTING("exploration_std_initial", false, exploration_std_initial),
+      EXO_DDPG_SETTING("exploration_std_final", false, exploration_std_final),
+      EXO_DDPG_SETTING("exploration_decay_steps", false, exploration_decay_steps),
+      EXO_DDPG_SETTING("exploration_correlation", false, exploration_correlation),
+      EXO_DDPG_SETTING("alpha_max", false, action_high[0]),
+      EXO_DDPG_SETTING("p_max", false, action_high[1]),
+      EXO_DDPG_SETTING("d_max", false, action_high[2]),
+      EXO_DDPG_SETTING("state_scale_theta", false, state_scale[0]),
+      EXO_DDPG_SETTING("state_scale_theta_dot", false, state_scale[1]),
+      EXO_DDPG_SETTING("state_scale_theta_ddot", false, state_scale[2]),
+      EXO_DDPG_SETTING("batch_size", true, batch_size),
+      EXO_DDPG_SETTING("min_replay_size", true, min_replay_size),
+      EXO_DDPG_SETTING("actor_update_interval", true, actor_update_interval),
+      EXO_DDPG_SETTING("target_policy_noise", false, target_policy_noise),
+      EXO_DDPG_SETTING("target_noise_clip", false, target_noise_clip),
   };
+#undef EXO_DDPG_SETTING
   return settings;
 }
 
@@ -236,11 +243,34 @@ std::string apply_ddpg_setting(DdpgConfig& config, const std::string& assignment
   return name;
 }
 
-void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double value) {
+std::string ddpg_setting_text(double value) {
   std::ostringstream text;
   text << value;
-  const std::string what = field + "=" + text.str();
-  set_validated(config, find_setting(field, what), value, text.str(), what);
+  return text.str();
+}
+
+std::vector<std::pair<std::string, double>> ddpg_setting_changes(const DdpgConfig& preset,
+                                                                 const DdpgConfig& config) {
+  std::vector<std::pair<std::string, double>> changes;
+  for (const DdpgSetting& s : ddpg_settings()) {
+    const double value = s.get(config);
+    if (value != s.get(preset)) changes.emplace_back(s.name, value);
+  }
+  return changes;
+}
+
+std::string ddpg_setting_changes_text(const DdpgConfig& preset, const DdpgConfig& config) {
+  std::string text;
+  for (const auto& [name, value] : ddpg_setting_changes(preset, config)) {
+    text += (text.empty() ? "" : " ") + name + "=" + ddpg_setting_text(value);
+  }
+  return text.empty() ? "none" : text;
+}
+
+void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double value) {
+  const std::string text = ddpg_setting_text(value);
+  const std::string what = field + "=" + text;
+  set_validated(config, find_setting(field, what), value, text, what);
 }
 
 }  // namespace exo::learning

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "joints/hualex_joints.hpp"
@@ -70,5 +71,15 @@ void apply_ddpg_setting(DdpgConfig& config, const std::string& field, double val
 std::vector<std::string> ddpg_setting_names();
 // The same as one line, "a, b, c" (for --help and error messages).
 std::string ddpg_setting_list();
+// The settings whose value in `config` differs from the one in `preset`, as (field, value), in
+// ddpg_setting_names()' order: what a learner changed from its preset, for its logs and a run's
+// summary. Empty: none.
+std::vector<std::pair<std::string, double>> ddpg_setting_changes(const DdpgConfig& preset,
+                                                                 const DdpgConfig& config);
+// The same as one line, "field=value field=value" (values as ddpg_setting_text prints them), or
+// "none": what apply_ddpg_setting reads back, one assignment per word.
+std::string ddpg_setting_changes_text(const DdpgConfig& preset, const DdpgConfig& config);
+// A setting's value as the texts above and apply_ddpg_setting()'s messages print it (%g).
+std::string ddpg_setting_text(double value);
 
 }  // namespace exo::learning

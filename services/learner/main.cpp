@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "checkpoint_file.hpp"
 #include "controller/controller_core.hpp"
@@ -43,6 +44,8 @@ struct Settings {
   double discount = -1, target_mix = -1;          // < 0: the preset's (paper: 0.9, 0.9)
   double alpha_max = -1, p_max = -1, d_max = -1;  // < 0: the preset's action box
   int batch_size = 0;                             // 0: the preset's
+  // Any preset setting as FIELD=VALUE (learning::apply_ddpg_setting), after the keys above.
+  std::vector<std::string> learner_set;
   // The actor's feasibility term (DdpgConfig::feasibility_weight): 0 off. The projection it pulls
   // towards is exo-controller's stability projection, from these defaults (the controller's
   // alpha, p, d) with this margin (its stability_margin_min): keep them equal to the controller's.
@@ -88,6 +91,10 @@ int main(int argc, char** argv) {
   options.add("p_max", s.p_max, "upper bound of P, N m/rad (< 0: preset)");
   options.add("d_max", s.d_max, "upper bound of D, N m s/rad (< 0: preset)");
   options.add("batch_size", s.batch_size, "minibatch size (0: preset)")->check(service::non_negative());
+  options.add("learner_set", s.learner_set,
+              "one preset setting changed, FIELD=VALUE (repeatable, applied after the keys above; "
+              "as exo-sim's --learner-set): " +
+                  learning::ddpg_setting_list());
   options
       .add("feasibility_weight", s.feasibility_weight,
            "weight of the actor's feasibility term: the distance of its gains from the "
@@ -123,6 +130,8 @@ int main(int argc, char** argv) {
       for (const auto& [field, value] : changes) {
         if (value >= 0) learning::apply_ddpg_setting(config, field, value);
       }
+      for (const std::string& assignment : s.learner_set)
+        learning::apply_ddpg_setting(config, assignment);
       if (s.updates_per_second < 0) s.updates_per_second = learning::learner_updates_per_second(s.plant);
       if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
           !(s.checkpoint_period_s > 0)) {
@@ -186,11 +195,21 @@ int main(int argc, char** argv) {
     });
     dds::Writer policy_writer(node.dds(), topics::kPolicySnapshot);
     dds::Writer status_writer(node.dds(), topics::kLearnerStatus);
-    log.info("running: {} joint(s), {} updates/s{}, {}, snapshot every {} ms{}", s.joints,
-             s.updates_per_second,
-             s.updates_per_second == 0 ? " (frozen: the initial actor, never updated)" : "",
-             describe_state(core->state_size()), s.policy_period_ms,
-             s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint);
+    // Which learner this is, last on the line (exo-demo copies it into summary.json's
+    // learner_run): every setting that differs from the plant's preset, or none.
+    std::string changes_text =
+        learning::ddpg_setting_changes_text(learning::ddpg_preset(s.plant, s.seed), config);
+    if (config.feasibility_weight > 0.0) {
+      const std::string feasibility =
+          "feasibility_weight=" + learning::ddpg_setting_text(config.feasibility_weight);
+      changes_text = changes_text == "none" ? feasibility : changes_text + " " + feasibility;
+    }
+    log.info(
+        "running: {} joint(s), {} updates/s{}, {}, snapshot every {} ms{}, preset {} changes: {}",
+        s.joints, s.updates_per_second,
+        s.updates_per_second == 0 ? " (frozen: the initial actor, never updated)" : "",
+        describe_state(core->state_size()), s.policy_period_ms,
+        s.checkpoint.empty() ? "" : ", checkpoint " + s.checkpoint, s.plant, changes_text);
     node.ready("waiting for transitions");
 
     using clock = std::chrono::steady_clock;

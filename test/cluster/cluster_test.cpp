@@ -167,10 +167,18 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateUpdatesThePolicyAndStaysOnLoopback) {
         gateway_status = st;
         ++gateway_statuses;
       });
+  // One preset setting changed through EXO_LEARNER_OPTIONS (harmless here: updates start after
+  // 128 transitions instead of 64): the learner reports it and summary.json's learner_run says it.
+  ASSERT_EQ(setenv("EXO_LEARNER_OPTIONS", "--learner-set min_replay_size=128", 1), 0);
   const int rc = run_demo("--plant 1dof --duration 20 --seed 3 --domain " + std::to_string(domain), out);
+  unsetenv("EXO_LEARNER_OPTIONS");
   ASSERT_EQ(rc, 0) << diagnostics(out);
   const json s = summary(out);
   ASSERT_TRUE(s.is_object() && s.contains("processes")) << diagnostics(out);
+  ASSERT_TRUE(s.contains("learner_run")) << s.dump();
+  EXPECT_EQ(s["learner_run"]["mode"], "learning") << s["learner_run"].dump();
+  EXPECT_EQ(s["learner_run"]["preset_changes"], json({{"min_replay_size", 128}}))
+      << s["learner_run"].dump();
   EXPECT_EQ(s["processes"].size(), 7u);
   for (const auto& [name, status] : s["processes"].items()) EXPECT_EQ(status.get<int>(), 0) << name;
 

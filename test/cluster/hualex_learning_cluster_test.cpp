@@ -172,6 +172,11 @@ TEST(ClusterHualexLearning, SecondHalfBeatsTheFirstAndTheFrozenActorRun) {
   EXPECT_EQ(f["learner_run"]["mode"], "frozen") << f["learner_run"].dump();
   EXPECT_EQ(l["learner_run"]["seed"], kSeed);
   EXPECT_EQ(f["learner_run"]["seed"], kSeed);
+  // Both with the preset as it is (the claim is the preset's).
+  EXPECT_EQ(l["learner_run"]["preset_changes"], nlohmann::json::object())
+      << l["learner_run"].dump();
+  EXPECT_EQ(f["learner_run"]["preset_changes"], nlohmann::json::object())
+      << f["learner_run"].dump();
   ASSERT_TRUE(l["learner"].is_object() && f["learner"].is_object()) << diagnostics(frozen.out);
   EXPECT_GT(l["learner"]["updates"].get<double>(), 0);
   EXPECT_EQ(f["learner"]["updates"].get<double>(), 0);

@@ -285,6 +285,10 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
        "learner setting 'actor_learning_rate=0': DdpgConfig: learning rates must be positive"},
       {"--p-max", "0", "learner setting 'p_max=0'"},
       {"--discount", "1", "learner setting 'discount=1': DdpgConfig: discount must be in [0, 1)"},
+      {"--learner-set", "actor_update_interval=0",
+       "learner setting 'actor_update_interval=0': DdpgConfig: actor_update_interval must be >= 1"},
+      {"--learner-set", "p_maximum=5", "learner setting 'p_maximum=5': unknown field 'p_maximum'"},
+      {"--learner-set", "target_mix", "learner setting 'target_mix': expected FIELD=VALUE"},
   };
   for (const auto& [key, value, reason] : bad_presets) {
     std::vector<std::string> args = base;
@@ -366,16 +370,24 @@ TEST(LearnerProcess, ACheckpointOfAnotherStateSizeIsRefusedWithExitTwo) {
   }
   EXPECT_EQ(learner::read_checkpoint(shared), shared_bytes) << "a refused checkpoint is left as it was";
 
-  // --fresh: starts from random weights with HUALEX's 4 states, and its checkpoint replaces the old.
+  // --fresh: starts from random weights with HUALEX's 4 states, and its checkpoint replaces the
+  // old. Its start-up line names the settings changed from the preset, by key or by --learner-set,
+  // in the setting list's order (the one set to the preset's own value is no change).
   {
-    ServiceProcess learner(EXO_LEARNER_EXE,
-                           {"--plant", "hualex", "--joints", "4", "--checkpoint", shared, "--fresh",
-                            "--checkpoint-period-s", "60"},
-                           kStateSizeDomain, "state_size", out + "/fresh");
+    ServiceProcess learner(
+        EXO_LEARNER_EXE,
+        {"--plant", "hualex", "--joints", "4", "--checkpoint", shared, "--fresh",
+         "--checkpoint-period-s", "60", "--learner-set", "actor_update_interval=2", "--target-mix",
+         "0.1", "--learner-set", "discount=0.9"},
+        kStateSizeDomain, "state_size", out + "/fresh");
     ASSERT_TRUE(wait_until(
         [&] { return learner.stderr_text().find("running: 4 joint(s)") != std::string::npos; }, 20s))
         << learner.stderr_text();
     EXPECT_NE(learner.stderr_text().find("4 states (theta, theta', theta'' and the joint's identity)"),
+              std::string::npos)
+        << learner.stderr_text();
+    EXPECT_NE(learner.stderr_text().find(
+                  "preset hualex changes: target_mix=0.1 actor_update_interval=2\""),
               std::string::npos)
         << learner.stderr_text();
     EXPECT_EQ(learner.signal_and_wait(SIGTERM, 10s), 0) << learner.stderr_text();

@@ -326,6 +326,87 @@ TEST(DdpgAgent, TargetsFollowTheConfiguredSoftUpdate) {
   EXPECT_NE(agent.target_actor().parameters(), agent.actor().parameters());
 }
 
+// TD3's delayed policy updates: with actor_update_interval k the critic steps on every update,
+// the actor and both targets on updates 0, k, 2k, ... only; every update's losses are recorded.
+TEST(DdpgAgent, DelayedPolicyUpdatesStepTheActorAndTargetsOnEveryKthUpdateOnly) {
+  DdpgConfig config;
+  config.actor_update_interval = 3;
+  config.min_replay_size = 4;
+  config.batch_size = 4;
+  DdpgAgent agent(config);
+  DeterministicRng environment(4);
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d state(environment.uniform(-0.5, 0.5), environment.uniform(-3, 3),
+                                environment.uniform(-20, 20));
+    agent.observe(state, agent.act(state, true), environment.uniform(-1, 0), state);
+  }
+  for (int update = 0; update < 7; ++update) {
+    const Eigen::VectorXd actor = agent.actor().parameters(), critic = agent.critic().parameters();
+    const Eigen::VectorXd target_actor = agent.target_actor().parameters();
+    const Eigen::VectorXd target_critic = agent.target_critic().parameters();
+    ASSERT_EQ(agent.train(1).updates_performed, 1);
+    const bool actor_step = update % 3 == 0;
+    EXPECT_NE(agent.critic().parameters(), critic) << "update " << update;
+    EXPECT_EQ(agent.actor().parameters() != actor, actor_step) << "update " << update;
+    EXPECT_EQ(agent.target_actor().parameters() != target_actor, actor_step) << "update " << update;
+    EXPECT_EQ(agent.target_critic().parameters() != target_critic, actor_step)
+        << "update " << update;
+  }
+  ASSERT_EQ(agent.loss_history().size(), 7u);
+  for (const LossRecord& record : agent.loss_history())
+    EXPECT_TRUE(std::isfinite(record.actor_loss));
+}
+
+// Target policy smoothing: the target action is clip(tanh(mu'(s')) + noise, -1, 1); no noise
+// (nullptr or zeros) is the plain TD target.
+TEST(DdpgLosses, TargetPolicyNoiseShiftsTheTargetActionAndIsClippedToTheBox) {
+  DeterministicRng rng(21);
+  const Mlp actor = random_network({3, 16, 16, 3}, Activation::kTanh, rng);
+  const Mlp critic = random_network({6, 16, 16, 1}, Activation::kTanh, rng);
+  const ReplayBatch batch = random_batch(rng, 8);
+  DdpgLossWorkspace workspace(actor, critic, 8);
+  const double plain =
+      critic_loss_and_gradient(critic, actor, critic, batch, 0.9, workspace, nullptr);
+  const Eigen::MatrixXd target_action = workspace.target_critic.input().bottomRows(3);
+  const Eigen::MatrixXd zeros = Eigen::MatrixXd::Zero(3, 8);
+  EXPECT_EQ(critic_loss_and_gradient(critic, actor, critic, batch, 0.9, workspace, nullptr, &zeros),
+            plain);
+  Eigen::MatrixXd noise(3, 8);
+  for (Eigen::Index i = 0; i < noise.size(); ++i) noise.data()[i] = rng.uniform(-0.3, 0.3);
+  noise(0, 0) = 5.0;  // far outside: the noisy action stops at the box
+  noise(1, 0) = -5.0;
+  const double smoothed =
+      critic_loss_and_gradient(critic, actor, critic, batch, 0.9, workspace, nullptr, &noise);
+  EXPECT_NE(smoothed, plain);
+  const Eigen::MatrixXd expected = (target_action + noise).cwiseMax(-1.0).cwiseMin(1.0);
+  EXPECT_EQ(Eigen::MatrixXd(workspace.target_critic.input().bottomRows(3)), expected);
+  EXPECT_EQ(workspace.target_critic.input()(3, 0), 1.0);  // rows 0-2 are the next state
+  EXPECT_EQ(workspace.target_critic.input()(4, 0), -1.0);
+  const Eigen::MatrixXd wrong = Eigen::MatrixXd::Zero(3, 7);
+  EXPECT_THROW(
+      critic_loss_and_gradient(critic, actor, critic, batch, 0.9, workspace, nullptr, &wrong),
+      std::invalid_argument);
+}
+
+// Smoothing draws from the training stream: a seeded run is repeatable, differs from the plain
+// one, and explores with the same noise (the frozen-actor control's draws are unchanged).
+TEST(DdpgAgent, TargetPolicySmoothingIsSeededAndLeavesTheExplorationNoiseAlone) {
+  DdpgConfig plain;
+  plain.seed = 17;
+  DdpgConfig smoothed = plain;
+  smoothed.target_policy_noise = 0.2;
+  smoothed.target_noise_clip = 0.5;
+  const DdpgAgent a = run_agent(smoothed, 200), b = run_agent(smoothed, 200);
+  const DdpgAgent p = run_agent(plain, 200);
+  EXPECT_EQ(a.critic().parameters(), b.critic().parameters());
+  EXPECT_EQ(a.actor().parameters(), b.actor().parameters());
+  EXPECT_NE(a.critic().parameters(), p.critic().parameters());
+  DdpgAgent fresh_plain(plain), fresh_smoothed(smoothed);
+  const Eigen::Vector3d state(0.1, -0.2, 3.0);
+  for (int i = 0; i < 50; ++i)
+    EXPECT_EQ(fresh_plain.act(state, true), fresh_smoothed.act(state, true));
+}
+
 TEST(DdpgAgent, ActionsStayWithinBoundsAndExplorationDecays) {
   DdpgConfig config;
   config.exploration_std_initial = 2.0;  // large, so clipping at the bounds happens
@@ -551,6 +632,15 @@ TEST(DdpgConfig, ValidationNamesTheBadField) {
   EXPECT_THROW(config.validate(), std::invalid_argument);
   config = DdpgConfig{};
   config.feasibility_weight = -1.0;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config = DdpgConfig{};
+  config.actor_update_interval = 0;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config = DdpgConfig{};
+  config.target_policy_noise = NAN;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config = DdpgConfig{};
+  config.target_noise_clip = 0.0;
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 

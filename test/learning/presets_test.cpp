@@ -5,8 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "learning/presets.hpp"
 
@@ -85,6 +88,12 @@ TEST(LearningPresets, ABadAssignmentIsRefusedNamingItAndChangesNothing) {
   EXPECT_NE(refusal(c, "discount=1").find("discount must be in [0, 1)"), std::string::npos);
   EXPECT_NE(refusal(c, "p_max=0").find("action_low < action_high"), std::string::npos);
   EXPECT_NE(refusal(c, "batch_size=0").find("batch_size"), std::string::npos);
+  EXPECT_NE(refusal(c, "actor_update_interval=0").find("actor_update_interval must be >= 1"),
+            std::string::npos);
+  EXPECT_NE(refusal(c, "target_policy_noise=-0.1").find("target_policy_noise must be finite"),
+            std::string::npos);
+  EXPECT_NE(refusal(c, "target_noise_clip=0").find("target_noise_clip must be finite and positive"),
+            std::string::npos);
   // The message names the assignment, and the refused changes left the config as it was.
   EXPECT_NE(refusal(c, "reward_scale=-2").find("learner setting 'reward_scale=-2'"),
             std::string::npos);
@@ -92,6 +101,38 @@ TEST(LearningPresets, ABadAssignmentIsRefusedNamingItAndChangesNothing) {
   EXPECT_EQ(c.action_high[1], preset.action_high[1]);
   EXPECT_EQ(c.batch_size, preset.batch_size);
   EXPECT_EQ(c.discount, preset.discount);
+}
+
+// What a learner changed from its preset, as its log line and a run's summary name it: every
+// setting that differs, in the list's order, printed as an assignment that reads back to it.
+TEST(LearningPresets, TheChangesFromThePresetAreListedInOrderAndReadBack) {
+  const DdpgConfig preset = hualex_ddpg_config(7);
+  EXPECT_TRUE(ddpg_setting_changes(preset, preset).empty());
+  DdpgConfig c = preset;
+  apply_ddpg_setting(c, "target_policy_noise=0.2");
+  apply_ddpg_setting(c, "target_mix=0.1");
+  apply_ddpg_setting(c, "p_max=150");
+  apply_ddpg_setting(c, "actor_update_interval=2");
+  apply_ddpg_setting(c, "critic_learning_rate=0.0003");
+  apply_ddpg_setting(c, "reward_scale", preset.reward_scale);  // set to the preset's: no change
+  const std::vector<std::pair<std::string, double>> expected = {{"target_mix", 0.1},
+                                                                {"critic_learning_rate", 3e-4},
+                                                                {"p_max", 150.0},
+                                                                {"actor_update_interval", 2.0},
+                                                                {"target_policy_noise", 0.2}};
+  EXPECT_EQ(ddpg_setting_changes(preset, c), expected);
+  const std::string text = ddpg_setting_changes_text(preset, c);
+  EXPECT_EQ(text,
+            "target_mix=0.1 critic_learning_rate=0.0003 p_max=150 actor_update_interval=2 "
+            "target_policy_noise=0.2");
+  EXPECT_EQ(ddpg_setting_changes_text(preset, preset), "none");
+  DdpgConfig again = preset;  // the text reads back, one assignment per word
+  std::istringstream words(text);
+  for (std::string word; words >> word;) apply_ddpg_setting(again, word);
+  EXPECT_TRUE(ddpg_setting_changes(c, again).empty());
+  EXPECT_EQ(ddpg_setting_changes(c, preset).size(), expected.size());  // and back
+  // The seed is not a setting: two seeds' presets differ in nothing listed.
+  EXPECT_TRUE(ddpg_setting_changes(hualex_ddpg_config(1), hualex_ddpg_config(2)).empty());
 }
 
 // exo-learner's keys: a field and a number already parsed take the same way, with the same

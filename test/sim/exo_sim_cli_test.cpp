@@ -141,6 +141,45 @@ TEST(ExoSimCli, TheFeasibilityWeightReachesTheLearner) {
   EXPECT_NE(a["stability_projections"], b["stability_projections"]);
 }
 
+// --learner-set changes the plant's learner preset for one run (as exo-learner's): the JSON lists
+// what differs from the preset ({} for nothing), and the change is what the learner ran with.
+TEST(ExoSimCli, LearnerSettingsReachTheLearnerAndTheJson) {
+  for (const std::string plant : {"1dof", "hualex"}) {
+    SCOPED_TRACE(plant);
+    const std::string base = "run --plant " + plant + " --learn --duration 6 --seed 2 --json";
+    const int preset_min_replay = plant == "hualex" ? 256 : 100;
+    const auto plain = exo_sim(base);
+    const auto changed =
+        exo_sim(base + " --learner-set min_replay_size=400 --learner-set target_mix=0.2");
+    const auto same =
+        exo_sim(base + " --learner-set min_replay_size=" + std::to_string(preset_min_replay));
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    ASSERT_EQ(changed.exit_code, 0) << changed.err;
+    ASSERT_EQ(same.exit_code, 0) << same.err;
+    const auto a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(changed.out);
+    const auto c = nlohmann::json::parse(same.out);
+    EXPECT_EQ(a["learner_settings"], nlohmann::json::object());
+    EXPECT_EQ(b["learner_settings"],
+              nlohmann::json({{"min_replay_size", 400}, {"target_mix", 0.2}}));
+    // Updates wait for 400 transitions instead of the preset's (HUALEX: 4 per RL step and 2
+    // updates, 1dof: 1 and 4).
+    const int per_step = plant == "hualex" ? 2 : 4,
+              transitions_per_step = plant == "hualex" ? 4 : 1;
+    EXPECT_GT(b["updates"].get<int>(), 0);
+    EXPECT_EQ(a["updates"].get<int>() - b["updates"].get<int>(),
+              per_step * ((400 - preset_min_replay) / transitions_per_step))
+        << a["updates"] << " " << b["updates"];
+    // The tracking (HUALEX: per joint) changed; the preset's own value is no change, the same run
+    // bit for bit.
+    const auto tracking = [&](const nlohmann::json& j) {
+      return j.at(plant == "hualex" ? "joints" : "nmse");
+    };
+    EXPECT_NE(tracking(a), tracking(b));
+    EXPECT_EQ(c["learner_settings"], nlohmann::json::object());
+    EXPECT_EQ(tracking(c), tracking(a));
+  }
+}
+
 TEST(ExoSimCli, EncoderBitsReachTheRunAndItsJson) {
   // HUALEX's encoders have 19 bits by default; 17 (the rig's) is coarser and costs SAC its goal.
   const auto coarse = exo_sim(
@@ -198,6 +237,10 @@ TEST(ExoSimCli, UsageErrorsAreOneLineAndExitTwo) {
                                  "run --plant hualex --encoder-bits 25",
                                  "run --plant hualex --stability-check project",
                                  "run --can-link",
+                                 "run --learner-set target_mix=0.1",
+                                 "run --learn --learner-set target_mix=2",
+                                 "run --plant hualex --learn --learner-set actor_update_interval=0",
+                                 "run --plant hualex --learn --learner-set bogus=1",
                                  "run --plant hualex --can-link --encoder-bits 20",
                                  "experiment adaptation --seeds 0",
                                  "experiment adaptation --bogus",
