@@ -43,6 +43,13 @@ void AdamOptimizer::restore(const Eigen::VectorXd& first_moment, const Eigen::Ve
   step_count_ = step_count;
 }
 
+void AdamOptimizer::set_learning_rate(double learning_rate) {
+  if (!(learning_rate > 0.0) || !std::isfinite(learning_rate)) {
+    throw std::invalid_argument("AdamOptimizer: the learning rate must be finite and > 0");
+  }
+  config_.learning_rate = learning_rate;
+}
+
 double clip_by_global_norm(Eigen::VectorXd& gradient, double max_norm) {
   const double norm = gradient.norm();
   if (norm > max_norm && norm > 0.0) {

@@ -24,6 +24,8 @@ class AdamOptimizer {
   void step(Eigen::VectorXd& parameters, const Eigen::VectorXd& gradient);
 
   const AdamConfig& config() const { return config_; }
+  // A schedule's step size from the next step on; throws std::invalid_argument unless finite, > 0.
+  void set_learning_rate(double learning_rate);
   const Eigen::VectorXd& first_moment() const { return first_moment_; }
   const Eigen::VectorXd& second_moment() const { return second_moment_; }
   std::int64_t step_count() const { return step_count_; }

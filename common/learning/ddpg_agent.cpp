@@ -72,6 +72,11 @@ void DdpgConfig::validate() const {
   require(std::isfinite(target_noise_clip) && target_noise_clip > 0.0,
           "target_noise_clip must be finite and positive");
   require(actor_learning_rate > 0.0 && critic_learning_rate > 0.0, "learning rates must be positive");
+  require(std::isfinite(actor_learning_rate_decay_steps) && actor_learning_rate_decay_steps >= 0.0,
+          "actor_learning_rate_decay_steps must be finite and >= 0 (0: constant)");
+  require(actor_learning_rate_decay_steps == 0.0 ||
+              (actor_learning_rate_final > 0.0 && actor_learning_rate_final <= actor_learning_rate),
+          "actor_learning_rate_final must be in (0, actor_learning_rate] when the rate decays");
   require(gradient_clip_norm > 0.0, "gradient_clip_norm must be positive (use infinity to disable clipping)");
   require(std::isfinite(actor_saturation_penalty) && actor_saturation_penalty >= 0.0,
           "actor_saturation_penalty must be finite and >= 0");
@@ -235,6 +240,13 @@ void DdpgAgent::update_once(double& actor_loss, double& critic_loss) {
     if (clip_by_global_norm(actor_gradient_, config_.gradient_clip_norm) >
         config_.gradient_clip_norm) {
       ++actor_gradient_clip_count_;
+    }
+    if (config_.actor_learning_rate_decay_steps > 0.0) {
+      const double k = static_cast<double>(actor_optimizer_.step_count());
+      actor_optimizer_.set_learning_rate(
+          config_.actor_learning_rate_final +
+          (config_.actor_learning_rate - config_.actor_learning_rate_final) *
+              std::exp(-k / config_.actor_learning_rate_decay_steps));
     }
     actor_optimizer_.step(actor_.mutable_parameters(), actor_gradient_);
     target_critic_.blend_towards(critic_, config_.target_mix);

@@ -55,6 +55,12 @@ struct DdpgConfig {
 
   double actor_learning_rate = 1e-3;
   double critic_learning_rate = 1e-3;
+  // The actor's step size decays once learned: after k actor steps it is
+  //   final + (actor_learning_rate - final) * exp(-k / actor_learning_rate_decay_steps),
+  // final = actor_learning_rate_final (<= actor_learning_rate), so gains that were found stop
+  // wandering with each minibatch. 0 decay steps: constant (the presets).
+  double actor_learning_rate_decay_steps = 0.0;
+  double actor_learning_rate_final = 1e-4;
   // Global-norm clipping of each network's gradient (each clip is counted).
   double gradient_clip_norm = 1.0;
   // Weight of the (1/B) sum |u|^2 penalty on the actor's pre-squash output (see ddpg_losses.hpp).
@@ -176,6 +182,10 @@ class DdpgAgent {
   const ReplayBuffer& replay() const { return replay_; }
 
   std::int64_t update_count() const { return update_count_; }
+  // The step size of the actor's last step (actor_learning_rate_decay_steps > 0: decayed), and
+  // how many steps the actor took (fewer than updates with actor_update_interval > 1).
+  double actor_learning_rate_now() const { return actor_optimizer_.config().learning_rate; }
+  std::int64_t actor_step_count() const { return actor_optimizer_.step_count(); }
   std::int64_t transitions_observed() const { return replay_.total_pushed(); }
   double exploration_std() const;
   std::int64_t exploration_clip_count() const { return exploration_clip_count_; }

@@ -145,7 +145,7 @@ struct DdpgSetting {
 };
 
 const std::vector<DdpgSetting>& ddpg_settings() {
-  // A scalar member `m` of the config, read and written by name.
+  // A setting that reads and writes the scalar `member` of the config.
 #define EXO_DDPG_SETTING(name, integer, member)                           \
   DdpgSetting {                                                           \
     name, integer,                                                        \
@@ -178,6 +178,8 @@ const std::vector<DdpgSetting>& ddpg_settings() {
       EXO_DDPG_SETTING("actor_update_interval", true, actor_update_interval),
       EXO_DDPG_SETTING("target_policy_noise", false, target_policy_noise),
       EXO_DDPG_SETTING("target_noise_clip", false, target_noise_clip),
+      EXO_DDPG_SETTING("actor_learning_rate_decay_steps", false, actor_learning_rate_decay_steps),
+      EXO_DDPG_SETTING("actor_learning_rate_final", false, actor_learning_rate_final),
   };
 #undef EXO_DDPG_SETTING
   return settings;

@@ -168,7 +168,8 @@ TEST(Cluster, RealTimeRunFlowsKeepsRateUpdatesThePolicyAndStaysOnLoopback) {
         ++gateway_statuses;
       });
   // One preset setting changed through EXO_LEARNER_OPTIONS (harmless here: updates start after
-  // 128 transitions instead of 64): the learner reports it and summary.json's learner_run says it.
+  // 128 transitions instead of the preset's 100): the learner reports it and summary.json's
+  // learner_run says it.
   ASSERT_EQ(setenv("EXO_LEARNER_OPTIONS", "--learner-set min_replay_size=128", 1), 0);
   const int rc = run_demo("--plant 1dof --duration 20 --seed 3 --domain " + std::to_string(domain), out);
   unsetenv("EXO_LEARNER_OPTIONS");

@@ -357,6 +357,38 @@ TEST(DdpgAgent, DelayedPolicyUpdatesStepTheActorAndTargetsOnEveryKthUpdateOnly) 
     EXPECT_TRUE(std::isfinite(record.actor_loss));
 }
 
+// The actor's step size decays with its own steps (not the critic's updates) towards the final
+// rate, and a checkpoint resumes the schedule where it was.
+TEST(DdpgAgent, TheActorLearningRateDecaysWithItsStepsAndResumesFromACheckpoint) {
+  DdpgConfig config;
+  config.actor_learning_rate = 1e-3;
+  config.actor_learning_rate_final = 1e-4;
+  config.actor_learning_rate_decay_steps = 50;
+  config.actor_update_interval = 2;
+  const auto expected = [&](double steps_before) {
+    return 1e-4 + (1e-3 - 1e-4) * std::exp(-steps_before / 50.0);
+  };
+  DdpgAgent agent = run_agent(config, 120);  // 2 updates per step once the replay holds 64
+  ASSERT_GT(agent.update_count(), 100);
+  EXPECT_EQ(agent.actor_step_count(), (agent.update_count() + 1) / 2);
+  EXPECT_NEAR(agent.actor_learning_rate_now(), expected(agent.actor_step_count() - 1), 1e-15);
+  EXPECT_LT(agent.actor_learning_rate_now(), 0.6e-3);
+  DdpgAgent resumed(config);
+  resumed.load_checkpoint(agent.save_checkpoint(true));
+  agent.train(2);
+  resumed.train(2);
+  EXPECT_EQ(resumed.actor_learning_rate_now(), agent.actor_learning_rate_now());
+  EXPECT_EQ(resumed.actor().parameters(), agent.actor().parameters());
+  // Constant without a decay: the configured rate after any number of steps.
+  const DdpgAgent constant = run_agent(DdpgConfig{}, 120);
+  EXPECT_EQ(constant.actor_learning_rate_now(), DdpgConfig{}.actor_learning_rate);
+  config.actor_learning_rate_final = 2e-3;  // above the initial rate
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config.actor_learning_rate_final = 1e-4;
+  config.actor_learning_rate_decay_steps = -1;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+}
+
 // Target policy smoothing: the target action is clip(tanh(mu'(s')) + noise, -1, 1); no noise
 // (nullptr or zeros) is the plain TD target.
 TEST(DdpgLosses, TargetPolicyNoiseShiftsTheTargetActionAndIsClippedToTheBox) {
