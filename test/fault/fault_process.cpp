@@ -73,12 +73,14 @@ std::string private_bus_uri(int group, int port_base, int pid_spread, int which)
 }
 
 ServiceProcess::ServiceProcess(const std::string& executable, std::vector<std::string> arguments,
-                               std::uint32_t domain, const std::string& suite, const std::string& log_stem)
+                               std::uint32_t domain, const std::string& suite,
+                               const std::string& log_stem, const std::string& rt)
     : stdout_path_(log_stem + ".stdout"), stderr_path_(log_stem + ".stderr") {
   check_fault_domain(domain);
-  arguments.insert(arguments.end(), {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix(suite),
-                                     "--qos-file", qos_file(), "--participant-profile", "exo_localhost",
-                                     "--notify-systemd", "false", "--rt", "off"});
+  arguments.insert(arguments.end(),
+                   {"--domain", std::to_string(domain), "--topic-prefix", topic_prefix(suite),
+                    "--qos-file", qos_file(), "--participant-profile", "exo_localhost",
+                    "--notify-systemd", "false", "--rt", rt});
   pid_ = spawn(executable, arguments, stdout_path_, stderr_path_);
 }
 

@@ -40,9 +40,11 @@ std::string private_bus_uri(int group, int port_base, int pid_spread, int which 
 class ServiceProcess {
  public:
   // Starts `executable arguments... --domain D --topic-prefix P --qos-file Q --notify-systemd
-  // false --rt off`; stdout/stderr go to <log_stem>.stdout/.stderr.
-  ServiceProcess(const std::string& executable, std::vector<std::string> arguments, std::uint32_t domain,
-                 const std::string& suite, const std::string& log_stem);
+  // false --rt RT`; stdout/stderr go to <log_stem>.stdout/.stderr. RT is off unless a test needs
+  // a process's own timing (auto: SCHED_FIFO at the service's priority where permitted).
+  ServiceProcess(const std::string& executable, std::vector<std::string> arguments,
+                 std::uint32_t domain, const std::string& suite, const std::string& log_stem,
+                 const std::string& rt = "off");
   ~ServiceProcess();  // SIGKILLs a child that is still running
   ServiceProcess(const ServiceProcess&) = delete;
   ServiceProcess& operator=(const ServiceProcess&) = delete;

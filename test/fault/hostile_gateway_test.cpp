@@ -548,8 +548,11 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   const std::string dir = output_directory("hostile_gateway_watchdog");
   const std::string bus = bus_uri(1);
   constexpr int kNodeTimeout_ms = 20;  // exo-sim-nodes --node-command-timeout-ms (the default)
-  // Tolerance: 1 ms node tick + the listener's and the nodes' scheduling on this shared 2-vCPU VM
-  // without real-time priority (the README's measured numbers are what to expect).
+  // Tolerance: 1 ms node tick + the listener's scheduling on this shared 2-vCPU VM (the README's
+  // measured numbers are what to expect). The nodes run real-time where permitted (--rt auto:
+  // SCHED_FIFO 80, as in the demo; they stand in for the nodes' own hardware clocks): without it
+  // a fresh-clone CI run saw the nodes' process descheduled for ~29 ms (21 deadline misses) and
+  // its watchdog report 48.9 ms after the last command, the scheduler's delay, not the watchdog's.
   constexpr int kTolerance_ms = 10;
   constexpr int kEpisodes = 3;
   dds::DdsContext context(context_config(kWatchdogDomain, "hostile_wd", "controller-peer"));
@@ -563,7 +566,7 @@ TEST(HostileGateway, NodesGoToCommandTimeoutWithinTheirWatchdogWhenTheGatewaySto
   ServiceProcess nodes(EXO_SIM_NODES_EXE,
                        {"--mode", "realtime", "--plant", "hualex", "--can-bus", bus,
                         "--node-command-timeout-ms", std::to_string(kNodeTimeout_ms)},
-                       kWatchdogDomain, "hostile_wd", dir + "/nodes");
+                       kWatchdogDomain, "hostile_wd", dir + "/nodes", "auto");
 
   // The controller: good torques, one command per new sensor_frame, for `duration`.
   auto control = [&](std::chrono::milliseconds duration) {
