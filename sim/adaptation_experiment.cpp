@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "learner_options.hpp"
 #include "metrics/tracking_metrics.hpp"
 #include "parallel_jobs.hpp"
 #include "plot/figure.hpp"
@@ -455,12 +456,9 @@ nlohmann::json adaptation_json(const AdaptationResult& r) {
   j["after_s"] = o.after_s;
   j["updates_per_rl_step"] = o.updates_per_step;
   j["reward_weights"] = {{"k1", o.reward_k1}, {"k2", o.reward_k2}};
-  // The preset changes by field (the last of a field wins); {} for none.
-  j["learner_settings"] = nlohmann::json::object();
-  for (const std::string& assignment : o.learner_settings) {
-    const std::size_t eq = assignment.find('=');
-    j["learner_settings"][assignment.substr(0, eq)] = std::stod(assignment.substr(eq + 1));
-  }
+  // What the learners run differently from the preset, by field; {} for none.
+  j["learner_settings"] =
+      learner_settings_json(hualex_ddpg_config(o.first_seed), o.learner_config(o.first_seed));
   j["tuning"] = {{"search",
                   "exhaustive grid: alpha x P scale x D scale of the default multi gains "
                   "(hip P 60, D 2; knee P 20, D 0.8), one alpha for all joints; score: mean "

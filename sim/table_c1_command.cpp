@@ -354,11 +354,13 @@ int table_c1_command(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--learner-set: ") + e.what());
   }
-  std::map<std::string, double> learner_settings;
-  for (const std::string& assignment : learner_sets) {
-    const std::size_t eq = assignment.find('=');
-    learner_settings[assignment.substr(0, eq)] = std::stod(assignment.substr(eq + 1));
-  }
+  // What the learners run differently from the preset, by field (a field set to the preset's
+  // own value is no change), as exo-sim run's and exo-learner's.
+  const nlohmann::json learner_settings =
+      learner_settings_json(hualex_ddpg_config(seed_base, learners == "joint-identity"
+                                                              ? HualexLearnerState::kJointIdentity
+                                                              : HualexLearnerState::kShared),
+                            learner_config(seed_base));
 
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
@@ -490,8 +492,7 @@ int table_c1_command(int argc, char** argv) {
     j["seconds_per_environment"] = duration_s;
     j["model_error"] = model_error;
     j["learners"] = learners;
-    j["learner_settings"] = nlohmann::json::object();
-    for (const auto& [field, value] : learner_settings) j["learner_settings"][field] = value;
+    j["learner_settings"] = learner_settings;
     j["reward_weights"] = {{"k1", reward_k1}, {"k2", reward_k2}};
     j["wall_seconds"] = wall;
     std::cout << j.dump() << std::endl;

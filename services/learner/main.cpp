@@ -112,9 +112,11 @@ int main(int argc, char** argv) {
               "feasibility term: the controller's stability_margin_min");
   return service::run_node(options, argc, argv, [&](service::Node& node) {
     auto& log = node.log();
+    learning::DdpgConfig preset;
     learning::DdpgConfig config;
     auto core = service::validate_config([&] {
-      config = learning::ddpg_preset(s.plant, s.seed);
+      preset = learning::ddpg_preset(s.plant, s.seed);
+      config = preset;
       // The preset's fields these keys change, by the name mapping `exo-sim experiment
       // table-c1 --learner-set` uses; each change is validated on its own.
       const std::pair<const char*, double> changes[] = {
@@ -132,7 +134,8 @@ int main(int argc, char** argv) {
       }
       for (const std::string& assignment : s.learner_set)
         learning::apply_ddpg_setting(config, assignment);
-      if (s.updates_per_second < 0) s.updates_per_second = learning::learner_updates_per_second(s.plant);
+      if (s.updates_per_second < 0)
+        s.updates_per_second = learning::learner_updates_per_second(s.plant);
       if (!(s.updates_per_second >= 0) || !std::isfinite(s.updates_per_second) || s.policy_period_ms < 10 || s.status_period_ms < 10 ||
           !(s.checkpoint_period_s > 0)) {
         throw std::invalid_argument("updates_per_second >= 0, policy/status periods >= 10 ms, checkpoint period > 0");
@@ -197,8 +200,7 @@ int main(int argc, char** argv) {
     dds::Writer status_writer(node.dds(), topics::kLearnerStatus);
     // Which learner this is, last on the line (exo-demo copies it into summary.json's
     // learner_run): every setting that differs from the plant's preset, or none.
-    std::string changes_text =
-        learning::ddpg_setting_changes_text(learning::ddpg_preset(s.plant, s.seed), config);
+    std::string changes_text = learning::ddpg_setting_changes_text(preset, config);
     if (config.feasibility_weight > 0.0) {
       const std::string feasibility =
           "feasibility_weight=" + learning::ddpg_setting_text(config.feasibility_weight);
