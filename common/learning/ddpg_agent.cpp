@@ -67,6 +67,8 @@ void DdpgConfig::validate() const {
   require(discount >= 0.0 && discount < 1.0, "discount must be in [0, 1)");
   require(target_mix > 0.0 && target_mix <= 1.0, "target_mix must be in (0, 1]");
   require(actor_update_interval >= 1, "actor_update_interval must be >= 1");
+  require(std::isfinite(critic_huber_delta) && critic_huber_delta >= 0.0,
+          "critic_huber_delta must be finite and >= 0 (0: squared TD errors)");
   require(std::isfinite(target_policy_noise) && target_policy_noise >= 0.0,
           "target_policy_noise must be finite and >= 0");
   require(std::isfinite(target_noise_clip) && target_noise_clip > 0.0,
@@ -217,7 +219,8 @@ void DdpgAgent::update_once(double& actor_loss, double& critic_loss) {
   }
   critic_loss = critic_loss_and_gradient(critic_, target_actor_, target_critic_, batch_,
                                          config_.discount, loss_workspace_, &critic_gradient_,
-                                         smooth_target ? &target_action_noise_ : nullptr);
+                                         smooth_target ? &target_action_noise_ : nullptr,
+                                         config_.critic_huber_delta);
   if (clip_by_global_norm(critic_gradient_, config_.gradient_clip_norm) > config_.gradient_clip_norm) {
     ++critic_gradient_clip_count_;
   }

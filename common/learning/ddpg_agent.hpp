@@ -52,6 +52,10 @@ struct DdpgConfig {
   int actor_update_interval = 1;
   double target_policy_noise = 0.0;
   double target_noise_clip = 0.5;
+  // The critic's loss on each TD error d: d^2 within +-critic_huber_delta, linear beyond it
+  // (Huber's; critic_loss_and_gradient). The recorded critic loss is this loss. 0: squared, the
+  // paper's and the presets'.
+  double critic_huber_delta = 0.0;
 
   double actor_learning_rate = 1e-3;
   double critic_learning_rate = 1e-3;

@@ -1,5 +1,6 @@
 #include "learning/ddpg_losses.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace exo::learning {
@@ -29,7 +30,7 @@ DdpgLossWorkspace::DdpgLossWorkspace(const Mlp& actor_network, const Mlp& critic
 double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
                                 const Mlp& target_critic, const ReplayBatch& batch, double discount,
                                 DdpgLossWorkspace& workspace, Eigen::VectorXd* gradient,
-                                const Eigen::MatrixXd* target_action_noise) {
+                                const Eigen::MatrixXd* target_action_noise, double huber_delta) {
   if (batch.size() != workspace.batch_size()) {
     throw std::invalid_argument("critic_loss_and_gradient: batch and workspace sizes differ");
   }
@@ -59,6 +60,24 @@ double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
   workspace.critic.input().bottomRows(action_dim) = batch.actions;
   critic.forward(workspace.critic);
   workspace.output_gradient_critic = workspace.critic.output() - workspace.td_targets.transpose();
+  if (huber_delta > 0.0) {
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < workspace.output_gradient_critic.size(); ++i) {
+      double& d = workspace.output_gradient_critic.data()[i];
+      const double a = std::abs(d);
+      if (a <= huber_delta) {
+        sum += d * d;
+      } else {
+        sum += 2.0 * huber_delta * a - huber_delta * huber_delta;
+        d = std::copysign(huber_delta, d);  // the capped error the gradient uses
+      }
+    }
+    if (gradient != nullptr) {
+      workspace.output_gradient_critic *= 2.0 / batch_size;
+      critic.backward(workspace.critic, workspace.output_gradient_critic, gradient, false);
+    }
+    return sum / batch_size;
+  }
   const double loss = workspace.output_gradient_critic.squaredNorm() / batch_size;
   if (gradient != nullptr) {
     workspace.output_gradient_critic *= 2.0 / batch_size;

@@ -34,11 +34,15 @@ struct DdpgLossWorkspace {
 // y_i = r_i + discount * Q'(s'_i, tanh(mu'(s'_i))) from the target networks, held constant
 // (no gradient through y). Writes dL_c/dtheta_critic into *gradient when non-null. With
 // target_action_noise (action_dim x batch, non-null: target policy smoothing) the target action
-// is clip(tanh(mu'(s'_i)) + noise_i, -1, 1).
+// is clip(tanh(mu'(s'_i)) + noise_i, -1, 1). With huber_delta > 0 each squared TD error d^2 with
+// |d| > huber_delta becomes 2 huber_delta |d| - huber_delta^2 (Huber's loss, scaled to equal d^2
+// inside the band): the gradient of a TD error is capped at that of +-huber_delta, so a few large
+// errors (a reward spike) move the critic no more than a TD error of huber_delta does. 0: squared.
 double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
                                 const Mlp& target_critic, const ReplayBatch& batch, double discount,
                                 DdpgLossWorkspace& workspace, Eigen::VectorXd* gradient,
-                                const Eigen::MatrixXd* target_action_noise = nullptr);
+                                const Eigen::MatrixXd* target_action_noise = nullptr,
+                                double huber_delta = 0.0);
 
 // Actor loss L_a = -(1/B) sum_i Q(s_i, tanh(u_i)) + saturation_penalty * (1/B) sum_i |u_i|^2,
 // u_i = mu(s_i) the pre-squash output. The penalty keeps u out of the flat tails of tanh, where the

@@ -178,6 +178,7 @@ const std::vector<DdpgSetting>& ddpg_settings() {
       EXO_DDPG_SETTING("actor_update_interval", true, actor_update_interval),
       EXO_DDPG_SETTING("target_policy_noise", false, target_policy_noise),
       EXO_DDPG_SETTING("target_noise_clip", false, target_noise_clip),
+      EXO_DDPG_SETTING("critic_huber_delta", false, critic_huber_delta),
       EXO_DDPG_SETTING("actor_learning_rate_decay_steps", false, actor_learning_rate_decay_steps),
       EXO_DDPG_SETTING("actor_learning_rate_final", false, actor_learning_rate_final),
   };

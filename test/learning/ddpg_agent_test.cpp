@@ -389,6 +389,57 @@ TEST(DdpgAgent, TheActorLearningRateDecaysWithItsStepsAndResumesFromACheckpoint)
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 
+// Huber's TD loss: each TD error d counts d^2 within +-delta and 2 delta |d| - delta^2 beyond
+// (computed here from the squared loss's own TD errors); a delta above every |d| is the squared
+// loss bit for bit; the gradient matches central differences with errors on both sides of the band.
+TEST(DdpgLosses, HuberTdLossIsQuadraticInsideTheBandLinearOutsideAndItsGradientChecks) {
+  DeterministicRng rng(31);
+  const Mlp actor = random_network({3, 16, 16, 3}, Activation::kTanh, rng);
+  Mlp critic = random_network({6, 16, 16, 1}, Activation::kTanh, rng);
+  const Mlp target_critic = random_network({6, 16, 16, 1}, Activation::kTanh, rng);
+  const ReplayBatch batch = random_batch(rng, 8);
+  DdpgLossWorkspace workspace(actor, critic, 8);
+  Eigen::VectorXd squared_gradient;
+  const double squared = critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9,
+                                                  workspace, &squared_gradient);
+  const Eigen::VectorXd errors =
+      (workspace.critic.output().row(0).transpose() - workspace.td_targets).eval();
+  const double largest = errors.cwiseAbs().maxCoeff();
+  const double smallest = errors.cwiseAbs().minCoeff();
+  ASSERT_GT(largest, 2.0 * smallest);  // a band between them splits the batch
+
+  Eigen::VectorXd wide_gradient;
+  EXPECT_EQ(critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9, workspace,
+                                     &wide_gradient, nullptr, 2.0 * largest),
+            squared);
+  EXPECT_EQ(wide_gradient, squared_gradient);
+
+  const double delta = 0.5 * (largest + smallest);
+  double expected = 0.0;
+  int outside = 0;
+  for (Eigen::Index i = 0; i < errors.size(); ++i) {
+    const double a = std::abs(errors[i]);
+    expected += a <= delta ? a * a : 2.0 * delta * a - delta * delta;
+    outside += a > delta;
+  }
+  expected /= 8.0;
+  ASSERT_GT(outside, 0);
+  ASSERT_LT(outside, 8);
+  Eigen::VectorXd analytic;
+  const double huber = critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9, workspace,
+                                                &analytic, nullptr, delta);
+  EXPECT_NEAR(huber, expected, 1e-12 * expected);
+  EXPECT_LT(huber, squared);
+  Eigen::VectorXd parameters = critic.parameters();
+  const Eigen::VectorXd numeric = central_difference_gradient(parameters, [&]() {
+    critic.set_parameters(parameters);
+    return critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9, workspace, nullptr,
+                                    nullptr, delta);
+  });
+  EXPECT_LT(max_relative_error(analytic, numeric), 1e-5);
+  EXPECT_GT((analytic - squared_gradient).norm(), 1e-6);
+}
+
 // Target policy smoothing: the target action is clip(tanh(mu'(s')) + noise, -1, 1); no noise
 // (nullptr or zeros) is the plain TD target.
 TEST(DdpgLosses, TargetPolicyNoiseShiftsTheTargetActionAndIsClippedToTheBox) {
@@ -673,6 +724,11 @@ TEST(DdpgConfig, ValidationNamesTheBadField) {
   EXPECT_THROW(config.validate(), std::invalid_argument);
   config = DdpgConfig{};
   config.target_noise_clip = 0.0;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config = DdpgConfig{};
+  config.critic_huber_delta = -0.5;
+  EXPECT_THROW(config.validate(), std::invalid_argument);
+  config.critic_huber_delta = INFINITY;
   EXPECT_THROW(config.validate(), std::invalid_argument);
 }
 
