@@ -391,7 +391,8 @@ TEST(DdpgAgent, TheActorLearningRateDecaysWithItsStepsAndResumesFromACheckpoint)
 
 // Huber's TD loss: each TD error d counts d^2 within +-delta and 2 delta |d| - delta^2 beyond
 // (computed here from the squared loss's own TD errors); a delta above every |d| is the squared
-// loss bit for bit; the gradient matches central differences with errors on both sides of the band.
+// loss (its gradient bit for bit); the gradient matches central differences with errors on both
+// sides of the band.
 TEST(DdpgLosses, HuberTdLossIsQuadraticInsideTheBandLinearOutsideAndItsGradientChecks) {
   DeterministicRng rng(31);
   const Mlp actor = random_network({3, 16, 16, 3}, Activation::kTanh, rng);
@@ -409,9 +410,10 @@ TEST(DdpgLosses, HuberTdLossIsQuadraticInsideTheBandLinearOutsideAndItsGradientC
   ASSERT_GT(largest, 2.0 * smallest);  // a band between them splits the batch
 
   Eigen::VectorXd wide_gradient;
-  EXPECT_EQ(critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9, workspace,
-                                     &wide_gradient, nullptr, 2.0 * largest),
-            squared);
+  // (the same sum of squares, added in another order than Eigen's squaredNorm)
+  EXPECT_DOUBLE_EQ(critic_loss_and_gradient(critic, actor, target_critic, batch, 0.9, workspace,
+                                            &wide_gradient, nullptr, 2.0 * largest),
+                   squared);
   EXPECT_EQ(wide_gradient, squared_gradient);
 
   const double delta = 0.5 * (largest + smallest);
