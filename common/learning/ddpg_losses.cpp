@@ -60,25 +60,22 @@ double critic_loss_and_gradient(const Mlp& critic, const Mlp& target_actor,
   workspace.critic.input().bottomRows(action_dim) = batch.actions;
   critic.forward(workspace.critic);
   workspace.output_gradient_critic = workspace.critic.output() - workspace.td_targets.transpose();
+  double loss = 0.0;
   if (huber_delta > 0.0) {
-    double sum = 0.0;
     for (Eigen::Index i = 0; i < workspace.output_gradient_critic.size(); ++i) {
       double& d = workspace.output_gradient_critic.data()[i];
       const double a = std::abs(d);
       if (a <= huber_delta) {
-        sum += d * d;
+        loss += d * d;
       } else {
-        sum += 2.0 * huber_delta * a - huber_delta * huber_delta;
+        loss += 2.0 * huber_delta * a - huber_delta * huber_delta;
         d = std::copysign(huber_delta, d);  // the capped error the gradient uses
       }
     }
-    if (gradient != nullptr) {
-      workspace.output_gradient_critic *= 2.0 / batch_size;
-      critic.backward(workspace.critic, workspace.output_gradient_critic, gradient, false);
-    }
-    return sum / batch_size;
+    loss /= batch_size;
+  } else {
+    loss = workspace.output_gradient_critic.squaredNorm() / batch_size;
   }
-  const double loss = workspace.output_gradient_critic.squaredNorm() / batch_size;
   if (gradient != nullptr) {
     workspace.output_gradient_critic *= 2.0 / batch_size;
     critic.backward(workspace.critic, workspace.output_gradient_critic, gradient, false);
