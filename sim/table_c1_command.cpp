@@ -339,10 +339,11 @@ int table_c1_command(int argc, char** argv) {
   // joint-identity is the HUALEX preset's default (what exo-learner and exo-sim run --learn use);
   // per-kind's learners each serve one kind of joint and see the state alone, as measured.
   // --learner-set's changes go to every learner.
+  const HualexLearnerState learner_state = learners == "joint-identity"
+                                                ? HualexLearnerState::kJointIdentity
+                                                : HualexLearnerState::kShared;
   const auto learner_config = [&](uint64_t seed) {
-    learning::DdpgConfig config =
-        hualex_ddpg_config(seed, learners == "joint-identity" ? HualexLearnerState::kJointIdentity
-                                                              : HualexLearnerState::kShared);
+    learning::DdpgConfig config = hualex_ddpg_config(seed, learner_state);
     for (const std::string& assignment : learner_sets)
       learning::apply_ddpg_setting(config, assignment);
     return config;
@@ -357,10 +358,7 @@ int table_c1_command(int argc, char** argv) {
   // What the learners run differently from the preset, by field (a field set to the preset's
   // own value is no change), as exo-sim run's and exo-learner's.
   const nlohmann::json learner_settings =
-      learner_settings_json(hualex_ddpg_config(seed_base, learners == "joint-identity"
-                                                              ? HualexLearnerState::kJointIdentity
-                                                              : HualexLearnerState::kShared),
-                            learner_config(seed_base));
+      learner_settings_json(hualex_ddpg_config(seed_base, learner_state), learner_config(seed_base));
 
   const auto start = std::chrono::steady_clock::now();
   const HualexAssets assets = HualexAssets::load(find_deploy_dir());
