@@ -109,12 +109,14 @@ bool monitor_listens(ServiceProcess& service,
       10s);
 }
 
-// A 1-joint exo-monitor writing into <build>/<stem>_<pid>, and this test's participant with the
-// writers every case needs.
-// Long enough for a slow DDS-Security handshake (below); a passing run waits only as long as it
-// takes (typically 0.1-1.3 s).
+// The first match waits for the DDS-Security handshake with the monitor: it stalled beyond 10 s
+// in 2 of ~40 runs beside other DDS tests on a loaded machine (2026-12-25; the monitor then logs
+// the test's participant, exo-test's identity, as not authenticated after 5 s), never alone. A
+// passing run waits only as long as it takes (typically 0.1-1.3 s).
 constexpr auto kHandshakeWait = std::chrono::seconds(30);
 
+// A 1-joint exo-monitor writing into <build>/<stem>_<pid>, and this test's participant with the
+// writers every case needs.
 struct MonitorUnderTest {
   MonitorUnderTest(const std::string& suite, const std::string& stem)
       : out(fresh_directory(stem)),
@@ -146,9 +148,6 @@ TEST(MonitorService, WritesSummaryCsvAndPlotsOnSigterm) {
                                                                         "status");
   dds::Writer<msg::PolicySnapshot, msg::PolicySnapshotPubSubType> policy(context,
                                                                          "policy_snapshot", "policy");
-  // The first match waits for the DDS-Security handshake with the monitor: it stalled beyond 10 s
-  // in 2 of ~40 runs beside other DDS tests on a loaded machine (2026-12-25; the monitor then logs
-  // the test's participant, exo-test's identity, as not authenticated after 5 s), never alone.
   ASSERT_TRUE(exo::test::wait_for_matched(truth, 1, kHandshakeWait)) << service.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(gateway, 1, 10s)) << service.stderr_text();
@@ -268,9 +267,6 @@ TEST(MonitorService, AKilledMonitorLeavesItsRowsUpToTheLastSecondOnDisk) {
   ServiceProcess& service = m.service;
   auto& truth = m.truth;
   auto& controller = m.controller;
-  // The first match waits for the DDS-Security handshake with the monitor: it stalled beyond 10 s
-  // in 2 of ~40 runs beside other DDS tests on a loaded machine (2026-12-25; the monitor then logs
-  // the test's participant, exo-test's identity, as not authenticated after 5 s), never alone.
   ASSERT_TRUE(exo::test::wait_for_matched(truth, 1, kHandshakeWait)) << service.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(controller, 1, 10s)) << service.stderr_text();
   ASSERT_TRUE(monitor_listens(service, controller)) << service.stderr_text();
