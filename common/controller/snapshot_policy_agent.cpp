@@ -43,6 +43,9 @@ SnapshotPolicyAgent::SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config
 void SnapshotPolicyAgent::set_policy(learning::Policy* policy, double received_at_s) {
   policy_ = policy;
   policy_received_s_ = received_at_s;
+  // Fresh when handed over: the state matches policy_version() at once, not only after the next
+  // act() (a status read between the two said "default gains" for the new version).
+  policy_state_ = policy == nullptr ? PolicyState::kMissing : PolicyState::kLearned;
 }
 
 double SnapshotPolicyAgent::exploration_std() const {

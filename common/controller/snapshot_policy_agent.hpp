@@ -48,7 +48,9 @@ class SnapshotPolicyAgent final : public RlAgent {
   // [0, 1), a timeout <= 0 or a non-finite joint feature.
   SnapshotPolicyAgent(const SnapshotPolicyAgentConfig& config, TransitionSink& sink);
 
-  // Hands over a decoded policy (null: none). Called on the control thread between steps.
+  // Hands over a decoded policy (null: none), fresh as of received_at_s: policy_state() is
+  // kLearned (kMissing for null) from here on until an act() finds it stale. Called on the
+  // control thread between steps.
   void set_policy(learning::Policy* policy, double received_at_s);
 
   bool observe(const TransitionRecord& transition) override { return sink_.push(transition); }

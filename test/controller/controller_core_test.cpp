@@ -108,6 +108,10 @@ TEST(ControllerCore, PolicyChoosesGainsAtTheRlRateAndHoldsThem) {
   ControllerCore core(ControllerCoreConfig{}, rig_law(), &agent);
   auto policy = make_policy(3);
   agent.set_policy(&policy, 0.0);
+  // The state names the policy at once, before any RL step has used it: the controller's status
+  // reads policy_version() and policy_state() together.
+  EXPECT_EQ(agent.policy_state(), PolicyState::kLearned);
+  EXPECT_EQ(agent.policy_version(), policy.policy_version());
   control::MultiControllerGains held{};
   for (uint64_t k = 0; k < 30; ++k) {
     const auto s = state_at(k, 0.1 + 0.01 * static_cast<double>(k));
@@ -148,6 +152,12 @@ TEST(ControllerCore, StalePolicyFallsBackToTheJointsDefaultGains) {
   EXPECT_EQ(out.gains[0].p, 7.0);
   EXPECT_EQ(out.gains[0].d, 0.25);
   EXPECT_EQ(core.counters().default_gain_actions, 1u);
+  // A newer snapshot is fresh from its hand-over; taking the policy away leaves none.
+  agent.set_policy(&policy, 12.6);
+  EXPECT_EQ(agent.policy_state(), PolicyState::kLearned);
+  agent.set_policy(nullptr, 12.7);
+  EXPECT_EQ(agent.policy_state(), PolicyState::kMissing);
+  EXPECT_EQ(agent.policy_version(), 0u);
 }
 
 TEST(ControllerCore, BeforeAnySnapshotItExploresAroundTheDefaultsInsideTheBox) {
