@@ -70,6 +70,9 @@ std::vector<learning::LossSample> until(const std::vector<learning::LossSample>&
 struct PilotOutcome {
   std::array<HualexRunResult, 3> runs;   // per environment, in the seed's order
   std::array<HualexRunResult, 3> fixed;  // the same walks with the default fixed multi gains
+  // The control run: the same walks with the same learner (seed, config: the same initial actor
+  // and exploration-noise draws) making no updates, the frozen initial actor.
+  std::array<HualexRunResult, 3> frozen;
   std::vector<learning::LossSample> actor_loss, critic_loss;
   std::optional<double> actor_s, critic_s;                       // flat segment
   std::optional<double> actor_whole_run_s, critic_whole_run_s;   // all three environments
@@ -175,25 +178,35 @@ constexpr std::array<std::pair<const char*, int>, 4> kJoints{{{"right_hip", cont
                                                               {"left_hip", control::kLeftHip},
                                                               {"left_knee", control::kLeftKnee}}};
 
+// The runs the learner is compared with, by their JSON key.
+constexpr std::array<std::pair<const char*, std::array<HualexRunResult, 3> PilotOutcome::*>, 2>
+    kReferences{{{"fixed_gains", &PilotOutcome::fixed}, {"frozen_actor", &PilotOutcome::frozen}}};
+
 // One seed's row of the JSON (the whole row when --seeds is 1).
 nlohmann::json seed_row(const PilotOutcome& o) {
   nlohmann::json row;
   for (const auto& [name, field] : kConvergenceFields) row[name] = optional_json(o.*field);
   row["nmse"] = mean_nmse_json(o.runs);
   row["rms_interaction_torque_nm"] = mean_rms_interaction(o.runs);
-  row["fixed_gains"] = {{"nmse", mean_nmse_json(o.fixed)},
-                        {"rms_interaction_torque_nm", mean_rms_interaction(o.fixed)}};
+  for (const auto& [name, runs] : kReferences) {
+    row[name] = {{"nmse", mean_nmse_json(o.*runs)},
+                 {"rms_interaction_torque_nm", mean_rms_interaction(o.*runs)}};
+  }
   for (size_t e = 0; e < kSeedOrder.size(); ++e) {
     const auto& run = o.runs[e];
-    row["environments"][to_string(kSeedOrder[e])] = {
+    nlohmann::json env = {
         {"nmse", nmse_json(run.last_window)},
         {"rms_interaction_torque_nm", rms_interaction(run)},
         {"phase_agreement", {{"left", run.phase_agreement[0]}, {"right", run.phase_agreement[1]}}},
         {"diverged", run.diverged},
-        {"saturated_steps", run.controller.saturations},
-        {"fixed_gains",
-         {{"nmse", nmse_json(o.fixed[e].last_window)},
-          {"rms_interaction_torque_nm", rms_interaction(o.fixed[e])}}}};
+        {"saturated_steps", run.controller.saturations}};
+    for (const auto& [name, runs] : kReferences) {
+      const HualexRunResult& reference = (o.*runs)[e];
+      env[name] = {{"nmse", nmse_json(reference.last_window)},
+                   {"rms_interaction_torque_nm", rms_interaction(reference)}};
+      if (runs == &PilotOutcome::frozen) env[name]["diverged"] = reference.diverged;
+    }
+    row["environments"][to_string(kSeedOrder[e])] = env;
   }
   return row;
 }
@@ -222,10 +235,15 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
               row["nmse"], row["nmse_std"]);
   row["rms_interaction_torque_nm"] =
       over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.runs); }).mean;
-  joint_stats([](const PilotOutcome& o, int j) { return mean_over_environments(o.fixed, j, true); },
-              row["fixed_gains"]["nmse"], row["fixed_gains"]["nmse_std"]);
-  row["fixed_gains"]["rms_interaction_torque_nm"] =
-      over_seeds(seeds, [](const PilotOutcome& o) { return mean_rms_interaction(o.fixed); }).mean;
+  for (const auto& [name, runs] : kReferences) {
+    joint_stats([runs = runs](const PilotOutcome& o,
+                              int j) { return mean_over_environments(o.*runs, j, true); },
+                row[name]["nmse"], row[name]["nmse_std"]);
+    row[name]["rms_interaction_torque_nm"] =
+        over_seeds(seeds, [runs = runs](const PilotOutcome& o) {
+          return mean_rms_interaction(o.*runs);
+        }).mean;
+  }
   for (size_t e = 0; e < kSeedOrder.size(); ++e) {
     nlohmann::json env;
     joint_stats([e](const PilotOutcome& o,
@@ -241,11 +259,23 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
     }
     env["diverged"] = diverged;
     env["saturated_steps"] = saturated / static_cast<double>(seeds.size());
-    joint_stats([e](const PilotOutcome& o,
-                    int j) { return o.fixed[e].last_window[static_cast<size_t>(j)].nmse; },
-                env["fixed_gains"]["nmse"], env["fixed_gains"]["nmse_std"]);
-    env["fixed_gains"]["rms_interaction_torque_nm"] =
-        over_seeds(seeds, [e](const PilotOutcome& o) { return rms_interaction(o.fixed[e]); }).mean;
+    for (const auto& [name, runs] : kReferences) {
+      joint_stats(
+          [e, runs = runs](const PilotOutcome& o, int j) {
+            return (o.*runs)[e].last_window[static_cast<size_t>(j)].nmse;
+          },
+          env[name]["nmse"], env[name]["nmse_std"]);
+      env[name]["rms_interaction_torque_nm"] =
+          over_seeds(seeds, [e, runs = runs](const PilotOutcome& o) {
+            return rms_interaction((o.*runs)[e]);
+          }).mean;
+      if (runs == &PilotOutcome::frozen) {
+        bool frozen_diverged = false;
+        for (const PilotOutcome* o : seeds)
+          frozen_diverged = frozen_diverged || o->frozen[e].diverged;
+        env[name]["diverged"] = frozen_diverged;
+      }
+    }
     row["environments"][to_string(kSeedOrder[e])] = env;
   }
   return row;
@@ -255,8 +285,9 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
 // environment cell, nMSE averaged over the seeds (18 cells).
 struct Cell {
   std::string pilot, environment, joint;
-  MeanSd learned, fixed;
+  MeanSd learned, fixed, frozen;
   bool better() const { return learned.mean < fixed.mean; }
+  bool better_than_frozen() const { return learned.mean < frozen.mean; }
 };
 
 // In pilot, environment (the seed's order), joint (right hip, right knee) order: the markdown
@@ -273,7 +304,9 @@ std::vector<Cell> goal_cells(const std::array<PilotSeeds, 3>& by_pilot) {
              over_seeds(by_pilot[p],
                         [&](const PilotOutcome& o) { return o.runs[e].last_window[j].nmse; }),
              over_seeds(by_pilot[p],
-                        [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; })});
+                        [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; }),
+             over_seeds(by_pilot[p],
+                        [&](const PilotOutcome& o) { return o.frozen[e].last_window[j].nmse; })});
       }
     }
   }
@@ -367,8 +400,8 @@ int table_c1_command(int argc, char** argv) {
     seeds.push_back(seed_base + kSeedStride * static_cast<uint64_t>(k));
   std::vector<std::array<PilotOutcome, 3>> by_seed(seeds.size());
   // Progress on stderr only (stdout is the table or the JSON): per seed, pilot and environment,
-  // the learning run and its fixed-gain reference.
-  ProgressReporter progress("table-c1", seeds.size() * kPilots.size() * kSeedOrder.size() * 2);
+  // the learning run, its fixed-gain reference and its frozen-actor control.
+  ProgressReporter progress("table-c1", seeds.size() * kPilots.size() * kSeedOrder.size() * 3);
   std::vector<std::function<void()>> pilot_jobs;
   for (size_t job = 0; job < seeds.size() * kPilots.size(); ++job) {
     pilot_jobs.push_back([&, k = job / kPilots.size(), p = job % kPilots.size()] {
@@ -379,6 +412,13 @@ int table_c1_command(int argc, char** argv) {
       std::optional<learning::DdpgAgent> knee_agent;
       if (per_kind) knee_agent.emplace(learner_config(seed + 1'000'003));
       const HualexLearners learners_of_run{&agent, per_kind ? &*knee_agent : &agent};
+      // The frozen control: the same learners again (the same initial actors and noise draws),
+      // walking the same three environments one after the other without updates.
+      learning::DdpgAgent frozen_agent(learner_config(seed));
+      std::optional<learning::DdpgAgent> frozen_knee_agent;
+      if (per_kind) frozen_knee_agent.emplace(learner_config(seed + 1'000'003));
+      const HualexLearners frozen_learners{&frozen_agent,
+                                           per_kind ? &*frozen_knee_agent : &frozen_agent};
       const int joints_served = per_kind ? 2 : 4;
       PilotOutcome& out = by_seed[k][p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
@@ -398,6 +438,10 @@ int table_c1_command(int argc, char** argv) {
         const bool record =
             k == 0 && kPilots[p] == hualex::PilotId::kB && sc.terrain == HualexTerrain::kFlat;
         out.runs[e] = run_hualex(assets, sc, learners_of_run, record);
+        progress.advance();
+        HualexScenario frozen_sc = sc;
+        frozen_sc.updates_per_rl_step = 0;
+        out.frozen[e] = run_hualex(assets, frozen_sc, frozen_learners);
         progress.advance();
         // The reference: the same pilot, seeds and terrain with the default fixed gains.
         for (int j = 0; j < 4; ++j) {
@@ -427,8 +471,11 @@ int table_c1_command(int argc, char** argv) {
     for (size_t p = 0; p < kPilots.size(); ++p) by_pilot[p].push_back(&seed_outcomes[p]);
   }
   const std::vector<Cell> cells = goal_cells(by_pilot);
-  int cells_better = 0;
-  for (const Cell& c : cells) cells_better += c.better() ? 1 : 0;
+  int cells_better = 0, cells_better_than_frozen = 0;
+  for (const Cell& c : cells) {
+    cells_better += c.better() ? 1 : 0;
+    cells_better_than_frozen += c.better_than_frozen() ? 1 : 0;
+  }
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -484,8 +531,29 @@ int table_c1_command(int argc, char** argv) {
                                       {"fixed", c.fixed.mean}});
       }
     }
+    // The control: does learning, not the untrained actor's gains, make the difference?
+    nlohmann::json& control = j["goal"]["frozen_actor"];
+    control = {{"cells_better", cells_better_than_frozen},
+               {"cells", static_cast<int>(cells.size())},
+               {"definition",
+                "the same cells against the frozen initial actor (the same learner seed and "
+                "config, the same exploration-noise draws and walks, no updates)"},
+               {"worse", nlohmann::json::array()}};
+    for (const Cell& c : cells) {
+      if (!c.better_than_frozen()) {
+        control["worse"].push_back({{"pilot", c.pilot},
+                                    {"environment", c.environment},
+                                    {"joint", c.joint},
+                                    {"learned", c.learned.mean},
+                                    {"frozen", c.frozen.mean}});
+      }
+    }
     j["fixed_gains"] = "reference: the same walks (pilot, seeds, terrain) with the default fixed multi "
                        "gains (hip alpha 4, P 60, D 2; knee alpha 4, P 20, D 0.8), no learning";
+    j["frozen_actor"] =
+        "control: the same walks with each pilot's learner as it was initialised (the "
+        "same seed and config), exploring with the same noise draws, making no "
+        "updates";
     j["updates_per_rl_step"] = updates_per_step;
     j["seconds_per_environment"] = duration_s;
     j["model_error"] = model_error;
@@ -564,28 +632,47 @@ int table_c1_command(int argc, char** argv) {
     std::printf("\nConvergence: %s.\n(n/c: not settled%s)\n\n", kConvergenceDefinition,
                 several ? "; k/K, t: k of the K seeds settled, at t s on average" : "");
     std::printf(
-        "Per environment, right hip / right knee nMSE, learned vs the default fixed gains "
-        "(same walks%s):\n\n| pilot | flat | slope | stairs |\n|---|---|---|---|\n",
-        several ? ", means over the seeds" : "");
+        "Per environment, right hip / right knee nMSE, learned vs the default fixed gains and vs "
+        "the frozen initial actor (same walks, same noise, no updates%s):\n\n"
+        "| pilot | flat | slope | stairs |\n|---|---|---|---|\n",
+        several ? "; means over the seeds" : "");
     for (size_t p = 0; p < kPilots.size(); ++p) {
       std::printf("| %s |", hualex::pilot_label(kPilots[p]));
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
         const Cell& hip = cells[(p * kSeedOrder.size() + e) * 2];
         const Cell& knee = cells[(p * kSeedOrder.size() + e) * 2 + 1];
-        std::printf(" %.4f / %.4f (fixed %.4f / %.4f) |", hip.learned.mean, knee.learned.mean,
-                    hip.fixed.mean, knee.fixed.mean);
+        std::printf(" %.4f / %.4f (fixed %.4f / %.4f, frozen %.4f / %.4f) |", hip.learned.mean,
+                    knee.learned.mean, hip.fixed.mean, knee.fixed.mean, hip.frozen.mean,
+                    knee.frozen.mean);
       }
       std::printf("\n");
     }
-    std::printf("\n%d of %zu cells better than the fixed gains", cells_better, cells.size());
-    std::string worse;
-    for (const Cell& c : cells) {
-      if (!c.better()) {
-        worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
+    const auto print_goal = [&](int better, const char* against, bool (Cell::*is_better)() const) {
+      std::printf("\n%d of %zu cells better than %s", better, cells.size(), against);
+      std::string worse;
+      for (const Cell& c : cells) {
+        if (!(c.*is_better)()) {
+          worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
+        }
       }
+      std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(),
+                  worse.empty() ? "" : ")");
+    };
+    print_goal(cells_better, "the fixed gains", &Cell::better);
+    print_goal(cells_better_than_frozen, "the frozen initial actor", &Cell::better_than_frozen);
+    std::printf("\nRMS tau_h (N m) learned / frozen initial actor / fixed gains%s:",
+                several ? ", means over the seeds" : "");
+    for (size_t p = 0; p < kPilots.size(); ++p) {
+      const auto torque = [&](std::array<HualexRunResult, 3> PilotOutcome::*runs) {
+        return over_seeds(by_pilot[p],
+                          [runs](const PilotOutcome& x) { return mean_rms_interaction(x.*runs); })
+            .mean;
+      };
+      std::printf("%s %s %.1f / %.1f / %.1f", p == 0 ? "" : ";", hualex::pilot_label(kPilots[p]),
+                  torque(&PilotOutcome::runs), torque(&PilotOutcome::frozen),
+                  torque(&PilotOutcome::fixed));
     }
-    std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(),
-                worse.empty() ? "" : ")");
+    std::printf("\n");
     std::printf("\nwall time %.1f s\n", wall);
   }
   return 0;

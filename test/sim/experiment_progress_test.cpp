@@ -105,9 +105,13 @@ TEST(ExperimentProgress, TableC1KeepsStdoutTheMarkdownTable) {
   EXPECT_EQ(r.out.find("table-c1:"), std::string::npos) << "progress leaked into stdout";
   EXPECT_NE(r.out.find("|---"), std::string::npos) << r.out;
   const auto lines = progress_lines(r.err, "table-c1");
-  // 3 pilots x 3 environments x (learning run + fixed-gain reference): a line per run.
-  ASSERT_EQ(lines.size(), 19u) << r.err;
-  EXPECT_EQ(lines.back().rfind("table-c1: 18/18 runs (100 %)", 0), 0u) << lines.back();
+  // 3 pilots x 3 environments x (learning run + fixed-gain reference + frozen-actor control) = 27
+  // runs: the first line, then one per 5 % (a run is 3.7 %: 20 lines for 27 runs).
+  ASSERT_EQ(lines.size(), 21u) << r.err;
+  EXPECT_EQ(lines.back().rfind("table-c1: 27/27 runs (100 %)", 0), 0u) << lines.back();
+  // The markdown names both comparisons.
+  EXPECT_NE(r.out.find("cells better than the fixed gains"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cells better than the frozen initial actor"), std::string::npos) << r.out;
 }
 
 }  // namespace

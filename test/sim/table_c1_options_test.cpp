@@ -1,7 +1,9 @@
 // exo-sim experiment table-c1's options over whole runs: --seeds K (the means of the per-seed
-// rows), --learners (each layout), --learner-set and the reward weights (the learners change, the
-// fixed gains do not), and their bad values (exit 2, one line). Not labelled threaded: the parallel
-// runs these go through are test_exo_sim_progress's, which the TSan tree runs.
+// rows), --learners (each layout), --learner-set and the reward weights (the learners and their
+// frozen-actor controls change, the fixed gains do not), and their bad values (exit 2, one line);
+// the frozen-actor control is the learner without its updates (--updates-per-step 0). Not labelled
+// threaded: the parallel runs these go through are test_exo_sim_progress's, which the TSan tree
+// runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,8 +30,8 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("seeds"), nlohmann::json::array({1, 11}));
   const auto lines = progress_lines(r.err, "table-c1");
-  EXPECT_EQ(lines.back().rfind("table-c1: 36/36 runs (100 %)", 0), 0u) << lines.back();
-  int better = 0;
+  EXPECT_EQ(lines.back().rfind("table-c1: 54/54 runs (100 %)", 0), 0u) << lines.back();
+  int better = 0, better_than_frozen = 0;
   int cells = 0;
   for (const char* pilot : {"A", "B", "C"}) {
     const auto& row = j.at("pilots").at(pilot);
@@ -46,6 +48,13 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
       EXPECT_NEAR(row.at("nmse_std").at(joint).get<double>(), std::abs(a - b) / std::sqrt(2.0),
                   1e-12);
       EXPECT_NE(a, b) << "the two seeds walked the same: " << pilot << " " << joint;
+      // The frozen-actor control: its row is the mean of its per-seed rows too, and it is a run
+      // of its own (the learner's updates change the walk).
+      const double fa = per_seed[0].at("frozen_actor").at("nmse").at(joint);
+      const double fb = per_seed[1].at("frozen_actor").at("nmse").at(joint);
+      EXPECT_NEAR(row.at("frozen_actor").at("nmse").at(joint).get<double>(), (fa + fb) / 2.0,
+                  1e-12);
+      EXPECT_NE(fa, a) << "the frozen actor walked as the learner: " << pilot << " " << joint;
     }
     for (const char* env : {"flat", "slope", "stairs"}) {
       const auto& e = row.at("environments").at(env);
@@ -57,7 +66,9 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
                      per_seed[1].at("environments").at(env).at("nmse").at(joint).get<double>()) /
                         2.0,
                     1e-12);
+        const double frozen = e.at("frozen_actor").at("nmse").at(joint);
         better += learned < fixed ? 1 : 0;
+        better_than_frozen += learned < frozen ? 1 : 0;
         ++cells;
       }
     }
@@ -73,6 +84,35 @@ TEST(ExperimentProgress, TableC1OverSeveralSeedsReportsTheMeansOfItsPerSeedRows)
   EXPECT_EQ(j.at("goal").at("cells"), 18);
   EXPECT_EQ(j.at("goal").at("cells_better"), better);
   EXPECT_EQ(j.at("goal").at("worse").size(), static_cast<size_t>(18 - better));
+  EXPECT_EQ(j.at("goal").at("frozen_actor").at("cells"), 18);
+  EXPECT_EQ(j.at("goal").at("frozen_actor").at("cells_better"), better_than_frozen);
+  EXPECT_EQ(j.at("goal").at("frozen_actor").at("worse").size(),
+            static_cast<size_t>(18 - better_than_frozen));
+}
+
+// The frozen-actor control is the learner with its updates taken away and nothing else: with
+// --updates-per-step 0 the "learning" runs make no updates either, and then they are the frozen
+// runs bit for bit (the same initial actor, the same exploration-noise draws, the same walks).
+TEST(ExperimentProgress, TableC1FrozenActorIsTheLearnerWithoutUpdates) {
+  const auto r = exo_sim("experiment table-c1 --duration 11 --jobs 2 --json --updates-per-step 0",
+                         "experiment_c1_no_updates");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* pilot : {"A", "B", "C"}) {
+    const auto& row = j.at("pilots").at(pilot);
+    EXPECT_EQ(row.at("nmse"), row.at("frozen_actor").at("nmse")) << pilot;
+    EXPECT_EQ(row.at("rms_interaction_torque_nm"),
+              row.at("frozen_actor").at("rms_interaction_torque_nm"))
+        << pilot;
+    for (const char* env : {"flat", "slope", "stairs"}) {
+      const auto& e = row.at("environments").at(env);
+      EXPECT_EQ(e.at("nmse"), e.at("frozen_actor").at("nmse")) << pilot << " " << env;
+      EXPECT_FALSE(e.at("frozen_actor").at("diverged").get<bool>()) << pilot << " " << env;
+      // ... and not the fixed gains: the untrained actor chooses its own gains.
+      EXPECT_NE(e.at("nmse"), e.at("fixed_gains").at("nmse")) << pilot << " " << env;
+    }
+  }
+  EXPECT_EQ(j.at("goal").at("frozen_actor").at("cells_better"), 0);
 }
 
 // The learner layouts of Table C1 (--learners; joint-identity when none is given, as HUALEX's
@@ -120,16 +160,19 @@ TEST(ExperimentProgress, TableC1RunsEachLearnerLayoutAndPresetChangeAndRejectsBa
             nlohmann::json::parse(R"({"p_max": 200.0, "reward_scale": 1.0})"));
   EXPECT_EQ(b.at("reward_weights"), nlohmann::json::parse(R"({"k1": 1.0, "k2": 1.0})"));
   EXPECT_EQ(preset.at("reward_weights"), nlohmann::json::parse(R"({"k1": 1.0, "k2": 2.0})"));
-  int differ = 0;
+  int differ = 0, differ_frozen = 0;
   for (const char* pilot : {"A", "B", "C"}) {
     for (const char* env : {"flat", "slope", "stairs"}) {
       const auto& ea = preset.at("pilots").at(pilot).at("environments").at(env);
       const auto& eb = b.at("pilots").at(pilot).at("environments").at(env);
       EXPECT_EQ(ea.at("fixed_gains"), eb.at("fixed_gains")) << pilot << " " << env;
       differ += ea.at("nmse") != eb.at("nmse");
+      // The control runs the changed preset too (here P's bound moves the untrained actor's P).
+      differ_frozen += ea.at("frozen_actor").at("nmse") != eb.at("frozen_actor").at("nmse");
     }
   }
   EXPECT_EQ(differ, 9) << "a learner with another preset learned the same";
+  EXPECT_EQ(differ_frozen, 9) << "the frozen control did not take the preset's changes";
   for (const std::string setting : {"p_maximum=5", "reward_scale=0", "p_max=abc"}) {
     const auto r =
         exo_sim("experiment table-c1 --learner-set " + setting, "experiment_c1_bad_setting");
