@@ -109,14 +109,32 @@ std::size_t DiscoveryRecorder::participants_discovered() const {
 
 void DiscoveryRecorder::on_participant_discovery(
     eprosima::fastdds::dds::DomainParticipant* /*participant*/, ParticipantDiscoveryInfo&& info) {
-  if (info.status != ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT &&
-      info.status != ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
-    return;
-  }
   const auto& proxy = info.info;
   std::ostringstream guid_text;
   guid_text << proxy.m_guid.guidPrefix;
   const std::string guid = guid_text.str();
+  if (info.status == ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+      info.status == ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
+    // One with credentials that left (or whose lease ran out) before its handshake ended was
+    // neither authenticated nor refused: it is not judged after the grace period (a verdict
+    // already given stays; a rediscovery starts a new grace period).
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto judged = [&](const std::string& g) {
+      return std::find(authenticated_guids_.begin(), authenticated_guids_.end(), g) !=
+                 authenticated_guids_.end() ||
+             std::find(stuck_guids_.begin(), stuck_guids_.end(), g) != stuck_guids_.end();
+    };
+    if (!judged(guid)) {
+      credentialed_.erase(std::remove_if(credentialed_.begin(), credentialed_.end(),
+                                         [&](const auto& c) { return c.first == guid; }),
+                          credentialed_.end());
+    }
+    return;
+  }
+  if (info.status != ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT &&
+      info.status != ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
+    return;
+  }
   const std::string name = proxy.m_participantName.to_string();
 
   std::vector<AnnouncedLocator> found;
@@ -159,7 +177,6 @@ void DiscoveryRecorder::on_participant_discovery(
     if (!known) locators_.push_back(std::move(entry));
   }
 }
-
 
 void DiscoveryRecorder::set_secure(bool secure) {
   std::lock_guard<std::mutex> lock(mutex_);

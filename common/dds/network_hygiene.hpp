@@ -49,7 +49,8 @@ class DiscoveryRecorder final : public eprosima::fastdds::dds::DomainParticipant
   // a forged permissions document, ...). Each counted once by GUID prefix. A failed handshake
   // is reported by Fast DDS only on the side that detects it (the other side keeps resending
   // its request), so a participant with credentials that is still not authenticated
-  // kAuthenticationGrace after its discovery counts as rejected too.
+  // kAuthenticationGrace after its discovery counts as rejected too (unless it left before:
+  // then it is not judged).
   struct SecurityCounters {
     std::size_t unauthenticated = 0;
     std::size_t rejected = 0;

@@ -2,6 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
 #include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -68,6 +75,54 @@ TEST(NetworkHygiene, RecorderReportsNonLoopbackAnnouncements) {
   removed.status = ParticipantDiscoveryInfo::REMOVED_PARTICIPANT;
   recorder.on_participant_discovery(nullptr, std::move(removed));
   EXPECT_EQ(recorder.locators().size(), 3U);
+}
+
+// A participant with credentials (an identity token) that is still not authenticated
+// kAuthenticationGraceS after its discovery is counted as refused; one that left before then
+// was never judged and is not.
+TEST(NetworkHygiene, ACredentialedParticipantThatLeftBeforeAuthenticatingIsNotCountedRefused) {
+  DiscoveryRecorder recorder;
+  recorder.set_secure(true);
+  std::vector<std::string> events;
+  recorder.set_security_event_sink([&](const std::string& e) { events.push_back(e); });
+  const auto credentialed = [](std::uint8_t id, const char* name) {
+    ParticipantProxyData proxy{RTPSParticipantAllocationAttributes()};
+    proxy.m_guid.guidPrefix.value[0] = id;
+    proxy.m_participantName = name;
+    proxy.metatraffic_locators.add_unicast_locator(udp("127.0.0.1", 7410));
+    proxy.identity_token_.class_id("DDS:Auth:PKI-DH:1.0");
+    return proxy;
+  };
+  const ParticipantProxyData stays = credentialed(0x51, "exo-stays");
+  const ParticipantProxyData leaves = credentialed(0x52, "exo-leaves");
+  for (const auto* proxy : {&stays, &leaves}) {
+    ParticipantDiscoveryInfo info(*proxy);
+    info.status = ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT;
+    recorder.on_participant_discovery(nullptr, std::move(info));
+  }
+  ParticipantDiscoveryInfo removed(leaves);
+  removed.status = ParticipantDiscoveryInfo::REMOVED_PARTICIPANT;
+  recorder.on_participant_discovery(nullptr, std::move(removed));
+  EXPECT_EQ(recorder.security_counters().rejected, 0U) << "judged before the grace period";
+
+  std::this_thread::sleep_for(
+      std::chrono::duration<double>(DiscoveryRecorder::kAuthenticationGraceS + 0.2));
+  const auto counters = recorder.security_counters();
+  EXPECT_EQ(counters.rejected, 1U) << "the one that stayed, only";
+  EXPECT_EQ(counters.unauthenticated, 0U);
+  EXPECT_EQ(counters.first_rejected, [&] {
+    std::ostringstream g;
+    g << stays.m_guid.guidPrefix;
+    return g.str();
+  }());
+  ASSERT_EQ(events.size(), 1U);
+  EXPECT_NE(events[0].find("has credentials but is not authenticated"), std::string::npos)
+      << events[0];
+  // A verdict given stays when the participant leaves after it.
+  ParticipantDiscoveryInfo stays_removed(stays);
+  stays_removed.status = ParticipantDiscoveryInfo::REMOVED_PARTICIPANT;
+  recorder.on_participant_discovery(nullptr, std::move(stays_removed));
+  EXPECT_EQ(recorder.security_counters().rejected, 1U);
 }
 
 }  // namespace
