@@ -4,6 +4,10 @@
 //   1. options   ServiceOptions parses the command line and the YAML config (--help: exit 0; a bad
 //                option, value or config key: one line on stderr, exit 2)
 //   2. logger    one structured line per event on stderr (make_logger), level from --log-level
+//      (configure: with run_node(options, argc, argv, configure, body), the service's own
+//                checks and cores are built here, so a bad configuration is one line, exit 2,
+//                before anything below runs; exo-learner does, the others still validate inside
+//                their body, after the real-time line)
 //   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
 //   4. real time --rt auto|on|off, --rt-priority, --cpu-affinity (service/realtime_setup.hpp):
 //                memory locked and SCHED_FIFO (and pinning) on the calling thread, so every
@@ -108,15 +112,19 @@ auto validate_config(Step&& step) -> decltype(step()) {
   }
 }
 
-// Steps 1-8 above around `body(Node&) -> int`.
-template <class Body>
-int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
+// Steps 1-8 above around `body(Node&, C&) -> int`, with a configuration step between the options
+// (1) and the rest: `configure() -> C` builds what the service runs on from its options (checked
+// configs, cores) before anything else happens, so a bad configuration is its one line and exit 2
+// (validate_config) before the security check, real time (and its log line) or the node exist.
+template <class Configure, class Body>
+int run_node(ServiceOptions& options, int argc, char** argv, Configure&& configure, Body&& body) {
   if (!options.parse(argc, argv)) return options.exit_code();
   auto log = make_logger(options.service_name(), options.common().log_level,
                          options.common().insecure);
   install_shutdown_handlers();
   return run_service(*log, [&]() -> int {
     try {
+      auto configured = validate_config(std::forward<Configure>(configure));
       // Before the Node (and so before any DDS thread): a bad value is exit 2, refused under
       // --rt on exit 1; missing DDS-Security credentials exit 2.
       validate_config([&] { check_security(options.common(), options.service_name()); });
@@ -126,7 +134,7 @@ int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
       }
       const RealtimePlan plan = validate_config([&] { return realtime_plan(options.common()); });
       Node node(options, log, apply_realtime(plan, options.service_name(), *log));
-      return body(node);
+      return body(node, configured);
     } catch (const ConfigError& e) {
       // A check across keys (the options' own ranges are checked while parsing): say where the
       // values came from.
@@ -134,6 +142,14 @@ int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
       throw ConfigError(options.common().config_file + " (or the command line): " + e.what());
     }
   });
+}
+
+// Steps 1-8 above around `body(Node&) -> int` (a body that validates its own configuration, after
+// real time is applied).
+template <class Body>
+int run_node(ServiceOptions& options, int argc, char** argv, Body&& body) {
+  return run_node(
+      options, argc, argv, [] { return 0; }, [&](Node& node, int&) { return body(node); });
 }
 
 // A service's helper thread (e.g. the controller's batch publisher) that loops while

@@ -278,8 +278,8 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   }
   // Preset changes the config cannot take (learning::apply_ddpg_setting validates each key): exit
-  // 2 with one error line naming the setting and the reason (found after the node's start-up
-  // line, which says how it runs in real time).
+  // 2 with one error line naming the setting and the reason, and nothing else: the learner's
+  // configuration is checked before the node starts (no real-time line, no DDS participant).
   const std::vector<std::array<std::string, 3>> bad_presets = {
       {"--actor-learning-rate", "0",
        "learner setting 'actor_learning_rate=0': DdpgConfig: learning rates must be positive"},
@@ -296,12 +296,8 @@ TEST(LearnerProcess, BadArgumentsExitTwoWithOneLine) {
     std::string err;
     SCOPED_TRACE(key + " " + value);
     EXPECT_EQ(run_to_completion(EXO_LEARNER_EXE, args, &err), 2) << err;
-    std::size_t error_lines = 0;
-    for (std::size_t at = err.find("level=error"); at != std::string::npos;
-         at = err.find("level=error", at + 1)) {
-      ++error_lines;
-    }
-    EXPECT_EQ(error_lines, 1u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find("level=error"), std::string::npos) << err;
     EXPECT_NE(err.find(reason), std::string::npos) << err;
   }
   // An unusable checkpoint is a runtime failure (1), said in one error line, and --fresh runs
