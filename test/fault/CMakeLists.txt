@@ -3,7 +3,7 @@
 # machine (RUN_SERIAL; wrap the ctest call in `flock /tmp/exo-cluster.lock` there).
 add_library(exo_fault_test_support STATIC fault_process.cpp bus_recorder.cpp)
 target_link_libraries(exo_fault_test_support PUBLIC exo_dds exo_idl exo_can Threads::Threads
-                      PRIVATE exo_test_child_process)
+                      PRIVATE exo_test_child_process exo_realtime)
 target_compile_options(exo_fault_test_support PRIVATE ${EXO_WARNING_FLAGS})
 target_compile_definitions(exo_fault_test_support PRIVATE
   EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EXO_BINARY_DIR="${PROJECT_BINARY_DIR}")

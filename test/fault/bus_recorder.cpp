@@ -3,10 +3,16 @@
 #include <chrono>
 #include <variant>
 
+#include "rt/realtime.hpp"
+
 namespace exo::fault_test {
 
 CanBusRecorder::CanBusRecorder(const std::string& uri) : bus_(can::open_can_bus(uri)) {
   thread_ = std::thread([this] {
+    // Arrival times are the fault tests' measure: where permitted the listener runs SCHED_FIFO,
+    // below the gateway (70) and the nodes (80), so a loaded machine's SCHED_OTHER work does not
+    // delay its timestamps (elsewhere it runs as before, SCHED_OTHER).
+    (void)rt::set_thread_fifo(kListenerPriority);
     can_frame frame{};
     while (running_) {
       if (!bus_->receive(frame, std::chrono::milliseconds(2))) continue;

@@ -1,7 +1,8 @@
 #pragma once
 // The fault tests' one CAN bus listener (test_hostile_gateway, test_can_fault_process): a
 // participant on a udp CAN group that only listens (every participant sees every frame, as on a
-// bus) and records every frame with its arrival time (steady_clock, ns), the protocol's
+// bus) and records every frame with its arrival time (steady_clock, ns; the listener runs
+// SCHED_FIFO where permitted), the protocol's
 // stateless verdict (can::decode: id, DLC, CRC, ranges) and, on a right leg's command frame that
 // completes a pair (the left frame with the same counter came just before it), the whole torque
 // command of that cycle as the nodes see it. Then what the nodes were told after a fault: the
@@ -36,6 +37,7 @@ struct RecordedFrame {
 
 class CanBusRecorder {
  public:
+  static constexpr int kListenerPriority = 60;  // SCHED_FIFO, where permitted
   explicit CanBusRecorder(const std::string& uri);
   ~CanBusRecorder();
   CanBusRecorder(const CanBusRecorder&) = delete;

@@ -158,15 +158,19 @@ TEST(HostileGateway, HostileCommandsNeverBecomeAnEnabledTorqueOnTheBus) {
   LatestReader<msg::GatewayStatus, msg::GatewayStatusPubSubType> status(context,
                                                                         topics::kGatewayStatus);
   CanBusRecorder listener(bus);
+  // The gateway's command timeout is measured below: the gateway and the nodes run real-time
+  // where permitted (--rt auto, SCHED_FIFO 70 and 80 as in the demo), so what is measured is
+  // their timing, not a loaded machine's scheduling of SCHED_OTHER processes (a loaded run here
+  // once took 30.6 ms against the stated 30).
   ServiceProcess gateway(EXO_GATEWAY_EXE,
                          {"--joints", "4", "--can-bus", bus, "--status-period-ms", "50",
                           "--count-allocations", "true"},
-                         kCommandDomain, "hostile_gw", dir + "/gateway");
+                         kCommandDomain, "hostile_gw", dir + "/gateway", "auto");
   ASSERT_TRUE(exo::test::wait_for_matched(commands, 1, 15s)) << gateway.stderr_text();
   ASSERT_TRUE(exo::test::wait_for_matched(sensors, 1, 15s)) << gateway.stderr_text();
   ServiceProcess nodes(EXO_SIM_NODES_EXE,
                        {"--mode", "realtime", "--plant", "hualex", "--can-bus", bus},
-                       kCommandDomain, "hostile_gw", dir + "/nodes");
+                       kCommandDomain, "hostile_gw", dir + "/nodes", "auto");
 
   constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   constexpr double kInf = std::numeric_limits<double>::infinity();
