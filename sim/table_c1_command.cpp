@@ -203,8 +203,8 @@ nlohmann::json seed_row(const PilotOutcome& o) {
     for (const auto& [name, runs] : kReferences) {
       const HualexRunResult& reference = (o.*runs)[e];
       env[name] = {{"nmse", nmse_json(reference.last_window)},
-                   {"rms_interaction_torque_nm", rms_interaction(reference)}};
-      if (runs == &PilotOutcome::frozen) env[name]["diverged"] = reference.diverged;
+                   {"rms_interaction_torque_nm", rms_interaction(reference)},
+                   {"diverged", reference.diverged}};
     }
     row["environments"][to_string(kSeedOrder[e])] = env;
   }
@@ -269,12 +269,10 @@ nlohmann::json mean_row(const PilotSeeds& seeds) {
           over_seeds(seeds, [e, runs = runs](const PilotOutcome& o) {
             return rms_interaction((o.*runs)[e]);
           }).mean;
-      if (runs == &PilotOutcome::frozen) {
-        bool frozen_diverged = false;
-        for (const PilotOutcome* o : seeds)
-          frozen_diverged = frozen_diverged || o->frozen[e].diverged;
-        env[name]["diverged"] = frozen_diverged;
-      }
+      bool reference_diverged = false;
+      for (const PilotOutcome* o : seeds)
+        reference_diverged = reference_diverged || (o->*runs)[e].diverged;
+      env[name]["diverged"] = reference_diverged;
     }
     row["environments"][to_string(kSeedOrder[e])] = env;
   }
@@ -521,33 +519,30 @@ int table_c1_command(int argc, char** argv) {
         {"definition",
          "right hip and right knee nMSE per pilot and environment, the mean over the seeds, "
          "below the default fixed gains' on the same walks"}};
-    j["goal"]["worse"] = nlohmann::json::array();
-    for (const Cell& c : cells) {
-      if (!c.better()) {
-        j["goal"]["worse"].push_back({{"pilot", c.pilot},
-                                      {"environment", c.environment},
-                                      {"joint", c.joint},
-                                      {"learned", c.learned.mean},
-                                      {"fixed", c.fixed.mean}});
+    // The cells where the learner is not better than a reference, the reference's mean by `key`.
+    const auto worse_cells = [&](bool (Cell::*is_better)() const, const char* key,
+                                 MeanSd Cell::*reference) {
+      nlohmann::json worse = nlohmann::json::array();
+      for (const Cell& c : cells) {
+        if (!(c.*is_better)()) {
+          worse.push_back({{"pilot", c.pilot},
+                           {"environment", c.environment},
+                           {"joint", c.joint},
+                           {"learned", c.learned.mean},
+                           {key, (c.*reference).mean}});
+        }
       }
-    }
+      return worse;
+    };
+    j["goal"]["worse"] = worse_cells(&Cell::better, "fixed", &Cell::fixed);
     // The control: does learning, not the untrained actor's gains, make the difference?
-    nlohmann::json& control = j["goal"]["frozen_actor"];
-    control = {{"cells_better", cells_better_than_frozen},
-               {"cells", static_cast<int>(cells.size())},
-               {"definition",
-                "the same cells against the frozen initial actor (the same learner seed and "
-                "config, the same exploration-noise draws and walks, no updates)"},
-               {"worse", nlohmann::json::array()}};
-    for (const Cell& c : cells) {
-      if (!c.better_than_frozen()) {
-        control["worse"].push_back({{"pilot", c.pilot},
-                                    {"environment", c.environment},
-                                    {"joint", c.joint},
-                                    {"learned", c.learned.mean},
-                                    {"frozen", c.frozen.mean}});
-      }
-    }
+    j["goal"]["frozen_actor"] = {
+        {"cells_better", cells_better_than_frozen},
+        {"cells", static_cast<int>(cells.size())},
+        {"definition",
+         "the same cells against the frozen initial actor (the same learner seed and config, the "
+         "same exploration-noise draws and walks, no updates)"},
+        {"worse", worse_cells(&Cell::better_than_frozen, "frozen", &Cell::frozen)}};
     j["fixed_gains"] = "reference: the same walks (pilot, seeds, terrain) with the default fixed multi "
                        "gains (hip alpha 4, P 60, D 2; knee alpha 4, P 20, D 0.8), no learning";
     j["frozen_actor"] =
