@@ -4,11 +4,11 @@
 //   1. options   ServiceOptions parses the command line and the YAML config (--help: exit 0; a bad
 //                option, value or config key: one line on stderr, exit 2)
 //   2. logger    one structured line per event on stderr (make_logger), level from --log-level
+//   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
 //      (configure: with run_node(options, argc, argv, configure, body), the service's own
 //                checks and cores are built here, so a bad configuration is one line, exit 2,
-//                before anything below runs; exo-learner does, the others still validate inside
-//                their body, after the real-time line)
-//   3. signals   SIGINT/SIGTERM request a clean stop (node.running() turns false)
+//                before the security check and anything below runs; exo-learner does, the
+//                others still validate inside their body, after the real-time line)
 //   4. real time --rt auto|on|off, --rt-priority, --cpu-affinity (service/realtime_setup.hpp):
 //                memory locked and SCHED_FIFO (and pinning) on the calling thread, so every
 //                thread created later inherits it -- but the DDS participant's own threads, which
