@@ -296,20 +296,32 @@ std::vector<Cell> goal_cells(const std::array<PilotSeeds, 3>& by_pilot) {
     for (size_t e = 0; e < kSeedOrder.size(); ++e) {
       for (const int joint : {control::kRightHip, control::kRightKnee}) {
         const auto j = static_cast<size_t>(joint);
-        cells.push_back(
-            {hualex::pilot_label(kPilots[p]), to_string(kSeedOrder[e]),
-             control::hualex_joint_name(joint),
-             over_seeds(by_pilot[p],
-                        [&](const PilotOutcome& o) { return o.runs[e].last_window[j].nmse; }),
-             over_seeds(by_pilot[p],
-                        [&](const PilotOutcome& o) { return o.fixed[e].last_window[j].nmse; }),
-             over_seeds(by_pilot[p],
-                        [&](const PilotOutcome& o) { return o.frozen[e].last_window[j].nmse; })});
+        const auto nmse_of = [&](std::array<HualexRunResult, 3> PilotOutcome::*runs) {
+          return over_seeds(
+              by_pilot[p], [&](const PilotOutcome& o) { return (o.*runs)[e].last_window[j].nmse; });
+        };
+        cells.push_back({hualex::pilot_label(kPilots[p]), to_string(kSeedOrder[e]),
+                         control::hualex_joint_name(joint), nmse_of(&PilotOutcome::runs),
+                         nmse_of(&PilotOutcome::fixed), nmse_of(&PilotOutcome::frozen)});
       }
     }
   }
   return cells;
 }
+
+// One pilot's learners: one actor-critic for every joint, or per kind (the knees' from its own
+// seed, so its initial weights and noise differ from the hips', 1'000'003 away from every
+// pilot's).
+struct PilotLearners {
+  PilotLearners(const std::function<learning::DdpgConfig(uint64_t)>& config, uint64_t seed,
+                bool per_kind)
+      : hip(config(seed)) {
+    if (per_kind) knee.emplace(config(seed + 1'000'003));
+  }
+  HualexLearners view() { return {&hip, knee ? &*knee : &hip}; }
+  learning::DdpgAgent hip;
+  std::optional<learning::DdpgAgent> knee;
+};
 
 }  // namespace
 
@@ -404,19 +416,13 @@ int table_c1_command(int argc, char** argv) {
   for (size_t job = 0; job < seeds.size() * kPilots.size(); ++job) {
     pilot_jobs.push_back([&, k = job / kPilots.size(), p = job % kPilots.size()] {
       const uint64_t seed = seeds[k] + p;
-      learning::DdpgAgent agent(learner_config(seed));
-      // Per-kind: the knees' learner from its own seed (so its initial weights and noise differ
-      // from the hips'), 1'000'003 away from every pilot's.
-      std::optional<learning::DdpgAgent> knee_agent;
-      if (per_kind) knee_agent.emplace(learner_config(seed + 1'000'003));
-      const HualexLearners learners_of_run{&agent, per_kind ? &*knee_agent : &agent};
+      PilotLearners learning_set(learner_config, seed, per_kind);
+      const HualexLearners learners_of_run = learning_set.view();
+      const learning::DdpgAgent& agent = learning_set.hip;  // the curves' learner
       // The frozen control: the same learners again (the same initial actors and noise draws),
       // walking the same three environments one after the other without updates.
-      learning::DdpgAgent frozen_agent(learner_config(seed));
-      std::optional<learning::DdpgAgent> frozen_knee_agent;
-      if (per_kind) frozen_knee_agent.emplace(learner_config(seed + 1'000'003));
-      const HualexLearners frozen_learners{&frozen_agent,
-                                           per_kind ? &*frozen_knee_agent : &frozen_agent};
+      PilotLearners frozen_set(learner_config, seed, per_kind);
+      const HualexLearners frozen_learners = frozen_set.view();
       const int joints_served = per_kind ? 2 : 4;
       PilotOutcome& out = by_seed[k][p];
       for (size_t e = 0; e < kSeedOrder.size(); ++e) {
@@ -469,11 +475,18 @@ int table_c1_command(int argc, char** argv) {
     for (size_t p = 0; p < kPilots.size(); ++p) by_pilot[p].push_back(&seed_outcomes[p]);
   }
   const std::vector<Cell> cells = goal_cells(by_pilot);
-  int cells_better = 0, cells_better_than_frozen = 0;
-  for (const Cell& c : cells) {
-    cells_better += c.better() ? 1 : 0;
-    cells_better_than_frozen += c.better_than_frozen() ? 1 : 0;
-  }
+  // The cells where the learner is not better than a reference; the goals count the others.
+  const auto worse_than = [&](bool (Cell::*is_better)() const) {
+    std::vector<const Cell*> worse;
+    for (const Cell& c : cells) {
+      if (!(c.*is_better)()) worse.push_back(&c);
+    }
+    return worse;
+  };
+  const std::vector<const Cell*> worse_than_fixed = worse_than(&Cell::better);
+  const std::vector<const Cell*> worse_than_frozen = worse_than(&Cell::better_than_frozen);
+  const int cells_better = static_cast<int>(cells.size() - worse_than_fixed.size());
+  const int cells_better_than_frozen = static_cast<int>(cells.size() - worse_than_frozen.size());
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -519,22 +532,20 @@ int table_c1_command(int argc, char** argv) {
         {"definition",
          "right hip and right knee nMSE per pilot and environment, the mean over the seeds, "
          "below the default fixed gains' on the same walks"}};
-    // The cells where the learner is not better than a reference, the reference's mean by `key`.
-    const auto worse_cells = [&](bool (Cell::*is_better)() const, const char* key,
-                                 MeanSd Cell::*reference) {
-      nlohmann::json worse = nlohmann::json::array();
-      for (const Cell& c : cells) {
-        if (!(c.*is_better)()) {
-          worse.push_back({{"pilot", c.pilot},
-                           {"environment", c.environment},
-                           {"joint", c.joint},
-                           {"learned", c.learned.mean},
-                           {key, (c.*reference).mean}});
-        }
+    // The worse cells with the reference's mean by `key`.
+    const auto worse_json = [](const std::vector<const Cell*>& worse, const char* key,
+                               MeanSd Cell::*reference) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const Cell* c : worse) {
+        out.push_back({{"pilot", c->pilot},
+                       {"environment", c->environment},
+                       {"joint", c->joint},
+                       {"learned", c->learned.mean},
+                       {key, (c->*reference).mean}});
       }
-      return worse;
+      return out;
     };
-    j["goal"]["worse"] = worse_cells(&Cell::better, "fixed", &Cell::fixed);
+    j["goal"]["worse"] = worse_json(worse_than_fixed, "fixed", &Cell::fixed);
     // The control: does learning, not the untrained actor's gains, make the difference?
     j["goal"]["frozen_actor"] = {
         {"cells_better", cells_better_than_frozen},
@@ -542,7 +553,7 @@ int table_c1_command(int argc, char** argv) {
         {"definition",
          "the same cells against the frozen initial actor (the same learner seed and config, the "
          "same exploration-noise draws and walks, no updates)"},
-        {"worse", worse_cells(&Cell::better_than_frozen, "frozen", &Cell::frozen)}};
+        {"worse", worse_json(worse_than_frozen, "frozen", &Cell::frozen)}};
     j["fixed_gains"] = "reference: the same walks (pilot, seeds, terrain) with the default fixed multi "
                        "gains (hip alpha 4, P 60, D 2; knee alpha 4, P 20, D 0.8), no learning";
     j["frozen_actor"] =
@@ -642,19 +653,18 @@ int table_c1_command(int argc, char** argv) {
       }
       std::printf("\n");
     }
-    const auto print_goal = [&](int better, const char* against, bool (Cell::*is_better)() const) {
+    const auto print_goal = [&](int better, const char* against,
+                                const std::vector<const Cell*>& worse_cells) {
       std::printf("\n%d of %zu cells better than %s", better, cells.size(), against);
       std::string worse;
-      for (const Cell& c : cells) {
-        if (!(c.*is_better)()) {
-          worse += (worse.empty() ? "" : ", ") + c.pilot + " " + c.environment + " " + c.joint;
-        }
+      for (const Cell* c : worse_cells) {
+        worse += (worse.empty() ? "" : ", ") + c->pilot + " " + c->environment + " " + c->joint;
       }
       std::printf("%s%s%s\n", worse.empty() ? "" : " (worse: ", worse.c_str(),
                   worse.empty() ? "" : ")");
     };
-    print_goal(cells_better, "the fixed gains", &Cell::better);
-    print_goal(cells_better_than_frozen, "the frozen initial actor", &Cell::better_than_frozen);
+    print_goal(cells_better, "the fixed gains", worse_than_fixed);
+    print_goal(cells_better_than_frozen, "the frozen initial actor", worse_than_frozen);
     std::printf("\nRMS tau_h (N m) learned / frozen initial actor / fixed gains%s:",
                 several ? ", means over the seeds" : "");
     for (size_t p = 0; p < kPilots.size(); ++p) {
