@@ -15,6 +15,10 @@ double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+bool contains(const std::vector<std::string>& guids, const std::string& guid) {
+  return std::find(guids.begin(), guids.end(), guid) != guids.end();
+}
+
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
@@ -119,12 +123,7 @@ void DiscoveryRecorder::on_participant_discovery(
     // neither authenticated nor refused: it is not judged after the grace period (a verdict
     // already given stays; a rediscovery starts a new grace period).
     std::lock_guard<std::mutex> lock(mutex_);
-    const auto judged = [&](const std::string& g) {
-      return std::find(authenticated_guids_.begin(), authenticated_guids_.end(), g) !=
-                 authenticated_guids_.end() ||
-             std::find(stuck_guids_.begin(), stuck_guids_.end(), g) != stuck_guids_.end();
-    };
-    if (!judged(guid)) {
+    if (!contains(authenticated_guids_, guid) && !contains(stuck_guids_, guid)) {
       credentialed_.erase(std::remove_if(credentialed_.begin(), credentialed_.end(),
                                          [&](const auto& c) { return c.first == guid; }),
                           credentialed_.end());
@@ -144,8 +143,7 @@ void DiscoveryRecorder::on_participant_discovery(
   append(proxy.default_locators.multicast, "default multicast", name, guid, found);
 
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::find(participant_guids_.begin(), participant_guids_.end(), guid) ==
-      participant_guids_.end()) {
+  if (!contains(participant_guids_, guid)) {
     participant_guids_.push_back(guid);
   }
   // A participant with credentials: authenticated or refused later (onParticipantAuthentication,
@@ -158,8 +156,7 @@ void DiscoveryRecorder::on_participant_discovery(
   // A participant without an identity token runs without DDS-Security: a secure participant
   // never authenticates it, so it cannot match any of our endpoints. Counted, so it is seen.
   if (secure_ && proxy.identity_token_.class_id().empty() &&
-      std::find(unauthenticated_guids_.begin(), unauthenticated_guids_.end(), guid) ==
-          unauthenticated_guids_.end()) {
+      !contains(unauthenticated_guids_, guid)) {
     unauthenticated_guids_.push_back(guid);
     ++security_.unauthenticated;
     if (security_.first_unauthenticated.empty()) {
@@ -186,12 +183,9 @@ void DiscoveryRecorder::set_secure(bool secure) {
 DiscoveryRecorder::SecurityCounters DiscoveryRecorder::security_counters() const {
   std::lock_guard<std::mutex> lock(mutex_);
   const double now = steady_seconds();
-  const auto known = [](const std::vector<std::string>& list, const std::string& guid) {
-    return std::find(list.begin(), list.end(), guid) != list.end();
-  };
   for (const auto& [guid, since] : credentialed_) {
-    if (now - since < kAuthenticationGraceS || known(authenticated_guids_, guid) ||
-        known(rejected_guids_, guid) || known(stuck_guids_, guid)) {
+    if (now - since < kAuthenticationGraceS || contains(authenticated_guids_, guid) ||
+        contains(rejected_guids_, guid) || contains(stuck_guids_, guid)) {
       continue;
     }
     stuck_guids_.push_back(guid);
@@ -204,7 +198,8 @@ DiscoveryRecorder::SecurityCounters DiscoveryRecorder::security_counters() const
   }
   SecurityCounters counters = security_;
   // One that authenticated after all (a slow handshake) is not refused.
-  for (const auto& guid : stuck_guids_) counters.rejected += known(authenticated_guids_, guid) ? 0 : 1;
+  for (const auto& guid : stuck_guids_)
+    counters.rejected += contains(authenticated_guids_, guid) ? 0 : 1;
   if (counters.first_rejected.empty()) counters.first_rejected = stuck_.first_rejected;
   return counters;
 }
@@ -219,14 +214,11 @@ void DiscoveryRecorder::onParticipantAuthentication(
   std::lock_guard<std::mutex> lock(mutex_);
   // A participant without credentials is reported here as unauthorized too: counted once, as
   // unauthenticated (on_participant_discovery).
-  if (std::find(unauthenticated_guids_.begin(), unauthenticated_guids_.end(), guid) !=
-      unauthenticated_guids_.end()) {
-    return;
-  }
+  if (contains(unauthenticated_guids_, guid)) return;
   auto& seen = info.status == ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT
                    ? authenticated_guids_
                    : rejected_guids_;
-  if (std::find(seen.begin(), seen.end(), guid) != seen.end()) return;
+  if (contains(seen, guid)) return;
   seen.push_back(guid);
   if (info.status == ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
     ++security_.authenticated;
